@@ -1,0 +1,3 @@
+from bnet.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,88 @@
+"""The `bnet` command: one entry point, subcommands in `bnet.commands`, errors caught once.
+
+Exit codes: 0 success, 1 errors in the input (diagnostics, bad files, failed checks),
+2 usage errors, 3 internal errors (a bug in bnet; `--debug` shows the traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+import traceback
+from collections.abc import Sequence
+
+from bnet import __version__
+from bnet.errors import BnetError
+
+# Subcommand name -> module under bnet.commands. Modules are imported only when their command
+# runs, so `bnet lint` never pays for numpy, OpenCV or pybullet.
+COMMANDS: dict[str, str] = {
+    "compile": "compile",
+    "lint": "lint",
+}
+
+EXIT_INTERNAL_ERROR = 3
+
+
+def build_parser(selected: str | None) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="bnet",
+        description="Compile, check and run behavior-network tasks for service robots.",
+    )
+    parser.add_argument("--version", action="version", version=f"bnet {__version__}")
+    parser.add_argument(
+        "--debug", action="store_true", help="show a traceback for internal errors"
+    )
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, module_name in COMMANDS.items():
+        if selected is not None and name != selected:
+            # A cheap placeholder keeps `bnet --help` complete without importing every command.
+            subparsers.add_parser(name, add_help=False)
+            continue
+        module = importlib.import_module(f"bnet.commands.{module_name}")
+        module.register(subparsers)
+    return parser
+
+
+def _selected_command(argv: Sequence[str]) -> str | None:
+    for arg in argv:
+        if arg in COMMANDS:
+            return arg
+        if not arg.startswith("-"):
+            return None
+    return None
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in argv
+    selected = _selected_command(argv)
+    try:
+        parser = build_parser(selected)
+        args = parser.parse_args(argv)
+        if args.command is None:
+            parser.print_help()
+            return 2
+        if selected is None:
+            # Only the placeholder was registered: rebuild with the real subparser.
+            args = build_parser(args.command).parse_args(argv)
+        return int(args.handler(args))
+    except BnetError as error:
+        print(f"error: {error}" if not error.location() else str(error), file=sys.stderr)
+        return error.exit_code
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except SystemExit as exit_request:
+        return exit_request.code if isinstance(exit_request.code, int) else 2
+    except Exception as bug:  # noqa: BLE001 - the one place a bug becomes a clean report
+        if debug:
+            traceback.print_exc()
+        else:
+            print(
+                f"internal error: {type(bug).__name__}: {bug}\n"
+                "This is a bug in bnet; run again with --debug for the traceback.",
+                file=sys.stderr,
+            )
+        return EXIT_INTERNAL_ERROR

@@ -1,0 +1,1 @@
+"""One module per `bnet` subcommand; each exposes `register(subparsers)`."""

@@ -1,0 +1,1 @@
+"""The .bnet language: grammar, parser and syntax tree. Knows nothing of the compiler."""

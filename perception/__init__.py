@@ -1,0 +1,1 @@
+"""Vision: background model, shape and color posture models, detection and tracking."""

@@ -1,0 +1,1 @@
+"""Executes compiled programs: behavior primitives, fusion, behavior networks, task scheduling."""
