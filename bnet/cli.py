@@ -76,7 +76,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
     except SystemExit as exit_request:
         return exit_request.code if isinstance(exit_request.code, int) else 2
-    except Exception as bug:  # noqa: BLE001 - the one place a bug becomes a clean report
+    except Exception as bug:  # the one place where a bug becomes a clean report
         if debug:
             traceback.print_exc()
         else:
