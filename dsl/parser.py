@@ -1,0 +1,491 @@
+"""Text to syntax tree: the lark LALR parser, its keyword handling, and friendly parse errors.
+
+`parse(text, path)` returns a `syntax.Module` or raises `ParseError`, whose message says
+what was expected in a user's words, never in token names.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterator
+from dataclasses import dataclass
+from functools import cache
+
+from lark import Lark, Token, Transformer, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+from lark.lexer import PatternStr
+from lark.parsers.lalr_analysis import Shift
+
+from bnet.dsl import syntax as s
+
+_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+
+@dataclass
+class ParseError(Exception):
+    """A syntax error: where, what went wrong, and what would have been understood there."""
+
+    message: str
+    span: s.Span
+    hint: str | None = None
+
+    def __str__(self) -> str:
+        return f"{self.span.line}:{self.span.column}: {self.message}"
+
+
+# ---------------------------------------------------------------------------- keywords
+
+
+class _ContextualKeywords:
+    """Lets a keyword be used as a name wherever the grammar cannot take the keyword.
+
+    LALR merges the lookahead sets of states with the same core, so after, say, a property
+    value the lexer may accept both `target` the keyword (a top-level declaration could
+    follow some other use of that state) and a NAME.  Lark then always picks the keyword,
+    and `target t1 (5 m, 2 m)` inside a world fails.  Simulating the parser's reductions on
+    the state stack alone tells whether the keyword can really be shifted; if not and a NAME
+    can, the token is a name.
+    """
+
+    def __init__(self, inner, keyword_types: frozenset[str]) -> None:
+        self._inner = inner
+        self._keyword_types = keyword_types
+
+    def lex(self, lexer_state, parser_state) -> Iterator[Token]:
+        for token in self._inner.lex(lexer_state, parser_state):
+            if token.type in self._keyword_types and not _can_shift(parser_state, token.type):
+                if _can_shift(parser_state, "NAME"):
+                    token = Token.new_borrow_pos("NAME", str(token), token)
+            yield token
+
+
+def _can_shift(parser_state, token_type: str) -> bool:
+    states = parser_state.parse_conf.parse_table.states
+    stack = list(parser_state.state_stack)
+    while True:
+        action = states[stack[-1]].get(token_type)
+        if action is None:
+            return False
+        kind, target = action
+        if kind is Shift:
+            return True
+        rule = target
+        if rule.expansion:
+            del stack[-len(rule.expansion) :]
+        stack.append(states[stack[-1]][rule.origin.name][1])
+
+
+@cache
+def _lark() -> Lark:
+    parser = Lark.open(
+        "bnet.lark",
+        rel_to=__file__,
+        parser="lalr",
+        propagate_positions=True,
+        maybe_placeholders=True,
+    )
+    keyword_types = frozenset(
+        terminal.name
+        for terminal in parser.terminals
+        if isinstance(terminal.pattern, PatternStr) and _IDENTIFIER.match(terminal.pattern.value)
+    )
+    frontend = parser.parser
+    frontend.lexer = _ContextualKeywords(frontend.lexer, keyword_types)
+    return parser
+
+
+def bare_parser() -> Lark:
+    """The grammar alone, for benchmarks that compare against lark's own parse."""
+    return Lark.open("bnet.lark", rel_to=__file__, parser="lalr", maybe_placeholders=True)
+
+
+# ---------------------------------------------------------------------------- tree building
+
+
+def _span(meta) -> s.Span:
+    return s.Span(meta.line, meta.column, meta.end_line, meta.end_column)
+
+
+def _tspan(token: Token) -> s.Span:
+    return s.Span(token.line, token.column, token.end_line, token.end_column)
+
+
+def _name(token: Token) -> s.Name:
+    return s.Name(str(token), _tspan(token))
+
+
+def _string_value(token: Token) -> str:
+    body = str(token)[1:-1]
+    return re.sub(r"\\(.)", lambda match: {"n": "\n", "t": "\t"}.get(match[1], match[1]), body)
+
+
+_QUANTITY = re.compile(r"([0-9.eE+-]+)[ \t]*(.+)")
+
+
+@v_args(meta=True)
+class _Builder(Transformer):
+    """One method per grammar rule; each returns the syntax node for it."""
+
+    # ---- terminals
+    def NAME(self, token: Token) -> Token:
+        return token
+
+    # ---- expressions
+    def qualified(self, meta, names):
+        return s.Ref(tuple(_name(name) for name in names), _span(meta))
+
+    def call(self, meta, children):
+        callee, *args = children
+        return s.Call(callee, tuple(arg for arg in args if arg is not None), _span(meta))
+
+    def arg(self, meta, children):
+        name, value = children
+        return s.Arg(None if name is None else _name(name), value, _span(meta))
+
+    def negate(self, meta, children):
+        _, operand = children
+        return s.Unary("-", operand, _span(meta))
+
+    def not_op(self, meta, children):
+        return s.Unary("not", children[0], _span(meta))
+
+    def _binary_chain(self, meta, children) -> s.Binary:
+        left = children[0]
+        for op, right in zip(children[1::2], children[2::2], strict=True):
+            left = s.Binary(str(op), left, right, _span(meta))
+        return left
+
+    sum = _binary_chain
+    product = _binary_chain
+    comparison = _binary_chain
+
+    def and_expr(self, meta, children):
+        return self._logic("and", meta, children)
+
+    def or_expr(self, meta, children):
+        return self._logic("or", meta, children)
+
+    def _logic(self, op, meta, children):
+        left = children[0]
+        for right in children[1:]:
+            left = s.Binary(op, left, right, _span(meta))
+        return left
+
+    def point(self, meta, children):
+        return s.Point(children[0], children[1], _span(meta))
+
+    def props(self, meta, children):
+        return s.Props(tuple(child for child in children if child is not None), _span(meta))
+
+    def prop(self, meta, children):
+        return s.Prop(_name(children[0]), children[1], _span(meta))
+
+    def list(self, meta, children):
+        return s.ListValue(tuple(child for child in children if child is not None), _span(meta))
+
+    # ---- atoms arrive as tokens; they become nodes here
+    def QUANTITY(self, token: Token) -> s.Quantity:
+        match = _QUANTITY.match(str(token))
+        assert match is not None  # the terminal's own pattern guarantees it
+        return s.Quantity(float(match[1]), match[2], _tspan(token))
+
+    def NUMBER(self, token: Token) -> s.Number:
+        return s.Number(float(token), _tspan(token))
+
+    SIGNED_NUMBER = NUMBER
+
+    def STRING(self, token: Token) -> s.String:
+        return s.String(_string_value(token), _tspan(token))
+
+    def TRUE(self, token: Token) -> s.Bool:
+        return s.Bool(True, _tspan(token))
+
+    def FALSE(self, token: Token) -> s.Bool:
+        return s.Bool(False, _tspan(token))
+
+    # ---- modules and std declarations
+    def start(self, meta, items):
+        return tuple(items)
+
+    def module_name(self, meta, children):
+        (module,) = children
+        return module if isinstance(module, s.String) else _name(module)
+
+    def name_list(self, meta, names):
+        return tuple(_name(name) for name in names)
+
+    def import_module(self, meta, children):
+        module, alias = children
+        return s.ImportModule(module, None if alias is None else _name(alias), _span(meta))
+
+    def import_names(self, meta, children):
+        _, module, names = children
+        return s.ImportNames(module, names, _span(meta))
+
+    def params(self, meta, children):
+        return tuple(child for child in children if child is not None)
+
+    def param(self, meta, children):
+        name, type_name, default = children
+        return s.Param(_name(name), _name(type_name), default, _span(meta))
+
+    def schema_decl(self, meta, children):
+        name, params = children
+        return s.SchemaDecl(_name(name), params or (), _span(meta))
+
+    def sensor_decl(self, meta, children):
+        name, params, result = children
+        return s.SensorDecl(_name(name), params or (), _name(result), _span(meta))
+
+    def predicate_decl(self, meta, children):
+        name, params, body = children
+        return s.PredicateDecl(_name(name), params or (), body, _span(meta))
+
+    def posture_decl(self, meta, children):
+        return s.PostureDecl(children[0], _span(meta))
+
+    def target_decl(self, meta, children):
+        return s.TargetDecl(children[0], _span(meta))
+
+    # ---- behaviors and fusion
+    def behavior_decl(self, meta, children):
+        name, params, call, when = children
+        return s.BehaviorDecl(_name(name), params or (), call, when, _span(meta))
+
+    def fusion_decl(self, meta, children):
+        name, params, *sections = children
+        return s.FusionDecl(_name(name), params or (), tuple(sections), _span(meta))
+
+    def uses(self, meta, items):
+        return s.Uses(tuple(items), _span(meta))
+
+    def weights(self, meta, rows):
+        return s.Weights(tuple(rows), _span(meta))
+
+    def weight_row(self, meta, children):
+        pattern, *weights = children
+        is_default = pattern.type == "DEFAULT"
+        return s.WeightRow(
+            None if is_default else str(pattern), _tspan(pattern), tuple(weights), _span(meta)
+        )
+
+    def goal(self, meta, children):
+        return s.Goal(children[0], _span(meta))
+
+    # ---- networks and tasks
+    def network_decl(self, meta, children):
+        name, params, *items = children
+        return s.NetworkDecl(_name(name), params or (), tuple(items), _span(meta))
+
+    def node_decl(self, meta, children):
+        label, use = children
+        return s.NodeDecl(_name(label), use, _span(meta))
+
+    def chain(self, meta, children):
+        steps = tuple(children[0::2])
+        links = tuple(s.LinkToken(str(link), _tspan(link)) for link in children[1::2])
+        return s.Chain(steps, links, _span(meta))
+
+    def task_decl(self, meta, children):
+        name, title, *items = children
+        return s.TaskDecl(_name(name), title, tuple(items), _span(meta))
+
+    def priority(self, meta, children):
+        return s.PriorityItem(_name(children[0]), _span(meta))
+
+    def idle(self, meta, children):
+        return s.IdleItem(_span(meta))
+
+    # ---- users and rules
+    def user_decl(self, meta, children):
+        name, title, *items = children
+        return s.UserDecl(_name(name), title, tuple(items), _span(meta))
+
+    def clothing(self, meta, children):
+        return s.ClothingItem(children[0], _span(meta))
+
+    def binding(self, meta, children):
+        posture, arrow, task = children
+        link = s.LinkToken(str(arrow), _tspan(arrow))
+        return s.Binding(_name(posture), link, _name(task), _span(meta))
+
+    def interaction_decl(self, meta, children):
+        return s.InteractionDecl(children[0], _span(meta))
+
+    def queue_decl(self, meta, keys):
+        return s.QueueDecl(tuple(_name(key) for key in keys), _span(meta))
+
+    # ---- worlds
+    def world_decl(self, meta, children):
+        name, *elements = children
+        return s.WorldDecl(_name(name), tuple(elements), _span(meta))
+
+    def world_element(self, meta, children):
+        kind, name, at, _to_keyword, to, props = children
+        return s.WorldElement(
+            _name(kind), None if name is None else _name(name), at, to, props, _span(meta)
+        )
+
+    # ---- scenarios
+    def scenario_decl(self, meta, children):
+        name, title, *items = children
+        return s.ScenarioDecl(_name(name), title, tuple(items), _span(meta))
+
+    def scenario_world(self, meta, children):
+        return s.ScenarioWorld(_name(children[0]), _span(meta))
+
+    def scenario_queue(self, meta, keys):
+        return s.ScenarioQueue(tuple(_name(key) for key in keys), _span(meta))
+
+    def scenario_duration(self, meta, children):
+        return s.ScenarioDuration(children[0], _span(meta))
+
+    def cue(self, meta, children):
+        trigger, person, *actions = children
+        return s.Cue(trigger, _name(person), tuple(actions), _span(meta))
+
+    def at_time(self, meta, children):
+        return s.AtTime(children[0], _span(meta))
+
+    def on_event(self, meta, children):
+        task, event, step, _plus, delay = children
+        step_number = None if step is None else s.Number(float(step), _tspan(step))
+        return s.OnEvent(_name(task), _name(event), step_number, delay, _span(meta))
+
+    def action(self, meta, children):
+        verb, obj, *args = children
+        return s.Action(_name(verb), obj, tuple(args), _span(meta))
+
+    def action_arg(self, meta, children):
+        preposition, value = children
+        return s.ActionArg(_name(preposition), value, _span(meta))
+
+    def expect(self, meta, rows):
+        return s.Expect(tuple(rows), _span(meta))
+
+    def expect_request(self, meta, children):
+        user, posture, task, action = children
+        return (_name(user), _name(posture)), _name(task), _name(action)
+
+    def expect_plain(self, meta, children):
+        words = tuple(_name(word) for word in children if word is not None)
+        return words, None, None
+
+    def expect_row(self, meta, children):
+        (words, request, action), arrow, current, *queue = children
+        return s.ExpectRow(
+            words,
+            request,
+            action,
+            s.LinkToken(str(arrow), _tspan(arrow)),
+            _name(current),
+            tuple(_name(task) for task in queue if task is not None),
+            _span(meta),
+        )
+
+
+_BUILDER = _Builder()
+
+# ---------------------------------------------------------------------------- errors
+
+_TOKEN_WORDS = {
+    "NAME": "a name",
+    "QUANTITY": "a number with a unit (like 0.8 m)",
+    "NUMBER": "a number",
+    "SIGNED_NUMBER": "a number",
+    "INT": "a whole number",
+    "STRING": 'a quoted string ("...")',
+    "BAC_PATTERN": "an applicability pattern of 0, 1 and x (like 1x0)",
+    "LINK": "a link arrow (->, => or ==>)",
+    "COMPARE": "a comparison (<, <=, >, >=, ==, !=)",
+    "PLUS": "'+'",
+    "MINUS": "'-'",
+    "MUL_OP": "'*' or '/'",
+    "$END": "the end of the file",
+}
+
+_UNITS = "m, cm, mm, s, ms, min, deg, rad, m/s, deg/s"
+
+
+def _describe(token_type: str, parser: Lark) -> str:
+    if token_type in _TOKEN_WORDS:
+        return _TOKEN_WORDS[token_type]
+    for terminal in parser.terminals:
+        if terminal.name == token_type and isinstance(terminal.pattern, PatternStr):
+            return f"'{terminal.pattern.value}'"
+    return token_type.lower()
+
+
+def _expected_words(expected: set[str], parser: Lark) -> str:
+    words = sorted({_describe(token_type, parser) for token_type in expected})
+    keywords = [word for word in words if word.startswith("'")]
+    others = [word for word in words if not word.startswith("'")]
+    if len(keywords) > 6:
+        keywords = [*keywords[:6], "another keyword"]
+    choices = others + keywords
+    if len(choices) == 1:
+        return choices[0]
+    return ", ".join(choices[:-1]) + " or " + choices[-1]
+
+
+def _found(token: Token) -> str:
+    if token.type == "$END":
+        return "the end of the file"
+    return f"'{token}'"
+
+
+def _token_span(token: Token, text: str) -> s.Span:
+    if token.type == "$END" or token.line is None:
+        lines = text.split("\n")
+        return s.Span(len(lines), len(lines[-1]) + 1, len(lines), len(lines[-1]) + 1)
+    return _tspan(token)
+
+
+def _to_parse_error(error: UnexpectedInput, text: str, parser: Lark) -> ParseError:
+    if isinstance(error, UnexpectedCharacters):
+        character = text[error.pos_in_stream] if error.pos_in_stream < len(text) else ""
+        span = s.Span(error.line, error.column, error.line, error.column + 1)
+        hint = None
+        if character == "'":
+            hint = 'strings use double quotes: "like this"'
+        elif character == ";":
+            hint = "statements need no separator; start each on its own line"
+        return ParseError(f"unexpected character {character!r}", span, hint)
+    if isinstance(error, UnexpectedEOF):
+        span = _token_span(Token("$END", ""), text)
+        expected = _expected_words(set(error.expected), parser)
+        return ParseError(f"the file ends here, but {expected} was expected", span)
+    assert isinstance(error, UnexpectedToken)
+    token = error.token
+    span = _token_span(token, text)
+    expected = set(error.expected) - {"COMMENT"}
+    previous = error.state.value_stack[-1] if error.state and error.state.value_stack else None
+    previous_type = getattr(previous, "type", None)
+    if token.type == "NAME" and previous_type in ("NUMBER", "SIGNED_NUMBER"):
+        return ParseError(
+            f"unknown unit '{token}'",
+            span,
+            f"units are {_UNITS}; write the unit after the number, like 0.8 m",
+        )
+    if previous_type == "SIGNED_NUMBER" and token.type == "SIGNED_NUMBER":
+        return ParseError(
+            f"expected ',' between weights, found {_found(token)}",
+            span,
+            "write a row's weights separated by commas, like 1x0: 0.5, 0.5, 0",
+        )
+    message = f"expected {_expected_words(expected, parser)}, found {_found(token)}"
+    hint = None
+    if token.type == "NAME" and "LINK" in expected:
+        hint = "steps of a network are joined by ->, => or ==>"
+    return ParseError(message, span, hint)
+
+
+def parse(text: str, path: str = "<input>") -> s.Module:
+    """Parse .bnet source text.  Raises ParseError at the first syntax error."""
+    parser = _lark()
+    try:
+        tree = parser.parse(text)
+    except UnexpectedInput as error:
+        raise _to_parse_error(error, text, parser) from None
+    items = _BUILDER.transform(tree)
+    return s.Module(path=path, source=text, items=items)
