@@ -1,0 +1,307 @@
+"""Scripted people: per-person cues of actions, fired at a sim time or on a robot event.
+
+A `Scenario` is a list of `Cue`s.  A cue names a person, a trigger (`At(time)` or
+`On(event, delay)`) and a sequence of actions.  A person plays the cues that have fired one at
+a time, in the order they fired.  The runtime reports robot events through
+`Simulation.notify(event)`, e.g. ``("task_started", "T1")`` or ``("step_achieved", "T3", 2)``;
+an `On` trigger fires on the first event equal to its own.
+
+The executor moves people and writes what happened to the ground-truth recorder; the robot's
+decision path never sees any of it.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from .errors import ScenarioError
+from .people import WALK_SPEED, Person, Posture
+from .specs import Point, WorldSpec
+
+Event = tuple[object, ...]
+
+
+@dataclass(frozen=True)
+class At:
+    """Fire at sim time `time` (seconds)."""
+
+    time: float
+
+
+@dataclass(frozen=True)
+class On:
+    """Fire `delay` seconds after the robot reports `event`."""
+
+    event: Event
+    delay: float = 0.0
+
+
+Trigger = At | On
+
+
+@dataclass(frozen=True)
+class WalkTo:
+    """Walk through `points` at `speed` m/s."""
+
+    points: tuple[Point, ...]
+    speed: float = WALK_SPEED
+
+
+@dataclass(frozen=True)
+class Approach:
+    """Walk toward the robot until `distance` metres from it, then face it."""
+
+    distance: float = 1.2
+    speed: float = WALK_SPEED
+    timeout: float = 60.0
+
+
+@dataclass(frozen=True)
+class FaceRobot:
+    """Turn on the spot to face the robot."""
+
+
+@dataclass(frozen=True)
+class ShowPosture:
+    """Hold `posture` for `duration` seconds, then stand (None: hold until the next action)."""
+
+    posture: Posture
+    duration: float | None = None
+
+
+@dataclass(frozen=True)
+class Stand:
+    """Stand upright."""
+
+
+@dataclass(frozen=True)
+class Wait:
+    """Do nothing for `duration` seconds."""
+
+    duration: float
+
+
+@dataclass(frozen=True)
+class Leave:
+    """Walk to `exit` (default: the world's nearest exit, else the start) and disappear."""
+
+    exit: Point | None = None
+    speed: float = WALK_SPEED
+
+
+@dataclass(frozen=True)
+class Appear:
+    """Step into the scene at `position` (default: where the person last was)."""
+
+    position: Point | None = None
+    yaw: float | None = None
+
+
+Action = WalkTo | Approach | FaceRobot | ShowPosture | Stand | Wait | Leave | Appear
+
+
+@dataclass(frozen=True)
+class Cue:
+    person: str
+    trigger: Trigger
+    actions: tuple[Action, ...]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    cues: tuple[Cue, ...] = ()
+    name: str = "scenario"
+
+
+def validate_scenario(scenario: Scenario, world: WorldSpec) -> None:
+    """Raise a `ScenarioError` listing every problem, or return quietly."""
+    problems: list[str] = []
+    people = [person.name for person in world.people]
+    for index, cue in enumerate(scenario.cues):
+        what = f"scenario {scenario.name!r} cue {index} ({cue.person!r})"
+        if cue.person not in people:
+            close = difflib.get_close_matches(cue.person, people, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            problems.append(f"{what}: names unknown person {cue.person!r}{hint} (the world "
+                            f"{world.name!r} has {', '.join(people) or 'nobody'})")
+        trigger = cue.trigger
+        if isinstance(trigger, At) and not trigger.time >= 0:
+            problems.append(f"{what}: trigger time must be >= 0, got {trigger.time}")
+        elif isinstance(trigger, On) and (not trigger.event or trigger.delay < 0):
+            problems.append(f"{what}: an event trigger needs an event and a delay >= 0")
+        elif not isinstance(trigger, At | On):
+            problems.append(f"{what}: trigger must be At(...) or On(...), got {trigger!r}")
+        for action in cue.actions:
+            if isinstance(action, Wait) and not action.duration >= 0:
+                problems.append(f"{what}: Wait needs a duration >= 0")
+            elif isinstance(action, ShowPosture) and (
+                    not isinstance(action.posture, Posture)
+                    or (action.duration is not None and not action.duration >= 0)):
+                problems.append(f"{what}: ShowPosture needs a Posture and a duration >= 0")
+            elif isinstance(action, WalkTo | Approach | Leave) and not action.speed > 0:
+                problems.append(f"{what}: walking speed must be positive")
+            elif isinstance(action, Approach) and not action.distance > 0:
+                problems.append(f"{what}: Approach distance must be positive")
+            elif not isinstance(action, Action):
+                problems.append(f"{what}: unknown action {action!r}")
+    if problems:
+        raise ScenarioError(problems)
+
+
+@dataclass
+class _Playing:
+    cue_index: int
+    actions: list[Action]
+    started: float = math.nan
+    deadline: float = math.inf
+
+
+@dataclass
+class _PersonQueue:
+    cues: list[int] = field(default_factory=list)
+    playing: _Playing | None = None
+
+
+Record = Callable[[dict[str, object]], None]
+
+
+class ScenarioRunner:
+    """Fires cues and plays actions; `update` is called by the World at the people rate."""
+
+    def __init__(self, scenario: Scenario, world: WorldSpec, people: dict[str, Person],
+                 robot_xy: Callable[[], tuple[float, float]], record: Record) -> None:
+        validate_scenario(scenario, world)
+        self.scenario = scenario
+        self.world = world
+        self.people = people
+        self.robot_xy = robot_xy
+        self.record = record
+        self._fired = [False] * len(scenario.cues)
+        self._due: dict[int, float] = {}
+        self._queues = {name: _PersonQueue() for name in people}
+        self.events: list[tuple[float, Event]] = []
+        self.finished_cues: list[int] = []
+
+    def notify(self, event: Event, now: float) -> None:
+        event = tuple(event)
+        self.events.append((now, event))
+        self.record({"t": now, "kind": "robot_event", "event": list(event)})
+        for index, cue in enumerate(self.scenario.cues):
+            if (isinstance(cue.trigger, On) and not self._fired[index]
+                    and index not in self._due and tuple(cue.trigger.event) == event):
+                self._due[index] = now + cue.trigger.delay
+
+    def update(self, now: float) -> None:
+        for index, cue in enumerate(self.scenario.cues):
+            if self._fired[index]:
+                continue
+            due = cue.trigger.time if isinstance(cue.trigger, At) else self._due.get(index)
+            if due is not None and now >= due - 1e-9:
+                self._fired[index] = True
+                self._queues[cue.person].cues.append(index)
+                self.record({"t": now, "kind": "cue_fired", "person": cue.person, "cue": index,
+                             "trigger": _describe(cue.trigger)})
+        for name, queue in self._queues.items():
+            self._play(self.people[name], queue, now)
+
+    def _play(self, person: Person, queue: _PersonQueue, now: float) -> None:
+        for _ in range(16):  # instantaneous actions chain within one update
+            if queue.playing is None:
+                if not queue.cues:
+                    person.activity = "idle"
+                    return
+                index = queue.cues.pop(0)
+                queue.playing = _Playing(index, list(self.scenario.cues[index].actions))
+            playing = queue.playing
+            if not playing.actions:
+                self.record({"t": now, "kind": "cue_done", "person": person.spec.name,
+                             "cue": playing.cue_index})
+                self.finished_cues.append(playing.cue_index)
+                queue.playing = None
+                continue
+            action = playing.actions[0]
+            if math.isnan(playing.started):
+                playing.started = now
+                self._start(person, action, playing, now)
+                self.record({"t": now, "kind": "action_started", "person": person.spec.name,
+                             "cue": playing.cue_index, "action": _describe(action)})
+            if not self._done(person, action, playing, now):
+                return
+            self._finish(person, action)
+            self.record({"t": now, "kind": "action_done", "person": person.spec.name,
+                         "cue": playing.cue_index, "action": type(action).__name__})
+            playing.actions.pop(0)
+            playing.started = math.nan
+            playing.deadline = math.inf
+
+    def _face_robot_yaw(self, person: Person) -> float:
+        rx, ry = self.robot_xy()
+        return math.atan2(ry - person.y, rx - person.x)
+
+    def _start(self, person: Person, action: Action, playing: _Playing, now: float) -> None:
+        person.activity = type(action).__name__
+        if isinstance(action, WalkTo):
+            person.walk(list(action.points), action.speed)
+        elif isinstance(action, Approach):
+            playing.deadline = now + action.timeout
+            self._steer_approach(person, action)
+        elif isinstance(action, FaceRobot):
+            person.face(self._face_robot_yaw(person))
+        elif isinstance(action, ShowPosture):
+            person.stop()
+            person.set_posture(action.posture)
+            person.activity = f"showing {action.posture.value}"
+            if action.duration is not None:
+                playing.deadline = now + action.duration
+        elif isinstance(action, Stand):
+            person.set_posture(Posture.STANDING)
+        elif isinstance(action, Wait):
+            playing.deadline = now + action.duration
+        elif isinstance(action, Leave):
+            person.walk([action.exit or self._nearest_exit(person)], action.speed)
+        elif isinstance(action, Appear):
+            x, y = action.position or (person.x, person.y)
+            person.teleport(x, y, person.yaw if action.yaw is None else action.yaw)
+            person.set_present(True)
+
+    def _steer_approach(self, person: Person, action: Approach) -> float:
+        rx, ry = self.robot_xy()
+        dx, dy = person.x - rx, person.y - ry
+        distance = math.hypot(dx, dy)
+        if distance > action.distance + 0.02:
+            scale = action.distance / max(distance, 1e-9)
+            person.walk([(rx + dx * scale, ry + dy * scale)], action.speed)
+        else:
+            person.face(self._face_robot_yaw(person))
+        return distance
+
+    def _done(self, person: Person, action: Action, playing: _Playing, now: float) -> bool:
+        if isinstance(action, WalkTo | Leave | FaceRobot):
+            return not person.moving
+        if isinstance(action, Approach):
+            if now >= playing.deadline:
+                return True
+            distance = self._steer_approach(person, action)
+            return distance <= action.distance + 0.05 and not person.moving
+        if isinstance(action, ShowPosture | Wait):
+            return now >= playing.deadline - 1e-9
+        return True
+
+    def _finish(self, person: Person, action: Action) -> None:
+        if isinstance(action, ShowPosture) and action.duration is not None:
+            person.set_posture(Posture.STANDING)
+        elif isinstance(action, Leave):
+            person.set_present(False)
+
+    def _nearest_exit(self, person: Person) -> Point:
+        exits = self.world.exits or (person.spec.start,)
+        return min(exits, key=lambda p: math.hypot(p[0] - person.x, p[1] - person.y))
+
+
+def _describe(item: object) -> str:
+    if isinstance(item, ShowPosture):
+        return f"ShowPosture({item.posture.value}, {item.duration})"
+    return repr(item)

@@ -1,0 +1,88 @@
+"""Build a `WorldSpec`'s static geometry, targets and carry objects into a physics client.
+
+The same function builds the main simulation and the renderer process's mirror, so both get
+identical bodies in identical order.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from pybullet_utils.bullet_client import BulletClient
+
+from .colors import rgba
+from .specs import WorldSpec
+
+FLOOR_THICKNESS = 0.05
+
+
+@dataclass
+class Scene:
+    """Body ids of what `build_scene` created."""
+
+    floor: int
+    static: list[int] = field(default_factory=list)
+    targets: dict[str, int] = field(default_factory=dict)
+    objects: dict[str, int] = field(default_factory=dict)
+
+
+def box_body(client: BulletClient, center: tuple[float, float, float],
+             half_extents: tuple[float, float, float], color: object, *, yaw: float = 0.0,
+             mass: float = 0.0, collide: bool = True) -> int:
+    """One box body (static when `mass` is 0)."""
+    visual = client.createVisualShape(client.GEOM_BOX, halfExtents=half_extents,
+                                      rgbaColor=rgba(color))  # type: ignore[arg-type]
+    collision = (client.createCollisionShape(client.GEOM_BOX, halfExtents=half_extents)
+                 if collide else -1)
+    return client.createMultiBody(mass, collision, visual, basePosition=center,
+                                  baseOrientation=client.getQuaternionFromEuler((0, 0, yaw)))
+
+
+def cylinder_body(client: BulletClient, center: tuple[float, float, float], radius: float,
+                  height: float, color: object) -> int:
+    visual = client.createVisualShape(client.GEOM_CYLINDER, radius=radius, length=height,
+                                      rgbaColor=rgba(color))  # type: ignore[arg-type]
+    collision = client.createCollisionShape(client.GEOM_CYLINDER, radius=radius, height=height)
+    return client.createMultiBody(0.0, collision, visual, basePosition=center)
+
+
+def build_scene(client: BulletClient, spec: WorldSpec) -> Scene:
+    """Create floor, walls, boxes, cylinders, target posts and carry objects; return their ids.
+    The spec must already have passed `validate_world`."""
+    xmin, ymin, xmax, ymax = spec.bounds
+    cx, cy = (xmin + xmax) / 2, (ymin + ymax) / 2
+    half = ((xmax - xmin) / 2 + 1.0, (ymax - ymin) / 2 + 1.0, FLOOR_THICKNESS / 2)
+    floor = box_body(client, (cx, cy, -FLOOR_THICKNESS / 2), half, spec.floor_color)
+    client.changeDynamics(floor, -1, lateralFriction=1.0)
+    scene = Scene(floor=floor)
+    for wall in spec.walls:
+        (x0, y0), (x1, y1) = wall.start, wall.end
+        length = math.hypot(x1 - x0, y1 - y0)
+        yaw = math.atan2(y1 - y0, x1 - x0)
+        scene.static.append(box_body(
+            client, ((x0 + x1) / 2, (y0 + y1) / 2, wall.height / 2),
+            (length / 2 + wall.thickness / 2, wall.thickness / 2, wall.height / 2),
+            wall.color, yaw=yaw))
+    for box in spec.boxes:
+        sx, sy, sz = box.size
+        scene.static.append(box_body(client, (box.center[0], box.center[1], sz / 2),
+                                     (sx / 2, sy / 2, sz / 2), box.color, yaw=box.yaw))
+    for cyl in spec.cylinders:
+        scene.static.append(cylinder_body(client, (cyl.center[0], cyl.center[1],
+                                                   cyl.height / 2), cyl.radius, cyl.height,
+                                          cyl.color))
+    for target in spec.targets:
+        # A square post: four faces are cheaper to render than a tessellated cylinder and
+        # look the same to a color detector.
+        r = target.radius
+        scene.targets[target.name] = box_body(
+            client, (target.position[0], target.position[1], target.height / 2),
+            (r, r, target.height / 2), target.color)
+    for obj in spec.objects:
+        h = obj.size / 2
+        body = box_body(client, (obj.position[0], obj.position[1], h + 0.001), (h, h, h),
+                        obj.color, mass=obj.mass)
+        client.changeDynamics(body, -1, lateralFriction=0.8)
+        scene.objects[obj.name] = body
+    return scene

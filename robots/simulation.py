@@ -1,0 +1,374 @@
+"""The simulated world: it owns the physics client's time step and every rate.
+
+`Simulation` steps physics at `RobotConfig.physics_hz`, moves people and plays the scenario at
+`people_hz`, and samples each sensor at its own rate.  The runtime gets `Simulation.robot`, a
+`RobotHandle` offering commands and the latest sensor readings only; evaluation gets
+`Simulation.truth`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pybullet
+from pybullet_utils.bullet_client import BulletClient
+
+from bnet.errors import BnetError
+
+from .noise import generator
+from .people import HIDDEN_AT, Posture
+from .pioneer import PoseEstimator, WheelOdometry
+from .readings import (
+    CameraFrame,
+    CameraIntrinsics,
+    GripperState,
+    LaserScan,
+    Odometry,
+    PoseEstimate,
+    PtzState,
+    SonarReadings,
+)
+from .render import (
+    Bodies,
+    InlineRenderer,
+    ProcessRenderer,
+    Renderer,
+    RenderRequest,
+    build_bodies,
+    snapshot,
+)
+from .scenario import Event, Scenario, ScenarioRunner, validate_scenario
+from .sensors import (
+    Gripper,
+    Laser,
+    PtzHead,
+    SonarRings,
+    camera_matrices,
+    camera_pose,
+    intrinsics_for,
+)
+from .specs import RobotConfig, WorldSpec, validate_world
+from .truth import GroundTruth
+
+
+class _Rate:
+    """Fires on the physics steps where floor(step * hz / physics_hz) increases."""
+
+    def __init__(self, hz: float, physics_hz: float) -> None:
+        self.ratio = hz / physics_hz
+
+    def due(self, step: int) -> bool:
+        return math.floor(step * self.ratio + 1e-9) > math.floor((step - 1) * self.ratio + 1e-9)
+
+
+@dataclass
+class _Exposure:
+    deliver_at: int
+    stamp: float
+    pan: float
+    tilt: float
+    height: float
+    intrinsics: CameraIntrinsics
+
+
+class RobotHandle:
+    """What the robot's controller may touch: commands and the latest readings.
+
+    Readings are None until the sensor first fires.  Nothing here exposes ground truth.
+    """
+
+    def __init__(self, sim: Simulation) -> None:
+        self._sim = sim
+
+    @property
+    def time(self) -> float:
+        """Simulation time in seconds."""
+        return self._sim.time
+
+    def set_velocity(self, forward_m_s: float, turn_rad_s: float) -> None:
+        """Forward speed (m/s) and turn rate (rad/s, positive = counter-clockwise)."""
+        self._sim._bodies.robot.set_velocity(forward_m_s, turn_rad_s)
+
+    def stop(self) -> None:
+        self.set_velocity(0.0, 0.0)
+
+    def point_camera(self, pan: float, tilt: float) -> None:
+        """Move the PTZ head toward `pan`, `tilt` (rad) at its speed limits."""
+        self._sim._ptz.point(pan, tilt)
+
+    def zoom_camera(self, hfov: float) -> None:
+        """Change the horizontal field of view (rad) at the zoom speed limit."""
+        self._sim._ptz.zoom(hfov)
+
+    def ptz(self) -> PtzState:
+        return self._sim._ptz.state()
+
+    def pick_up(self) -> bool:
+        """Close the gripper; an object within reach is held once it has closed."""
+        return self._sim._gripper.request("pick_up", self._sim.time)
+
+    def drop(self) -> bool:
+        """Open the gripper, releasing what it holds."""
+        return self._sim._gripper.request("drop", self._sim.time)
+
+    def laser(self) -> LaserScan | None:
+        return self._sim._laser.latest
+
+    def sonar(self) -> SonarReadings | None:
+        return self._sim._sonar.latest
+
+    def camera(self) -> CameraFrame | None:
+        return self._sim._frame
+
+    def camera_intrinsics(self) -> CameraIntrinsics:
+        """Intrinsics at the current zoom."""
+        return self._sim._intrinsics()
+
+    def odometry(self) -> Odometry:
+        return self._sim._odometry.latest
+
+    def pose_estimate(self) -> PoseEstimate | None:
+        return self._sim._pose.latest
+
+    def gripper(self) -> GripperState:
+        return self._sim._gripper_state
+
+    def notify(self, event: Event) -> None:
+        """Report a robot event (forwarded to the scenario)."""
+        self._sim.notify(event)
+
+
+class Simulation:
+    """A world built from a `WorldSpec`, a Pioneer 3DX, people and an optional scenario.
+
+    `client` injects a physics client (a fresh DIRECT one by default; `gui=True` opens the
+    pybullet GUI instead).  `reset(seed=...)` rebuilds everything; one seed fixes every noise
+    source.  With `config.async_render` the camera is rendered in a second process.
+    """
+
+    def __init__(self, world: WorldSpec, config: RobotConfig | None = None, *,
+                 scenario: Scenario | None = None, seed: int = 0,
+                 client: BulletClient | None = None, gui: bool = False,
+                 truth_path: str | Path | None = None, truth_hz: float = 10.0) -> None:
+        self.world = world
+        self.config = config or RobotConfig()
+        validate_world(world)
+        self.config.validate()
+        self.scenario = scenario or Scenario()
+        validate_scenario(self.scenario, world)
+        if client is None:
+            mode = pybullet.GUI if gui else pybullet.DIRECT
+            try:
+                client = BulletClient(connection_mode=mode)
+            except pybullet.error as error:
+                raise BnetError(f"cannot open a pybullet {'GUI' if gui else 'DIRECT'} "
+                                f"client: {error}",
+                                hint="use gui=False without a display") from None
+        self.client = client
+        self._truth_path = truth_path
+        self._truth_rate = _Rate(truth_hz, self.config.physics_hz)
+        self._renderer: Renderer | None = None
+        self.truth: GroundTruth
+        self.robot = RobotHandle(self)
+        self.reset(seed=seed)
+
+    # ------------------------------------------------------------------ lifecycle
+
+    def reset(self, seed: int | None = None) -> None:
+        """Rebuild the world at time 0.  A new `seed` reseeds every noise source."""
+        if seed is not None:
+            self.seed = seed
+        cfg = self.config
+        c = self.client
+        if hasattr(self, "truth"):
+            self.truth.close()
+        c.resetSimulation()
+        c.setGravity(0, 0, -9.81)
+        c.setTimeStep(1.0 / cfg.physics_hz)
+        # 50 solver iterations: with the default 10 the two wheel motors track their targets
+        # unevenly and a straight drive curves by ~1.5 deg/m.
+        c.setPhysicsEngineParameter(numSolverIterations=50)
+        self.dt = 1.0 / cfg.physics_hz
+        self.steps = 0
+        self._bodies: Bodies = build_bodies(c, self.world, cfg.drive)
+        robot = self._bodies.robot
+        noise = cfg.noise
+        self._laser = Laser(c, robot, cfg.laser_max_range, noise.laser_range,
+                            generator(self.seed, "laser"))
+        self._sonar = SonarRings(c, robot, cfg.sonar_max_range, noise.sonar_range,
+                                 generator(self.seed, "sonar"))
+        self._odometry = WheelOdometry(robot, noise, generator(self.seed, "odometry"))
+        self._pose = PoseEstimator(robot, noise, generator(self.seed, "pose"))
+        self._camera_rng = generator(self.seed, "camera")
+        self._ptz = PtzHead(math.radians(cfg.camera_hfov_deg))
+        self._gripper = Gripper(c, robot, cfg.gripper_reach, cfg.gripper_time)
+        self._gripper_state = self._gripper.state(0.0)
+        self._holders: dict[str, str | None] = {}
+        for obj in self.world.objects:
+            self._holders[obj.name] = obj.held_by
+            if obj.held_by is not None:
+                self._bodies.people[obj.held_by].holding = obj.name
+        self._frame: CameraFrame | None = None
+        self._exposures: list[_Exposure] = []
+        self._rates = {name: _Rate(getattr(cfg, f"{name}_hz"), cfg.physics_hz)
+                       for name in ("laser", "sonar", "camera", "odometry", "pose", "people")}
+        self._latency_steps = round(cfg.camera_latency * cfg.physics_hz)
+        self.truth = GroundTruth(self, self._truth_path)
+        self._runner = ScenarioRunner(self.scenario, self.world, self._bodies.people,
+                                      self._robot_xy, self.truth.record)
+        if cfg.camera_enabled:
+            if self._renderer is None:
+                self._renderer = (ProcessRenderer(self.world, cfg.drive) if cfg.async_render
+                                  else InlineRenderer(c))
+            else:
+                self._renderer.rebuild(self.world, cfg.drive)
+        self._place_held_objects()
+        self._sample_sensors()
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        self.truth.close()
+
+    def __enter__(self) -> Simulation:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ time
+
+    @property
+    def time(self) -> float:
+        return self.steps * self.dt
+
+    def notify(self, event: Event) -> None:
+        """The runtime reports a robot event, e.g. ``("task_completed", "T1")``."""
+        self._runner.notify(tuple(event), self.time)
+
+    def advance(self, seconds: float) -> None:
+        """Step physics for `seconds` of simulated time (rounded to whole steps)."""
+        for _ in range(max(0, round(seconds * self.config.physics_hz))):
+            self.step()
+
+    def step(self) -> None:
+        """One physics step, then whatever people, scenario and sensors are due."""
+        robot = self._bodies.robot
+        robot.apply_drive(self.dt)
+        self.client.stepSimulation()
+        self.steps += 1
+        self._ptz.update(self.dt)
+        rates = self._rates
+        if rates["people"].due(self.steps):
+            now = self.time
+            self._runner.update(now)
+            people_dt = 1.0 / self.config.people_hz
+            for person in self._bodies.people.values():
+                person.update(people_dt)
+        self._place_held_objects()
+        self._update_gripper()
+        self._sample_sensors()
+        if self._truth_rate.due(self.steps):
+            self.truth.snapshot(self.time)
+
+    def _sample_sensors(self) -> None:
+        step, now, rates = self.steps, self.time, self._rates
+        if step == 0 or rates["odometry"].due(step):
+            self._odometry.update(now)
+        if step == 0 or rates["pose"].due(step):
+            self._pose.update(now)
+        if step == 0 or rates["laser"].due(step):
+            self._laser.scan(now)
+        if step == 0 or rates["sonar"].due(step):
+            self._sonar.ping(now)
+        if self._renderer is None:
+            return
+        if step == 0 or rates["camera"].due(step):
+            self._expose(now)
+        while self._exposures and self._exposures[0].deliver_at <= step:
+            self._deliver(self._exposures.pop(0))
+
+    # ------------------------------------------------------------------ camera
+
+    def _intrinsics(self) -> CameraIntrinsics:
+        return intrinsics_for(self.config.camera_width, self.config.camera_height,
+                              self._ptz.hfov)
+
+    def _camera_pose(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return camera_pose(self.client, self._bodies.robot, self._ptz.pan, self._ptz.tilt)
+
+    def _expose(self, now: float) -> None:
+        assert self._renderer is not None
+        eye, forward, up = self._camera_pose()
+        intrinsics = self._intrinsics()
+        view, projection = camera_matrices(self.client, eye, forward, up, intrinsics)
+        poses, wheels = snapshot(self.client, self._bodies)
+        self._renderer.submit(RenderRequest(intrinsics.width, intrinsics.height, view,
+                                            projection, poses, wheels))
+        self._exposures.append(_Exposure(self.steps + self._latency_steps, now, self._ptz.pan,
+                                         self._ptz.tilt, float(eye[2]), intrinsics))
+
+    def _deliver(self, exposure: _Exposure) -> None:
+        assert self._renderer is not None
+        rgb = self._renderer.collect()
+        sigma = self.config.noise.camera_pixel
+        if sigma > 0:
+            noisy = rgb.astype(np.float32) + self._camera_rng.normal(0.0, sigma, rgb.shape)
+            rgb = np.clip(noisy, 0, 255).astype(np.uint8)
+        rgb.setflags(write=False)
+        self._frame = CameraFrame(exposure.stamp, rgb, exposure.intrinsics, exposure.pan,
+                                  exposure.tilt, exposure.height)
+
+    # ------------------------------------------------------------------ gripper, objects
+
+    def _robot_xy(self) -> tuple[float, float]:
+        pose = self._bodies.robot.true_pose()
+        return pose.x, pose.y
+
+    def _update_gripper(self) -> None:
+        now = self.time
+        action = self._gripper.due(now)
+        if action == "pick_up" and self._gripper.held is None:
+            free = {name: body for name, body in self._bodies.scene.objects.items()
+                    if self._holders.get(name) != "robot"}
+            name = self._gripper.candidate(free)
+            if name is None:
+                self._gripper.closed = True
+            else:
+                holder = self._holders.get(name)
+                if holder is not None:
+                    self._bodies.people[holder].holding = None
+                spec = next(obj for obj in self.world.objects if obj.name == name)
+                self._gripper.attach(name, self._bodies.scene.objects[name], spec.size)
+                self._holders[name] = "robot"
+                self.truth.record({"t": now, "kind": "picked_up", "object": name,
+                                   "from": holder})
+        elif action == "pick_up":
+            self._gripper.closed = True
+        elif action == "drop":
+            name = self._gripper.release()
+            if name is not None:
+                self._holders[name] = None
+                self.truth.record({"t": now, "kind": "dropped", "object": name})
+        self._gripper_state = self._gripper.state(now)
+
+    def _place_held_objects(self) -> None:
+        """Objects a person holds follow the hands (kinematically, every physics step)."""
+        for person in self._bodies.people.values():
+            if person.holding is None:
+                continue
+            body = self._bodies.scene.objects[person.holding]
+            if not person.present:
+                position: tuple[float, ...] = (HIDDEN_AT[0] - 5.0, HIDDEN_AT[1], HIDDEN_AT[2])
+                orientation: tuple[float, ...] = (0.0, 0.0, 0.0, 1.0)
+            elif person.posture is Posture.KNEELING_WITH_OBJECT:
+                position, orientation = person.held_object_pose()
+            else:
+                position = person.to_world((0.0, -0.335, 0.80))
+                orientation = self.client.getQuaternionFromEuler((0.0, 0.0, person.yaw))
+            self.client.resetBasePositionAndOrientation(body, position, orientation)
+            self.client.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0))

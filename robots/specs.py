@@ -1,0 +1,371 @@
+"""Plain dataclass specs of a world and of the robot's configuration, with validation.
+
+These are what the lead maps the compiled language IR onto: a `WorldSpec` (walls, boxes,
+cylinders, visit targets, objects to carry, people, the robot's start pose) and a
+`RobotConfig` (sensor rates, noise levels, drive limits).  Nothing here touches pybullet.
+`validate_world` collects every problem and raises one `WorldError` listing them all.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from .colors import ColorError, parse_color
+from .errors import WorldError
+
+Color = str | tuple[float, float, float]
+Point = tuple[float, float]
+
+# Footprint radius of the Pioneer 3DX (half its 45 x 38 cm diagonal) used for overlap checks.
+ROBOT_RADIUS = 0.30
+# Footprint radius of a standing person, for overlap checks.
+PERSON_RADIUS = 0.25
+
+
+@dataclass(frozen=True)
+class Wall:
+    """A straight wall segment from `start` to `end` (metres, floor plane)."""
+
+    start: Point
+    end: Point
+    thickness: float = 0.1
+    height: float = 2.5
+    color: Color = "wall"
+
+
+@dataclass(frozen=True)
+class Box:
+    """A box obstacle (desk, cabinet) standing on the floor; `size` is full x, y, z extent."""
+
+    center: Point
+    size: tuple[float, float, float]
+    yaw: float = 0.0
+    color: Color = "wood"
+    name: str = ""
+
+
+@dataclass(frozen=True)
+class Cylinder:
+    """A vertical cylinder obstacle (pillar, bin, chair stem) standing on the floor."""
+
+    center: Point
+    radius: float
+    height: float
+    color: Color = "gray"
+    name: str = ""
+
+
+@dataclass(frozen=True)
+class Target:
+    """A visit target: a tall colored post the camera can see and the laser can range."""
+
+    name: str
+    position: Point
+    color: Color
+    height: float = 1.6
+    radius: float = 0.08
+
+
+@dataclass(frozen=True)
+class CarryObject:
+    """An object the gripper can carry.  `held_by` names a person who holds it at start."""
+
+    name: str
+    position: Point
+    color: Color
+    size: float = 0.08
+    mass: float = 0.15
+    held_by: str | None = None
+
+
+@dataclass(frozen=True)
+class Clothing:
+    """The five color regions the posture detector models, top to bottom (paper, sec. V)."""
+
+    hair: Color = "hair_brown"
+    skin: Color = "skin_light"
+    shirt: Color = "red"
+    trousers: Color = "denim"
+    shoes: Color = "black"
+
+
+@dataclass(frozen=True)
+class PersonSpec:
+    """A person in the world.  `known` is ground truth only: a user or an unknown passer-by."""
+
+    name: str
+    clothing: Clothing
+    start: Point
+    yaw: float = 0.0
+    height: float = 1.75
+    known: bool = True
+    present: bool = True
+
+
+@dataclass(frozen=True)
+class Pose2D:
+    """A pose on the floor: metres and radians (counter-clockwise from +x)."""
+
+    x: float
+    y: float
+    yaw: float = 0.0
+
+
+@dataclass(frozen=True)
+class WorldSpec:
+    """Everything needed to build a world; `bounds` is (xmin, ymin, xmax, ymax)."""
+
+    name: str
+    bounds: tuple[float, float, float, float]
+    robot_start: Pose2D
+    walls: tuple[Wall, ...] = ()
+    boxes: tuple[Box, ...] = ()
+    cylinders: tuple[Cylinder, ...] = ()
+    targets: tuple[Target, ...] = ()
+    objects: tuple[CarryObject, ...] = ()
+    people: tuple[PersonSpec, ...] = ()
+    exits: tuple[Point, ...] = ()
+    floor_color: Color = "floor"
+
+    def target(self, name: str) -> Target:
+        for target in self.targets:
+            if target.name == name:
+                return target
+        raise WorldError(f"world {self.name!r} has no target named {name!r}")
+
+    def person(self, name: str) -> PersonSpec:
+        for person in self.people:
+            if person.name == name:
+                return person
+        raise WorldError(f"world {self.name!r} has no person named {name!r}")
+
+
+@dataclass(frozen=True)
+class DriveLimits:
+    """Pioneer 3DX drive limits.  Speeds from the P3DX data sheet (1.2 m/s, 300 deg/s);
+    accelerations are ARIA-like defaults, deliberately gentle for indoor service work."""
+
+    max_speed: float = 1.2
+    max_turn_rate: float = math.radians(300.0)
+    accel: float = 0.5
+    decel: float = 0.8
+    turn_accel: float = math.radians(200.0)
+    wheel_max_torque: float = 6.0
+
+
+@dataclass(frozen=True)
+class NoiseConfig:
+    """Standard deviations of every noise source (all zero gives a noise-free robot)."""
+
+    laser_range: float = 0.01
+    sonar_range: float = 0.03
+    odometry_per_meter: float = 0.02
+    pose_xy: float = 0.05
+    pose_yaw: float = math.radians(2.0)
+    camera_pixel: float = 0.0
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    """Sensor rates (Hz), camera settings and noise of the simulated Pioneer 3DX."""
+
+    physics_hz: float = 240.0
+    laser_hz: float = 10.0
+    sonar_hz: float = 10.0
+    camera_hz: float = 10.0
+    odometry_hz: float = 10.0
+    pose_hz: float = 5.0
+    people_hz: float = 60.0
+    camera_width: int = 320
+    camera_height: int = 240
+    camera_hfov_deg: float = 48.0
+    camera_enabled: bool = True
+    camera_latency: float = 0.05
+    async_render: bool = False
+    laser_max_range: float = 8.0
+    sonar_max_range: float = 5.0
+    gripper_reach: float = 0.4
+    gripper_time: float = 0.5
+    drive: DriveLimits = field(default_factory=DriveLimits)
+    noise: NoiseConfig = field(default_factory=NoiseConfig)
+
+    def validate(self) -> None:
+        problems: list[str] = []
+        for name in ("physics_hz", "laser_hz", "sonar_hz", "camera_hz", "odometry_hz",
+                     "pose_hz", "people_hz"):
+            if getattr(self, name) <= 0:
+                problems.append(f"robot config: {name} must be positive")
+        for name in ("laser_hz", "sonar_hz", "camera_hz", "odometry_hz", "pose_hz", "people_hz"):
+            if getattr(self, name) > self.physics_hz:
+                problems.append(f"robot config: {name} cannot exceed physics_hz")
+        if self.camera_width < 16 or self.camera_height < 16:
+            problems.append("robot config: the camera image must be at least 16x16 pixels")
+        if not 1.0 <= self.camera_hfov_deg <= 120.0:
+            problems.append("robot config: camera_hfov_deg must lie in [1, 120]")
+        if self.camera_latency < 0:
+            problems.append("robot config: camera_latency cannot be negative")
+        if problems:
+            raise WorldError(problems)
+
+
+# --------------------------------------------------------------------------- validation
+
+
+def _check_color(problems: list[str], what: str, color: Color) -> None:
+    try:
+        parse_color(color)
+    except ColorError as error:
+        problems.append(f"{what}: {error}")
+
+
+def _inside(bounds: tuple[float, float, float, float], p: Point, margin: float = 0.0) -> bool:
+    xmin, ymin, xmax, ymax = bounds
+    return xmin + margin <= p[0] <= xmax - margin and ymin + margin <= p[1] <= ymax - margin
+
+
+def _point_segment_distance(p: Point, a: Point, b: Point) -> float:
+    ax, ay = a
+    bx, by = b
+    dx, dy = bx - ax, by - ay
+    length2 = dx * dx + dy * dy
+    t = 0.0 if length2 == 0 else max(0.0, min(1.0, ((p[0] - ax) * dx + (p[1] - ay) * dy) / length2))
+    return math.hypot(p[0] - (ax + t * dx), p[1] - (ay + t * dy))
+
+
+def _point_box_distance(p: Point, box: Box) -> float:
+    c, s = math.cos(-box.yaw), math.sin(-box.yaw)
+    lx = c * (p[0] - box.center[0]) - s * (p[1] - box.center[1])
+    ly = s * (p[0] - box.center[0]) + c * (p[1] - box.center[1])
+    dx = max(abs(lx) - box.size[0] / 2, 0.0)
+    dy = max(abs(ly) - box.size[1] / 2, 0.0)
+    return math.hypot(dx, dy)
+
+
+def clearance(spec: WorldSpec, p: Point) -> float:
+    """Distance from `p` to the nearest wall, box, cylinder or target surface (floor plane)."""
+    best = math.inf
+    for wall in spec.walls:
+        best = min(best, _point_segment_distance(p, wall.start, wall.end) - wall.thickness / 2)
+    for box in spec.boxes:
+        best = min(best, _point_box_distance(p, box))
+    for cyl in spec.cylinders:
+        best = min(best, math.hypot(p[0] - cyl.center[0], p[1] - cyl.center[1]) - cyl.radius)
+    for target in spec.targets:
+        best = min(best, math.hypot(p[0] - target.position[0], p[1] - target.position[1])
+                   - target.radius)
+    return best
+
+
+def _finite(values: Sequence[float]) -> bool:
+    return all(math.isfinite(v) for v in values)
+
+
+def validate_world(spec: WorldSpec) -> None:
+    """Raise a `WorldError` listing every problem with `spec`, or return quietly."""
+    problems: list[str] = []
+    xmin, ymin, xmax, ymax = spec.bounds
+    if not _finite(spec.bounds) or xmax <= xmin or ymax <= ymin:
+        problems.append(f"world {spec.name!r}: bounds {spec.bounds} must be (xmin, ymin, xmax, "
+                        "ymax) with xmax > xmin and ymax > ymin")
+        raise WorldError(problems)
+    _check_color(problems, "floor", spec.floor_color)
+
+    for i, wall in enumerate(spec.walls):
+        what = f"wall {i} from {wall.start} to {wall.end}"
+        if not _finite((*wall.start, *wall.end, wall.thickness, wall.height)):
+            problems.append(f"{what}: coordinates must be finite numbers")
+            continue
+        if math.dist(wall.start, wall.end) < 1e-6:
+            problems.append(f"{what}: has zero length; give it two different end points")
+        if wall.thickness <= 0 or wall.height <= 0:
+            problems.append(f"{what}: thickness and height must be positive")
+        for end in (wall.start, wall.end):
+            if not _inside(spec.bounds, end, -wall.thickness):
+                problems.append(f"{what}: end {end} lies outside the world bounds {spec.bounds}")
+                break
+        _check_color(problems, what, wall.color)
+    for i, box in enumerate(spec.boxes):
+        what = f"box {box.name or i} at {box.center}"
+        if any(s <= 0 for s in box.size):
+            problems.append(f"{what}: every size must be positive, got {box.size}")
+        if not _inside(spec.bounds, box.center):
+            problems.append(f"{what}: lies outside the world bounds {spec.bounds}")
+        _check_color(problems, what, box.color)
+    for i, cyl in enumerate(spec.cylinders):
+        what = f"cylinder {cyl.name or i} at {cyl.center}"
+        if cyl.radius <= 0 or cyl.height <= 0:
+            problems.append(f"{what}: radius and height must be positive")
+        if not _inside(spec.bounds, cyl.center):
+            problems.append(f"{what}: lies outside the world bounds {spec.bounds}")
+        _check_color(problems, what, cyl.color)
+
+    names: dict[str, str] = {}
+
+    def claim(name: str, kind: str) -> None:
+        if not name:
+            problems.append(f"a {kind} needs a name")
+        elif name in names:
+            problems.append(f"{kind} {name!r}: the name is already used by a {names[name]}")
+        else:
+            names[name] = kind
+
+    for target in spec.targets:
+        claim(target.name, "target")
+        if not _inside(spec.bounds, target.position):
+            problems.append(f"target {target.name!r} at {target.position} lies outside the "
+                            f"world bounds {spec.bounds}")
+        if target.height <= 0 or target.radius <= 0:
+            problems.append(f"target {target.name!r}: height and radius must be positive")
+        _check_color(problems, f"target {target.name!r}", target.color)
+    people = {person.name for person in spec.people}
+    for obj in spec.objects:
+        claim(obj.name, "object")
+        if not _inside(spec.bounds, obj.position):
+            problems.append(f"object {obj.name!r} at {obj.position} lies outside the world "
+                            f"bounds {spec.bounds}")
+        if not 0.01 <= obj.size <= 0.3:
+            problems.append(f"object {obj.name!r}: size {obj.size} m must lie in [0.01, 0.3] "
+                            "to fit the gripper")
+        if obj.mass <= 0:
+            problems.append(f"object {obj.name!r}: mass must be positive")
+        if obj.held_by is not None and obj.held_by not in people:
+            problems.append(f"object {obj.name!r} is held by {obj.held_by!r}, who is not one of "
+                            f"the people in the world ({', '.join(sorted(people)) or 'none'})")
+        _check_color(problems, f"object {obj.name!r}", obj.color)
+    holders = [obj.held_by for obj in spec.objects if obj.held_by is not None]
+    for holder in set(holders):
+        if holders.count(holder) > 1:
+            problems.append(f"person {holder!r} holds more than one object at the start")
+    for person in spec.people:
+        claim(person.name, "person")
+        if not _inside(spec.bounds, person.start):
+            problems.append(f"person {person.name!r} at {person.start} lies outside the world "
+                            f"bounds {spec.bounds}")
+        if not 1.0 <= person.height <= 2.2:
+            problems.append(f"person {person.name!r}: height {person.height} m must lie in "
+                            "[1.0, 2.2]")
+        for part in ("hair", "skin", "shirt", "trousers", "shoes"):
+            _check_color(problems, f"person {person.name!r} {part}",
+                         getattr(person.clothing, part))
+    for exit_point in spec.exits:
+        if not _inside(spec.bounds, exit_point):
+            problems.append(f"exit {exit_point} lies outside the world bounds {spec.bounds}")
+
+    start = spec.robot_start
+    p = (start.x, start.y)
+    if not _finite((start.x, start.y, start.yaw)):
+        problems.append("robot start: coordinates must be finite numbers")
+    elif not _inside(spec.bounds, p, ROBOT_RADIUS):
+        problems.append(f"robot start {p} lies outside the world bounds {spec.bounds}")
+    else:
+        gap = clearance(spec, p)
+        if gap < ROBOT_RADIUS:
+            problems.append(f"robot start {p} overlaps an obstacle (clearance {gap:.2f} m, the "
+                            f"robot needs {ROBOT_RADIUS:.2f} m)")
+        for person in spec.people:
+            if person.present and math.dist(p, person.start) < ROBOT_RADIUS + PERSON_RADIUS:
+                problems.append(f"robot start {p} overlaps person {person.name!r}")
+    if problems:
+        raise WorldError(problems, hint="fix the world spec; every problem is listed above")

@@ -1,0 +1,103 @@
+"""Ground truth, kept apart from anything the robot's decision path can reach.
+
+`GroundTruth` answers evaluation questions (where is the robot really, what is each person
+doing, is a person in the camera's view) and records them with the scenario's progress as
+JSON Lines beside the robot's own trace.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import IO, TYPE_CHECKING
+
+import numpy as np
+
+from .people import Person, PersonTruth
+from .specs import Pose2D
+
+if TYPE_CHECKING:
+    from .simulation import Simulation
+
+
+class GroundTruth:
+    """Evaluation-only view of a `Simulation`.  Never hand this to the runtime."""
+
+    def __init__(self, sim: Simulation, path: str | Path | None = None) -> None:
+        self._sim = sim
+        self.records: list[dict[str, object]] = []
+        self._file: IO[str] | None = None
+        if path is not None:
+            self._file = Path(path).open("w", encoding="utf-8")  # noqa: SIM115 (closed in close)
+
+    # ------------------------------------------------------------------ queries
+
+    def robot_pose(self) -> Pose2D:
+        return self._sim._bodies.robot.true_pose()
+
+    def people(self) -> list[PersonTruth]:
+        return [person.truth() for person in self._sim._bodies.people.values()]
+
+    def person(self, name: str) -> PersonTruth:
+        return self._sim._bodies.people[name].truth()
+
+    def object_position(self, name: str) -> tuple[float, float, float]:
+        body = self._sim._bodies.scene.objects[name]
+        position, _ = self._sim.client.getBasePositionAndOrientation(body)
+        return (position[0], position[1], position[2])
+
+    def object_holder(self, name: str) -> str | None:
+        """"robot", a person's name, or None for an object lying free."""
+        return self._sim._holders.get(name)
+
+    def in_camera_view(self, name: str) -> bool:
+        """True when part of the person projects into the current camera image unoccluded."""
+        return self._visible(self._sim._bodies.people[name])
+
+    def _visible(self, person: Person) -> bool:
+        if not person.present:
+            return False
+        sim = self._sim
+        eye, forward, up = sim._camera_pose()
+        intrinsics = sim._intrinsics()
+        right = np.cross(forward, up)
+        points = np.asarray(person.key_points())
+        rel = points - eye
+        depth = rel @ forward
+        u = intrinsics.cx + intrinsics.fx * (rel @ right) / np.maximum(depth, 1e-6)
+        v = intrinsics.cy - intrinsics.fy * (rel @ up) / np.maximum(depth, 1e-6)
+        inside = ((depth > 0.05) & (u >= 0) & (u <= intrinsics.width - 1) & (v >= 0)
+                  & (v <= intrinsics.height - 1))
+        if not inside.any():
+            return False
+        candidates = points[inside]
+        hits = sim.client.rayTestBatch([eye.tolist()] * len(candidates), candidates.tolist())
+        own = set(person.bodies())
+        return any(hit[0] in own or hit[0] < 0 for hit in hits)
+
+    # ------------------------------------------------------------------ recording
+
+    def record(self, entry: dict[str, object]) -> None:
+        self.records.append(entry)
+        if self._file is not None:
+            self._file.write(json.dumps(entry, sort_keys=True) + "\n")
+
+    def snapshot(self, now: float) -> None:
+        pose = self.robot_pose()
+        people = []
+        for person in self._sim._bodies.people.values():
+            truth = person.truth()
+            people.append({"name": truth.name, "known": truth.known, "present": truth.present,
+                           "x": round(truth.x, 4), "y": round(truth.y, 4),
+                           "yaw": round(truth.yaw, 4), "posture": truth.posture.value,
+                           "activity": truth.activity, "holding": truth.holding,
+                           "in_view": self._visible(person)})
+        self.record({"t": round(now, 6), "kind": "truth",
+                     "robot": {"x": round(pose.x, 4), "y": round(pose.y, 4),
+                               "yaw": round(pose.yaw, 4)},
+                     "holding": self._sim._gripper.held, "people": people})
+
+    def close(self) -> None:
+        if self._file is not None:
+            self._file.close()
+            self._file = None
