@@ -1,0 +1,12 @@
+"""Fixtures for the runtime tests; the IR builders live in runtime_builders.py."""
+
+from __future__ import annotations
+
+import pytest
+from bnet.compiler import ir
+from runtime_builders import office_program
+
+
+@pytest.fixture(scope="session")
+def office() -> ir.Program:
+    return office_program()
