@@ -1,0 +1,169 @@
+"""The PTZ camera: rendered people and markers land where the intrinsics say they should."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from bnet.robots import Posture, Target
+from bnet.robots.colors import PALETTE
+from robots_helpers import person, quiet_config, room
+
+
+def camera_config(**overrides: object):
+    return quiet_config(camera_enabled=True, **overrides)
+
+
+def project(sim, point: tuple[float, float, float]) -> tuple[float, float]:
+    eye, forward, up = sim._camera_pose()
+    k = sim.robot.camera_intrinsics()
+    rel = np.asarray(point) - eye
+    right = np.cross(forward, up)
+    depth = rel @ forward
+    return k.cx + k.fx * (rel @ right) / depth, k.cy - k.fy * (rel @ up) / depth
+
+
+def nearest_palette(pixel: np.ndarray, names: list[str]) -> str:
+    """The palette color nearest to `pixel` under any shading factor in [0.4, 1.2]
+    (the renderer's diffuse lighting scales a face's color)."""
+    p = np.asarray(pixel, dtype=float)
+
+    def distance(name: str) -> float:
+        c = np.array(PALETTE[name]) * 255
+        shade = float(np.clip(p @ c / max(c @ c, 1e-6), 0.4, 1.2))
+        return float(np.linalg.norm(p - shade * c))
+
+    return min(names, key=distance)
+
+
+def test_frame_shape_intrinsics_and_stamps(make_sim):
+    sim = make_sim(room(), camera_config())
+    frame = sim.robot.camera()
+    assert frame is None  # exposed at t = 0, delivered after the camera latency
+    sim.advance(0.06)
+    frame = sim.robot.camera()
+    assert frame.rgb.shape == (240, 320, 3) and frame.rgb.dtype == np.uint8
+    assert frame.stamp == 0.0
+    k = frame.intrinsics
+    assert (k.cx, k.cy) == (159.5, 119.5)
+    assert k.hfov == pytest.approx(math.radians(48.0))
+    assert k.fx == pytest.approx(160.0 / math.tan(math.radians(24.0)))
+    assert frame.height == pytest.approx(0.477, abs=0.01)
+    sim.advance(0.5)
+    assert sim.robot.camera().stamp == pytest.approx(0.5)
+
+
+def test_shirt_color_where_the_person_stands(make_sim):
+    sim = make_sim(room(people=(person(shirt="red", at=(4.5, 2.0)),)), camera_config())
+    sim.advance(0.2)
+    frame = sim.robot.camera()
+    alice = sim._bodies.people["Alice"]
+    u, v = project(sim, alice.to_world((0.0, 0.0, 1.10)))
+    assert 0 <= u < 320 and 0 <= v < 240
+    patch = frame.rgb[int(v) - 2:int(v) + 3, int(u) - 2:int(u) + 3].reshape(-1, 3)
+    choices = ["red", "orange", "blue", "green", "wall", "floor", "denim", "skin_light"]
+    assert nearest_palette(np.median(patch, axis=0), choices) == "red"
+    # Where nobody stands (left of her) there is wall or floor, not shirt.
+    left = frame.rgb[int(v), max(int(u) - 60, 0)]
+    assert nearest_palette(left, choices) != "red"
+
+
+def test_regions_stack_in_the_detector_order(make_sim):
+    sim = make_sim(room(people=(person(shirt="green", at=(5.5, 2.0)),)), camera_config())
+    sim.robot.point_camera(0.0, math.radians(8.0))
+    sim.advance(0.5)
+    frame = sim.robot.camera()
+    alice = sim._bodies.people["Alice"]
+    names = ["hair_brown", "skin_light", "green", "denim", "black", "wall", "floor"]
+    # (part, where on it in the person frame at 1.75 m, expected color)
+    probes = [("hair", (0.0, 0.0, 1.72), "hair_brown"),
+              ("face", (0.0, 0.0, 1.57), "skin_light"),
+              ("shirt", (0.0, 0.0, 1.15), "green"),
+              ("trousers", (0.0, 0.10, 0.5), "denim"),
+              ("shoes", (0.1, 0.10, 0.04), "black")]
+    rows = []
+    for part, local, color in probes:
+        u, v = project(sim, alice.to_world(local))
+        assert 0 <= u < 320 and 0 <= v < 240, part
+        pixel = frame.rgb[round(v), round(u)]
+        assert nearest_palette(pixel, names) == color, (part, pixel)
+        rows.append(v)
+    assert rows == sorted(rows)  # hair above skin above shirt above trousers above shoes
+
+
+def top_row_of(frame, color: str, column: int) -> int:
+    target = np.array(PALETTE[color]) * 255
+    col = frame.rgb[:, column].astype(float)
+    close = np.where(np.abs(col / np.maximum(col.sum(1, keepdims=True), 1)
+                            - target / target.sum()).sum(1) < 0.08)[0]
+    return int(close.min()) if close.size else -1
+
+
+def test_postures_change_what_the_camera_sees(make_sim):
+    sim = make_sim(room(people=(person(shirt="orange", at=(5.0, 2.0)),)), camera_config())
+    sim.robot.point_camera(0.0, math.radians(14.0))
+    sim.advance(0.5)
+    alice = sim._bodies.people["Alice"]
+    u, _ = project(sim, alice.to_world((0.0, 0.0, 1.0)))
+    standing_top = top_row_of(sim.robot.camera(), "orange", int(u))
+    alice.set_posture(Posture.KNEELING)
+    sim.advance(0.2)
+    kneeling_top = top_row_of(sim.robot.camera(), "orange", int(u))
+    assert standing_top >= 0 and kneeling_top > standing_top + 10  # the shirt drops
+    alice.set_posture(Posture.ARMS_UP)
+    sim.advance(0.2)
+    sleeve_u, _ = project(sim, alice.to_world((0.0, 0.245, 1.6)))
+    frame = sim.robot.camera()
+    _, head_v = project(sim, alice.to_world((0.0, 0.0, 1.60)))
+    sleeve_top = top_row_of(frame, "orange", int(sleeve_u))
+    assert 0 <= sleeve_top < head_v  # sleeves above the face
+
+
+def test_marker_on_the_optical_axis_lands_at_the_principal_point(make_sim):
+    world = room(targets=(Target("T", (4.0, 2.0), "magenta", height=1.6, radius=0.1),))
+    sim = make_sim(world, camera_config())
+    sim.advance(0.2)
+    frame = sim.robot.camera()
+    eye, _, _ = sim._camera_pose()
+    target = np.array(PALETTE["magenta"]) * 255
+    rgb = frame.rgb.astype(float)
+    chroma = rgb / np.maximum(rgb.sum(2, keepdims=True), 1)
+    mask = np.abs(chroma - target / target.sum()).sum(2) < 0.08
+    columns = np.where(mask.any(0))[0]
+    centre = (columns.min() + columns.max()) / 2
+    k = frame.intrinsics
+    assert centre == pytest.approx(k.cx + k.fx * (2.0 - eye[1]) / (4.0 - eye[0]), abs=1.5)
+    width = columns.max() - columns.min() + 1
+    assert width == pytest.approx(k.fx * 0.2 / (4.0 - 0.1 - eye[0]), abs=3)
+
+
+def test_pan_and_tilt_respect_their_speed_limits(make_sim):
+    sim = make_sim(room(), camera_config())
+    sim.robot.point_camera(math.radians(90.0), math.radians(60.0))
+    sim.advance(0.5)
+    ptz = sim.robot.ptz()
+    assert ptz.pan == pytest.approx(math.radians(45.0), abs=1e-6)
+    assert ptz.tilt == pytest.approx(math.radians(35.0), abs=1e-6)
+    sim.advance(1.0)
+    assert sim.robot.ptz().pan == pytest.approx(math.radians(90.0))
+    sim.robot.point_camera(math.radians(500.0), 0.0)
+    sim.advance(3.0)
+    assert sim.robot.ptz().pan == pytest.approx(math.radians(100.0))  # mechanical limit
+    sim.robot.zoom_camera(math.radians(20.0))
+    sim.advance(2.0)
+    assert sim.robot.camera_intrinsics().hfov == pytest.approx(math.radians(20.0))
+    assert sim.robot.camera().pan == pytest.approx(math.radians(100.0))
+
+
+def test_renderer_process_gives_the_same_pixels(make_sim):
+    world = room(people=(person(shirt="blue", at=(4.0, 2.4)),))
+    inline = make_sim(world, camera_config())
+    other = make_sim(world, camera_config(async_render=True))
+    for sim in (inline, other):
+        sim.robot.set_velocity(0.3, 0.2)
+        sim.advance(1.0)
+    a, b = inline.robot.camera(), other.robot.camera()
+    assert a.stamp == b.stamp == pytest.approx(0.9)
+    assert np.array_equal(a.rgb, b.rgb)
+    assert int(np.count_nonzero(a.rgb != a.rgb[0, 0])) > 1000  # not a blank frame
