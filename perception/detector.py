@@ -1,0 +1,422 @@
+"""Detecting trained people and postures in a frame (paper section V.D), all models at once.
+
+Per frame:
+
+1. the 15-bit color index of every pixel is computed once;
+2. one gather from the stacked lookup tables of all M models gives p_color for every pixel
+   and model, (H, W, M); one reduction sums it per column, (W, M);
+3. the smoothed column sums' local maxima above `min_pixels` are the promising x positions
+   (at most `max_candidates` per model, `min_separation` apart);
+4. in a 16-pixel column at each candidate, the region probabilities are summed per row, giving
+   each region's vertical profile; rows where any region covers more than `fill` of the column
+   form the figure's run (gaps up to `max_gap` rows closed); its top and bottom, with the
+   model's `column_extent`, give the figure's top, height and block size;
+5. the model's shape map is laid over the image there, with `margin_top` / `margin_side` extra
+   blocks of expected background.  In every block the evidence e is the mean probability of the
+   region that the block's band belongs to (`samples` x `samples` pixels per block), and f the
+   largest region probability of any region;
+6. score = coverage - `spill_weight` * spill, where
+   coverage = sum(p_shape * e) / sum(p_shape) (the expected colors are where the shape map
+   expects the person) and spill = sum((1 - p_shape) * f) / sum(1 - p_shape) (model colors
+   where the shape map expects background);
+7. candidates are sorted by score; one that overlaps a better one (intersection over the
+   smaller box above `overlap`) is the same person and dropped; the rest at or above
+   `threshold` are detections: the best posture per person, or nobody.
+
+Steps 4-6 are batched over all candidates of all models; step 5-6 is repeated at `refine`
+horizontal shifts of each candidate and the best placement kept.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+import cv2
+import numpy as np
+
+from .color import MAX_REGIONS, N_BANDS
+from .errors import PerceptionError
+from .images import check_frame, color_index
+from .lut import COLOR_MAX, REGION_MAX, ColorLUT, compile_lut
+from .model import PostureModel
+
+
+@dataclass(frozen=True)
+class Detection:
+    """One recognised person in one frame.
+
+    Attributes:
+        user: the user's name.
+        posture: the posture's name.
+        score: similarity score of the best model (coverage - spill_weight * spill).
+        box: (x0, y0, x1, y1) image box in pixels, x1 and y1 exclusive (may reach outside).
+        column: image column of the body axis.
+        feet_row: image row of the bottom of the figure (the feet on the floor).
+        regions: vertical extent (top row, bottom row exclusive) of each color region in the
+            16-pixel column, or None where the region was not seen.
+        bearing: bearing in radians, positive to the left (None without a camera).
+        distance: floor distance in metres (None without a camera or above the horizon).
+        track_id: identity kept by the tracker (None before tracking).
+    """
+
+    user: str
+    posture: str
+    score: float
+    box: tuple[int, int, int, int]
+    column: float
+    feet_row: float
+    regions: tuple[tuple[int, int] | None, ...] = ()
+    bearing: float | None = None
+    distance: float | None = None
+    track_id: int | None = None
+
+    def with_(self, **changes: object) -> Detection:
+        """A copy with some fields changed."""
+        return replace(self, **changes)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class Candidates:
+    """Scored hypotheses of one frame, one row per (model, column) pair; arrays of shape (N,).
+
+    Attributes:
+        model: index of the model.
+        column: body-axis column.
+        top: top row of the figure (float).
+        height: figure height in pixels.
+        score, coverage, spill: see the module docstring.
+        run: (N, 2) top and bottom (exclusive) of the run inside the column.
+    """
+
+    model: np.ndarray
+    column: np.ndarray
+    top: np.ndarray
+    height: np.ndarray
+    score: np.ndarray
+    coverage: np.ndarray
+    spill: np.ndarray
+    run: np.ndarray
+
+
+class PostureDetector:
+    """Finds the best posture of every trained person in a frame, or nobody.
+
+    Args:
+        models: the posture models (any users, any postures); each is compiled once.
+        threshold: least score of a detection.
+        max_candidates: most promising columns examined per model.
+        min_pixels: least smoothed column sum, in fully model-colored pixels, of a candidate.
+        min_separation: least distance in pixels between two candidates of one model.
+        smooth: width in pixels of the box filter applied to the column sums.
+        column_px: width of the column examined at each candidate (16 in the paper).
+        fill: fraction of the column a region must cover for a row to be part of the figure.
+        max_gap: longest gap in rows closed inside the figure's run.
+        min_height: shortest run, in rows, considered a figure.
+        samples: pixels sampled per block side when scoring.
+        margin_top: blocks of expected background above the shape map.
+        margin_side: blocks of expected background left and right of the shape map.
+        spill_weight: weight of the spill term in the score.
+        overlap: intersection over the smaller box above which two boxes are one person.
+        refine: horizontal shifts, in blocks, at which each candidate is also scored; the best
+            placement is kept (the column-sum peak can sit a few pixels off the body axis).
+        floor, saturation: see `lut.compile_lut`.
+    """
+
+    def __init__(
+        self,
+        models: Sequence[PostureModel],
+        *,
+        threshold: float = 0.4,
+        max_candidates: int = 3,
+        min_pixels: float = 12.0,
+        min_separation: int = 12,
+        smooth: int = 7,
+        column_px: int = 16,
+        fill: float = 0.3,
+        max_gap: int = 3,
+        min_height: int = 20,
+        samples: int = 2,
+        margin_top: int = 4,
+        margin_side: int = 2,
+        spill_weight: float = 1.0,
+        overlap: float = 0.4,
+        refine: tuple[float, ...] = (-1.0, 0.0, 1.0),
+        floor: float = 0.01,
+        saturation: float = 0.5,
+    ) -> None:
+        if not models:
+            raise PerceptionError("the detector needs at least one posture model")
+        self.models = list(models)
+        self.threshold = threshold
+        self.max_candidates = max_candidates
+        self.min_pixels = min_pixels
+        self.min_separation = min_separation
+        self.smooth = smooth
+        self.column_px = column_px
+        self.fill = fill
+        self.max_gap = max_gap
+        self.min_height = min_height
+        self.samples = samples
+        self.margin_top = margin_top
+        self.margin_side = margin_side
+        self.spill_weight = spill_weight
+        self.overlap = overlap
+        self.refine = tuple(refine)
+        self.luts: list[ColorLUT] = [
+            compile_lut(m, floor=floor, saturation=saturation) for m in self.models
+        ]
+        self._stack()
+
+    @property
+    def nbytes(self) -> int:
+        """Memory of all the models' lookup tables in bytes (262,144 per model)."""
+        return sum(lut.nbytes for lut in self.luts)
+
+    def _stack(self) -> None:
+        m = len(self.models)
+        self._color = np.ascontiguousarray(np.stack([lut.color for lut in self.luts], axis=1))
+        self._regions = np.ascontiguousarray(
+            np.stack([lut.regions for lut in self.luts], axis=1)
+        )  # (32768, M, 6)
+        widths = np.array([mod.shape_map.shape[1] for mod in self.models])
+        cols = int(widths.max()) + 2 * self.margin_side
+        cols += cols % 2
+        rows = N_BANDS + self.margin_top
+        shape = np.zeros((m, rows, cols), np.float32)
+        valid = np.zeros((m, rows, cols), np.float32)
+        onehot = np.zeros((m, N_BANDS, MAX_REGIONS), np.float32)
+        box_cols = np.zeros((m, 2))
+        for i, mod in enumerate(self.models):
+            w = mod.shape_map.shape[1]
+            c0 = (cols - w) // 2
+            shape[i, self.margin_top :, c0 : c0 + w] = mod.shape_map
+            valid[i, :, c0 - self.margin_side : c0 + w + self.margin_side] = 1.0
+            onehot[i, np.arange(N_BANDS), mod.band_region.astype(np.intp)] = 1.0
+            used = np.flatnonzero(mod.shape_map.max(axis=0) >= 0.5)
+            lo, hi = (used[0], used[-1] + 1) if used.size else (0, w)
+            box_cols[i] = (lo - w / 2.0, hi - w / 2.0)
+        self._grid_cols = cols
+        self._shape = shape
+        self._background = (1.0 - shape) * valid
+        self._onehot = onehot
+        self._box_cols = box_cols
+        self._extent = np.array([mod.column_extent for mod in self.models], np.float64)
+
+    # -- step 2-3 ------------------------------------------------------------------------
+    def column_profiles(self, idx: np.ndarray) -> np.ndarray:
+        """Smoothed per-column sums of p_color for every model.
+
+        Args:
+            idx: (H, W) uint16 color indices.
+        Returns:
+            (W, M) float32, in fully model-colored pixels.
+        """
+        p = self._color[idx]  # (H, W, M)
+        sums = p.sum(axis=0, dtype=np.uint32).astype(np.float32) * (1.0 / COLOR_MAX)
+        if self.smooth > 1:
+            sums = cv2.blur(sums, (1, self.smooth), borderType=cv2.BORDER_REPLICATE)
+        return sums
+
+    def candidate_columns(self, profiles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Promising (model, column) pairs from the column profiles.
+
+        Args:
+            profiles: (W, M) smoothed column sums.
+        Returns:
+            (models (N,) intp, columns (N,) intp).
+        """
+        v = profiles
+        peak = np.zeros(v.shape, bool)
+        peak[1:-1] = (v[1:-1] >= v[:-2]) & (v[1:-1] > v[2:]) & (v[1:-1] >= self.min_pixels)
+        xs, ms = np.nonzero(peak)
+        if xs.size == 0:
+            return ms, xs
+        order = np.lexsort((-v[xs, ms], ms))
+        xs, ms = xs[order], ms[order]
+        keep_m: list[int] = []
+        keep_x: list[int] = []
+        current, kept = -1, []
+        for x, m in zip(xs.tolist(), ms.tolist(), strict=True):
+            if m != current:
+                current, kept = m, []
+            if len(kept) >= self.max_candidates:
+                continue
+            if all(abs(x - k) >= self.min_separation for k in kept):
+                kept.append(x)
+                keep_m.append(m)
+                keep_x.append(x)
+        return np.array(keep_m, np.intp), np.array(keep_x, np.intp)
+
+    # -- step 4 --------------------------------------------------------------------------
+    def region_profiles(self, idx: np.ndarray, models: np.ndarray, columns: np.ndarray):
+        """Row sums of the region probabilities in the column at each candidate.
+
+        Returns:
+            (H, N, 6) float32, the fraction of the column's pixels in each region (0..1).
+        """
+        w = idx.shape[1]
+        half = self.column_px // 2
+        c0 = np.clip(columns - half, 0, max(0, w - self.column_px))
+        cols = c0[:, None] + np.arange(min(self.column_px, w))[None, :]  # (N, 16)
+        vals = self._regions[idx[:, cols], models[None, :, None]]  # (H, N, 16, 6)
+        return vals.sum(axis=2, dtype=np.uint16).astype(np.float32) * (
+            1.0 / (REGION_MAX * cols.shape[1])
+        )
+
+    def figure_runs(self, profiles: np.ndarray) -> np.ndarray:
+        """Top and bottom (exclusive) of the largest run of figure rows per candidate.
+
+        Args:
+            profiles: (H, N, 6) region profiles.
+        Returns:
+            (N, 2) intp; (0, 0) where there is no run.
+        """
+        h, n = profiles.shape[:2]
+        inside = (profiles.max(axis=2) > self.fill).astype(np.uint8)  # (H, N)
+        img = np.zeros((h, 2 * n), np.uint8)
+        img[:, 0::2] = inside
+        if self.max_gap > 0:
+            kernel = np.ones((self.max_gap + 1, 1), np.uint8)
+            img = cv2.morphologyEx(img, cv2.MORPH_CLOSE, kernel, borderType=cv2.BORDER_CONSTANT,
+                                   borderValue=0)
+            img[:, 1::2] = 0
+        count, _, stats, _ = cv2.connectedComponentsWithStats(img, connectivity=4)
+        runs = np.zeros((n, 2), np.intp)
+        if count <= 1:
+            return runs
+        st = stats[1:]
+        cand = st[:, cv2.CC_STAT_LEFT] // 2
+        length = st[:, cv2.CC_STAT_HEIGHT]
+        order = np.lexsort((length, cand))  # per candidate, longest last
+        last = np.r_[cand[order][1:] != cand[order][:-1], True]
+        best = order[last]
+        tops = st[best, cv2.CC_STAT_TOP]
+        runs[cand[best], 0] = tops
+        runs[cand[best], 1] = tops + length[best]
+        return runs
+
+    # -- steps 5-6 -----------------------------------------------------------------------
+    def score(
+        self, idx: np.ndarray, models: np.ndarray, columns: np.ndarray, runs: np.ndarray
+    ) -> Candidates:
+        """Lay each candidate's shape map over the image and score it (batched)."""
+        h, w = idx.shape
+        ext = self._extent[models]
+        run_len = (runs[:, 1] - runs[:, 0]).astype(np.float64)
+        height = run_len / np.maximum(ext[:, 1] - ext[:, 0], 1e-3)
+        top = runs[:, 0] - ext[:, 0] * height
+        s = height / N_BANDS
+        k = self.samples
+        rows = N_BANDS + self.margin_top
+        cols = self._grid_cols
+        off = (np.arange(k) + 0.5) / k
+        r_pos = (np.arange(rows)[:, None] - self.margin_top + off[None, :]).ravel()
+        c_pos = (np.arange(cols)[:, None] - cols / 2.0 + off[None, :]).ravel()
+        ys = np.floor(top[:, None] + r_pos[None, :] * s[:, None]).astype(np.intp)  # (N, rows*k)
+        xs = np.floor(columns[:, None] + c_pos[None, :] * s[:, None]).astype(np.intp)
+        y_ok = (ys >= 0) & (ys < h)
+        x_ok = (xs >= 0) & (xs < w)
+        sub = idx[np.clip(ys, 0, h - 1)[:, :, None], np.clip(xs, 0, w - 1)[:, None, :]]
+        vals = self._regions[sub, models[:, None, None]]  # (N, rows*k, cols*k, 6)
+        ok = (y_ok[:, :, None] & x_ok[:, None, :])[..., None]
+        vals = np.where(ok, vals, 0)
+        n = len(models)
+        blocks = vals.reshape(n, rows, k, cols, k, MAX_REGIONS).sum(axis=(2, 4), dtype=np.uint16)
+        blocks = blocks.astype(np.float32) * (1.0 / (REGION_MAX * k * k))  # (N, rows, cols, 6)
+        grid = blocks[:, self.margin_top :]
+        expected = np.einsum("nrcz,nrz->nrc", grid, self._onehot[models])
+        shape = self._shape[models][:, self.margin_top :]
+        coverage = (shape * expected).sum(axis=(1, 2)) / np.maximum(shape.sum(axis=(1, 2)), 1e-6)
+        bg = self._background[models]
+        spill = (bg * blocks.max(axis=3)).sum(axis=(1, 2)) / np.maximum(bg.sum(axis=(1, 2)), 1e-6)
+        score = coverage - self.spill_weight * spill
+        score = np.where(run_len >= self.min_height, score, -np.inf)
+        return Candidates(models, columns, top, height, score, coverage, spill, runs)
+
+    # -- whole frame ---------------------------------------------------------------------
+    def candidates(self, frame: np.ndarray) -> tuple[Candidates, np.ndarray]:
+        """All scored candidates of a frame and their region profiles (H, N, 6)."""
+        check_frame(frame)
+        idx = color_index(frame)
+        models, columns = self.candidate_columns(self.column_profiles(idx))
+        profiles = self.region_profiles(idx, models, columns)
+        runs = self.figure_runs(profiles)
+        n, k = len(models), len(self.refine)
+        if k <= 1 or n == 0:
+            return self.score(idx, models, columns, runs), profiles
+        # Try each candidate a few blocks left and right; keep its best placement.
+        blocks = (runs[:, 1] - runs[:, 0]) / N_BANDS / np.maximum(
+            self._extent[models, 1] - self._extent[models, 0], 1e-3
+        )
+        shifts = np.rint(np.asarray(self.refine)[None, :] * blocks[:, None]).astype(np.intp)
+        cols = (columns[:, None] + shifts).ravel()
+        scored = self.score(idx, np.repeat(models, k), cols, np.repeat(runs, k, axis=0))
+        best = np.argmax(scored.score.reshape(n, k), axis=1) + np.arange(n) * k
+        return Candidates(*(getattr(scored, f)[best] for f in Candidates.__dataclass_fields__)), \
+            profiles
+
+    def detect(self, frame: np.ndarray) -> list[Detection]:
+        """The best posture of every trained person in `frame`.
+
+        Args:
+            frame: (H, W, 3) uint8 RGB.
+        Returns:
+            Detections sorted by column, left to right; no bearing, distance or track id.
+        """
+        cands, profiles = self.candidates(frame)
+        return self.select(cands, profiles)
+
+    def select(self, cands: Candidates, profiles: np.ndarray) -> list[Detection]:
+        """Suppress overlapping candidates, keep those above the threshold (step 7)."""
+        order = np.argsort(-cands.score, kind="stable")
+        kept: list[tuple[int, tuple[float, float, float, float]]] = []
+        for i in order.tolist():
+            if not np.isfinite(cands.score[i]):
+                break
+            box = self._box(cands, i)
+            if any(_overlap(box, other) > self.overlap for _, other in kept):
+                continue
+            kept.append((i, box))
+        out = []
+        for i, box in kept:
+            if cands.score[i] < self.threshold:
+                continue
+            mod = self.models[int(cands.model[i])]
+            out.append(
+                Detection(
+                    user=mod.user,
+                    posture=mod.posture,
+                    score=float(cands.score[i]),
+                    box=tuple(round(v) for v in box),  # type: ignore[arg-type]
+                    column=float(cands.column[i]),
+                    feet_row=float(cands.top[i] + cands.height[i]),
+                    regions=self._region_extents(profiles[:, i], mod.n_regions, cands.run[i]),
+                )
+            )
+        return sorted(out, key=lambda d: d.column)
+
+    def _box(self, cands: Candidates, i: int) -> tuple[float, float, float, float]:
+        s = cands.height[i] / N_BANDS
+        lo, hi = self._box_cols[int(cands.model[i])]
+        x = float(cands.column[i])
+        top = float(cands.top[i])
+        return x + lo * s, top, x + hi * s, top + float(cands.height[i])
+
+    def _region_extents(self, prof: np.ndarray, n: int, run: np.ndarray):
+        out: list[tuple[int, int] | None] = []
+        lo, hi = int(run[0]), int(run[1])
+        for r in range(n):
+            rows = np.flatnonzero(prof[lo:hi, r] > self.fill)
+            out.append((lo + int(rows[0]), lo + int(rows[-1]) + 1) if rows.size else None)
+        return tuple(out)
+
+
+def _overlap(a: tuple[float, ...], b: tuple[float, ...]) -> float:
+    """Intersection of two boxes over the area of the smaller."""
+    iw = min(a[2], b[2]) - max(a[0], b[0])
+    ih = min(a[3], b[3]) - max(a[1], b[1])
+    if iw <= 0 or ih <= 0:
+        return 0.0
+    area = min((a[2] - a[0]) * (a[3] - a[1]), (b[2] - b[0]) * (b[3] - b[1]))
+    return float(iw * ih / max(area, 1e-9))

@@ -1,0 +1,66 @@
+"""Training from a stream of a person moving freely in one posture."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from bnet.perception.errors import PerceptionError
+from bnet.perception.synthetic import USERS, training_stream
+from bnet.perception.training import PostureTrainer, train_posture
+
+FPS = 10.0
+
+
+def test_trained_model_has_shape_and_color_regions(model):
+    assert model.user == "user1" and model.posture == "standing"
+    assert model.shape_map.shape[0] == 32
+    assert 6 <= model.shape_map.shape[1] <= 20
+    # the body axis is foreground in nearly every frame, the corners almost never
+    mid = model.shape_map.shape[1] // 2
+    assert model.shape_map[8:30, mid - 1 : mid + 1].min() > 0.9
+    assert model.shape_map[:, 0].max() < 0.1
+    # hair, face, shirt, trousers, shoes at least
+    assert 5 <= model.n_regions <= 6
+    top_color = model.band_means[0, 0]
+    assert np.abs(top_color - USERS["user1"].hair).max() < 15
+    shirt = model.band_means[12, 0]
+    assert np.abs(shirt - USERS["user1"].shirt).max() < 15
+    assert model.metadata["converged"] is True
+    assert model.metadata["seconds_used"] >= 5.0
+
+
+def test_not_converged_before_five_seconds_of_footage():
+    trainer = PostureTrainer("u", "standing", fps=FPS, warmup_frames=5)
+    for frame in training_stream(USERS["user2"], "standing", n_frames=5 + 45, fps=FPS,
+                                 empty_frames=5):
+        trainer.feed(frame)
+        assert not trainer.converged
+    assert trainer.frames_used > 0
+
+
+def test_too_short_a_stream_is_a_clear_error():
+    frames = training_stream(USERS["user2"], "standing", n_frames=30, fps=FPS, empty_frames=5)
+    with pytest.raises(PerceptionError, match="did not converge"):
+        train_posture(frames, user="u", posture="standing", fps=FPS)
+
+
+def test_an_empty_scene_finds_nobody():
+    frames = training_stream(USERS["user2"], "standing", n_frames=20, fps=FPS, empty_frames=20)
+    trainer = PostureTrainer("u", "p", fps=FPS)
+    for frame in frames:
+        assert trainer.feed(frame) is None
+    with pytest.raises(PerceptionError, match="no person found"):
+        trainer.finish()
+
+
+def test_frames_of_another_size_are_rejected():
+    trainer = PostureTrainer("u", "p", fps=FPS)
+    trainer.feed(np.zeros((240, 320, 3), np.uint8))
+    with pytest.raises(PerceptionError, match="320x240"):
+        trainer.feed(np.zeros((120, 160, 3), np.uint8))
+
+
+@pytest.mark.parametrize("fps", [0, -1])
+def test_bad_frame_rate(fps):
+    with pytest.raises(PerceptionError, match="fps"):
+        PostureTrainer("u", "p", fps=fps)
