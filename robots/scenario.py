@@ -247,7 +247,6 @@ class ScenarioRunner:
             person.walk(list(action.points), action.speed)
         elif isinstance(action, Approach):
             playing.deadline = now + action.timeout
-            self._steer_approach(person, action)
         elif isinstance(action, FaceRobot):
             person.face(self._face_robot_yaw(person))
         elif isinstance(action, ShowPosture):
@@ -267,25 +266,30 @@ class ScenarioRunner:
             person.teleport(x, y, person.yaw if action.yaw is None else action.yaw)
             person.set_present(True)
 
-    def _steer_approach(self, person: Person, action: Approach) -> float:
+    def _approach(self, person: Person, action: Approach) -> bool:
+        """Steer toward the robot; True once within `distance` (+5 cm) and facing it."""
         rx, ry = self.robot_xy()
         dx, dy = person.x - rx, person.y - ry
         distance = math.hypot(dx, dy)
-        if distance > action.distance + 0.02:
+        if distance > action.distance + 0.05:
             scale = action.distance / max(distance, 1e-9)
             person.walk([(rx + dx * scale, ry + dy * scale)], action.speed)
-        else:
-            person.face(self._face_robot_yaw(person))
-        return distance
+            return False
+        heading = self._face_robot_yaw(person)
+        if abs((heading - person.yaw + math.pi) % (2 * math.pi) - math.pi) > 0.03:
+            person.face(heading)
+            return False
+        person.stop()
+        return True
 
     def _done(self, person: Person, action: Action, playing: _Playing, now: float) -> bool:
         if isinstance(action, WalkTo | Leave | FaceRobot):
             return not person.moving
         if isinstance(action, Approach):
             if now >= playing.deadline:
+                person.stop()
                 return True
-            distance = self._steer_approach(person, action)
-            return distance <= action.distance + 0.05 and not person.moving
+            return self._approach(person, action)
         if isinstance(action, ShowPosture | Wait):
             return now >= playing.deadline - 1e-9
         return True

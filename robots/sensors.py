@@ -196,7 +196,7 @@ class Gripper:
         self.actuation_time = actuation_time
         self.closed = False
         self.held: str | None = None
-        self._constraint: int | None = None
+        self.held_offset = 0.0
         self._pending: tuple[str, float] | None = None
 
     @property
@@ -234,25 +234,24 @@ class Gripper:
                 best = (ahead, name)
         return None if best is None else best[1]
 
-    def attach(self, name: str, body: int, size: float) -> None:
-        link = self.robot.links["gripper_frame"]
-        position, orientation = self.robot.link_pose("gripper_frame")
-        yaw = _yaw_of(self.client, orientation)
-        offset = size / 2 + 0.01
-        grasp = (position[0] + math.cos(yaw) * offset, position[1] + math.sin(yaw) * offset,
-                 position[2])
-        self.client.resetBasePositionAndOrientation(body, grasp, orientation)
-        self.client.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0))
-        self._constraint = self.client.createConstraint(
-            self.robot.body, link, body, -1, self.client.JOINT_FIXED, (0, 0, 0), (offset, 0, 0),
-            (0, 0, 0))
+    def attach(self, name: str, size: float) -> None:
+        """Hold `name`; the World then keeps it between the paddles every physics step (a
+        kinematic attach: a fixed constraint to the light object made the robot nose-dive
+        when braking)."""
         self.held = name
+        self.held_offset = size / 2 + 0.01
         self.closed = True
 
+    def held_pose(self) -> tuple[tuple[float, float, float], tuple[float, ...]]:
+        """Where the held object sits: between the paddles, `size / 2` ahead of the grasp
+        point."""
+        position, orientation = self.robot.link_pose("gripper_frame")
+        yaw = _yaw_of(self.client, orientation)
+        offset = self.held_offset
+        return ((position[0] + math.cos(yaw) * offset, position[1] + math.sin(yaw) * offset,
+                 position[2]), orientation)
+
     def release(self) -> str | None:
-        if self._constraint is not None:
-            self.client.removeConstraint(self._constraint)
-        self._constraint = None
         name, self.held = self.held, None
         self.closed = False
         return name

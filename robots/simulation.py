@@ -343,7 +343,7 @@ class Simulation:
                 if holder is not None:
                     self._bodies.people[holder].holding = None
                 spec = next(obj for obj in self.world.objects if obj.name == name)
-                self._gripper.attach(name, self._bodies.scene.objects[name], spec.size)
+                self._gripper.attach(name, spec.size)
                 self._holders[name] = "robot"
                 self.truth.record({"t": now, "kind": "picked_up", "object": name,
                                    "from": holder})
@@ -357,18 +357,25 @@ class Simulation:
         self._gripper_state = self._gripper.state(now)
 
     def _place_held_objects(self) -> None:
-        """Objects a person holds follow the hands (kinematically, every physics step)."""
+        """Held objects follow the gripper or a person's hands, kinematically, every step."""
+        client = self.client
+        held = self._gripper.held
+        if held is not None:
+            body = self._bodies.scene.objects[held]
+            position, orientation = self._gripper.held_pose()
+            client.resetBasePositionAndOrientation(body, position, orientation)
+            client.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0))
         for person in self._bodies.people.values():
             if person.holding is None:
                 continue
             body = self._bodies.scene.objects[person.holding]
             if not person.present:
-                position: tuple[float, ...] = (HIDDEN_AT[0] - 5.0, HIDDEN_AT[1], HIDDEN_AT[2])
-                orientation: tuple[float, ...] = (0.0, 0.0, 0.0, 1.0)
+                position = (HIDDEN_AT[0] - 5.0, HIDDEN_AT[1], HIDDEN_AT[2])
+                orientation = (0.0, 0.0, 0.0, 1.0)
             elif person.posture is Posture.KNEELING_WITH_OBJECT:
                 position, orientation = person.held_object_pose()
             else:
                 position = person.to_world((0.0, -0.335, 0.80))
-                orientation = self.client.getQuaternionFromEuler((0.0, 0.0, person.yaw))
-            self.client.resetBasePositionAndOrientation(body, position, orientation)
-            self.client.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0))
+                orientation = client.getQuaternionFromEuler((0.0, 0.0, person.yaw))
+            client.resetBasePositionAndOrientation(body, position, orientation)
+            client.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0))

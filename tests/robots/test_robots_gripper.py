@@ -1,0 +1,83 @@
+"""Picking up, carrying and dropping objects; taking one from a kneeling person."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from bnet.robots import CarryObject, Pose2D, Posture
+from robots_helpers import person, room
+
+
+def cup(at: tuple[float, float], **extra: object) -> CarryObject:
+    return CarryObject("cup", at, "lime", size=0.08, **extra)  # type: ignore[arg-type]
+
+
+def test_pick_up_carry_and_drop(make_sim):
+    sim = make_sim(room(start=Pose2D(1.0, 2.0, 0.0), objects=(cup((1.55, 2.0)),)))
+    sim.advance(0.3)
+    assert not sim.robot.gripper().holding
+    assert sim.robot.pick_up()
+    assert not sim.robot.pick_up()  # already moving
+    sim.advance(0.2)
+    state = sim.robot.gripper()
+    assert state.moving and not state.holding
+    sim.advance(0.4)
+    state = sim.robot.gripper()
+    assert state.holding and state.closed and not state.moving
+    assert sim.truth.object_holder("cup") == "robot"
+    # Carried: it moves with the robot.
+    sim.robot.set_velocity(0.4, 0.3)
+    sim.advance(3.0)
+    sim.robot.set_velocity(0.0, 0.0)
+    sim.advance(1.0)
+    pose = sim.truth.robot_pose()
+    x, y, z = sim.truth.object_position("cup")
+    ahead = math.cos(pose.yaw) * (x - pose.x) + math.sin(pose.yaw) * (y - pose.y)
+    lateral = -math.sin(pose.yaw) * (x - pose.x) + math.cos(pose.yaw) * (y - pose.y)
+    assert ahead == pytest.approx(0.34, abs=0.03) and abs(lateral) < 0.02
+    assert z > 0.08  # held off the floor
+    assert sim.robot.drop()
+    sim.advance(1.5)
+    assert not sim.robot.gripper().holding and not sim.robot.gripper().closed
+    assert sim.truth.object_holder("cup") is None
+    x2, y2, z2 = sim.truth.object_position("cup")
+    assert z2 == pytest.approx(0.04, abs=0.01)  # fell to the floor in front
+    assert math.hypot(x2 - x, y2 - y) < 0.1
+
+
+def test_nothing_within_reach_closes_empty(make_sim):
+    sim = make_sim(room(start=Pose2D(1.0, 2.0, 0.0), objects=(cup((2.5, 2.0)),)))
+    sim.robot.pick_up()
+    sim.advance(1.0)
+    state = sim.robot.gripper()
+    assert state.closed and not state.holding
+    assert sim.truth.object_holder("cup") is None
+
+
+def test_object_behind_the_robot_is_out_of_reach(make_sim):
+    sim = make_sim(room(start=Pose2D(2.0, 2.0, 0.0), objects=(cup((1.5, 2.0)),)))
+    sim.robot.pick_up()
+    sim.advance(1.0)
+    assert not sim.robot.gripper().holding
+
+
+def test_take_an_object_from_a_kneeling_person(make_sim):
+    alice = person(at=(1.95, 2.0), yaw=math.pi)
+    world = room(start=Pose2D(1.0, 2.0, 0.0), people=(alice,),
+                 objects=(cup((1.9, 2.0), held_by="Alice"),))
+    sim = make_sim(world)
+    figure = sim._bodies.people["Alice"]
+    figure.set_posture(Posture.KNEELING_WITH_OBJECT)
+    sim.advance(0.2)
+    x, _, z = sim.truth.object_position("cup")
+    assert z == pytest.approx(0.79, abs=0.05) and x == pytest.approx(1.59, abs=0.02)
+    assert sim.truth.person("Alice").holding == "cup"
+    sim.robot.pick_up()
+    sim.advance(1.0)
+    assert sim.robot.gripper().holding
+    assert sim.truth.object_holder("cup") == "robot"
+    assert sim.truth.person("Alice").holding is None
+    picked = [r for r in sim.truth.records if r["kind"] == "picked_up"]
+    assert picked == [{"t": pytest.approx(0.7), "kind": "picked_up", "object": "cup",
+                       "from": "Alice"}]

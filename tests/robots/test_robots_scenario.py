@@ -1,0 +1,172 @@
+"""The scenario timeline: cues fire at their times and on robot events, actions play in order."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+from bnet.robots import (
+    Appear,
+    Approach,
+    At,
+    Cue,
+    FaceRobot,
+    Leave,
+    On,
+    Posture,
+    Scenario,
+    ScenarioError,
+    ShowPosture,
+    Stand,
+    Wait,
+    WalkTo,
+)
+from robots_helpers import person, quiet_config, room
+
+
+def records(sim, kind: str) -> list[dict]:
+    return [r for r in sim.truth.records if r["kind"] == kind]
+
+
+def test_timed_cue_plays_its_actions_in_order(make_sim):
+    scenario = Scenario((
+        Cue("Alice", At(1.0), (WalkTo(((4.0, 3.0),)), FaceRobot(),
+                               ShowPosture(Posture.ARMS_UP, 2.0), Wait(1.0))),
+    ))
+    sim = make_sim(room(people=(person(at=(4.0, 2.0), yaw=0.0),)), scenario=scenario)
+    sim.advance(0.99)
+    assert records(sim, "cue_fired") == []
+    assert sim.truth.person("Alice").activity == "idle"
+    sim.advance(0.02)
+    fired = records(sim, "cue_fired")
+    assert [(r["t"], r["person"], r["cue"]) for r in fired] == [(1.0, "Alice", 0)]
+    sim.advance(0.5)
+    alice = sim.truth.person("Alice")
+    assert alice.activity == "WalkTo" and 2.3 < alice.y < 2.6  # 1 m/s, after turning
+    sim.advance(1.5)
+    alice = sim.truth.person("Alice")
+    assert (alice.x, alice.y) == pytest.approx((4.0, 3.0))
+    # Facing the robot at (1, 2): bearing atan2(-1, -3).
+    started = {r["action"].split("(")[0]: r["t"] for r in records(sim, "action_started")}
+    assert started["WalkTo"] == 1.0
+    assert started["FaceRobot"] == pytest.approx(2.0, abs=0.02)  # turns while walking
+    posture_at = started["ShowPosture"]
+    sim.advance(posture_at + 1.0 - sim.time)
+    alice = sim.truth.person("Alice")
+    assert alice.posture is Posture.ARMS_UP
+    robot = sim.truth.robot_pose()
+    assert alice.yaw == pytest.approx(math.atan2(robot.y - 3.0, robot.x - 4.0), abs=0.02)
+    sim.advance(1.1)
+    assert sim.truth.person("Alice").posture is Posture.STANDING  # after 2 s it stands again
+    sim.advance(1.0)
+    done = records(sim, "cue_done")
+    assert [r["cue"] for r in done] == [0]
+    assert done[0]["t"] == pytest.approx(posture_at + 3.0, abs=0.02)
+
+
+def test_event_cue_fires_after_its_delay_and_queues_behind_a_busy_person(make_sim):
+    scenario = Scenario((
+        Cue("Alice", At(0.0), (Wait(2.0),)),
+        Cue("Alice", On(("task_started", "T1"), delay=0.5),
+            (ShowPosture(Posture.KNEELING, 1.0), Stand())),
+        Cue("Bob", On(("step_achieved", "T3", 2)), (ShowPosture(Posture.KNEELING_WITH_OBJECT),)),
+    ))
+    world = room(people=(person(at=(4.0, 2.0)), person("Bob", "blue", at=(4.0, 3.0))))
+    sim = make_sim(world, scenario=scenario)
+    sim.advance(0.5)
+    sim.notify(("task_started", "T2"))  # not ours
+    sim.notify(("step_achieved", "T3", 1))  # not ours
+    sim.robot.notify(("task_started", "T1"))  # the runtime's handle forwards events too
+    sim.advance(0.49)
+    assert len(records(sim, "cue_fired")) == 1
+    sim.advance(0.02)
+    fired = records(sim, "cue_fired")
+    assert [(r["person"], r["cue"]) for r in fired] == [("Alice", 0), ("Alice", 1)]
+    assert fired[1]["t"] == pytest.approx(1.0, abs=1 / 60)
+    # Alice is still waiting out cue 0 until t = 2.
+    assert sim.truth.person("Alice").posture is Posture.STANDING
+    sim.advance(1.1)
+    assert sim.truth.person("Alice").posture is Posture.KNEELING
+    sim.advance(1.0)
+    assert sim.truth.person("Alice").posture is Posture.STANDING
+    assert sim.truth.person("Bob").posture is Posture.STANDING
+    sim.notify(("step_achieved", "T3", 2))
+    sim.advance(0.1)
+    assert sim.truth.person("Bob").posture is Posture.KNEELING_WITH_OBJECT
+    events = records(sim, "robot_event")
+    assert [tuple(r["event"]) for r in events] == [
+        ("task_started", "T2"), ("step_achieved", "T3", 1), ("task_started", "T1"),
+        ("step_achieved", "T3", 2)]
+
+
+def test_approach_face_and_leave(make_sim):
+    scenario = Scenario((
+        Cue("Alice", At(0.0), (Approach(1.2), ShowPosture(Posture.KNEELING, 2.0),
+                               Leave((5.5, 3.5)))),
+    ))
+    sim = make_sim(room(people=(person(at=(5.0, 2.5), yaw=0.0),)), quiet_config(
+        camera_enabled=True), scenario=scenario)
+    assert sim.truth.in_camera_view("Alice")
+    sim.advance(3.5)  # 2.83 m to walk at 1 m/s, then kneel for 2 s
+    alice = sim.truth.person("Alice")
+    assert alice.posture is Posture.KNEELING
+    robot = sim.truth.robot_pose()
+    assert math.hypot(alice.x - robot.x, alice.y - robot.y) == pytest.approx(1.2, abs=0.06)
+    assert alice.yaw == pytest.approx(math.atan2(robot.y - alice.y, robot.x - alice.x), abs=0.05)
+    sim.advance(6.0)
+    alice = sim.truth.person("Alice")
+    assert not alice.present and (alice.x, alice.y) == pytest.approx((5.5, 3.5))
+    assert not sim.truth.in_camera_view("Alice")
+    scan = sim.robot.laser()
+    assert scan.ranges[90] > 4.0  # gone from the laser too
+
+
+def test_appear_and_ground_truth_file(make_sim, tmp_path):
+    path = tmp_path / "truth.jsonl"
+    scenario = Scenario((Cue("Eve", At(0.5), (Appear((4.0, 2.0), math.pi),)),))
+    world = room(people=(person("Eve", "green", at=(5.0, 3.0), present=False, known=False),))
+    sim = make_sim(world, quiet_config(camera_enabled=True), scenario=scenario,
+                   truth_path=path)
+    sim.advance(0.4)
+    assert not sim.truth.person("Eve").present
+    sim.advance(0.2)
+    eve = sim.truth.person("Eve")
+    assert eve.present and (eve.x, eve.y) == (4.0, 2.0) and not eve.known
+    sim.advance(0.2)
+    sim.close()
+    lines = [json.loads(line) for line in path.read_text().splitlines()]
+    truths = [line for line in lines if line["kind"] == "truth"]
+    assert len(truths) == 8  # 10 Hz for 0.8 s
+    assert truths[-1]["people"][0]["in_view"] is True
+    assert truths[0]["people"][0]["in_view"] is False
+    assert any(line["kind"] == "cue_fired" for line in lines)
+
+
+def test_truth_is_not_reachable_from_the_robot_handle(make_sim):
+    sim = make_sim(room(people=(person(),)))
+    public = [name for name in dir(sim.robot) if not name.startswith("_")]
+    assert "truth" not in public and not any("true" in name for name in public)
+    for name in ("laser", "sonar", "odometry", "pose_estimate", "gripper"):
+        reading = getattr(sim.robot, name)()
+        assert "GroundTruth" not in type(reading).__name__
+
+
+def test_scenario_naming_an_unknown_person_is_an_error(make_sim):
+    scenario = Scenario((Cue("Alcie", At(1.0), (Stand(),)),))
+    with pytest.raises(ScenarioError) as error:
+        make_sim(room(people=(person(),)), scenario=scenario)
+    assert "unknown person 'Alcie'" in str(error.value)
+    assert "did you mean 'Alice'" in str(error.value)
+
+
+def test_scenario_with_bad_actions_lists_every_problem():
+    from bnet.robots import validate_scenario
+
+    scenario = Scenario((
+        Cue("Alice", At(-1.0), (Wait(-2.0),)),
+        Cue("Alice", On(("x",), delay=-1.0), (Approach(distance=0.0),)),
+    ))
+    with pytest.raises(ScenarioError) as error:
+        validate_scenario(scenario, room(people=(person(),)))
+    assert len(error.value.problems) == 4
