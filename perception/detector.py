@@ -340,6 +340,10 @@ class PostureDetector:
         check_frame(frame)
         idx = color_index(frame)
         models, columns = self.candidate_columns(self.column_profiles(idx))
+        if models.size == 0:
+            none = np.zeros(0)
+            return Candidates(models, columns, none, none, none, none, none,
+                              np.zeros((0, 2), np.intp)), np.zeros((idx.shape[0], 0, MAX_REGIONS))
         profiles = self.region_profiles(idx, models, columns)
         runs = self.figure_runs(profiles)
         n, k = len(models), len(self.refine)

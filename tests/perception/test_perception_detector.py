@@ -1,0 +1,99 @@
+"""Detection of drawn people: right columns, right postures, strangers and empty rooms ignored."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from bnet.perception.detector import PostureDetector
+from bnet.perception.errors import PerceptionError
+from bnet.perception.synthetic import (
+    POSTURES,
+    UNKNOWN,
+    USERS,
+    ScenePerson,
+    make_background,
+    render,
+)
+
+
+@pytest.fixture(scope="module")
+def detector(models):
+    return PostureDetector(models)
+
+
+def person(user: str, posture: str, x: float, *, height: float = 110.0, feet: float = 225.0,
+           phase: float = 0.0) -> ScenePerson:
+    style = USERS.get(user) or UNKNOWN[user]
+    return ScenePerson(style, posture, x, feet, height, phase=phase,
+                       label=user if user in USERS else None)
+
+
+def scene(people: list[ScenePerson], seed: int = 0):
+    return render(make_background(320, 240, seed=seed + 10), people,
+                  rng=np.random.default_rng(seed))
+
+
+def test_memory_is_reported(detector, models):
+    assert detector.nbytes == len(models) * 262_144
+
+
+@pytest.mark.parametrize("user", ["user1", "user3"])
+@pytest.mark.parametrize("posture", POSTURES)
+def test_finds_each_trained_posture_beside_a_stranger(detector, user, posture):
+    target = person(user, posture, 110, phase=1.0)
+    stranger = person("stranger_green", "standing", 245)
+    frame, boxes = scene([target, stranger], seed=POSTURES.index(posture))
+    found = detector.detect(frame)
+    assert [(d.user, d.posture) for d in found] == [(user, posture)]
+    d = found[0]
+    assert abs(d.column - 110) <= 5
+    _, y0, _, y1 = boxes[0]
+    assert abs(d.feet_row - y1) <= 6
+    assert abs(d.box[1] - y0) <= 0.1 * (y1 - y0)
+    assert d.box[0] < 110 < d.box[2]
+    assert d.score >= detector.threshold
+    assert all(r is None or r[0] < r[1] for r in d.regions)
+
+
+def test_several_people_in_one_frame(detector):
+    people = [
+        person("user3", "kneeling", 50, height=100),
+        person("user1", "arms_up", 150, height=120, feet=230),
+        person("stranger_black", "standing", 215, height=105),
+        person("user3", "standing", 280, height=95, feet=215),
+    ]
+    frame, _ = scene(people, seed=5)
+    found = detector.detect(frame)
+    got = [(d.user, d.posture, round(d.column / 10)) for d in found]
+    assert [(u, p) for u, p, _ in got] == [("user3", "kneeling"), ("user1", "arms_up"),
+                                          ("user3", "standing")]
+    for d, x in zip(found, (50, 150, 280), strict=True):
+        assert abs(d.column - x) <= 6
+
+
+@pytest.mark.parametrize("stranger", sorted(UNKNOWN))
+@pytest.mark.parametrize("posture", ["standing", "kneeling"])
+def test_an_unknown_color_scheme_is_not_recognised(detector, stranger, posture):
+    frame, _ = scene([person(stranger, posture, 160)], seed=3)
+    assert detector.detect(frame) == []
+
+
+def test_an_empty_room_has_nobody(detector):
+    frame, _ = scene([], seed=1)
+    assert detector.detect(frame) == []
+
+
+def test_shirt_swapped_user_is_not_the_user(detector):
+    """user1's hair, skin, trousers and shoes with a shirt nobody trained is not user1."""
+    s = USERS["user1"]
+    odd = ScenePerson(type(s)(s.hair, s.skin, (240, 240, 60), s.trousers, s.shoes), "standing",
+                      160, 225, 110)
+    frame, _ = scene([odd], seed=2)
+    assert detector.detect(frame) == []
+
+
+def test_bad_input(detector):
+    with pytest.raises(PerceptionError, match="shape"):
+        detector.detect(np.zeros((240, 320, 4), np.uint8))
+    with pytest.raises(PerceptionError, match="at least one"):
+        PostureDetector([])
