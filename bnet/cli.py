@@ -31,9 +31,7 @@ def build_parser(selected: str | None) -> argparse.ArgumentParser:
         description="Compile, check and run behavior-network tasks for service robots.",
     )
     parser.add_argument("--version", action="version", version=f"bnet {__version__}")
-    parser.add_argument(
-        "--debug", action="store_true", help="show a traceback for internal errors"
-    )
+    parser.add_argument("--debug", action="store_true", help="show a traceback for internal errors")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, module_name in COMMANDS.items():
         if selected is not None and name != selected:

@@ -53,9 +53,12 @@ class _ContextualKeywords:
 
     def lex(self, lexer_state, parser_state) -> Iterator[Token]:
         for token in self._inner.lex(lexer_state, parser_state):
-            if token.type in self._keyword_types and not _can_shift(parser_state, token.type):
-                if _can_shift(parser_state, "NAME"):
-                    token = Token.new_borrow_pos("NAME", str(token), token)
+            if (
+                token.type in self._keyword_types
+                and not _can_shift(parser_state, token.type)
+                and _can_shift(parser_state, "NAME")
+            ):
+                token = Token.new_borrow_pos("NAME", str(token), token)
             yield token
 
 
@@ -404,7 +407,7 @@ _TOKEN_WORDS = {
     "$END": "the end of the file",
 }
 
-_UNITS = "m, cm, mm, s, ms, min, deg, rad, m/s, deg/s"
+_UNITS = "m, cm, mm, s, ms, min, deg, rad and m/s"
 
 
 def _describe(token_type: str, parser: Lark) -> str:

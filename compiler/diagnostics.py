@@ -1,0 +1,121 @@
+"""Diagnostic records and the one collector every pass reports into."""
+
+from __future__ import annotations
+
+import difflib
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+from bnet.compiler.codes import Code, Severity
+from bnet.dsl.syntax import Span
+
+
+@dataclass(frozen=True, slots=True)
+class Location:
+    path: str
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class Related:
+    """A second place that explains the first, e.g. where a name was declared before."""
+
+    location: Location
+    label: str
+
+
+@dataclass(frozen=True, slots=True)
+class Diagnostic:
+    code: Code
+    message: str
+    location: Location
+    related: tuple[Related, ...] = ()
+    notes: tuple[str, ...] = ()
+    hint: str | None = None
+
+    @property
+    def severity(self) -> Severity:
+        return self.code.severity
+
+    def sort_key(self) -> tuple:
+        span = self.location.span
+        return (self.location.path, span.line, span.column, self.code.code, self.message)
+
+
+_ALLOW = re.compile(r"#\s*bnet:\s*allow(-file)?\s+([A-Z]\d{3}(?:\s*,\s*[A-Z]\d{3})*)")
+
+
+@dataclass
+class Suppressions:
+    """The `# bnet: allow CODE` comments of one file."""
+
+    by_line: dict[int, set[str]] = field(default_factory=dict)
+    whole_file: set[str] = field(default_factory=set)
+
+    @classmethod
+    def scan(cls, source: str) -> Suppressions:
+        found = cls()
+        for number, line in enumerate(source.splitlines(), start=1):
+            for match in _ALLOW.finditer(line):
+                codes = {code.strip() for code in match[2].split(",")}
+                if match[1]:
+                    found.whole_file |= codes
+                else:
+                    found.by_line.setdefault(number, set()).update(codes)
+        return found
+
+    def allows(self, code: str, line: int) -> bool:
+        return (
+            code in self.whole_file
+            or code in self.by_line.get(line, ())
+            or code in self.by_line.get(line - 1, ())
+        )
+
+
+class Diagnostics:
+    """Collects diagnostics from every pass; reports them sorted by position."""
+
+    def __init__(self) -> None:
+        self._items: list[Diagnostic] = []
+        self._suppressions: dict[str, Suppressions] = {}
+
+    def register_source(self, path: str, source: str) -> None:
+        self._suppressions[path] = Suppressions.scan(source)
+
+    def report(
+        self,
+        code: Code,
+        message: str,
+        path: str,
+        span: Span,
+        *,
+        related: Iterable[Related] = (),
+        notes: Iterable[str] = (),
+        hint: str | None = None,
+    ) -> None:
+        if code.severity is Severity.WARNING:
+            suppressions = self._suppressions.get(path)
+            if suppressions is not None and suppressions.allows(code.code, span.line):
+                return
+        self._items.append(
+            Diagnostic(code, message, Location(path, span), tuple(related), tuple(notes), hint)
+        )
+
+    @property
+    def has_errors(self) -> bool:
+        return any(item.severity is Severity.ERROR for item in self._items)
+
+    def sorted(self, *, include_warnings: bool = True) -> list[Diagnostic]:
+        unique = {
+            (item.sort_key(), item.hint, item.notes): item
+            for item in self._items
+            if include_warnings or item.severity is Severity.ERROR
+        }
+        return [unique[key] for key in sorted(unique, key=lambda key: key[0])]
+
+
+def did_you_mean(word: str, candidates: Iterable[str]) -> str | None:
+    """A hint naming the closest candidate, if one is close enough to be a typo."""
+    matches = difflib.get_close_matches(word, sorted(set(candidates)), n=1, cutoff=0.7)
+    return f"did you mean '{matches[0]}'?" if matches else None

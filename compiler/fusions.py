@@ -1,0 +1,326 @@
+"""Behavior primitives and fusion primitives: their checks and the BAC weight tables.
+
+A table row's pattern has one character per behavior, in `uses` order: 1 the behavior is
+applicable, 0 it is not, x either.  The dense table has 2**n rows; row i holds the weights
+for the applicability vector whose binary value is i, the first behavior being the most
+significant bit.  Patterns may not overlap, and every vector must be covered by a pattern
+or by the `default` row.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from bnet.compiler import codes
+from bnet.compiler.context import Context
+from bnet.compiler.diagnostics import Location, Related
+from bnet.compiler.ir import MAX_FUSION_BEHAVIORS
+from bnet.compiler.scope import ModuleScope, Symbol
+from bnet.dsl import syntax as s
+
+PATTERN_BITS = {"0": "0", "1": "1", "x": "x", "X": "x"}
+
+
+@dataclass(frozen=True)
+class TableRow:
+    pattern: str | None  # normalised to 0/1/x; None for the default row
+    weights: tuple[float, ...]
+    row: s.WeightRow
+
+
+@dataclass(frozen=True)
+class FusionShape:
+    uses: s.Uses
+    rows: tuple[TableRow, ...]
+    goal: s.Goal
+    behaviors: tuple[Symbol | None, ...]
+
+
+def check_behavior(ctx: Context, scope: ModuleScope, decl: s.BehaviorDecl) -> None:
+    params = ctx.expressions.check_params(ctx.env(scope), decl.params)
+    env = ctx.env(scope, params)
+    schema = ctx.lookup(scope, decl.call.callee, ("schema",), "a motor schema")
+    if schema is not None:
+        schema_decl: s.SchemaDecl = schema.decl
+        ctx.expressions.check_params(ctx.env(schema.module), schema_decl.params)
+        ctx.expressions.bind_arguments(
+            decl.call, schema_decl.params, env, f"schema '{decl.call.callee.text}'", schema
+        )
+    if decl.when is not None:
+        ctx.expressions.expect(decl.when, env, "bool", "a behavior's precondition")
+
+
+def check_use(
+    ctx: Context,
+    scope: ModuleScope,
+    use: s.Use,
+    params: dict[str, str],
+    kinds: tuple[str, ...],
+    wanted: str,
+) -> Symbol | None:
+    """Check one use of a parameterised declaration, `name` or `name(args)`."""
+    callee = use.callee if isinstance(use, s.Call) else use
+    symbol = ctx.lookup(scope, callee, kinds, wanted)
+    if symbol is None:
+        return None
+    declared = symbol.decl.params
+    call = use if isinstance(use, s.Call) else s.Call(callee, (), use.span)
+    bound = ctx.expressions.bind_arguments(
+        call, declared, ctx.env(scope, params), f"{symbol.kind} '{callee.text}'", symbol
+    )
+    return symbol if bound is not None else None
+
+
+def check_fusion(ctx: Context, scope: ModuleScope, decl: s.FusionDecl) -> FusionShape | None:
+    params = ctx.expressions.check_params(ctx.env(scope), decl.params)
+    sections: dict[type, list] = {s.Uses: [], s.Weights: [], s.Goal: []}
+    for section in decl.sections:
+        sections[type(section)].append(section)
+    words = {s.Uses: "uses", s.Weights: "weights", s.Goal: "goal"}
+    for kind, found in sections.items():
+        if not found:
+            ctx.error(
+                scope,
+                codes.FUSION_SHAPE,
+                f"fusion primitive '{decl.name.text}' has no `{words[kind]}` section",
+                decl.name.span,
+                hint={
+                    s.Uses: "list its behaviors: uses avoid, seek(t)",
+                    s.Weights: "give its BAC table: weights { default: 1.0, 0.0 }",
+                    s.Goal: "say what it achieves: goal near(t, 1 m)",
+                }[kind],
+            )
+        for extra in found[1:]:
+            ctx.error(
+                scope,
+                codes.FUSION_SHAPE,
+                f"a second `{words[kind]}` section in '{decl.name.text}'",
+                extra.span,
+                related=[Related(Location(scope.path, found[0].span), "the first one")],
+            )
+    if not all(sections.values()):
+        return None
+    uses: s.Uses = sections[s.Uses][0]
+    goal: s.Goal = sections[s.Goal][0]
+    env = ctx.env(scope, params)
+    ctx.expressions.expect(goal.condition, env, "bool", "a goal")
+    behaviors = tuple(
+        check_use(ctx, scope, use, params, ("behavior",), "a behavior primitive")
+        for use in uses.items
+    )
+    width = len(uses.items)
+    if width > MAX_FUSION_BEHAVIORS:
+        ctx.error(
+            scope,
+            codes.TOO_MANY_BEHAVIORS,
+            f"'{decl.name.text}' fuses {width} behaviors; the most is {MAX_FUSION_BEHAVIORS}",
+            uses.span,
+            notes=[f"its dense BAC table would need 2^{width} rows"],
+            hint="split it into several fusion primitives linked in a network",
+        )
+        return None
+    rows = _check_rows(ctx, scope, sections[s.Weights][0], width)
+    if rows is None:
+        return None
+    _check_coverage(ctx, scope, decl, rows, width)
+    return FusionShape(uses, rows, goal, behaviors)
+
+
+def _check_rows(
+    ctx: Context, scope: ModuleScope, weights: s.Weights, width: int
+) -> tuple[TableRow, ...] | None:
+    rows: list[TableRow] = []
+    ok = True
+    default: s.WeightRow | None = None
+    for row in weights.rows:
+        pattern = None
+        if row.pattern is None:
+            if default is not None:
+                ctx.error(
+                    scope,
+                    codes.PATTERN_OVERLAP,
+                    "a second default row",
+                    row.pattern_span,
+                    related=[Related(Location(scope.path, default.span), "the first default row")],
+                )
+                ok = False
+                continue
+            default = row
+        else:
+            pattern = _normalise_pattern(ctx, scope, row, width)
+            ok &= pattern is not None
+        values = tuple(weight.value for weight in row.weights)
+        if len(values) != width:
+            ctx.error(
+                scope,
+                codes.WEIGHT_COUNT,
+                f"this row has {len(values)} weight(s), but the fusion primitive uses "
+                f"{width} behavior(s)",
+                row.span,
+                hint="give one weight per behavior, in `uses` order",
+            )
+            ok = False
+        for weight in row.weights:
+            if not math.isfinite(weight.value) or weight.value < 0:
+                ctx.error(
+                    scope,
+                    codes.BAD_WEIGHT,
+                    f"weight {weight.value:g} is not a finite, non-negative number",
+                    weight.span,
+                    notes=["weights scale each behavior's vector before they are added (eq. 1)"],
+                )
+                ok = False
+        if pattern is not None or row.pattern is None:
+            rows.append(TableRow(pattern, values, row))
+    if not ok:
+        return None
+    explicit = [row for row in rows if row.pattern is not None]
+    for index, row in enumerate(explicit):
+        for earlier in explicit[:index]:
+            if _overlap(row.pattern, earlier.pattern):
+                example = _common_vector(row.pattern, earlier.pattern)
+                ctx.error(
+                    scope,
+                    codes.PATTERN_OVERLAP,
+                    f"pattern {row.pattern} overlaps pattern {earlier.pattern}: "
+                    f"both match {example}",
+                    row.row.pattern_span,
+                    related=[
+                        Related(Location(scope.path, earlier.row.pattern_span), "this pattern")
+                    ],
+                    hint="make one of them more specific by replacing an x with 0 or 1",
+                )
+                ok = False
+    return tuple(rows) if ok else None
+
+
+def _normalise_pattern(
+    ctx: Context, scope: ModuleScope, row: s.WeightRow, width: int
+) -> str | None:
+    text = row.pattern or ""
+    bad = [character for character in text if character not in PATTERN_BITS]
+    if bad:
+        ctx.error(
+            scope,
+            codes.PATTERN_CHARACTER,
+            f"'{bad[0]}' cannot appear in an applicability pattern",
+            row.pattern_span,
+            hint="write 1 (applicable), 0 (not applicable) or x (either) for each behavior",
+        )
+        return None
+    if len(text) != width:
+        ctx.error(
+            scope,
+            codes.PATTERN_WIDTH,
+            f"pattern {text} has {len(text)} bit(s), but the fusion primitive uses "
+            f"{width} behavior(s)",
+            row.pattern_span,
+            hint="write one bit per behavior, in `uses` order",
+        )
+        return None
+    return "".join(PATTERN_BITS[character] for character in text)
+
+
+def _overlap(first: str, second: str) -> bool:
+    return all(a == b or "x" in (a, b) for a, b in zip(first, second, strict=True))
+
+
+def _common_vector(first: str, second: str) -> str:
+    return "".join(
+        a if a != "x" else (b if b != "x" else "0") for a, b in zip(first, second, strict=True)
+    )
+
+
+def matching_indices(pattern: str) -> list[int]:
+    """Every applicability vector (as its row index) that a pattern matches."""
+    width = len(pattern)
+    base = sum(1 << (width - 1 - i) for i, bit in enumerate(pattern) if bit == "1")
+    free = [1 << (width - 1 - i) for i, bit in enumerate(pattern) if bit == "x"]
+    indices = [base]
+    for mask in free:
+        indices += [index | mask for index in indices]
+    return indices
+
+
+def _check_coverage(
+    ctx: Context, scope: ModuleScope, decl: s.FusionDecl, rows: tuple[TableRow, ...], width: int
+) -> None:
+    if any(row.pattern is None for row in rows):
+        return
+    covered = sum(2 ** row.pattern.count("x") for row in rows)
+    total = 2**width
+    if covered == total:
+        return
+    seen = set()
+    for row in rows:
+        seen.update(matching_indices(row.pattern))
+    missing = [format(index, f"0{width}b") for index in range(total) if index not in seen]
+    shown = ", ".join(missing[:4]) + (f" and {len(missing) - 4} more" if len(missing) > 4 else "")
+    ctx.error(
+        scope,
+        codes.UNCOVERED_CONDITIONS,
+        f"{len(missing)} applicability vector(s) of '{decl.name.text}' have no weights: {shown}",
+        decl.name.span,
+        hint="add rows for them, or a `default:` row for every vector no pattern matches",
+    )
+
+
+def dense_table(rows: tuple[TableRow, ...], width: int) -> tuple[tuple[float, ...], ...]:
+    """The 2**width rows of the BAC table, indexed by the applicability vector's value."""
+    default = next((row.weights for row in rows if row.pattern is None), None)
+    table: list[tuple[float, ...] | None] = [default] * (2**width)
+    for row in rows:
+        if row.pattern is not None:
+            for index in matching_indices(row.pattern):
+                table[index] = row.weights
+    assert all(row is not None for row in table)
+    return tuple(table)  # type: ignore[arg-type]
+
+
+def lint_fusion(ctx: Context, scope: ModuleScope, shape: FusionShape) -> None:
+    """Warnings for tables that compile but are likely wrong."""
+    width = len(shape.uses.items)
+    always = [symbol is not None and symbol.decl.when is None for symbol in shape.behaviors]
+    covered: set[int] = set()
+    for row in shape.rows:
+        span = row.row.pattern_span
+        if all(weight == 0 for weight in row.weights):
+            ctx.error(
+                scope,
+                codes.ZERO_ROW,
+                "every weight of this row is zero: the robot gets no heading from it",
+                row.row.span,
+                hint="give the behaviors that should steer here a positive weight",
+            )
+        if row.pattern is None:
+            continue
+        covered.update(matching_indices(row.pattern))
+        for position, (bit, weight) in enumerate(zip(row.pattern, row.weights, strict=True)):
+            if bit == "0" and weight != 0:
+                use = shape.uses.items[position]
+                ctx.error(
+                    scope,
+                    codes.WEIGHT_ON_INAPPLICABLE,
+                    f"weight {weight:g} is given to behavior {position + 1}, which this "
+                    "row marks inapplicable",
+                    row.row.weights[position].span,
+                    related=[Related(Location(scope.path, use.span), "that behavior")],
+                    notes=["an inapplicable behavior contributes no vector, whatever its weight"],
+                )
+            if bit == "0" and always[position]:
+                ctx.error(
+                    scope,
+                    codes.UNREACHABLE_ROW,
+                    f"pattern {row.pattern} needs behavior {position + 1} inapplicable, "
+                    "but it has no precondition and is always applicable",
+                    span,
+                )
+    for row in shape.rows:
+        if row.pattern is None and len(covered) == 2**width:
+            ctx.error(
+                scope,
+                codes.UNREACHABLE_ROW,
+                "the patterns cover every applicability vector, so the default row is never used",
+                row.row.span,
+            )

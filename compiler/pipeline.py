@@ -1,0 +1,367 @@
+"""The whole compile in one place: parse and resolve, check, lint, lower, emit.
+
+    compile_source(text, path) -> CompileResult(program | None, diagnostics)
+
+Every error in every loaded module is reported in one run; lowering happens only when there
+are none.  Warnings are computed only when asked for (`bnet lint`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from bnet.compiler import codes, ir
+from bnet.compiler.context import Context
+from bnet.compiler.diagnostics import Diagnostic, Diagnostics, Location, Related
+from bnet.compiler.expressions import Expressions
+from bnet.compiler.fusions import FusionShape, check_behavior, check_fusion, lint_fusion
+from bnet.compiler.lower import Lowering, source_digest
+from bnet.compiler.networks import (
+    NetworkShape,
+    TaskShape,
+    check_network,
+    check_recursion,
+    check_task,
+)
+from bnet.compiler.people import UserShape, check_interaction, check_queue, check_user
+from bnet.compiler.scenarios import ProgramFacts, check_scenario
+from bnet.compiler.scope import ModuleScope, Program, Symbol
+from bnet.compiler.worlds import WorldShape, check_targets_placed, check_world
+from bnet.dsl import syntax as s
+
+
+@dataclass
+class CompileResult:
+    program: ir.Program | None
+    diagnostics: list[Diagnostic]
+    sources: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.program is not None
+
+    def source_of(self, path: str) -> str | None:
+        return self.sources.get(path)
+
+
+@dataclass
+class _Checked:
+    """What the checks learned, for lint and lowering."""
+
+    fusions: dict[Symbol, FusionShape] = field(default_factory=dict)
+    networks: dict[Symbol, NetworkShape] = field(default_factory=dict)
+    tasks: dict[Symbol, TaskShape] = field(default_factory=dict)
+    users: dict[Symbol, UserShape] = field(default_factory=dict)
+    worlds: dict[str, WorldShape] = field(default_factory=dict)
+    scenarios: list[ir.Scenario] = field(default_factory=list)
+    interaction: ir.Interaction = field(default_factory=ir.Interaction)
+    queue: ir.QueuePolicy = field(default_factory=ir.QueuePolicy)
+
+
+def compile_source(text: str, path: str = "<input>", *, lint: bool = False) -> CompileResult:
+    diagnostics = Diagnostics()
+    program = Program(diagnostics)
+    main = program.load_main(text, path)
+    if main is None:
+        return CompileResult(None, diagnostics.sorted(), dict(program.sources))
+    ctx = Context(program, Expressions(program))
+    checked = _check(ctx, main)
+    if lint:
+        _lint(ctx, main, checked)
+    result_program = None
+    if not diagnostics.has_errors:
+        result_program = _lower(ctx, main, checked)
+    return CompileResult(
+        result_program, diagnostics.sorted(include_warnings=lint), dict(program.sources)
+    )
+
+
+def compile_file(path: str | Path, *, lint: bool = False) -> CompileResult:
+    """Compile a file; an unreadable file is a diagnostic like any other."""
+    name = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        reason = error.strerror if isinstance(error, OSError) else "it is not UTF-8 text"
+        diagnostics = Diagnostics()
+        diagnostics.report(codes.UNREADABLE_FILE, f"cannot read {name}: {reason}", name, s.NO_SPAN)
+        return CompileResult(None, diagnostics.sorted())
+    return compile_source(text, name, lint=lint)
+
+
+# ---------------------------------------------------------------------------- checks
+
+
+def _check(ctx: Context, main: ModuleScope) -> _Checked:
+    checked = _Checked()
+    for scope in ctx.program.modules.values():
+        _check_module(ctx, scope, checked, is_main=scope is main)
+    check_recursion(ctx, checked.networks)
+    _check_idle(ctx, main, checked)
+    _check_program_rules(ctx, main, checked)
+    _check_worlds_and_scenarios(ctx, main, checked)
+    return checked
+
+
+def _check_module(ctx: Context, scope: ModuleScope, checked: _Checked, *, is_main: bool) -> None:
+    expressions = ctx.expressions
+    for item in scope.module.items:
+        if isinstance(item, (s.SchemaDecl, s.SensorDecl)):
+            expressions.check_params(ctx.env(scope), item.params)
+            if isinstance(item, s.SensorDecl) and item.result_type.text not in (
+                "bool", "number", "length", "time", "angle", "speed"
+            ):  # fmt: skip
+                ctx.error(
+                    scope,
+                    codes.UNKNOWN_TYPE,
+                    f"a sensor reads a bool, number or quantity, not '{item.result_type.text}'",
+                    item.result_type.span,
+                )
+        elif isinstance(item, s.PredicateDecl):
+            params = expressions.check_params(ctx.env(scope), item.params)
+            expressions.expect(item.body, ctx.env(scope, params), "bool", "a predicate's body")
+        elif isinstance(item, s.BehaviorDecl):
+            check_behavior(ctx, scope, item)
+        elif isinstance(item, s.FusionDecl):
+            shape = check_fusion(ctx, scope, item)
+            if shape is not None:
+                checked.fusions[scope.declared[item.name.text]] = shape
+        elif isinstance(item, s.NetworkDecl):
+            shape = check_network(ctx, scope, item)
+            if shape is not None:
+                checked.networks[scope.declared[item.name.text]] = shape
+        elif isinstance(item, s.TaskDecl) and is_main:
+            shape = check_task(ctx, scope, item)
+            if shape is not None:
+                checked.tasks[scope.declared[item.name.text]] = shape
+
+
+def _first(scope: ModuleScope, kind: type) -> list:
+    return [item for item in scope.module.items if isinstance(item, kind)]
+
+
+def _check_idle(ctx: Context, main: ModuleScope, checked: _Checked) -> None:
+    tasks = _first(main, s.TaskDecl)
+    idle = [task for task in tasks if any(isinstance(item, s.IdleItem) for item in task.items)]
+    if tasks and not idle:
+        ctx.error(
+            main,
+            codes.IDLE_TASK,
+            "no task is marked `idle`: the robot would have nothing to do between requests",
+            tasks[0].name.span,
+            hint="mark the wandering task (T0 in the paper) with `idle`",
+        )
+    for extra in idle[1:]:
+        ctx.error(
+            main,
+            codes.IDLE_TASK,
+            f"task '{extra.name.text}' is a second idle task",
+            extra.name.span,
+            related=[Related(Location(main.path, idle[0].name.span), "the first idle task")],
+        )
+
+
+def _check_program_rules(ctx: Context, main: ModuleScope, checked: _Checked) -> None:
+    interactions = _first(main, s.InteractionDecl)
+    if interactions:
+        interaction = check_interaction(ctx, main, interactions[0])
+        if interaction is not None:
+            checked.interaction = interaction
+    for extra in interactions[1:]:
+        ctx.error(main, codes.UNKNOWN_SETTING, "a second interaction block", extra.span)
+    queues = _first(main, s.QueueDecl)
+    if queues:
+        queue = check_queue(ctx, main, queues[0].keys)
+        if queue is not None:
+            checked.queue = queue
+    for extra in queues[1:]:
+        ctx.error(main, codes.BAD_QUEUE_POLICY, "a second queue policy", extra.span)
+    for decl in _first(main, s.UserDecl):
+        shape = check_user(ctx, main, decl, checked.interaction.attention_posture)
+        if shape is not None:
+            checked.users[main.declared[decl.name.text]] = shape
+
+
+def _visited_targets(checked: _Checked) -> list[str]:
+    """Targets the tasks' behaviors take as arguments, as written (std's are the runtime's)."""
+    names: set[str] = set()
+    for symbol in checked.fusions:
+        for use in checked.fusions[symbol].uses.items:
+            if isinstance(use, s.Call):
+                names.update(arg.value.text for arg in use.args if isinstance(arg.value, s.Ref))
+    for shapes in (checked.networks.values(), (task.network for task in checked.tasks.values())):
+        for shape in shapes:
+            for step in shape.steps:
+                if isinstance(step.use, s.Call):
+                    names.update(
+                        arg.value.text for arg in step.use.args if isinstance(arg.value, s.Ref)
+                    )
+    return sorted(names)
+
+
+def _check_worlds_and_scenarios(ctx: Context, main: ModuleScope, checked: _Checked) -> None:
+    # Users whose declaration has errors are still users: their world placements are not
+    # reported again for want of clothing.
+    users: dict[str, ir.Clothing | None] = {
+        decl.name.text: None for decl in _first(main, s.UserDecl)
+    }
+    users.update({symbol.name: shape.clothing for symbol, shape in checked.users.items()})
+    placed_targets = [
+        name
+        for name in _visited_targets(checked)
+        if (symbol := main.lookup(name)) is not None
+        and symbol.kind == "target"
+        and not symbol.is_std
+    ]
+    for scope in ctx.program.modules.values():
+        for decl in _first(scope, s.WorldDecl):
+            shape = check_world(ctx, scope, decl, users)
+            if shape is not None:
+                checked.worlds[decl.name.text] = shape
+                check_targets_placed(ctx, scope, decl, shape, placed_targets)
+    steps = {}
+    for symbol, shape in checked.tasks.items():
+        linear = len(shape.network.links) == len(shape.network.steps) - 1
+        steps[symbol.name] = len(shape.network.steps) if linear else None
+    bindings = {
+        symbol.name: {posture.name: task.name for posture, task in shape.bindings}
+        for symbol, shape in checked.users.items()
+    }
+    facts = ProgramFacts(checked.worlds, steps, bindings, checked.interaction, checked.queue)
+    for decl in _first(main, s.ScenarioDecl):
+        scenario = check_scenario(ctx, main, decl, facts)
+        if scenario is not None:
+            checked.scenarios.append(scenario)
+
+
+# ---------------------------------------------------------------------------- lint
+
+
+def _lint(ctx: Context, main: ModuleScope, checked: _Checked) -> None:
+    for symbol, shape in checked.fusions.items():
+        if symbol.module is main:
+            lint_fusion(ctx, main, shape)
+    requested = {task.name for shape in checked.users.values() for _, task in shape.bindings}
+    for symbol, shape in checked.tasks.items():
+        if not shape.idle and symbol.name not in requested:
+            ctx.error(
+                main,
+                codes.UNREQUESTED_TASK,
+                f"no user's posture requests task '{symbol.name}', so it can never run",
+                symbol.span,
+                hint=f"bind it in a user: kneeling -> {symbol.name}",
+            )
+        if not shape.idle:
+            _lint_never_achieved(ctx, main, symbol, shape, checked)
+    for symbol in main.declared.values():
+        # Tasks, users, scenarios and worlds are roots: `bnet run --world` may pick any world.
+        if symbol.kind in ("task", "user", "scenario", "posture", "world"):
+            continue
+        if not symbol.used:
+            ctx.error(
+                main,
+                codes.UNUSED,
+                f"{symbol.kind} '{symbol.name}' is declared but never used",
+                symbol.span,
+                hint=f"remove it, or silence this with `# bnet: allow {codes.UNUSED.code}`",
+            )
+    for name, (_, name_node) in main.imported.items():
+        if name not in main.used_names:
+            ctx.error(main, codes.UNUSED, f"'{name}' is imported but never used", name_node.span)
+    for alias, (_, name_node) in main.aliases.items():
+        if alias not in main.used_names:
+            ctx.error(
+                main, codes.UNUSED, f"module '{alias}' is imported but never used", name_node.span
+            )
+    _lint_shadowing(ctx, main)
+
+
+def _lint_never_achieved(
+    ctx: Context, main: ModuleScope, symbol: Symbol, shape: TaskShape, checked: _Checked
+) -> None:
+    for step in shape.network.steps:
+        fusion = checked.fusions.get(step.symbol)
+        if fusion is None:
+            continue
+        condition = fusion.goal.condition
+        if isinstance(condition, s.Bool) and not condition.value:
+            ctx.error(
+                main,
+                codes.NEVER_ACHIEVED,
+                f"step '{step.label}' of task '{symbol.name}' has a goal that is always false, "
+                "so the task can never complete",
+                step.use.span,
+                hint="only the idle task should run forever",
+            )
+
+
+def _lint_shadowing(ctx: Context, main: ModuleScope) -> None:
+    for item in main.module.items:
+        params = getattr(item, "params", ())
+        for param in params:
+            shadowed = main.lookup(param.name.text)
+            if shadowed is not None:
+                ctx.error(
+                    main,
+                    codes.SHADOWED,
+                    f"parameter '{param.name.text}' hides the {shadowed.kind} of the same name",
+                    param.name.span,
+                    related=[Related(shadowed.location, f"the {shadowed.kind}")],
+                    hint="rename the parameter",
+                )
+
+
+# ---------------------------------------------------------------------------- lowering
+
+
+def _lower(ctx: Context, main: ModuleScope, checked: _Checked) -> ir.Program:
+    lowering = Lowering(ctx, checked.fusions, checked.networks)
+    tasks = []
+    for decl in _first(main, s.TaskDecl):
+        tasks.append(lowering.task(main, decl, checked.tasks[main.declared[decl.name.text]]))
+    users = []
+    for decl in _first(main, s.UserDecl):
+        shape = checked.users[main.declared[decl.name.text]]
+        users.append(
+            ir.User(
+                name=decl.name.text,
+                title=decl.title.value if decl.title else decl.name.text,
+                clothing=shape.clothing,
+                requests=tuple(
+                    ir.PostureBinding(posture=posture.name, task=task.name)
+                    for posture, task in shape.bindings
+                ),
+            )
+        )
+    postures, targets = [], []
+    for scope in ctx.program.modules.values():
+        for symbol in scope.declared.values():
+            if symbol.kind == "posture" and symbol.name not in postures:
+                postures.append(symbol.name)
+            if symbol.kind == "target" and symbol.name not in targets:
+                targets.append(symbol.name)
+    used_worlds = {scenario.world for scenario in checked.scenarios}
+    worlds = [
+        shape.world
+        for name, shape in checked.worlds.items()
+        if name in used_worlds or name in main.declared
+    ]
+    return ir.Program(
+        source=main.path,
+        source_sha256=source_digest(list(ctx.program.sources.values())),
+        schemas=tuple(lowering.schemas.values()),
+        sensors=tuple(sorted(lowering.sensors.values(), key=lambda sensor: sensor.name)),
+        postures=tuple(postures),
+        targets=tuple(targets),
+        behaviors=tuple(lowering.behaviors.values()),
+        fusions=tuple(lowering.fusions.values()),
+        networks=tuple(lowering.networks.values()),
+        tasks=tuple(tasks),
+        users=tuple(users),
+        interaction=checked.interaction,
+        queue=checked.queue,
+        worlds=tuple(worlds),
+        scenarios=tuple(checked.scenarios),
+        default_scenario=checked.scenarios[0].name if checked.scenarios else None,
+    )

@@ -1,0 +1,371 @@
+"""Scenarios: the world they run in, timelines of what people do, and expected table rows."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from bnet.compiler import codes, ir
+from bnet.compiler.context import Context
+from bnet.compiler.diagnostics import Location, Related, did_you_mean
+from bnet.compiler.expressions import Bindings
+from bnet.compiler.people import check_queue
+from bnet.compiler.scope import ModuleScope, Symbol
+from bnet.compiler.worlds import WorldShape
+from bnet.dsl import syntax as s
+
+EVENTS = {"started": "task_started", "completed": "task_completed", "step": "step_achieved"}
+VERBS = ("walk", "approach", "face", "show", "stand", "wait", "leave", "enter")
+ROW_WORDS = ("start", "finish", "fail")
+ROW_ACTIONS = ("switch", "continue")
+
+
+@dataclass(frozen=True)
+class ProgramFacts:
+    """What the scenario checks need to know of the rest of the program."""
+
+    worlds: dict[str, WorldShape]
+    task_steps: dict[str, int | None]  # task -> steps of a plain sequence, None if branching
+    bindings: dict[str, dict[str, str]]  # user -> posture -> task
+    interaction: ir.Interaction
+    queue: ir.QueuePolicy
+
+
+class _ScenarioChecker:
+    def __init__(self, ctx: Context, scope: ModuleScope, decl: s.ScenarioDecl, facts: ProgramFacts):
+        self.ctx = ctx
+        self.scope = scope
+        self.decl = decl
+        self.facts = facts
+        self.ok = True
+
+    def error(self, code: codes.Code, message: str, span: s.Span, **extra) -> None:
+        self.ctx.error(self.scope, code, message, span, **extra)
+        self.ok = False
+
+    def constant(self, expr: s.Expr, type_name: str, what: str) -> float | None:
+        if not self.ctx.expressions.expect(expr, self.ctx.env(self.scope), type_name, what):
+            self.ok = False
+            return None
+        value = float(self.ctx.expressions.constant(expr, Bindings(self.scope)))
+        if value < 0:
+            self.error(codes.TYPE_MISMATCH, f"{what} cannot be negative", expr.span)
+            return None
+        return value
+
+    def task(self, name: s.Name) -> Symbol | None:
+        symbol = self.ctx.lookup_name(self.scope, name, ("task",), "a task")
+        self.ok &= symbol is not None
+        return symbol
+
+    def check(self) -> ir.Scenario | None:
+        settings: dict[type, list] = {
+            s.ScenarioWorld: [],
+            s.ScenarioQueue: [],
+            s.ScenarioDuration: [],
+        }
+        for item in self.decl.items:
+            if type(item) in settings:
+                settings[type(item)].append(item)
+        for found in settings.values():
+            for extra in found[1:]:
+                self.error(
+                    codes.SCENARIO_SHAPE,
+                    "this setting is repeated",
+                    extra.span,
+                    related=[Related(Location(self.scope.path, found[0].span), "first set here")],
+                )
+        if not settings[s.ScenarioWorld]:
+            self.error(
+                codes.SCENARIO_SHAPE,
+                f"scenario '{self.decl.name.text}' does not say which world it runs in",
+                self.decl.name.span,
+                hint="add `world NAME`",
+            )
+            return None
+        world_name = settings[s.ScenarioWorld][0].world
+        world_symbol = self.ctx.lookup_name(self.scope, world_name, ("world",), "a world")
+        if world_symbol is None:
+            return None
+        world = self.facts.worlds.get(world_symbol.name)
+        if world is None:
+            return None  # the world itself has errors, reported where it is declared
+        queue = self.facts.queue
+        if settings[s.ScenarioQueue]:
+            queue = check_queue(self.ctx, self.scope, settings[s.ScenarioQueue][0].keys)
+            self.ok &= queue is not None
+        duration = None
+        if settings[s.ScenarioDuration]:
+            duration = self.constant(
+                settings[s.ScenarioDuration][0].duration, "time", "the duration"
+            )
+        cues = [self.cue(item, world) for item in self.decl.items if isinstance(item, s.Cue)]
+        expected = [
+            self.row(row)
+            for item in self.decl.items
+            if isinstance(item, s.Expect)
+            for row in item.rows
+        ]
+        if not self.ok:
+            return None
+        return ir.Scenario(
+            name=self.decl.name.text,
+            title=self.decl.title.value if self.decl.title else self.decl.name.text,
+            world=world_symbol.name,
+            queue=queue,
+            duration=duration,
+            cues=tuple(cues),
+            expected=tuple(expected),
+        )
+
+    # ------------------------------------------------------------------ timelines
+
+    def cue(self, cue: s.Cue, world: WorldShape) -> ir.Cue | None:
+        trigger = self.trigger(cue.trigger)
+        if cue.person.text not in world.people:
+            self.error(
+                codes.UNDEFINED_NAME,
+                f"world '{world.world.name}' has no person '{cue.person.text}'",
+                cue.person.span,
+                hint=did_you_mean(cue.person.text, world.people)
+                or f"place them in the world: person {cue.person.text} (x, y)",
+            )
+        actions = [self.action(action, world) for action in cue.actions]
+        if trigger is None or any(action is None for action in actions):
+            return None
+        return ir.Cue(trigger=trigger, person=cue.person.text, actions=tuple(actions))
+
+    def trigger(self, trigger: s.AtTime | s.OnEvent):
+        if isinstance(trigger, s.AtTime):
+            time = self.constant(trigger.time, "time", "the time of a cue")
+            return None if time is None else ir.AtTime(time=time)
+        task = self.task(trigger.task)
+        event = EVENTS.get(trigger.event.text)
+        if event is None:
+            self.error(
+                codes.BAD_TRIGGER,
+                f"'{trigger.event.text}' is not an event a task reports",
+                trigger.event.span,
+                hint=did_you_mean(trigger.event.text, EVENTS)
+                or "write `on T1 started`, `on T1 completed` or `on T1 step 2`",
+            )
+            return None
+        step = None
+        if event == "step_achieved":
+            if trigger.step is None:
+                self.error(codes.BAD_TRIGGER, "say which step: on T3 step 2", trigger.event.span)
+                return None
+            step = int(trigger.step.value)
+            steps = self.facts.task_steps.get(task.name) if task else None
+            if steps is not None and not 1 <= step <= steps:
+                self.error(
+                    codes.BAD_TRIGGER,
+                    f"task {task.name} has {steps} steps, so it has no step {step}",
+                    trigger.step.span,
+                )
+                return None
+        elif trigger.step is not None:
+            self.error(codes.BAD_TRIGGER, "only `step` takes a number", trigger.step.span)
+            return None
+        delay = 0.0
+        if trigger.delay is not None:
+            delay = self.constant(trigger.delay, "time", "the delay")
+        if task is None or delay is None:
+            return None
+        return ir.OnEvent(event=event, task=task.name, step=step, delay=delay)
+
+    def place(self, value: s.Value, world: WorldShape) -> tuple[ir.Point, str | None] | None:
+        if isinstance(value, s.Point):
+            coordinates = []
+            for axis in (value.x, value.y):
+                number = None
+                if self.ctx.expressions.expect(
+                    axis, self.ctx.env(self.scope), "length", "a coordinate"
+                ):
+                    number = float(self.ctx.expressions.constant(axis, Bindings(self.scope)))
+                coordinates.append(number)
+            if None in coordinates:
+                self.ok = False
+                return None
+            return ir.Point(x=coordinates[0], y=coordinates[1]), None
+        if isinstance(value, s.Ref) and len(value.parts) == 1:
+            position = world.positions.get(value.text)
+            if position is not None:
+                return position, value.text
+            self.error(
+                codes.UNDEFINED_NAME,
+                f"world '{world.world.name}' has no place named '{value.text}'",
+                value.span,
+                hint=did_you_mean(value.text, world.positions)
+                or "name a room, target, object or place of the world, or give a point (x, y)",
+            )
+            return None
+        self.error(codes.BAD_ACTION, "a place is a point (x, y) or the name of one", value.span)
+        return None
+
+    def action(self, action: s.Action, world: WorldShape):
+        verb = action.verb.text
+        if verb not in VERBS:
+            self.error(
+                codes.BAD_ACTION,
+                f"'{verb}' is not something a person in a scenario can do",
+                action.verb.span,
+                hint=did_you_mean(verb, VERBS) or f"the actions are: {', '.join(VERBS)}",
+            )
+            return None
+        allowed = {
+            "walk": ("to",),
+            "approach": ("within",),
+            "face": (),
+            "show": ("for",),
+            "stand": ("for",),
+            "wait": ("for",),
+            "leave": ("to",),
+            "enter": ("from",),
+        }[verb]
+        args: dict[str, s.ActionArg] = {}
+        for arg in action.args:
+            word = arg.preposition.text
+            if word not in allowed:
+                self.error(
+                    codes.BAD_ACTION,
+                    f"'{verb}' takes no '{word}'",
+                    arg.preposition.span,
+                    hint=f"write {verb} {' '.join(f'{a} ...' for a in allowed)}".rstrip(),
+                )
+                return None
+            if word in args:
+                self.error(codes.BAD_ACTION, f"'{word}' is given twice", arg.preposition.span)
+                return None
+            args[word] = arg
+        takes_object = {"face": "robot", "show": "a posture", "wait": "a time"}
+        if action.object is not None and verb not in takes_object:
+            self.error(codes.BAD_ACTION, f"'{verb}' takes no object here", action.object.span)
+            return None
+
+        def duration(word: str = "for") -> float | None:
+            if word in args:
+                return self.constant(args[word].value, "time", f"how long to {verb}")
+            if verb == "wait" and isinstance(action.object, s.Quantity):
+                return self.constant(action.object, "time", "how long to wait")
+            self.error(codes.BAD_ACTION, f"say how long: {verb} ... for 5 s", action.span)
+            return None
+
+        if verb == "walk":
+            if "to" not in args:
+                self.error(
+                    codes.BAD_ACTION, "say where: walk to (x, y) or walk to a place", action.span
+                )
+                return None
+            place = self.place(args["to"].value, world)
+            return None if place is None else ir.WalkTo(to=place[0], place=place[1])
+        if verb == "approach":
+            if "within" in args:
+                distance = self.constant(args["within"].value, "length", "the approach distance")
+            else:
+                distance = self.facts.interaction.approach_distance
+            return None if distance is None else ir.Approach(distance=distance)
+        if verb == "face":
+            if not (isinstance(action.object, s.Ref) and action.object.text == "robot"):
+                self.error(codes.BAD_ACTION, "write `face robot`", action.span)
+                return None
+            return ir.FaceRobot()
+        if verb in ("show", "stand"):
+            if verb == "stand":
+                posture = self.facts.interaction.attention_posture
+            else:
+                if not isinstance(action.object, s.Ref):
+                    self.error(
+                        codes.BAD_ACTION, "say which posture: show kneeling for 6 s", action.span
+                    )
+                    return None
+                symbol = self.ctx.lookup(self.scope, action.object, ("posture",), "a posture")
+                if symbol is None:
+                    self.ok = False
+                    return None
+                posture = symbol.name
+            time = duration()
+            return None if time is None else ir.Show(posture=posture, duration=time)
+        if verb == "wait":
+            time = duration()
+            return None if time is None else ir.Wait(duration=time)
+        if verb == "leave":
+            if "to" not in args:
+                return ir.Leave()
+            place = self.place(args["to"].value, world)
+            return None if place is None else ir.Leave(to=place[0])
+        if "from" not in args:
+            self.error(codes.BAD_ACTION, "say where from: enter from (x, y)", action.span)
+            return None
+        place = self.place(args["from"].value, world)
+        return None if place is None else ir.Enter(at=place[0])
+
+    # ------------------------------------------------------------------ expected rows
+
+    def row(self, row: s.ExpectRow) -> ir.ExpectedRow | None:
+        if row.arrow.arrow != "->":
+            self.error(
+                codes.BAD_ARROW, f"an expected row uses ->, not {row.arrow.arrow}", row.arrow.span
+            )
+        current = self.task(row.current)
+        queue = [self.task(name) for name in row.queue]
+        if current is None or any(task is None for task in queue):
+            return None
+        common = {"current": current.name, "queue": tuple(task.name for task in queue)}
+        if row.request is not None:
+            user_name, posture_name = row.words
+            user = self.ctx.lookup_name(self.scope, user_name, ("user",), "a user")
+            posture = self.ctx.lookup_name(self.scope, posture_name, ("posture",), "a posture")
+            request = self.task(row.request)
+            if row.action.text not in ROW_ACTIONS:
+                self.ctx.unknown_word(
+                    self.scope, codes.EXPECTATION_MISMATCH, "robot action", row.action, ROW_ACTIONS
+                )
+                self.ok = False
+            if user is None or posture is None or request is None:
+                self.ok = False
+                return None
+            bound = self.facts.bindings.get(user.name, {}).get(posture.name)
+            if bound != request.name:
+                said = f"requests {bound}" if bound else "requests no task"
+                self.error(
+                    codes.EXPECTATION_MISMATCH,
+                    f"{user.name}'s {posture.name} {said}, not {request.name}",
+                    row.request.span,
+                    notes=[
+                        "the bindings in the user declaration decide which task a posture requests"
+                    ],
+                )
+                return None
+            return ir.ExpectedRow(
+                event="request",
+                user=user.name,
+                posture=posture.name,
+                request=request.name,
+                action=row.action.text if row.action.text in ROW_ACTIONS else None,
+                **common,
+            )
+        word = row.words[0]
+        if word.text not in ROW_WORDS:
+            self.ctx.unknown_word(
+                self.scope, codes.EXPECTATION_MISMATCH, "row kind", word, ROW_WORDS
+            )
+            self.ok = False
+            return None
+        if word.text == "start":
+            if len(row.words) > 1:
+                self.error(codes.EXPECTATION_MISMATCH, "`start` names no task", row.words[1].span)
+                return None
+            return ir.ExpectedRow(event="start", **common)
+        if len(row.words) < 2:
+            self.error(codes.EXPECTATION_MISMATCH, f"say which task: {word.text} T1", word.span)
+            return None
+        task = self.task(row.words[1])
+        if task is None:
+            return None
+        return ir.ExpectedRow(event=word.text, task=task.name, **common)
+
+
+def check_scenario(
+    ctx: Context, scope: ModuleScope, decl: s.ScenarioDecl, facts: ProgramFacts
+) -> ir.Scenario | None:
+    return _ScenarioChecker(ctx, scope, decl, facts).check()
