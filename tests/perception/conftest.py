@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+
 from bnet.perception.synthetic import POSTURES, USERS, training_stream
 from bnet.perception.training import train_posture
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from bnet.perception.background import GaussianBackground, largest_blob
 from bnet.perception.errors import PerceptionError
 from bnet.perception.synthetic import USERS, ScenePerson, add_noise, draw_person, make_background

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
 from bnet.perception.color import (
     N_BANDS,
     bhattacharyya_distance,
@@ -12,8 +15,6 @@ from bnet.perception.color import (
     mixture_density,
 )
 from bnet.perception.images import N_COLORS, color_index
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 
 def histogram(points: np.ndarray) -> np.ndarray:

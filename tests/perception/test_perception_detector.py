@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from bnet.perception.detector import PostureDetector
 from bnet.perception.errors import PerceptionError
 from bnet.perception.synthetic import (

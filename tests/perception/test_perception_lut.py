@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from bnet.perception.color import centres
 from bnet.perception.images import N_COLORS, color_index
 from bnet.perception.lut import COLOR_MAX, REGION_MAX, compile_lut

@@ -7,10 +7,10 @@ import zipfile
 
 import numpy as np
 import pytest
-from bnet.perception.errors import ModelFileError
-from bnet.perception.modelfile import FORMAT_VERSION, load_model, load_models, save_model
 
 from bnet.errors import BnetError
+from bnet.perception.errors import ModelFileError
+from bnet.perception.modelfile import FORMAT_VERSION, load_model, load_models, save_model
 
 
 def test_round_trip_is_exact(model, tmp_path):

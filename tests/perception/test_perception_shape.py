@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from bnet.perception.background import Blob
 from bnet.perception.shape import (
     ShapeAccumulator,
