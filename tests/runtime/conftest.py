@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import pytest
-from bnet.compiler import ir
 from runtime_builders import office_program
+
+from bnet.compiler import ir
 
 
 @pytest.fixture(scope="session")

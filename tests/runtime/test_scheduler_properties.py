@@ -4,12 +4,13 @@ from __future__ import annotations
 
 from functools import cmp_to_key
 
-from bnet.compiler.ir import PRIORITY_RANK, QueuePolicy
-from bnet.runtime.scheduler import Scheduler
-from bnet.runtime.trace import EventKind, Trace
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from runtime_builders import task
+
+from bnet.compiler.ir import PRIORITY_RANK, QueuePolicy
+from bnet.runtime.scheduler import Scheduler
+from bnet.runtime.trace import EventKind, Trace
 
 TASKS = ["A", "B", "C", "D", "E"]
 POLICIES = [("priority", "fifo"), ("priority", "lifo"), ("fifo",), ("lifo",)]

@@ -3,10 +3,11 @@ give exactly the paper's rows (robot action, current task, task queue)."""
 
 from __future__ import annotations
 
+from runtime_builders import office_program
+
 from bnet.compiler.ir import ExpectedRow, QueuePolicy
 from bnet.runtime.scheduler import Scheduler
 from bnet.runtime.trace import Trace, table_rows
-from runtime_builders import office_program
 
 BINDINGS = {
     ("user1", "kneeling"): "T1", ("user1", "arms_up"): "T2",

@@ -1,0 +1,36 @@
+"""From a unit heading to a differential-drive command."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True, slots=True)
+class DriveConfig:
+    """Speed limits and gains of the heading-to-wheels mapping (Pioneer 3DX-like)."""
+
+    max_forward: float = 0.4
+    """m/s at zero heading error."""
+    max_turn: float = 1.2
+    """rad/s, either way."""
+    turn_gain: float = 1.5
+    """rad/s per radian of heading error."""
+    stop_turn_error: float = math.pi / 2
+    """Heading error (rad) at and beyond which the robot turns in place."""
+    attention_speed: float = 0.3
+    """Fraction of the forward speed kept while attending to a standing user."""
+
+
+def drive(
+    heading: tuple[float, float], config: DriveConfig, *, speed_scale: float = 1.0
+) -> tuple[float, float]:
+    """(forward m/s, turn rad/s) for a unit heading in the robot frame.  The forward speed
+    falls linearly with the heading error and is zero for no heading."""
+    x, y = heading
+    if x == 0.0 and y == 0.0:
+        return 0.0, 0.0
+    error = math.atan2(y, x)
+    turn = max(-config.max_turn, min(config.max_turn, config.turn_gain * error))
+    slowdown = max(0.0, 1.0 - abs(error) / config.stop_turn_error)
+    return config.max_forward * slowdown * speed_scale, turn

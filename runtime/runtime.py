@@ -1,0 +1,383 @@
+"""The runtime: one object that runs a compiled program, one control tick at a time.
+
+Per tick (`Runtime.tick(time, snapshot, postures)`, sim time passed in):
+1. posture events -> persistence filter -> requests -> scheduler (preempt or queue);
+2. attention to people (waiting for a standing user, approaching one who asks);
+3. sensor predicates from the snapshot -> every condition of the program, as one array;
+4. the current task's behavior network is monitored; completed or stalled tasks end and
+   the queue is served;
+5. the current step's fusion primitive (eq. 1) -> unit heading -> drive command.
+Every decision goes to the trace.  Nothing here reads a clock or sleeps.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from bnet.compiler import ir
+
+from .attention import Attention
+from .conditions import ConditionTable, collect_keys
+from .drive import DriveConfig, drive
+from .errors import PostureEventError, ProgramError, RuntimeInputError, SnapshotError
+from .fusion import FusionOutput, FusionPrimitive
+from .network import StepChange, TaskGraph, TaskProgress
+from .postures import FilterConfig, PostureFilter, PostureTrack
+from .registry import SchemaRegistry
+from .scheduler import Scheduler
+from .schemas import MotorSchema
+from .sensors import SensorColumns, SensorView, check_signatures
+from .snapshot import MotionCommand, Pose, PostureEvent, SensorSnapshot, TargetObservation
+from .status import AttentionMode, GripperCommand, TaskStatus
+from .trace import EventKind, Trace, TraceEvent
+
+REQUESTER = "requester"
+SOUND_REQUEST_RECEIVED = "request_received"
+
+Hook = Callable[["Runtime", float], None]
+
+
+@dataclass(frozen=True, slots=True)
+class RuntimeConfig:
+    drive: DriveConfig = field(default_factory=DriveConfig)
+    step_timeout: float = 300.0
+    """Seconds a task may run without any step changing status before it fails."""
+    posture_gap: float = 0.8
+    """Missed detector frames tolerated (s) before a person counts as gone."""
+    posture_wrong_frames: int = 2
+    """Consecutive wrong-posture frames tolerated before the filtered posture changes."""
+    load_plugins: bool = True
+    """Load third-party schemas from the `bnet.schemas` entry-point group."""
+
+
+def _wrap(angle: float) -> float:
+    return math.atan2(math.sin(angle), math.cos(angle))
+
+
+class Runtime:
+    def __init__(
+        self,
+        program: ir.Program,
+        *,
+        config: RuntimeConfig | None = None,
+        trace: Trace | None = None,
+        schemas: Sequence[type[MotorSchema]] = (),
+    ) -> None:
+        self.program = program
+        self.config = config or RuntimeConfig()
+        self.trace = trace if trace is not None else Trace()
+        self.registry = SchemaRegistry(load_plugins=self.config.load_plugins)
+        for schema in schemas:
+            self.registry.register(schema)
+        check_signatures([(s.name, len(s.params)) for s in program.sensors])
+
+        behaviors = {b.id: b for b in program.behaviors}
+        fusions = {f.id: f for f in program.fusions}
+        networks = {n.id: n for n in program.networks}
+        expressions: list[ir.Expr] = [b.precondition for b in program.behaviors]
+        expressions += [f.goal for f in program.fusions]
+        expressions += [n.goal for n in program.networks if n.goal is not None]
+        self.columns = SensorColumns(collect_keys(expressions))
+        self.conditions = ConditionTable(self.columns.column)
+        self._fusions = {
+            f.id: self._build_fusion(f, behaviors, program) for f in program.fusions
+        }
+        self.graphs = {
+            t.id: TaskGraph(t, networks, fusions, self.conditions.add) for t in program.tasks
+        }
+        self.conditions.freeze()
+        self.progress = {task: TaskProgress(graph) for task, graph in self.graphs.items()}
+
+        idle = [t.id for t in program.tasks if t.idle]
+        if len(idle) > 1:
+            raise ProgramError(f"the program has {len(idle)} idle tasks ({', '.join(idle)}); "
+                               "at most one can run when nothing else is requested")  # fmt: skip
+        self.idle_task = idle[0] if idle else None
+        self._bindings = self._build_bindings(program)
+        self._targets_needed = [t for t in program.targets if t != REQUESTER]
+
+        rules = program.interaction
+        self.scheduler = Scheduler(program.tasks, program.queue, self.trace, self.idle_task)
+        self.attention = Attention(rules, self.trace)
+        self.postures = PostureFilter(
+            FilterConfig(rules.request_after, self.config.posture_gap,
+                         self.config.posture_wrong_frames)
+        )  # fmt: skip
+        self.people: dict[str, tuple[float, float]] = {}  # last known map position per user
+        self.stall: dict[str, float] = {task: 0.0 for task in self.graphs}
+        self.active_task: str | None = None
+        self.time: float | None = None
+        self.last_fusion: FusionOutput | None = None
+        self.pre_tick: list[Hook] = []
+        self.post_tick: list[Hook] = []
+
+    # ------------------------------------------------------------------ construction
+
+    def _build_fusion(self, fusion: ir.Fusion, behaviors, program: ir.Program) -> FusionPrimitive:
+        signatures = {s.name: s for s in program.schemas}
+        schemas: list[MotorSchema] = []
+        rows: list[int] = []
+        for behavior_id in fusion.behaviors:
+            behavior = behaviors.get(behavior_id)
+            if behavior is None:
+                raise ProgramError(
+                    f"fusion {fusion.id!r} uses behavior {behavior_id!r}, which is not defined"
+                )
+            schema_class = self.registry.get(behavior.schema_name)
+            signature = signatures.get(behavior.schema_name)
+            defaults = {
+                p.name: p.default for p in (signature.params if signature else ())
+                if p.default is not None
+            }  # fmt: skip
+            schemas.append(schema_class(behavior.id, {**defaults, **behavior.params}))
+            rows.append(self.conditions.add(behavior.precondition))
+        return FusionPrimitive(fusion, schemas, rows)
+
+    def _build_bindings(self, program: ir.Program) -> dict[tuple[str, str], str]:
+        tasks = {t.id for t in program.tasks}
+        bindings: dict[tuple[str, str], str] = {}
+        for user in program.users:
+            for binding in user.requests:
+                if binding.task not in tasks:
+                    raise ProgramError(
+                        f"user {user.name!r} binds {binding.posture!r} to task "
+                        f"{binding.task!r}, which is not defined"
+                    )
+                bindings[user.name, binding.posture] = binding.task
+        return bindings
+
+    # ------------------------------------------------------------------ queries
+
+    @property
+    def current_task(self) -> str | None:
+        return self.scheduler.current
+
+    @property
+    def requester(self) -> str | None:
+        """The user whose request the current task serves (None for the idle task)."""
+        request = self.scheduler.current_request
+        return request.user if request is not None else None
+
+    def task_status(self, task: str) -> TaskStatus:
+        if task == self.scheduler.current:
+            return TaskStatus.RUNNING
+        if task in self.scheduler.waiting():
+            return TaskStatus.QUEUED
+        return TaskStatus.IDLE
+
+    def step_statuses(self, task: str) -> dict[tuple[int, ...], str]:
+        """Status of every metabehavior of `task`, keyed by its path (() is the task)."""
+        progress = self.progress[task]
+        return {
+            step.path: progress.status_of(node) for node, step in enumerate(self.graphs[task].steps)
+        }
+
+    # ------------------------------------------------------------------ the tick
+
+    def tick(
+        self, time: float, snapshot: SensorSnapshot, postures: Sequence[PostureEvent] = ()
+    ) -> MotionCommand:
+        """Advance the runtime to sim time `time` and answer with this tick's command."""
+        if not math.isfinite(time):
+            raise RuntimeInputError(f"tick time must be a finite number of seconds, got {time}")
+        if self.time is None:
+            self.time = time
+            self.scheduler.start(time)
+        elif time < self.time:
+            raise RuntimeInputError(
+                f"tick time went backwards: {time} s after {self.time} s; sim time must not "
+                "decrease"
+            )
+        dt = time - self.time
+        self.time = time
+        for hook in self.pre_tick:
+            hook(self, time)
+
+        self._hear(time, snapshot.pose, postures)
+        attended = self.attention.update(time, self.postures.tracks)
+        targets = dict(snapshot.targets)
+        for name in self._targets_needed:
+            if name not in targets:
+                raise SnapshotError(
+                    f"the snapshot has no observation of target {name!r}, which the program "
+                    "declares",
+                    hint="fill SensorSnapshot.targets with one TargetObservation per target",
+                )
+        if REQUESTER not in targets:
+            targets[REQUESTER] = self._requester_observation(time, snapshot.pose)
+        view = self.columns.view(snapshot, targets)
+        conditions = self.conditions.evaluate(self.columns.fill(view))
+        self._monitor(time, dt, conditions)
+        command = self._command(conditions, view, attended)
+        for hook in self.post_tick:
+            hook(self, time)
+        return command
+
+    # -- people
+
+    def _hear(self, time: float, pose: Pose, postures: Sequence[PostureEvent]) -> None:
+        for event in sorted(postures, key=lambda e: (e.time, e.user, e.posture)):
+            if event.posture not in self.program.postures:
+                raise PostureEventError(
+                    f"posture event for {event.user!r} names posture {event.posture!r}, which "
+                    "the program does not declare",
+                    hint="declared: " + ", ".join(self.program.postures),
+                )
+            if not any(u.name == event.user for u in self.program.users):
+                raise PostureEventError(
+                    f"posture event names user {event.user!r}, who is not declared; report "
+                    "unknown people by leaving them out"
+                )
+            self.postures.observe(event)
+            heading = pose.yaw + event.bearing
+            self.people[event.user] = (
+                pose.x + event.distance * math.cos(heading),
+                pose.y + event.distance * math.sin(heading),
+            )
+        self.postures.expire(time)
+        for track in self.postures.due_requests(self.program.interaction.attention_posture):
+            self._request(time, track)
+
+    def _request(self, time: float, track: PostureTrack) -> None:
+        track.fired = True
+        task = self._bindings.get((track.user, track.posture))
+        reason = None
+        if self.attention.is_requester_ignored(track.user, time):
+            reason = "requester_cooldown"
+        elif task is None:
+            reason = "unbound_posture"
+        if reason is not None:
+            self.trace.emit(
+                TraceEvent(
+                    time, EventKind.REQUEST_IGNORED, user=track.user, posture=track.posture,
+                    request=task, reason=reason, current=self.scheduler.current,
+                    queue=self.scheduler.waiting(),
+                )
+            )  # fmt: skip
+            return
+        assert task is not None
+        outcome = self.scheduler.request(task, track.user, track.posture, time)
+        self.attention.requested(track.user, time)
+        if outcome.action is not None:
+            self.trace.emit(TraceEvent(time, EventKind.SOUND_CUE, user=track.user,
+                                       request=task, cue=SOUND_REQUEST_RECEIVED))  # fmt: skip
+
+    def _requester_observation(self, time: float, pose: Pose) -> TargetObservation:
+        user = self.requester
+        if user is None or user not in self.people:
+            return TargetObservation(False, math.inf, 0.0)
+        track = self.postures.tracks.get(user)
+        if track is not None and track.last_frame >= time - 1e-9:
+            return TargetObservation(True, track.distance, track.bearing)
+        # Not seen this tick: the runtime keeps the requester placed where last seen.
+        x, y = self.people[user]
+        dx, dy = x - pose.x, y - pose.y
+        return TargetObservation(True, math.hypot(dx, dy), _wrap(math.atan2(dy, dx) - pose.yaw))
+
+    # -- tasks
+
+    def _activate(self, task: str | None, time: float) -> None:
+        if self.active_task == task:
+            return
+        if self.active_task is not None:
+            self.progress[self.active_task].deactivate()
+        self.active_task = task
+
+    def _monitor(self, time: float, dt: float, conditions: np.ndarray) -> None:
+        counted = False
+        for _ in range(len(self.graphs) + 1):  # each pass ends a task or settles
+            task = self.scheduler.current
+            self._activate(task, time)
+            if task is None:
+                return
+            progress = self.progress[task]
+            changes = progress.evaluate(conditions)
+            if changes:
+                self._report(time, task, changes)
+                self.stall[task] = 0.0
+            if task == self.idle_task:
+                return
+            if progress.achieved:
+                self._end(time, task, failed=None)
+                continue
+            if not counted and self.attention.state.mode is AttentionMode.NONE:
+                self.stall[task] += dt
+            counted = True
+            if self.stall[task] > self.config.step_timeout:
+                self._end(time, task, failed=self._stall_reason(task))
+                continue
+            return
+
+    def _stall_reason(self, task: str) -> str:
+        progress = self.progress[task]
+        leaf = progress.current_leaf()
+        timeout = self.config.step_timeout
+        if leaf is None:
+            return f"no step could start for {timeout:g} s (link preconditions never held)"
+        step = self.graphs[task].steps[leaf]
+        where = ".".join(str(i) for i in step.path)
+        return f"step {where} ({step.label}) made no progress for {timeout:g} s"
+
+    def _end(self, time: float, task: str, *, failed: str | None) -> None:
+        self.progress[task].reset()  # a later request for it starts afresh
+        self.stall[task] = 0.0
+        if self.active_task == task:
+            self.active_task = None
+        self.scheduler.finish(time, failed=failed)
+
+    def _report(self, time: float, task: str, changes: list[StepChange]) -> None:
+        kinds = {
+            "achieved": EventKind.STEP_ACHIEVED,
+            "undone": EventKind.STEP_UNDONE,
+            "started": EventKind.STEP_STARTED,
+        }
+        steps = self.graphs[task].steps
+        for change in changes:
+            step = steps[change.node]
+            if not step.path:
+                continue  # the task's own goal: reported as task_completed
+            self.trace.emit(
+                TraceEvent(
+                    time, kinds[change.kind], task=task, step=step.path[-1], path=step.path,
+                    label=step.label, detail=step.metabehavior,
+                )
+            )  # fmt: skip
+
+    # -- motion
+
+    def _command(
+        self, conditions: np.ndarray, view: SensorView, attended: PostureTrack | None
+    ) -> MotionCommand:
+        task = self.scheduler.current
+        heading: tuple[float, float] = (0.0, 0.0)
+        gripper = GripperCommand.HOLD
+        self.last_fusion = None
+        if task is not None:
+            progress = self.progress[task]
+            leaf = progress.current_leaf()
+            if leaf is not None:
+                fusion_id = self.graphs[task].fusion_of[leaf]
+                assert fusion_id is not None
+                output = self._fusions[fusion_id].step(conditions, view)
+                self.last_fusion = output
+                heading, gripper = output.heading, output.gripper
+        mode = self.attention.state.mode
+        rules = self.program.interaction
+        if mode is AttentionMode.APPROACHING and attended is not None:
+            heading = (math.cos(attended.bearing), math.sin(attended.bearing))
+            forward, turn = drive(heading, self.config.drive)
+            if attended.distance <= rules.approach_distance:
+                forward = 0.0
+        elif mode is AttentionMode.WAITING and attended is not None:
+            scale = 0.0 if attended.distance <= rules.approach_distance else None
+            forward, turn = drive(
+                heading, self.config.drive,
+                speed_scale=self.config.drive.attention_speed if scale is None else scale,
+            )  # fmt: skip
+        else:
+            forward, turn = drive(heading, self.config.drive)
+        return MotionCommand(forward, turn, gripper, heading, mode)

@@ -1,0 +1,203 @@
+"""The std sensor predicates, computed from a `SensorSnapshot`.
+
+Each predicate instance (`distance_to(target1)`) is a `SensorKey` and owns one column of a
+float vector the conditions are evaluated on; booleans are 0.0/1.0.  Column 0 is the
+constant 1.0 so that constant conditions need no special case.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ProgramError, SnapshotError
+from .snapshot import SensorSnapshot, TargetObservation
+
+SensorKey = tuple[str, tuple[str, ...]]
+"""A sensor predicate and its (entity-name) arguments: ("distance_to", ("target1",))."""
+
+FRONT_HALF_WIDTH = math.pi / 2  # nearest_obstacle: the front 180 degrees
+AHEAD_HALF_WIDTH = math.radians(30)  # front_obstacle: within 30 degrees of ahead
+SIDE_SECTOR = (math.radians(60), math.radians(120))  # where a wall beside the robot is seen
+
+
+class LaserGeometry:
+    """Per-beam trigonometry and sector masks for one laser's angle array, computed once and
+    reused while the adapter passes the same angles (the usual case)."""
+
+    def __init__(self, angles: np.ndarray) -> None:
+        self.angles = angles
+        self.cos = np.cos(angles)
+        self.sin = np.sin(angles)
+        absolute = np.abs(angles)
+        self.front = np.flatnonzero(absolute <= FRONT_HALF_WIDTH + 1e-9)
+        self.ahead = np.flatnonzero(absolute <= AHEAD_HALF_WIDTH + 1e-9)
+        self.side = np.flatnonzero((absolute >= SIDE_SECTOR[0]) & (absolute <= SIDE_SECTOR[1]))
+        self.abs_sin_side = np.abs(self.sin[self.side])
+
+
+class _GeometryCache:
+    def __init__(self) -> None:
+        self._angles: np.ndarray | None = None
+        self._geometry: LaserGeometry | None = None
+
+    def get(self, angles: np.ndarray) -> LaserGeometry:
+        if self._geometry is None or (
+            angles is not self._angles and not np.array_equal(angles, self._angles)
+        ):
+            self._angles = angles
+            self._geometry = LaserGeometry(angles)
+        return self._geometry
+
+
+@dataclass(slots=True)
+class SensorView:
+    """What schemas and predicates read in one tick: the snapshot, the cached geometry of its
+    scanners, and every target's observation (including the runtime-placed requester)."""
+
+    snapshot: SensorSnapshot
+    laser: LaserGeometry
+    sonar: LaserGeometry
+    targets: Mapping[str, TargetObservation]
+
+    def target(self, name: str) -> TargetObservation:
+        observation = self.targets.get(name)
+        if observation is None:
+            raise SnapshotError(
+                f"the snapshot has no observation of target {name!r}, which the program reads",
+                hint="fill SensorSnapshot.targets with one TargetObservation per program target",
+            )
+        return observation
+
+    # -- derived quantities shared by predicates and schemas
+
+    def side_wall(self) -> tuple[float, float]:
+        """(perpendicular distance, beam angle) of the nearest wall beside the robot; the
+        distance is inf when no side beam returns."""
+        side = self.laser.side
+        if side.size == 0:
+            return math.inf, 0.0
+        perpendicular = self.snapshot.laser_ranges[side] * self.laser.abs_sin_side
+        best = int(np.argmin(perpendicular))
+        return float(perpendicular[best]), float(self.laser.angles[side[best]])
+
+
+def _min_over(ranges: np.ndarray, indices: np.ndarray) -> float:
+    return float(ranges[indices].min()) if indices.size else math.inf
+
+
+def _scalar_sensors() -> dict[str, Callable[[SensorView], float]]:
+    return {
+        "nearest_obstacle": lambda v: _min_over(v.snapshot.laser_ranges, v.laser.front),
+        "front_obstacle": lambda v: _min_over(v.snapshot.laser_ranges, v.laser.ahead),
+        "rear_obstacle": lambda v: (
+            float(v.snapshot.sonar_ranges.min()) if v.snapshot.sonar_ranges.size else math.inf
+        ),
+        "wall_distance": lambda v: v.side_wall()[0],
+        "open_space": lambda v: (
+            float(v.snapshot.laser_ranges.max()) if v.snapshot.laser_ranges.size else 0.0
+        ),
+        "holding": lambda v: 1.0 if v.snapshot.holding else 0.0,
+        "object_in_reach": lambda v: 1.0 if v.snapshot.object_in_reach else 0.0,
+    }
+
+
+_TARGET_SENSORS: dict[str, Callable[[TargetObservation], float]] = {
+    "visible": lambda o: 1.0 if o.visible else 0.0,
+    "distance_to": lambda o: float(o.distance),
+    "bearing_to": lambda o: float(o.bearing),
+}
+
+PROVIDED_SENSORS = frozenset(_scalar_sensors()) | frozenset(_TARGET_SENSORS)
+
+
+class SensorColumns:
+    """Assigns each sensor key the program reads a column, and fills the vector each tick."""
+
+    def __init__(self, keys: Iterable[SensorKey]) -> None:
+        scalar = _scalar_sensors()
+        self.keys: list[SensorKey] = []
+        self.column: dict[SensorKey, int] = {}
+        self._readers: list[Callable[[SensorView], float]] = []
+        for key in keys:
+            if key in self.column:
+                continue
+            name, args = key
+            if name in scalar:
+                if args:
+                    raise ProgramError(f"sensor {name!r} takes no arguments, got {args}")
+                reader = scalar[name]
+            elif name in _TARGET_SENSORS:
+                if len(args) != 1:
+                    raise ProgramError(f"sensor {name!r} takes one target, got {args}")
+                reader = _target_reader(_TARGET_SENSORS[name], args[0])
+            else:
+                raise ProgramError(
+                    f"the program reads sensor {name!r}, which this runtime does not provide",
+                    hint="provided: " + ", ".join(sorted(PROVIDED_SENSORS)),
+                )
+            self.column[key] = len(self.keys) + 1
+            self.keys.append(key)
+            self._readers.append(reader)
+        self._vector = np.ones(len(self.keys) + 1)
+        self._laser = _GeometryCache()
+        self._sonar = _GeometryCache()
+
+    @property
+    def size(self) -> int:
+        return len(self.keys) + 1
+
+    def view(
+        self, snapshot: SensorSnapshot, targets: Mapping[str, TargetObservation]
+    ) -> SensorView:
+        _check_snapshot(snapshot)
+        laser = self._laser.get(snapshot.laser_angles)
+        return SensorView(snapshot, laser, self._sonar.get(snapshot.sonar_angles), targets)
+
+    def fill(self, view: SensorView) -> np.ndarray:
+        """The sensor vector for this view (a fresh array: callers may keep it)."""
+        vector = self._vector.copy()
+        for position, reader in enumerate(self._readers, start=1):
+            vector[position] = reader(view)
+        return vector
+
+
+def _target_reader(
+    read: Callable[[TargetObservation], float], target: str
+) -> Callable[[SensorView], float]:
+    return lambda view: read(view.target(target))
+
+
+def _check_snapshot(snapshot: SensorSnapshot) -> None:
+    for name in ("laser_ranges", "laser_angles", "sonar_ranges", "sonar_angles"):
+        value = getattr(snapshot, name)
+        if not isinstance(value, np.ndarray) or value.ndim != 1:
+            raise SnapshotError(f"SensorSnapshot.{name} must be a 1-D numpy array")
+    if snapshot.laser_ranges.shape != snapshot.laser_angles.shape:
+        raise SnapshotError(
+            f"laser_ranges has {snapshot.laser_ranges.size} beams but laser_angles "
+            f"{snapshot.laser_angles.size}"
+        )
+    if snapshot.sonar_ranges.shape != snapshot.sonar_angles.shape:
+        raise SnapshotError(
+            f"sonar_ranges has {snapshot.sonar_ranges.size} readings but sonar_angles "
+            f"{snapshot.sonar_angles.size}"
+        )
+
+
+def check_signatures(declared: Sequence[tuple[str, int]]) -> None:
+    """Every sensor the program declares (name, number of params) must be one we provide."""
+    scalar = _scalar_sensors()
+    for name, arity in declared:
+        if name in scalar and arity == 0:
+            continue
+        if name in _TARGET_SENSORS and arity == 1:
+            continue
+        raise ProgramError(
+            f"the program declares sensor {name!r} with {arity} parameter(s), which this "
+            "runtime does not provide",
+            hint="provided: " + ", ".join(sorted(PROVIDED_SENSORS)),
+        )

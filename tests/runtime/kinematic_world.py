@@ -1,0 +1,123 @@
+"""A tiny deterministic 2-D world for closed-loop runtime tests: a unicycle robot, a laser
+ray-cast against the room's walls and round obstacles, targets, one object, and people who
+show postures on a script.  No physics, no noise unless asked: the same commands give the
+same snapshots, so traces can be compared byte for byte."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from bnet.runtime import Pose, PostureEvent, SensorSnapshot, TargetObservation
+from bnet.runtime.snapshot import MotionCommand
+from bnet.runtime.status import GripperCommand
+
+LASER_ANGLES = np.linspace(-math.pi / 2, math.pi / 2, 91)
+SONAR_ANGLES = np.linspace(math.pi - 0.8, math.pi + 0.8, 8)
+MAX_RANGE = 8.0
+CAMERA_HALF_FOV = math.radians(35)
+
+
+@dataclass
+class PostureShow:
+    """`user` at `position` shows `posture` from `start` for `duration` s."""
+
+    user: str
+    position: tuple[float, float]
+    posture: str
+    start: float
+    duration: float
+
+
+@dataclass
+class World:
+    width: float = 20.0
+    height: float = 12.0
+    pose: list[float] = field(default_factory=lambda: [2.0, 6.0, 0.0])
+    targets: dict[str, tuple[float, float]] = field(default_factory=lambda: {
+        "target1": (5.5, 2.0), "target2": (16.0, 2.5), "target3": (10.0, 10.0),
+    })  # fmt: skip
+    obstacles: list[tuple[float, float, float]] = field(default_factory=list)  # x, y, radius
+    object_at: tuple[float, float] | None = None
+    holding: bool = False
+    shows: list[PostureShow] = field(default_factory=list)
+    detector_period: float = 0.2
+
+    def _rays(self, angles: np.ndarray) -> np.ndarray:
+        x, y, yaw = self.pose
+        directions = yaw + angles
+        dx, dy = np.cos(directions), np.sin(directions)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tx = np.where(dx > 0, (self.width - x) / dx, np.where(dx < 0, -x / dx, np.inf))
+            ty = np.where(dy > 0, (self.height - y) / dy, np.where(dy < 0, -y / dy, np.inf))
+        ranges = np.minimum(tx, ty)
+        for ox, oy, radius in self.obstacles:
+            fx, fy = x - ox, y - oy
+            b = fx * dx + fy * dy
+            c = fx * fx + fy * fy - radius * radius
+            disc = b * b - c
+            hit = -b - np.sqrt(np.maximum(disc, 0.0))
+            ranges = np.where((disc >= 0) & (hit > 0), np.minimum(ranges, hit), ranges)
+        return np.minimum(ranges, MAX_RANGE)
+
+    def _observe(self, position: tuple[float, float]) -> TargetObservation:
+        x, y, yaw = self.pose
+        dx, dy = position[0] - x, position[1] - y
+        bearing = math.atan2(math.sin(math.atan2(dy, dx) - yaw), math.cos(math.atan2(dy, dx) - yaw))
+        distance = math.hypot(dx, dy)
+        return TargetObservation(abs(bearing) <= CAMERA_HALF_FOV and distance < 9.0, distance,
+                                 bearing)  # fmt: skip
+
+    def snapshot(self) -> SensorSnapshot:
+        in_reach = False
+        if self.object_at is not None and not self.holding:
+            observation = self._observe(self.object_at)
+            in_reach = observation.distance < 0.35 and abs(observation.bearing) < 0.5
+        return SensorSnapshot(
+            laser_ranges=self._rays(LASER_ANGLES), laser_angles=LASER_ANGLES,
+            sonar_ranges=self._rays(SONAR_ANGLES), sonar_angles=SONAR_ANGLES,
+            holding=self.holding, object_in_reach=in_reach,
+            pose=Pose(*self.pose),
+            targets={name: self._observe(p) for name, p in self.targets.items()},
+        )  # fmt: skip
+
+    def postures(self, time: float) -> list[PostureEvent]:
+        """Detector frames every `detector_period` s for the shows under way."""
+        frames = time / self.detector_period
+        if abs(frames - round(frames)) > 1e-6:
+            return []
+        events = []
+        for show in self.shows:
+            if show.start <= time < show.start + show.duration:
+                observation = self._observe(show.position)
+                events.append(PostureEvent(show.user, show.posture, time,
+                                           observation.bearing, observation.distance))  # fmt: skip
+        return events
+
+    def apply(self, command: MotionCommand, dt: float) -> None:
+        x, y, yaw = self.pose
+        yaw += command.turn * dt
+        x += command.forward * math.cos(yaw) * dt
+        y += command.forward * math.sin(yaw) * dt
+        self.pose = [min(max(x, 0.2), self.width - 0.2), min(max(y, 0.2), self.height - 0.2),
+                     math.atan2(math.sin(yaw), math.cos(yaw))]  # fmt: skip
+        if command.gripper is GripperCommand.CLOSE and self.snapshot().object_in_reach:
+            self.holding = True
+            self.object_at = None
+        elif command.gripper is GripperCommand.OPEN and self.holding:
+            self.holding = False
+            self.object_at = (self.pose[0], self.pose[1])
+
+
+def run(runtime, world: World, *, start: float, stop: float, dt: float = 0.1) -> float:
+    """Tick the runtime in the world from `start` until `stop` (exclusive); returns the time
+    the next tick would have."""
+    steps = round((stop - start) / dt)
+    time = start
+    for k in range(steps):
+        time = round(start + k * dt, 9)
+        command = runtime.tick(time, world.snapshot(), world.postures(time))
+        world.apply(command, dt)
+    return round(start + steps * dt, 9)
