@@ -11,13 +11,13 @@ from bnet.compiler.codes import Code, Severity
 from bnet.dsl.syntax import Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Location:
     path: str
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Related:
     """A second place that explains the first, e.g. where a name was declared before."""
 
@@ -25,7 +25,7 @@ class Related:
     label: str
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Diagnostic:
     code: Code
     message: str

@@ -99,12 +99,13 @@ def check_fusion(ctx: Context, scope: ModuleScope, decl: s.FusionDecl) -> Fusion
                 extra.span,
                 related=[Related(Location(scope.path, found[0].span), "the first one")],
             )
-    if not all(sections.values()):
+    env = ctx.env(scope, params)
+    goal: s.Goal | None = sections[s.Goal][0] if sections[s.Goal] else None
+    if goal is not None:
+        ctx.expressions.expect(goal.condition, env, "bool", "a goal")
+    if not sections[s.Uses]:
         return None
     uses: s.Uses = sections[s.Uses][0]
-    goal: s.Goal = sections[s.Goal][0]
-    env = ctx.env(scope, params)
-    ctx.expressions.expect(goal.condition, env, "bool", "a goal")
     behaviors = tuple(
         check_use(ctx, scope, use, params, ("behavior",), "a behavior primitive")
         for use in uses.items
@@ -120,8 +121,10 @@ def check_fusion(ctx: Context, scope: ModuleScope, decl: s.FusionDecl) -> Fusion
             hint="split it into several fusion primitives linked in a network",
         )
         return None
+    if not sections[s.Weights]:
+        return None
     rows = _check_rows(ctx, scope, sections[s.Weights][0], width)
-    if rows is None:
+    if rows is None or goal is None:
         return None
     _check_coverage(ctx, scope, decl, rows, width)
     return FusionShape(uses, rows, goal, behaviors)

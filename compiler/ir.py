@@ -40,7 +40,8 @@ QueueKey = Literal["priority", "fifo", "lifo"]
 
 
 class IRModel(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    # defer_build: `bnet lint` builds only the few models it instantiates, not all of them.
+    model_config = ConfigDict(frozen=True, extra="forbid", defer_build=True)
 
 
 # ---------------------------------------------------------------------------- expressions
@@ -153,7 +154,7 @@ class Behavior(IRModel):
     params: dict[str, float | bool | str]
     precondition: Expr = TRUE
 
-    model_config = ConfigDict(frozen=True, extra="forbid", populate_by_name=True)
+    model_config = ConfigDict(frozen=True, extra="forbid", populate_by_name=True, defer_build=True)
 
 
 class Fusion(IRModel):
@@ -459,10 +460,6 @@ class Program(IRModel):
     worlds: tuple[World, ...]
     scenarios: tuple[Scenario, ...]
     default_scenario: str | None
-
-
-for _model in (SensorRead, Compare, Arith, Negate, AllOf, AnyOf, Not, Behavior, Fusion, Network):
-    _model.model_rebuild()
 
 
 # ---------------------------------------------------------------------------- serialisation

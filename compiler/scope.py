@@ -8,6 +8,7 @@ different things under one unqualified name are a clash, never a silent shadowin
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cache
 from importlib import resources
 from pathlib import Path
 
@@ -116,8 +117,7 @@ class Program:
     def _load_std(self) -> ModuleScope | None:
         if STD_PATH in self.modules:
             return self.modules[STD_PATH]
-        text = resources.files("bnet.dsl").joinpath("stdlib/std.bnet").read_text("utf-8")
-        return self._load(text, STD_PATH, directory=None)
+        return self._load(std_source(), STD_PATH, directory=None)
 
     def _resolve_module(
         self, importer: ModuleScope, module: s.String | s.Name, directory: Path | None
@@ -310,16 +310,31 @@ class Program:
         self, scope: ModuleScope, name: s.Name, extra: tuple[str, ...] = ()
     ) -> None:
         hint = did_you_mean(name.text, [*scope.visible_names(), *extra])
-        if hint is None:
-            std = self.modules.get(STD_PATH)
-            if std is not None and name.text in std.declared:
-                hint = f"it is in std: add it to `from std import ...` or write std.{name.text}"
+        if hint is None and name.text in std_names():
+            hint = f"it is in std: add it to `from std import ...` or write std.{name.text}"
         self.diagnostics.report(
             codes.UNDEFINED_NAME, f"'{name.text}' is not declared", scope.path, name.span, hint=hint
         )
 
     def all_symbols(self) -> list[Symbol]:
         return [symbol for scope in self.modules.values() for symbol in scope.declared.values()]
+
+
+@cache
+def std_source() -> str:
+    return resources.files("bnet.dsl").joinpath("stdlib/std.bnet").read_text("utf-8")
+
+
+@cache
+def std_names() -> frozenset[str]:
+    """What std declares, for hints in files that do not import it."""
+    names: set[str] = set()
+    for item in parse(std_source(), STD_PATH).items:
+        if isinstance(item, (s.PostureDecl, s.TargetDecl)):
+            names.update(name.text for name in item.names)
+        elif hasattr(item, "name"):
+            names.add(item.name.text)
+    return frozenset(names)
 
 
 def _default_alias(module: s.String | s.Name) -> s.Name:

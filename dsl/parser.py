@@ -86,6 +86,9 @@ def _lark() -> Lark:
         parser="lalr",
         propagate_positions=True,
         maybe_placeholders=True,
+        # Building the LALR tables costs more than a whole lint of a small file; lark keeps
+        # them in the temp folder, keyed by the grammar's hash.
+        cache=True,
     )
     keyword_types = frozenset(
         terminal.name

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Span:
     """1-based line and column of the first character, and of the one after the last."""
 
@@ -25,7 +25,7 @@ class Span:
 NO_SPAN = Span(1, 1, 1, 1)
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Name:
     text: str
     span: Span
@@ -34,13 +34,13 @@ class Name:
 # ---------------------------------------------------------------------------- expressions
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Number:
     value: float
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Quantity:
     """A number with a unit of measure, e.g. ``0.8 m``."""
 
@@ -49,19 +49,19 @@ class Quantity:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class String:
     value: str
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Bool:
     value: bool
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Ref:
     """A possibly qualified name, e.g. ``holding`` or ``std.holding``."""
 
@@ -73,28 +73,28 @@ class Ref:
         return ".".join(part.text for part in self.parts)
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Arg:
     name: Name | None
     value: Expr
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Call:
     callee: Ref
     args: tuple[Arg, ...]
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Unary:
     op: str  # "-" or "not"
     operand: Expr
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Binary:
     """Arithmetic (+ - * /), comparison (< <= > >= == !=) or logic (and, or)."""
 
@@ -104,27 +104,27 @@ class Binary:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Point:
     x: Expr
     y: Expr
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Prop:
     name: Name
     value: Value
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Props:
     items: tuple[Prop, ...]
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class ListValue:
     items: tuple[Value, ...]
     span: Span
@@ -137,7 +137,7 @@ Value = Expr | Point | Props | ListValue
 # ---------------------------------------------------------------------------- declarations
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Param:
     name: Name
     type: Name
@@ -145,28 +145,28 @@ class Param:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class ImportModule:
     module: String | Name
     alias: Name | None
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class ImportNames:
     module: String | Name
     names: tuple[Name, ...]
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class SchemaDecl:
     name: Name
     params: tuple[Param, ...]
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class SensorDecl:
     name: Name
     params: tuple[Param, ...]
@@ -174,7 +174,7 @@ class SensorDecl:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class PredicateDecl:
     name: Name
     params: tuple[Param, ...]
@@ -182,19 +182,19 @@ class PredicateDecl:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class PostureDecl:
     names: tuple[Name, ...]
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class TargetDecl:
     names: tuple[Name, ...]
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class BehaviorDecl:
     name: Name
     params: tuple[Param, ...]
@@ -206,7 +206,7 @@ class BehaviorDecl:
 Use = Call | Ref  # a use of a behavior or metabehavior, with or without arguments
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class WeightRow:
     """One BAC table row; `pattern` is None for the default row."""
 
@@ -216,25 +216,25 @@ class WeightRow:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Uses:
     items: tuple[Use, ...]
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Weights:
     rows: tuple[WeightRow, ...]
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Goal:
     condition: Expr
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class FusionDecl:
     name: Name
     params: tuple[Param, ...]
@@ -242,20 +242,20 @@ class FusionDecl:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class NodeDecl:
     label: Name
     use: Use
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class LinkToken:
     arrow: str  # "->", "=>" or "==>"
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Chain:
     """`a -> b => c`: len(links) == len(steps) - 1."""
 
@@ -264,13 +264,13 @@ class Chain:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class PriorityItem:
     level: Name
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class IdleItem:
     span: Span
 
@@ -278,7 +278,7 @@ class IdleItem:
 NetworkItem = NodeDecl | Chain | Goal
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class NetworkDecl:
     name: Name
     params: tuple[Param, ...]
@@ -286,7 +286,7 @@ class NetworkDecl:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class TaskDecl:
     name: Name
     title: String | None
@@ -294,13 +294,13 @@ class TaskDecl:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class ClothingItem:
     props: Props
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Binding:
     posture: Name
     arrow: LinkToken
@@ -308,7 +308,7 @@ class Binding:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class UserDecl:
     name: Name
     title: String | None
@@ -316,19 +316,19 @@ class UserDecl:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class InteractionDecl:
     props: Props
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class QueueDecl:
     keys: tuple[Name, ...]
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class WorldElement:
     kind: Name
     name: Name | None
@@ -338,7 +338,7 @@ class WorldElement:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class WorldDecl:
     name: Name
     elements: tuple[WorldElement, ...]
@@ -348,13 +348,13 @@ class WorldDecl:
 # ---------------------------------------------------------------------------- scenarios
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class AtTime:
     time: Expr
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class OnEvent:
     """`on T3 step 2 + 5 s`: task, event word, optional step number, optional delay."""
 
@@ -365,14 +365,14 @@ class OnEvent:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class ActionArg:
     preposition: Name
     value: Expr | Point
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Action:
     verb: Name
     object: Point | Ref | Quantity | None
@@ -380,7 +380,7 @@ class Action:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Cue:
     trigger: AtTime | OnEvent
     person: Name
@@ -388,7 +388,7 @@ class Cue:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class ExpectRow:
     """`user1 kneeling requests T1: switch -> T1 [T0]` or `finish T1 -> T0 []`."""
 
@@ -401,31 +401,31 @@ class ExpectRow:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class ScenarioWorld:
     world: Name
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class ScenarioQueue:
     keys: tuple[Name, ...]
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class ScenarioDuration:
     duration: Expr
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Expect:
     rows: tuple[ExpectRow, ...]
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class ScenarioDecl:
     name: Name
     title: String | None
@@ -441,7 +441,7 @@ Declaration = (
 Item = ImportModule | ImportNames | Declaration
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Module:
     path: str
     source: str
