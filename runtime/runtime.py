@@ -176,6 +176,16 @@ class Runtime:
             step.path: progress.status_of(node) for node, step in enumerate(self.graphs[task].steps)
         }
 
+    def request_task(self, task: str, time: float, *, user: str | None = None) -> None:
+        """Request `task` programmatically (not through a posture), under the same rules.
+        Takes effect at the next tick at or after `time`."""
+        if task not in self.graphs:
+            raise RuntimeInputError(f"there is no task {task!r} to request")
+        if self.time is None:
+            self.time = time
+            self.scheduler.start(time)
+        self.scheduler.request(task, user, None, time)
+
     # ------------------------------------------------------------------ the tick
 
     def tick(

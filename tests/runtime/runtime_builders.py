@@ -4,9 +4,13 @@ stay small and exact).  Every builder returns frozen `bnet.compiler.ir` models."
 from __future__ import annotations
 
 import hashlib
+import math
 from collections.abc import Iterable, Sequence
 
+import numpy as np
+
 from bnet.compiler import ir
+from bnet.runtime import Pose, SensorSnapshot, TargetObservation
 
 STD_SCHEMAS = (
     ir.SchemaSignature(name="laser_avoid", params=(
@@ -296,3 +300,38 @@ def office_program(queue: Sequence[str] = ("priority", "fifo")) -> ir.Program:
         behaviors=behaviors, fusions=fusions, networks=networks, tasks=tasks, users=users,
         interaction=interaction, queue=queue,
     )  # fmt: skip
+
+
+# ---------------------------------------------------------------------------- snapshots
+
+LASER = np.linspace(-math.pi / 2, math.pi / 2, 181)
+SONAR = np.linspace(math.pi - 0.8, math.pi + 0.8, 8)
+
+
+def snapshot(
+    distances: dict[str, float] | None = None,
+    *,
+    holding: bool = False,
+    in_reach: bool = False,
+    laser: np.ndarray | None = None,
+    sonar: np.ndarray | None = None,
+    bearings: dict[str, float] | None = None,
+    visible: tuple[str, ...] = (),
+    targets: tuple[str, ...] = ("target1", "target2", "target3"),
+) -> SensorSnapshot:
+    """An open-space snapshot; `distances` places targets (default: 5 m away, unseen)."""
+    distances = distances or {}
+    bearings = bearings or {}
+    return SensorSnapshot(
+        laser_ranges=np.full(LASER.size, 8.0) if laser is None else laser,
+        laser_angles=LASER,
+        sonar_ranges=np.full(SONAR.size, 5.0) if sonar is None else sonar,
+        sonar_angles=SONAR,
+        holding=holding,
+        object_in_reach=in_reach,
+        pose=Pose(0.0, 0.0, 0.0),
+        targets={
+            t: TargetObservation(t in visible, distances.get(t, 5.0), bearings.get(t, 0.0))
+            for t in targets
+        },
+    )
