@@ -245,3 +245,65 @@ def place_on_floor(
     u, v = camera.project(forward, left, 0.0)
     _, v_top = camera.project(forward, left, stature)
     return u, v, v - v_top
+
+
+@dataclass(frozen=True)
+class Actor:
+    """A person in a scripted evaluation stream.
+
+    Attributes:
+        person: stable key.
+        style: colors.
+        user: trained user name, or None for an unknown person.
+        postures: postures shown in turn, each for `hold` frames, cycling.
+        hold: frames per posture.
+        forward: mean distance ahead of the camera in metres.
+        left: mean lateral offset in metres (positive left).
+        sway: amplitude in metres of the lateral walk.
+        period: frames per walk cycle.
+        stature: standing height in metres.
+    """
+
+    person: str
+    style: PersonStyle
+    user: str | None
+    postures: tuple[str, ...]
+    hold: int = 60
+    forward: float = 3.5
+    left: float = 0.0
+    sway: float = 0.6
+    period: float = 120.0
+    stature: float = 1.75
+
+
+def scripted_stream(
+    camera: GroundCamera,
+    actors: list[Actor],
+    *,
+    frames: int,
+    seed: int = 0,
+    noise: float = 4.0,
+):
+    """Labelled frames of actors walking on the floor in front of `camera`.
+
+    Yields:
+        `evaluation.LabelledFrame`s with the true user, posture, box and floor distance.
+    """
+    from .evaluation import LabelledFrame, TruthPerson
+
+    rng = np.random.default_rng(seed)
+    bg = make_background(camera.width, camera.height_px, seed=seed)
+    for i in range(frames):
+        people, keys = [], []
+        for a in actors:
+            posture = a.postures[(i // a.hold) % len(a.postures)]
+            left = a.left + a.sway * np.sin(2 * np.pi * i / a.period)
+            u, v, h = place_on_floor(camera, forward=a.forward, left=left, stature=a.stature)
+            people.append(ScenePerson(a.style, posture, u, v, h, phase=0.3 * i, label=a.user))
+            keys.append((a, float(np.hypot(a.forward, left))))
+        frame, boxes = render(bg, people, noise=noise, rng=rng)
+        truth = tuple(
+            TruthPerson(a.person, a.user, p.posture, box, dist)
+            for (a, dist), p, box in zip(keys, people, boxes, strict=True)
+        )
+        yield LabelledFrame(frame, truth)
