@@ -182,8 +182,7 @@ class WallAttraction(MotorSchema):
             return ZERO
         desired = self.number("distance")
         pull = max(-1.0, min(1.0, (wall - desired) / desired)) * self.number("gain")
-        side = 1.0 if angle > 0 else -1.0
-        return 0.0, side * pull
+        return pull * math.cos(angle), pull * math.sin(angle)
 
 
 class WallFollow(MotorSchema):
@@ -197,8 +196,8 @@ class WallFollow(MotorSchema):
         wall, angle = view.side_wall()
         if not math.isfinite(wall):
             return ZERO
-        # The beam closest to perpendicular points at the wall; its tangent keeps the wall
-        # on the same side while heading forward.
+        # `angle` is the perpendicular toward the wall; its tangent keeps the wall on the
+        # same side while heading forward.
         tangent = angle - math.pi / 2 if angle > 0 else angle + math.pi / 2
         desired = self.number("distance")
         correction = max(-1.0, min(1.0, (wall - desired) / desired))

@@ -35,8 +35,12 @@ class LaserGeometry:
         absolute = np.abs(angles)
         self.front = np.flatnonzero(absolute <= FRONT_HALF_WIDTH + 1e-9)
         self.ahead = np.flatnonzero(absolute <= AHEAD_HALF_WIDTH + 1e-9)
-        self.side = np.flatnonzero((absolute >= SIDE_SECTOR[0]) & (absolute <= SIDE_SECTOR[1]))
-        self.abs_sin_side = np.abs(self.sin[self.side])
+        in_sector = (absolute >= SIDE_SECTOR[0]) & (absolute <= SIDE_SECTOR[1])
+        self.sides = (  # (left, right)
+            np.flatnonzero(in_sector & (angles > 0)),
+            np.flatnonzero(in_sector & (angles < 0)),
+        )
+        self.abs_sin = np.abs(self.sin)
 
 
 class _GeometryCache:
@@ -62,6 +66,7 @@ class SensorView:
     laser: LaserGeometry
     sonar: LaserGeometry
     targets: Mapping[str, TargetObservation]
+    _wall: tuple[float, float] | None = None
 
     def target(self, name: str) -> TargetObservation:
         observation = self.targets.get(name)
@@ -75,14 +80,40 @@ class SensorView:
     # -- derived quantities shared by predicates and schemas
 
     def side_wall(self) -> tuple[float, float]:
-        """(perpendicular distance, beam angle) of the nearest wall beside the robot; the
-        distance is inf when no side beam returns."""
-        side = self.laser.side
-        if side.size == 0:
+        """(perpendicular distance, direction of the perpendicular) of the nearest wall beside
+        the robot, from a line fitted through that side's returns; (inf, 0) when none.
+        Computed once per tick: both a predicate and schemas read it."""
+        if self._wall is None:
+            self._wall = self._fit_side_wall()
+        return self._wall
+
+    def _fit_side_wall(self) -> tuple[float, float]:
+        ranges = self.snapshot.laser_ranges
+        best: tuple[float, np.ndarray, float] | None = None
+        for side, sign in zip(self.laser.sides, (1.0, -1.0), strict=True):
+            if side.size == 0:
+                continue
+            perpendicular = ranges[side] * self.laser.abs_sin[side]
+            nearest = float(perpendicular.min())
+            if best is None or nearest < best[0]:
+                best = (nearest, side[perpendicular <= 2.0 * nearest + 1e-9], sign)
+        if best is None or not math.isfinite(best[0]) or ranges.size == 0:
             return math.inf, 0.0
-        perpendicular = self.snapshot.laser_ranges[side] * self.laser.abs_sin_side
-        best = int(np.argmin(perpendicular))
-        return float(perpendicular[best]), float(self.laser.angles[side[best]])
+        nearest, beams, sign = best
+        if nearest >= 0.95 * float(ranges.max()):
+            return math.inf, 0.0  # every side beam is at max range: no wall seen
+        if beams.size < 3:
+            return nearest, sign * math.pi / 2
+        x = ranges[beams] * self.laser.cos[beams]
+        y = ranges[beams] * self.laser.sin[beams]
+        cx, cy = float(x.mean()), float(y.mean())
+        dx, dy = x - cx, y - cy
+        direction = 0.5 * math.atan2(2.0 * float(dx @ dy), float(dx @ dx - dy @ dy))
+        nx, ny = -math.sin(direction), math.cos(direction)
+        distance = nx * cx + ny * cy
+        if distance < 0:  # orient the normal from the robot toward the wall
+            nx, ny, distance = -nx, -ny, -distance
+        return distance, math.atan2(ny, nx)
 
 
 def _min_over(ranges: np.ndarray, indices: np.ndarray) -> float:
