@@ -121,3 +121,65 @@ def run(runtime, world: World, *, start: float, stop: float, dt: float = 0.1) ->
         command = runtime.tick(time, world.snapshot(), world.postures(time))
         world.apply(command, dt)
     return round(start + steps * dt, 9)
+
+
+@dataclass
+class Cue:
+    """When the trace reports `event` for `task` (and `path`), `user` walks up to the robot
+    (`distance` ahead of it) `delay` s later and shows `posture` for `duration` s."""
+
+    event: str
+    task: str | None
+    user: str
+    posture: str
+    delay: float = 0.0
+    path: tuple[int, ...] | None = None
+    at: float | None = None  # or at a fixed time
+    duration: float = 6.0
+    distance: float = 1.5
+
+
+@dataclass
+class Scenario:
+    """Cues that fire on trace events, like the IR scenario's `on` triggers."""
+
+    world: World
+    cues: list[Cue]
+    fired: set[int] = field(default_factory=set)
+    pending: list[tuple[float, int]] = field(default_factory=list)
+
+    def listen(self, event) -> None:
+        for index, cue in enumerate(self.cues):
+            if index in self.fired or cue.at is not None:
+                continue
+            if event.event == cue.event and event.task == cue.task and (
+                cue.path is None or event.path == cue.path
+            ):
+                self.fired.add(index)
+                self.pending.append((event.t + cue.delay, index))
+
+    def advance(self, time: float) -> None:
+        for index, cue in enumerate(self.cues):
+            if cue.at is not None and index not in self.fired and time >= cue.at - 1e-9:
+                self.fired.add(index)
+                self.pending.append((cue.at, index))
+        for due, index in sorted(self.pending):
+            if due <= time + 1e-9:
+                self.pending.remove((due, index))
+                cue = self.cues[index]
+                x, y, yaw = self.world.pose
+                spot = (x + cue.distance * math.cos(yaw), y + cue.distance * math.sin(yaw))
+                self.world.shows.append(PostureShow(cue.user, spot, cue.posture, time,
+                                                    cue.duration))  # fmt: skip
+                if cue.posture == "kneeling_with_object":
+                    self.world.object_at = spot  # they hold out the object to be taken
+
+
+def run_scenario(runtime, scenario: Scenario, *, start: float, stop: float, dt: float = 0.1):
+    steps = round((stop - start) / dt)
+    for k in range(steps):
+        time = round(start + k * dt, 9)
+        scenario.advance(time)
+        command = runtime.tick(time, scenario.world.snapshot(), scenario.world.postures(time))
+        scenario.world.apply(command, dt)
+    return round(start + steps * dt, 9)

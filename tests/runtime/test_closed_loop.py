@@ -1,0 +1,116 @@
+"""The office program closed-loop in a kinematic world: Table V's request scenario gives the
+paper's rows, the same run gives the same trace bytes, and a run stopped half-way and
+restored from its saved state gives the same remaining trace."""
+
+from __future__ import annotations
+
+import copy
+
+import pytest
+from kinematic_world import Cue, Scenario, World, run_scenario
+from runtime_builders import office_program
+from test_scheduler_tables import fin, req, start
+
+from bnet.compiler.ir import ExpectedRow
+from bnet.runtime import DriveConfig, EventKind, Runtime, RuntimeConfig, StateError, Trace
+from bnet.runtime import table_rows as rows_of
+from bnet.runtime.state import dump_state, load_state
+
+CONFIG = RuntimeConfig(drive=DriveConfig(max_forward=0.8))
+DURATION = 420.0
+
+
+def table_v_cues() -> list[Cue]:
+    # Table V's request order.  Delays keep each user's requests more than ignore_requester
+    # (15 s) apart, as the paper's users did; T4 interrupts T3 after its first two steps.
+    return [
+        Cue("at", None, "user1", "kneeling_with_object", at=20.0),
+        Cue("task_started", "T3", "user2", "arms_up", delay=8.0),
+        Cue("step_achieved", "T3", "user1", "kneeling", delay=2.0, path=(1,)),
+        Cue("step_achieved", "T3", "user2", "kneeling", delay=12.0, path=(1,)),
+        Cue("task_started", "T4", "user2", "kneeling_with_object", delay=20.0),
+        Cue("task_started", "T4", "user1", "arms_up", delay=35.0),
+    ]
+
+
+def fresh(trace: Trace | None = None) -> tuple[Runtime, Scenario]:
+    runtime = Runtime(office_program(("priority", "fifo")), config=CONFIG, trace=trace)
+    scenario = Scenario(World(), table_v_cues())
+    runtime.trace.subscribe(scenario.listen)
+    return runtime, scenario
+
+
+@pytest.fixture(scope="module")
+def table_v_run() -> Runtime:
+    runtime, scenario = fresh()
+    run_scenario(runtime, scenario, start=0.0, stop=DURATION)
+    return runtime
+
+
+def test_table_v_closed_loop(table_v_run: Runtime) -> None:
+    expected = [
+        start("T0"),
+        req("user1", "kneeling_with_object", "T3", "switch", "T3", ["T0"]),
+        req("user2", "arms_up", "T5", "continue", "T3", ["T5", "T0"]),
+        req("user1", "kneeling", "T1", "continue", "T3", ["T5", "T1", "T0"]),
+        req("user2", "kneeling", "T4", "switch", "T4", ["T3", "T5", "T1", "T0"]),
+        req("user2", "kneeling_with_object", "T6", "continue", "T4",
+            ["T6", "T3", "T5", "T1", "T0"]),
+        req("user1", "arms_up", "T2", "continue", "T4", ["T6", "T2", "T3", "T5", "T1", "T0"]),
+        fin("T4", "T6", ["T2", "T3", "T5", "T1", "T0"]),
+        fin("T6", "T2", ["T3", "T5", "T1", "T0"]),
+        fin("T2", "T3", ["T5", "T1", "T0"]),
+        fin("T3", "T5", ["T1", "T0"]),
+        fin("T5", "T1", ["T0"]),
+        fin("T1", "T0", []),
+    ]  # fmt: skip
+    got = [ExpectedRow(**row.as_expected_row_fields()) for row in rows_of(table_v_run.trace)]
+    assert got == expected
+
+
+def test_interrupted_t3_resumes_with_its_remaining_steps_only(table_v_run: Runtime) -> None:
+    t3 = [e for e in table_v_run.trace if e.task == "T3"]
+    resumed = next(i for i, e in enumerate(t3) if e.event is EventKind.TASK_STARTED and e.reason)
+    before = {e.path for e in t3[:resumed] if e.event is EventKind.STEP_ACHIEVED}
+    after = [e.path for e in t3[resumed:] if e.event is EventKind.STEP_STARTED]
+    assert before == {(0,), (1,)}
+    assert after and not set(after) & before
+
+
+def test_same_input_gives_the_same_trace_bytes(table_v_run: Runtime) -> None:
+    again, scenario = fresh()
+    run_scenario(again, scenario, start=0.0, stop=DURATION)
+    assert again.trace.to_jsonl() == table_v_run.trace.to_jsonl()
+
+
+def test_restored_run_gives_the_same_remaining_trace(table_v_run: Runtime) -> None:
+    half = 150.0  # T6 runs, four tasks wait, T3 is half done
+    first, scenario = fresh()
+    run_scenario(first, scenario, start=0.0, stop=half)
+    saved = dump_state(first)
+    world_saved = copy.deepcopy(scenario)  # the simulator restores its own state
+
+    restored, _ = fresh()
+    load_state(restored, saved)
+    world_saved.world.shows = list(world_saved.world.shows)
+    restored.trace.subscribe(world_saved.listen)
+    run_scenario(restored, world_saved, start=half, stop=DURATION)
+
+    remaining = [e.to_json() for e in table_v_run.trace if e.t >= half]
+    assert [e.to_json() for e in restored.trace] == remaining
+    assert dump_state(restored) == dump_state(table_v_run)
+
+
+def test_bad_states_are_refused_with_a_clear_error() -> None:
+    runtime, _ = fresh()
+    good = dump_state(runtime)
+    with pytest.raises(StateError, match="version 99"):
+        load_state(runtime, good.replace('"version": 1', '"version": 99'))
+    with pytest.raises(StateError, match="invalid JSON"):
+        load_state(runtime, good[:40])
+    with pytest.raises(StateError, match="corrupt"):
+        load_state(runtime, good.replace('"arrivals": 0', '"arrivals": "many"'))
+    with pytest.raises(StateError, match="another program"):
+        load_state(runtime, good.replace(runtime.program.source_sha256, "0" * 64))
+    with pytest.raises(StateError, match="corrupt"):
+        load_state(runtime, good.replace('"latched": []', '"latched": [999]', 1))
