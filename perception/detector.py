@@ -37,7 +37,7 @@ import numpy as np
 
 from .color import MAX_REGIONS, N_BANDS
 from .errors import PerceptionError
-from .images import check_frame, color_index
+from .images import N_COLORS, check_frame, color_index
 from .lut import COLOR_MAX, REGION_MAX, ColorLUT, compile_lut
 from .model import PostureModel
 
@@ -176,34 +176,41 @@ class PostureDetector:
     def _stack(self) -> None:
         m = len(self.models)
         self._color = np.ascontiguousarray(np.stack([lut.color for lut in self.luts], axis=1))
-        self._regions = np.ascontiguousarray(
-            np.stack([lut.regions for lut in self.luts], axis=1)
-        )  # (32768, M, 6)
+        regions = np.stack([lut.regions for lut in self.luts], axis=1)  # (32768, M, 6)
+        # One extra all-zero color row: samples outside the image point at it.
+        self._outside = N_COLORS
+        pad = np.zeros((1, m, MAX_REGIONS), np.uint8)
+        self._regions = np.ascontiguousarray(np.concatenate([regions, pad]))
+        self._regions_flat = self._regions.reshape(-1)
+        self._any_flat = np.ascontiguousarray(self._regions.max(axis=2)).reshape(-1)
         widths = np.array([mod.shape_map.shape[1] for mod in self.models])
         cols = int(widths.max()) + 2 * self.margin_side
         cols += cols % 2
         rows = N_BANDS + self.margin_top
-        shape = np.zeros((m, rows, cols), np.float32)
+        shape = np.zeros((m, N_BANDS, cols), np.float32)
         valid = np.zeros((m, rows, cols), np.float32)
-        onehot = np.zeros((m, N_BANDS, MAX_REGIONS), np.float32)
+        row_region = np.zeros((m, rows), np.intp)
         box_cols = np.zeros((m, 2))
         for i, mod in enumerate(self.models):
             w = mod.shape_map.shape[1]
             c0 = (cols - w) // 2
-            shape[i, self.margin_top :, c0 : c0 + w] = mod.shape_map
+            shape[i, :, c0 : c0 + w] = mod.shape_map
             valid[i, :, c0 - self.margin_side : c0 + w + self.margin_side] = 1.0
-            onehot[i, np.arange(N_BANDS), mod.band_region.astype(np.intp)] = 1.0
+            row_region[i, self.margin_top :] = mod.band_region
             used = np.flatnonzero(mod.shape_map.max(axis=0) >= 0.5)
             lo, hi = (used[0], used[-1] + 1) if used.size else (0, w)
             box_cols[i] = (lo - w / 2.0, hi - w / 2.0)
+        background = (1.0 - np.pad(shape, ((0, 0), (self.margin_top, 0), (0, 0)))) * valid
         self._grid_cols = cols
         self._shape = shape
-        self._background = (1.0 - shape) * valid
-        self._onehot = onehot
+        self._shape_sum = np.maximum(shape.sum(axis=(1, 2)), 1e-6)
+        self._background = background
+        self._background_sum = np.maximum(background.sum(axis=(1, 2)), 1e-6)
+        self._row_region = row_region
         self._box_cols = box_cols
         self._extent = np.array([mod.column_extent for mod in self.models], np.float64)
 
-    # -- step 2-3 ------------------------------------------------------------------------
+    # -- steps 2-3 -----------------------------------------------------------------------
     def column_profiles(self, idx: np.ndarray) -> np.ndarray:
         """Smoothed per-column sums of p_color for every model.
 
@@ -212,7 +219,7 @@ class PostureDetector:
         Returns:
             (W, M) float32, in fully model-colored pixels.
         """
-        p = self._color[idx]  # (H, W, M)
+        p = np.take(self._color, idx, axis=0)  # (H, W, M): one gather for all models
         sums = p.sum(axis=0, dtype=np.uint32).astype(np.float32) * (1.0 / COLOR_MAX)
         if self.smooth > 1:
             sums = cv2.blur(sums, (1, self.smooth), borderType=cv2.BORDER_REPLICATE)
@@ -224,20 +231,19 @@ class PostureDetector:
         Args:
             profiles: (W, M) smoothed column sums.
         Returns:
-            (models (N,) intp, columns (N,) intp).
+            (models (N,) intp, columns (N,) intp), grouped by model, strongest first.
         """
         v = profiles
         peak = np.zeros(v.shape, bool)
         peak[1:-1] = (v[1:-1] >= v[:-2]) & (v[1:-1] > v[2:]) & (v[1:-1] >= self.min_pixels)
         xs, ms = np.nonzero(peak)
         if xs.size == 0:
-            return ms, xs
+            return ms.astype(np.intp), xs.astype(np.intp)
         order = np.lexsort((-v[xs, ms], ms))
-        xs, ms = xs[order], ms[order]
         keep_m: list[int] = []
         keep_x: list[int] = []
         current, kept = -1, []
-        for x, m in zip(xs.tolist(), ms.tolist(), strict=True):
+        for x, m in zip(xs[order].tolist(), ms[order].tolist(), strict=True):
             if m != current:
                 current, kept = m, []
             if len(kept) >= self.max_candidates:
@@ -249,33 +255,48 @@ class PostureDetector:
         return np.array(keep_m, np.intp), np.array(keep_x, np.intp)
 
     # -- step 4 --------------------------------------------------------------------------
-    def region_profiles(self, idx: np.ndarray, models: np.ndarray, columns: np.ndarray):
-        """Row sums of the region probabilities in the column at each candidate.
+    def _column(self, width: int, columns: np.ndarray) -> np.ndarray:
+        """(N, 16) image columns of the 16-pixel column at each candidate."""
+        n = min(self.column_px, width)
+        c0 = np.clip(columns - self.column_px // 2, 0, width - n)
+        return c0[:, None] + np.arange(n)[None, :]
+
+    def figure_profiles(self, idx: np.ndarray, models: np.ndarray, columns: np.ndarray):
+        """Per row, the fraction of the 16-pixel column in any of the model's regions.
 
         Returns:
-            (H, N, 6) float32, the fraction of the column's pixels in each region (0..1).
+            (H, N) float32 in [0, 1].
         """
-        w = idx.shape[1]
-        half = self.column_px // 2
-        c0 = np.clip(columns - half, 0, max(0, w - self.column_px))
-        cols = c0[:, None] + np.arange(min(self.column_px, w))[None, :]  # (N, 16)
-        vals = self._regions[idx[:, cols], models[None, :, None]]  # (H, N, 16, 6)
+        cols = self._column(idx.shape[1], columns)
+        flat = idx[:, cols].astype(np.intp) * len(self.models) + models[None, :, None]
+        vals = np.take(self._any_flat, flat)  # (H, N, 16)
         return vals.sum(axis=2, dtype=np.uint16).astype(np.float32) * (
             1.0 / (REGION_MAX * cols.shape[1])
         )
 
-    def figure_runs(self, profiles: np.ndarray) -> np.ndarray:
-        """Top and bottom (exclusive) of the largest run of figure rows per candidate.
+    def region_profiles(self, idx: np.ndarray, model: int, column: int) -> np.ndarray:
+        """Row sums of each region's probability in the 16-pixel column at one candidate.
+
+        Returns:
+            (H, 6) float32, the fraction of the column's pixels in each region.
+        """
+        cols = self._column(idx.shape[1], np.array([column]))[0]
+        vals = np.take(self._regions[:, model], idx[:, cols], axis=0)  # (H, 16, 6)
+        return vals.sum(axis=1, dtype=np.uint16).astype(np.float32) * (
+            1.0 / (REGION_MAX * len(cols))
+        )
+
+    def figure_runs(self, presence: np.ndarray) -> np.ndarray:
+        """Top and bottom (exclusive) of the longest run of figure rows per candidate.
 
         Args:
-            profiles: (H, N, 6) region profiles.
+            presence: (H, N) figure profiles; a row belongs when above `fill`.
         Returns:
             (N, 2) intp; (0, 0) where there is no run.
         """
-        h, n = profiles.shape[:2]
-        inside = (profiles.max(axis=2) > self.fill).astype(np.uint8)  # (H, N)
+        h, n = presence.shape
         img = np.zeros((h, 2 * n), np.uint8)
-        img[:, 0::2] = inside
+        img[:, 0::2] = presence > self.fill
         if self.max_gap > 0:
             kernel = np.ones((self.max_gap + 1, 1), np.uint8)
             img = cv2.morphologyEx(img, cv2.MORPH_CLOSE, kernel, borderType=cv2.BORDER_CONSTANT,
@@ -291,17 +312,21 @@ class PostureDetector:
         order = np.lexsort((length, cand))  # per candidate, longest last
         last = np.r_[cand[order][1:] != cand[order][:-1], True]
         best = order[last]
-        tops = st[best, cv2.CC_STAT_TOP]
-        runs[cand[best], 0] = tops
-        runs[cand[best], 1] = tops + length[best]
+        runs[cand[best], 0] = st[best, cv2.CC_STAT_TOP]
+        runs[cand[best], 1] = st[best, cv2.CC_STAT_TOP] + length[best]
         return runs
 
     # -- steps 5-6 -----------------------------------------------------------------------
     def score(
         self, idx: np.ndarray, models: np.ndarray, columns: np.ndarray, runs: np.ndarray
     ) -> Candidates:
-        """Lay each candidate's shape map over the image and score it (batched)."""
+        """Lay each candidate's shape map over the image and score it, batched.
+
+        The grid is sampled `refine` shifts wider than the map, so that every whole-block
+        shift in `refine` is scored from the same samples; the best shift is kept.
+        """
         h, w = idx.shape
+        n_models = len(self.models)
         ext = self._extent[models]
         run_len = (runs[:, 1] - runs[:, 0]).astype(np.float64)
         height = run_len / np.maximum(ext[:, 1] - ext[:, 0], 1e-3)
@@ -310,55 +335,55 @@ class PostureDetector:
         k = self.samples
         rows = N_BANDS + self.margin_top
         cols = self._grid_cols
+        shifts = np.asarray(self.refine, np.intp)
+        lo, hi = int(min(0, shifts.min())), int(max(0, shifts.max()))
+        wide = cols + hi - lo
         off = (np.arange(k) + 0.5) / k
         r_pos = (np.arange(rows)[:, None] - self.margin_top + off[None, :]).ravel()
-        c_pos = (np.arange(cols)[:, None] - cols / 2.0 + off[None, :]).ravel()
+        c_pos = (np.arange(wide)[:, None] + lo - cols / 2.0 + off[None, :]).ravel()
         ys = np.floor(top[:, None] + r_pos[None, :] * s[:, None]).astype(np.intp)  # (N, rows*k)
         xs = np.floor(columns[:, None] + c_pos[None, :] * s[:, None]).astype(np.intp)
-        y_ok = (ys >= 0) & (ys < h)
-        x_ok = (xs >= 0) & (xs < w)
+        ok = ((ys >= 0) & (ys < h))[:, :, None] & ((xs >= 0) & (xs < w))[:, None, :]
         sub = idx[np.clip(ys, 0, h - 1)[:, :, None], np.clip(xs, 0, w - 1)[:, None, :]]
-        vals = self._regions[sub, models[:, None, None]]  # (N, rows*k, cols*k, 6)
-        ok = (y_ok[:, :, None] & x_ok[:, None, :])[..., None]
-        vals = np.where(ok, vals, 0)
+        cell = np.where(ok, sub, self._outside).astype(np.intp)  # (N, rows*k, wide*k)
+        cell *= n_models
+        cell += models[:, None, None]
+        anyr = np.take(self._any_flat, cell)
+        region = np.repeat(self._row_region[models], k, axis=1)  # (N, rows*k)
+        cell *= MAX_REGIONS
+        cell += region[:, :, None]
+        expected = np.take(self._regions_flat, cell)
         n = len(models)
-        blocks = vals.reshape(n, rows, k, cols, k, MAX_REGIONS).sum(axis=(2, 4), dtype=np.uint16)
-        blocks = blocks.astype(np.float32) * (1.0 / (REGION_MAX * k * k))  # (N, rows, cols, 6)
-        grid = blocks[:, self.margin_top :]
-        expected = np.einsum("nrcz,nrz->nrc", grid, self._onehot[models])
-        shape = self._shape[models][:, self.margin_top :]
-        coverage = (shape * expected).sum(axis=(1, 2)) / np.maximum(shape.sum(axis=(1, 2)), 1e-6)
-        bg = self._background[models]
-        spill = (bg * blocks.max(axis=3)).sum(axis=(1, 2)) / np.maximum(bg.sum(axis=(1, 2)), 1e-6)
-        score = coverage - self.spill_weight * spill
-        score = np.where(run_len >= self.min_height, score, -np.inf)
-        return Candidates(models, columns, top, height, score, coverage, spill, runs)
+        scale = 1.0 / (REGION_MAX * k * k)
+        e = _block_sums(expected, k)  # (N, rows, wide)
+        f = _block_sums(anyr, k)
+        e = e[:, self.margin_top :].astype(np.float32) * scale
+        f = f.astype(np.float32) * scale
+        shape, bg = self._shape[models], self._background[models]
+        cov = np.stack([np.einsum("nrc,nrc->n", shape, e[:, :, o - lo : o - lo + cols])
+                        for o in shifts]) / self._shape_sum[models]
+        spill = np.stack([np.einsum("nrc,nrc->n", bg, f[:, :, o - lo : o - lo + cols])
+                          for o in shifts]) / self._background_sum[models]
+        total = cov - self.spill_weight * spill  # (shifts, N)
+        best = np.argmax(total, axis=0)
+        pick = (best, np.arange(n))
+        score = np.where(run_len >= self.min_height, total[pick], -np.inf)
+        column = columns + shifts[best] * s
+        return Candidates(models, column, top, height, score, cov[pick], spill[pick], runs)
 
     # -- whole frame ---------------------------------------------------------------------
     def candidates(self, frame: np.ndarray) -> tuple[Candidates, np.ndarray]:
-        """All scored candidates of a frame and their region profiles (H, N, 6)."""
+        """All scored candidates of a frame, and the frame's (H, W) uint16 color indices."""
         check_frame(frame)
         idx = color_index(frame)
         models, columns = self.candidate_columns(self.column_profiles(idx))
         if models.size == 0:
             none = np.zeros(0)
-            return Candidates(models, columns, none, none, none, none, none,
-                              np.zeros((0, 2), np.intp)), np.zeros((idx.shape[0], 0, MAX_REGIONS))
-        profiles = self.region_profiles(idx, models, columns)
-        runs = self.figure_runs(profiles)
-        n, k = len(models), len(self.refine)
-        if k <= 1 or n == 0:
-            return self.score(idx, models, columns, runs), profiles
-        # Try each candidate a few blocks left and right; keep its best placement.
-        blocks = (runs[:, 1] - runs[:, 0]) / N_BANDS / np.maximum(
-            self._extent[models, 1] - self._extent[models, 0], 1e-3
-        )
-        shifts = np.rint(np.asarray(self.refine)[None, :] * blocks[:, None]).astype(np.intp)
-        cols = (columns[:, None] + shifts).ravel()
-        scored = self.score(idx, np.repeat(models, k), cols, np.repeat(runs, k, axis=0))
-        best = np.argmax(scored.score.reshape(n, k), axis=1) + np.arange(n) * k
-        return Candidates(*(getattr(scored, f)[best] for f in Candidates.__dataclass_fields__)), \
-            profiles
+            empty = Candidates(models, none, none, none, none, none, none,
+                               np.zeros((0, 2), np.intp))
+            return empty, idx
+        runs = self.figure_runs(self.figure_profiles(idx, models, columns))
+        return self.score(idx, models, columns, runs), idx
 
     def detect(self, frame: np.ndarray) -> list[Detection]:
         """The best posture of every trained person in `frame`.
@@ -368,10 +393,10 @@ class PostureDetector:
         Returns:
             Detections sorted by column, left to right; no bearing, distance or track id.
         """
-        cands, profiles = self.candidates(frame)
-        return self.select(cands, profiles)
+        cands, idx = self.candidates(frame)
+        return self.select(cands, idx)
 
-    def select(self, cands: Candidates, profiles: np.ndarray) -> list[Detection]:
+    def select(self, cands: Candidates, idx: np.ndarray) -> list[Detection]:
         """Suppress overlapping candidates, keep those above the threshold (step 7)."""
         order = np.argsort(-cands.score, kind="stable")
         kept: list[tuple[int, tuple[float, float, float, float]]] = []
@@ -386,7 +411,9 @@ class PostureDetector:
         for i, box in kept:
             if cands.score[i] < self.threshold:
                 continue
-            mod = self.models[int(cands.model[i])]
+            m = int(cands.model[i])
+            mod = self.models[m]
+            prof = self.region_profiles(idx, m, round(float(cands.column[i])))
             out.append(
                 Detection(
                     user=mod.user,
@@ -395,7 +422,7 @@ class PostureDetector:
                     box=tuple(round(v) for v in box),  # type: ignore[arg-type]
                     column=float(cands.column[i]),
                     feet_row=float(cands.top[i] + cands.height[i]),
-                    regions=self._region_extents(profiles[:, i], mod.n_regions, cands.run[i]),
+                    regions=self._region_extents(prof, mod.n_regions, cands.run[i]),
                 )
             )
         return sorted(out, key=lambda d: d.column)
@@ -414,6 +441,19 @@ class PostureDetector:
             rows = np.flatnonzero(prof[lo:hi, r] > self.fill)
             out.append((lo + int(rows[0]), lo + int(rows[-1]) + 1) if rows.size else None)
         return tuple(out)
+
+
+def _block_sums(a: np.ndarray, k: int) -> np.ndarray:
+    """Sums of k x k blocks over the last two axes of (N, R*k, C*k) uint8; (N, R, C) uint16."""
+    if k == 1:
+        return a.astype(np.uint16)
+    out = a[:, 0::k].astype(np.uint16)
+    for i in range(1, k):
+        out += a[:, i::k]
+    acc = out[:, :, 0::k].copy()
+    for j in range(1, k):
+        acc += out[:, :, j::k]
+    return acc
 
 
 def _overlap(a: tuple[float, ...], b: tuple[float, ...]) -> float:
