@@ -53,9 +53,10 @@ class Expressions:
     def _error(self, env: Env, code: codes.Code, message: str, span: s.Span, **extra) -> None:
         self.diagnostics.report(code, message, env.scope.path, span, **extra)
 
-    def check_params(self, env: Env, params: tuple[s.Param, ...]) -> dict[str, str]:
-        """Validate parameter types and defaults; returns name -> type for the valid ones."""
-        typed: dict[str, str] = {}
+    def check_params(self, env: Env, params: tuple[s.Param, ...]) -> dict[str, str | None]:
+        """Validate parameter types and defaults; returns name -> type (None if the type is
+        unknown, which was reported; uses of such a parameter are not reported again)."""
+        typed: dict[str, str | None] = {}
         for param in params:
             type_name = param.type.text
             if type_name not in VALUE_TYPES:
@@ -67,6 +68,7 @@ class Expressions:
                     hint=did_you_mean(type_name, VALUE_TYPES)
                     or f"types are {', '.join(VALUE_TYPES)}",
                 )
+                typed[param.name.text] = None  # known, so its uses are not reported again
                 continue
             if param.name.text in typed:
                 self._error(
@@ -76,8 +78,10 @@ class Expressions:
                     param.name.span,
                 )
             typed[param.name.text] = type_name
-            if param.default is not None:
-                self.expect(param.default, Env(env.scope), type_name, "the default value")
+            if param.default is not None and self.expect(
+                param.default, Env(env.scope), type_name, "the default value"
+            ):
+                self.require_constant(param.default, Env(env.scope), "a default value")
         return typed
 
     # ------------------------------------------------------------------ checking
@@ -389,9 +393,50 @@ class Expressions:
     def constant(self, expr: s.Expr, bindings: Bindings) -> float | bool | str:
         """Fold an expression that names no sensor to its SI value (or entity name).
 
-        Assumes the expression type-checked.  Raises NotConstant for sensor readings."""
+        Assumes the expression type-checked.  Raises NotConstant for sensor readings;
+        `require_constant` reports those first."""
         lowered = self.lower(expr, bindings)
         return fold(lowered)
+
+    def sensor_reading(self, expr: s.Value, env: Env) -> s.Ref | s.Call | None:
+        """The first use of a sensor or predicate in `expr`: values known only while the
+        robot runs.  Parameters do not count; the compiler binds them to constants."""
+        if isinstance(expr, s.Ref):
+            if len(expr.parts) == 1 and expr.parts[0].text in env.params:
+                return None
+            symbol = self.program.resolve(env.scope, expr, report=False)
+            return expr if symbol is not None and symbol.kind in ("sensor", "predicate") else None
+        if isinstance(expr, s.Call):
+            symbol = self.program.resolve(env.scope, expr.callee, report=False)
+            if symbol is not None and symbol.kind in ("sensor", "predicate"):
+                return expr
+            return next(
+                (found for arg in expr.args if (found := self.sensor_reading(arg.value, env))),
+                None,
+            )
+        if isinstance(expr, s.Unary):
+            return self.sensor_reading(expr.operand, env)
+        if isinstance(expr, s.Binary):
+            return self.sensor_reading(expr.left, env) or self.sensor_reading(expr.right, env)
+        if isinstance(expr, s.Point):
+            return self.sensor_reading(expr.x, env) or self.sensor_reading(expr.y, env)
+        return None
+
+    def require_constant(self, expr: s.Value, env: Env, what: str) -> bool:
+        """Report `expr` if it reads a sensor: `what` must be fixed when the program compiles."""
+        reading = self.sensor_reading(expr, env)
+        if reading is None:
+            return True
+        name = (reading.callee if isinstance(reading, s.Call) else reading).text
+        self._error(
+            env,
+            codes.NOT_CONSTANT,
+            f"{what} must be a constant, but '{name}' changes while the robot runs",
+            _span_of(reading),
+            hint="write a fixed value, like 0.5 m or 2 s; sensors belong in preconditions "
+            "and goals",
+        )
+        return False
 
     # ------------------------------------------------------------------ lowering
 

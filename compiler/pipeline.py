@@ -8,6 +8,8 @@ are none.  Warnings are computed only when asked for (`bnet lint`).
 
 from __future__ import annotations
 
+import gc
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -60,6 +62,24 @@ class _Checked:
 
 
 def compile_source(text: str, path: str = "<input>", *, lint: bool = False) -> CompileResult:
+    with _collector_paused():
+        return _compile(text, path, lint=lint)
+
+
+@contextmanager
+def _collector_paused():
+    """A compile allocates many objects that all live until it ends; the cycle collector's
+    full passes over them cost a tenth of the compile and free nothing."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
+def _compile(text: str, path: str, *, lint: bool) -> CompileResult:
     diagnostics = Diagnostics()
     program = Program(diagnostics)
     main = program.load_main(text, path)

@@ -10,8 +10,9 @@ import re
 from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import cache
+from types import SimpleNamespace
 
-from lark import Lark, Token, Transformer, v_args
+from lark import Lark, Token
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 from lark.lexer import PatternStr
 from lark.parsers.lalr_analysis import Shift
@@ -84,8 +85,8 @@ def _lark() -> Lark:
         "bnet.lark",
         rel_to=__file__,
         parser="lalr",
-        propagate_positions=True,
         maybe_placeholders=True,
+        transformer=_Builder().callbacks(),
         # Building the LALR tables costs more than a whole lint of a small file; lark keeps
         # them in the temp folder, keyed by the grammar's hash.
         cache=True,
@@ -108,8 +109,27 @@ def bare_parser() -> Lark:
 # ---------------------------------------------------------------------------- tree building
 
 
-def _span(meta) -> s.Span:
-    return s.Span(meta.line, meta.column, meta.end_line, meta.end_column)
+def _span_of_children(children: list | tuple) -> s.Span | None:
+    """From the first to the last child that has a position (tokens and syntax nodes)."""
+    for child in children:
+        first = _position(child)
+        if first is not None:
+            break
+    else:
+        return None
+    for child in reversed(children):
+        last = _position(child)
+        if last is not None:
+            return s.Span(first.line, first.column, last.end_line, last.end_column)
+    return first
+
+
+def _position(child) -> s.Span | None:
+    if type(child) is Token:
+        return s.Span(child.line, child.column, child.end_line, child.end_column)
+    if type(child) is tuple:  # name lists, parameter lists, expect-row parts
+        return _span_of_children(child)
+    return getattr(child, "span", None)
 
 
 def _tspan(token: Token) -> s.Span:
@@ -128,66 +148,92 @@ def _string_value(token: Token) -> str:
 _QUANTITY = re.compile(r"([0-9.eE+-]+)[ \t]*(.+)")
 
 
-@v_args(meta=True)
-class _Builder(Transformer):
-    """One method per grammar rule; each returns the syntax node for it."""
+class _Builder:
+    """One method per grammar rule, called with the rule's span and its built children.
 
-    # ---- terminals
-    def NAME(self, token: Token) -> Token:
-        return token
+    Lark calls these while it parses (its tree-less LALR mode), so no parse tree is built
+    and walked again; spans come from the children, not from lark's position tracking,
+    which together cost more than all of the compiler's checks.
+    """
+
+    _TERMINALS = ("QUANTITY", "NUMBER", "SIGNED_NUMBER", "STRING", "TRUE", "FALSE")
+
+    def callbacks(self) -> object:
+        """An object lark reads one callback per rule from: children in, syntax node out."""
+        terminals = {name: getattr(self, name) for name in self._TERMINALS}
+
+        def wrap(method):
+            def callback(children):
+                children = [
+                    terminals[child.type](child)
+                    if isinstance(child, Token) and child.type in terminals
+                    else child
+                    for child in children
+                ]
+                return method(_span_of_children(children) or s.NO_SPAN, children)
+
+            return callback
+
+        rules = {
+            name: wrap(getattr(self, name))
+            for name in dir(self)
+            if name.islower() and not name.startswith("_") and name != "callbacks"
+        }
+        return SimpleNamespace(**rules)
 
     # ---- expressions
-    def qualified(self, meta, names):
-        return s.Ref(tuple(_name(name) for name in names), _span(meta))
+    def qualified(self, span, names):
+        return s.Ref(tuple(_name(name) for name in names), span)
 
-    def call(self, meta, children):
+    def call(self, span, children):
         callee, *args = children
-        return s.Call(callee, tuple(arg for arg in args if arg is not None), _span(meta))
+        return s.Call(callee, tuple(arg for arg in args if arg is not None), span)
 
-    def arg(self, meta, children):
+    def arg(self, span, children):
         name, value = children
-        return s.Arg(None if name is None else _name(name), value, _span(meta))
+        return s.Arg(None if name is None else _name(name), value, span)
 
-    def negate(self, meta, children):
+    def negate(self, span, children):
         _, operand = children
-        return s.Unary("-", operand, _span(meta))
+        return s.Unary("-", operand, span)
 
-    def not_op(self, meta, children):
-        return s.Unary("not", children[0], _span(meta))
+    def not_op(self, span, children):
+        return s.Unary("not", children[0], span)
 
-    def _binary_chain(self, meta, children) -> s.Binary:
+    def _binary_chain(self, span, children) -> s.Binary:
         left = children[0]
         for op, right in zip(children[1::2], children[2::2], strict=True):
-            left = s.Binary(str(op), left, right, _span(meta))
+            left = s.Binary(str(op), left, right, span)
         return left
 
     sum = _binary_chain
     product = _binary_chain
     comparison = _binary_chain
 
-    def and_expr(self, meta, children):
-        return self._logic("and", meta, children)
+    def and_expr(self, span, children):
+        return self._logic("and", span, children)
 
-    def or_expr(self, meta, children):
-        return self._logic("or", meta, children)
+    def or_expr(self, span, children):
+        return self._logic("or", span, children)
 
-    def _logic(self, op, meta, children):
+    def _logic(self, op, span, children):
         left = children[0]
         for right in children[1:]:
-            left = s.Binary(op, left, right, _span(meta))
+            left = s.Binary(op, left, right, span)
         return left
 
-    def point(self, meta, children):
-        return s.Point(children[0], children[1], _span(meta))
+    def point(self, span, children):
+        return s.Point(children[0], children[1], span)
 
-    def props(self, meta, children):
-        return s.Props(tuple(child for child in children if child is not None), _span(meta))
+    def props(self, span, children):
+        return s.Props(tuple(child for child in children if isinstance(child, s.Prop)), span)
 
-    def prop(self, meta, children):
-        return s.Prop(_name(children[0]), children[1], _span(meta))
+    def prop(self, span, children):
+        return s.Prop(_name(children[0]), children[1], span)
 
-    def list(self, meta, children):
-        return s.ListValue(tuple(child for child in children if child is not None), _span(meta))
+    def list(self, span, children):
+        items = children[1:-1]  # between the brackets
+        return s.ListValue(tuple(child for child in items if child is not None), span)
 
     # ---- atoms arrive as tokens; they become nodes here
     def QUANTITY(self, token: Token) -> s.Quantity:
@@ -210,174 +256,174 @@ class _Builder(Transformer):
         return s.Bool(False, _tspan(token))
 
     # ---- modules and std declarations
-    def start(self, meta, items):
+    def start(self, span, items):
         return tuple(items)
 
-    def module_name(self, meta, children):
+    def module_name(self, span, children):
         (module,) = children
         return module if isinstance(module, s.String) else _name(module)
 
-    def name_list(self, meta, names):
+    def name_list(self, span, names):
         return tuple(_name(name) for name in names)
 
-    def import_module(self, meta, children):
+    def import_module(self, span, children):
         module, alias = children
-        return s.ImportModule(module, None if alias is None else _name(alias), _span(meta))
+        return s.ImportModule(module, None if alias is None else _name(alias), span)
 
-    def import_names(self, meta, children):
+    def import_names(self, span, children):
         _, module, names = children
-        return s.ImportNames(module, names, _span(meta))
+        return s.ImportNames(module, names, span)
 
-    def params(self, meta, children):
+    def params(self, span, children):
         return tuple(child for child in children if child is not None)
 
-    def param(self, meta, children):
+    def param(self, span, children):
         name, type_name, default = children
-        return s.Param(_name(name), _name(type_name), default, _span(meta))
+        return s.Param(_name(name), _name(type_name), default, span)
 
-    def schema_decl(self, meta, children):
+    def schema_decl(self, span, children):
         name, params = children
-        return s.SchemaDecl(_name(name), params or (), _span(meta))
+        return s.SchemaDecl(_name(name), params or (), span)
 
-    def sensor_decl(self, meta, children):
+    def sensor_decl(self, span, children):
         name, params, result = children
-        return s.SensorDecl(_name(name), params or (), _name(result), _span(meta))
+        return s.SensorDecl(_name(name), params or (), _name(result), span)
 
-    def predicate_decl(self, meta, children):
+    def predicate_decl(self, span, children):
         name, params, body = children
-        return s.PredicateDecl(_name(name), params or (), body, _span(meta))
+        return s.PredicateDecl(_name(name), params or (), body, span)
 
-    def posture_decl(self, meta, children):
-        return s.PostureDecl(children[0], _span(meta))
+    def posture_decl(self, span, children):
+        return s.PostureDecl(children[0], span)
 
-    def target_decl(self, meta, children):
-        return s.TargetDecl(children[0], _span(meta))
+    def target_decl(self, span, children):
+        return s.TargetDecl(children[0], span)
 
     # ---- behaviors and fusion
-    def behavior_decl(self, meta, children):
+    def behavior_decl(self, span, children):
         name, params, call, when = children
-        return s.BehaviorDecl(_name(name), params or (), call, when, _span(meta))
+        return s.BehaviorDecl(_name(name), params or (), call, when, span)
 
-    def fusion_decl(self, meta, children):
+    def fusion_decl(self, span, children):
         name, params, *sections = children
-        return s.FusionDecl(_name(name), params or (), tuple(sections), _span(meta))
+        return s.FusionDecl(_name(name), params or (), tuple(sections), span)
 
-    def uses(self, meta, items):
-        return s.Uses(tuple(items), _span(meta))
+    def uses(self, span, items):
+        return s.Uses(tuple(items), span)
 
-    def weights(self, meta, rows):
-        return s.Weights(tuple(rows), _span(meta))
+    def weights(self, span, children):
+        return s.Weights(tuple(children[1:]), span)
 
-    def weight_row(self, meta, children):
+    def weight_row(self, span, children):
         pattern, *weights = children
         is_default = pattern.type == "DEFAULT"
         return s.WeightRow(
-            None if is_default else str(pattern), _tspan(pattern), tuple(weights), _span(meta)
+            None if is_default else str(pattern), _tspan(pattern), tuple(weights), span
         )
 
-    def goal(self, meta, children):
-        return s.Goal(children[0], _span(meta))
+    def goal(self, span, children):
+        return s.Goal(children[0], span)
 
     # ---- networks and tasks
-    def network_decl(self, meta, children):
+    def network_decl(self, span, children):
         name, params, *items = children
-        return s.NetworkDecl(_name(name), params or (), tuple(items), _span(meta))
+        return s.NetworkDecl(_name(name), params or (), tuple(items), span)
 
-    def node_decl(self, meta, children):
+    def node_decl(self, span, children):
         label, use = children
-        return s.NodeDecl(_name(label), use, _span(meta))
+        return s.NodeDecl(_name(label), use, span)
 
-    def chain(self, meta, children):
+    def chain(self, span, children):
         steps = tuple(children[0::2])
         links = tuple(s.LinkToken(str(link), _tspan(link)) for link in children[1::2])
-        return s.Chain(steps, links, _span(meta))
+        return s.Chain(steps, links, span)
 
-    def task_decl(self, meta, children):
+    def task_decl(self, span, children):
         name, title, *items = children
-        return s.TaskDecl(_name(name), title, tuple(items), _span(meta))
+        return s.TaskDecl(_name(name), title, tuple(items), span)
 
-    def priority(self, meta, children):
-        return s.PriorityItem(_name(children[0]), _span(meta))
+    def priority(self, span, children):
+        return s.PriorityItem(_name(children[0]), span)
 
-    def idle(self, meta, children):
-        return s.IdleItem(_span(meta))
+    def idle(self, span, children):
+        return s.IdleItem(span)
 
     # ---- users and rules
-    def user_decl(self, meta, children):
+    def user_decl(self, span, children):
         name, title, *items = children
-        return s.UserDecl(_name(name), title, tuple(items), _span(meta))
+        return s.UserDecl(_name(name), title, tuple(items), span)
 
-    def clothing(self, meta, children):
-        return s.ClothingItem(children[0], _span(meta))
+    def clothing(self, span, children):
+        return s.ClothingItem(children[0], span)
 
-    def binding(self, meta, children):
+    def binding(self, span, children):
         posture, arrow, task = children
         link = s.LinkToken(str(arrow), _tspan(arrow))
-        return s.Binding(_name(posture), link, _name(task), _span(meta))
+        return s.Binding(_name(posture), link, _name(task), span)
 
-    def interaction_decl(self, meta, children):
-        return s.InteractionDecl(children[0], _span(meta))
+    def interaction_decl(self, span, children):
+        return s.InteractionDecl(children[0], span)
 
-    def queue_decl(self, meta, keys):
-        return s.QueueDecl(tuple(_name(key) for key in keys), _span(meta))
+    def queue_decl(self, span, keys):
+        return s.QueueDecl(tuple(_name(key) for key in keys), span)
 
     # ---- worlds
-    def world_decl(self, meta, children):
+    def world_decl(self, span, children):
         name, *elements = children
-        return s.WorldDecl(_name(name), tuple(elements), _span(meta))
+        return s.WorldDecl(_name(name), tuple(elements), span)
 
-    def world_element(self, meta, children):
+    def world_element(self, span, children):
         kind, name, at, _to_keyword, to, props = children
         return s.WorldElement(
-            _name(kind), None if name is None else _name(name), at, to, props, _span(meta)
+            _name(kind), None if name is None else _name(name), at, to, props, span
         )
 
     # ---- scenarios
-    def scenario_decl(self, meta, children):
+    def scenario_decl(self, span, children):
         name, title, *items = children
-        return s.ScenarioDecl(_name(name), title, tuple(items), _span(meta))
+        return s.ScenarioDecl(_name(name), title, tuple(items), span)
 
-    def scenario_world(self, meta, children):
-        return s.ScenarioWorld(_name(children[0]), _span(meta))
+    def scenario_world(self, span, children):
+        return s.ScenarioWorld(_name(children[0]), span)
 
-    def scenario_queue(self, meta, keys):
-        return s.ScenarioQueue(tuple(_name(key) for key in keys), _span(meta))
+    def scenario_queue(self, span, keys):
+        return s.ScenarioQueue(tuple(_name(key) for key in keys), span)
 
-    def scenario_duration(self, meta, children):
-        return s.ScenarioDuration(children[0], _span(meta))
+    def scenario_duration(self, span, children):
+        return s.ScenarioDuration(children[0], span)
 
-    def cue(self, meta, children):
+    def cue(self, span, children):
         trigger, person, *actions = children
-        return s.Cue(trigger, _name(person), tuple(actions), _span(meta))
+        return s.Cue(trigger, _name(person), tuple(actions), span)
 
-    def at_time(self, meta, children):
-        return s.AtTime(children[0], _span(meta))
+    def at_time(self, span, children):
+        return s.AtTime(children[0], span)
 
-    def on_event(self, meta, children):
+    def on_event(self, span, children):
         task, event, step, _plus, delay = children
         step_number = None if step is None else s.Number(float(step), _tspan(step))
-        return s.OnEvent(_name(task), _name(event), step_number, delay, _span(meta))
+        return s.OnEvent(_name(task), _name(event), step_number, delay, span)
 
-    def action(self, meta, children):
+    def action(self, span, children):
         verb, obj, *args = children
-        return s.Action(_name(verb), obj, tuple(args), _span(meta))
+        return s.Action(_name(verb), obj, tuple(args), span)
 
-    def action_arg(self, meta, children):
+    def action_arg(self, span, children):
         preposition, value = children
-        return s.ActionArg(_name(preposition), value, _span(meta))
+        return s.ActionArg(_name(preposition), value, span)
 
-    def expect(self, meta, rows):
-        return s.Expect(tuple(rows), _span(meta))
+    def expect(self, span, children):
+        return s.Expect(tuple(children[1:]), span)
 
-    def expect_request(self, meta, children):
+    def expect_request(self, span, children):
         user, posture, task, action = children
         return (_name(user), _name(posture)), _name(task), _name(action)
 
-    def expect_plain(self, meta, children):
+    def expect_plain(self, span, children):
         words = tuple(_name(word) for word in children if word is not None)
         return words, None, None
 
-    def expect_row(self, meta, children):
+    def expect_row(self, span, children):
         (words, request, action), arrow, current, *queue = children
         return s.ExpectRow(
             words,
@@ -386,11 +432,9 @@ class _Builder(Transformer):
             s.LinkToken(str(arrow), _tspan(arrow)),
             _name(current),
             tuple(_name(task) for task in queue if task is not None),
-            _span(meta),
+            span,
         )
 
-
-_BUILDER = _Builder()
 
 # ---------------------------------------------------------------------------- errors
 
@@ -490,8 +534,7 @@ def parse(text: str, path: str = "<input>") -> s.Module:
     """Parse .bnet source text.  Raises ParseError at the first syntax error."""
     parser = _lark()
     try:
-        tree = parser.parse(text)
+        items = parser.parse(text)
     except UnexpectedInput as error:
         raise _to_parse_error(error, text, parser) from None
-    items = _BUILDER.transform(tree)
     return s.Module(path=path, source=text, items=items)

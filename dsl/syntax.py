@@ -7,11 +7,14 @@ that.  Every node that a diagnostic may point at carries a `Span`.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 
-@dataclass(frozen=True)
-class Span:
-    """1-based line and column of the first character, and of the one after the last."""
+class Span(NamedTuple):
+    """1-based line and column of the first character, and of the one after the last.
+
+    A named tuple rather than a frozen dataclass: the parser makes one per token, and a
+    frozen dataclass costs four times as much to build."""
 
     line: int
     column: int

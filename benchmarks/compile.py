@@ -1,0 +1,130 @@
+"""Compile throughput against lark's bare LALR parse of the same text, in one process.
+
+    python benchmarks/compile.py [--sizes 1000 10000 100000] [--repeat 3]
+
+Generates programs of about N lines (behaviors, fusion primitives with BAC tables, nested
+networks, tasks, users), then times (a) lark parsing the text with the bnet grammar and no
+tree building of ours, and (b) the whole compile: parse, syntax tree, every check, lowering
+to IR and the JSON dump.  Prints lines per second and the ratio (b)/(a) speed; the target
+is a ratio of at least 0.7 and a 10k-line program in under a second.  Also times
+`bnet lint tasks/office.bnet` as a whole process, as an editor's on-save hook runs it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from bnet.compiler import compile_source, ir
+from bnet.dsl.parser import bare_parser
+
+HEADER = """\
+from std import laser_avoid, goal_attraction, space_attraction, nearest_obstacle, visible,
+                near, standing, kneeling, arms_up, kneeling_with_object
+"""
+
+BLOCK = """\
+# ---- block {i}
+target place_{i}_a, place_{i}_b
+behavior avoid_{i} = laser_avoid(safe_distance: 0.6 m, gain: 1.5)  when nearest_obstacle < 0.9 m
+behavior seek_{i}(t: target) = goal_attraction(goal: t)  when visible(t)
+behavior roam_{i} = space_attraction()
+fusion visit_{i}(t: target) {{
+    uses avoid_{i}, seek_{i}(t), roam_{i}
+    weights {{
+        11x: 0.6, 0.4, 0.0
+        10x: 0.7, 0.0, 0.3
+        01x: 0.0, 1.0, 0.0
+        default: 0.0, 0.0, 1.0
+    }}
+    goal near(t, 1.0 m)
+}}
+network tour_{i}(first: target, second: target) {{
+    visit_{i}(first) -> visit_{i}(second) => visit_{i}(first)
+}}
+task T{i} "Tour block {i}" {{
+    priority medium
+    tour_{i}(place_{i}_a, place_{i}_b) ==> visit_{i}(place_{i}_b)
+}}
+user u{i} {{
+    clothing {{ hair: black, skin: tan, shirt: red, trousers: navy, shoes: black }}
+    kneeling -> T{i}
+}}
+"""
+
+FOOTER = """\
+fusion wander {
+    uses avoid_0, roam_0
+    weights { default: 0.5, 0.5 }
+    goal false
+}
+task idle "Wander" {
+    priority low
+    idle
+    wander
+}
+"""
+
+
+def generate(lines: int) -> str:
+    block_lines = BLOCK.count("\n")
+    blocks = max(1, (lines - HEADER.count("\n") - FOOTER.count("\n")) // block_lines)
+    return HEADER + "".join(BLOCK.format(i=i) for i in range(blocks)) + FOOTER
+
+
+def best_of(repeat: int, work) -> float:
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        work()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def full_compile(text: str) -> None:
+    result = compile_source(text, "generated.bnet")
+    if not result.ok:
+        raise SystemExit(f"generated program does not compile: {result.diagnostics[0].message}")
+    ir.dump_json(result.program)
+
+
+def lint_process_seconds(repeat: int) -> float:
+    office = Path(__file__).resolve().parent.parent / "tasks" / "office.bnet"
+    command = [sys.executable, "-m", "bnet", "lint", str(office)]
+    subprocess.run(command, check=True, capture_output=True)  # warm the lark cache
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        subprocess.run(command, check=True, capture_output=True)
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[1_000, 10_000, 100_000])
+    parser.add_argument("--repeat", type=int, default=3)
+    args = parser.parse_args()
+    lark = bare_parser()
+    full_compile(generate(200))  # warm caches and lazy model builds
+    print(f"{'lines':>8} {'bare lark':>14} {'bnet compile':>14} {'ratio':>6} {'compile s':>10}")
+    for size in args.sizes:
+        text = generate(size)
+        count = text.count("\n")
+        bare = best_of(args.repeat, lambda text=text: lark.parse(text))
+        whole = best_of(args.repeat, lambda text=text: full_compile(text))
+        print(
+            f"{count:>8} {count / bare:>10.0f} l/s {count / whole:>10.0f} l/s "
+            f"{bare / whole:>6.2f} {whole:>10.3f}"
+        )
+    print(
+        f"bnet lint tasks/office.bnet as a process: {lint_process_seconds(5):.3f} s (median of 5)"
+    )
+
+
+if __name__ == "__main__":
+    main()
