@@ -352,7 +352,7 @@ class Runtime:
                 continue  # the task's own goal: reported as task_completed
             self.trace.emit(
                 TraceEvent(
-                    time, kinds[change.kind], task=task, step=step.path[-1], path=step.path,
+                    time, kinds[change.kind], task=task, step=step.path[-1] + 1, path=step.path,
                     label=step.label, detail=step.metabehavior,
                 )
             )  # fmt: skip

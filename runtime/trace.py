@@ -54,8 +54,9 @@ class EventKind(StrEnum):
 
 @dataclass(frozen=True, slots=True)
 class TraceEvent:
-    """One trace line.  `path` locates a step inside nested networks (node indices from the
-    top network down); `step` is the last of them."""
+    """One trace line.  `path` locates a step inside nested networks (IR node indices from
+    the top network down); `step` numbers the step within its own network from 1, as a
+    .bnet scenario says it (`on T3 step 2` is the step event with path (1,))."""
 
     t: float
     event: EventKind

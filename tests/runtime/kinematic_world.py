@@ -183,3 +183,25 @@ def run_scenario(runtime, scenario: Scenario, *, start: float, stop: float, dt: 
         command = runtime.tick(time, scenario.world.snapshot(), scenario.world.postures(time))
         scenario.world.apply(command, dt)
     return round(start + steps * dt, 9)
+
+
+def cues_from_ir(scenario) -> list[Cue]:
+    """An IR scenario's cues as kinematic-world cues: each person walks up (approach), shows
+    the posture for its duration, and leaves.  `on T step k` is the trace's step k."""
+    cues = []
+    for cue in scenario.cues:
+        show = next((a for a in cue.actions if a.kind == "show"), None)
+        if show is None:
+            continue  # walkers who show nothing are not seen by the detector here
+        approach = next((a for a in cue.actions if a.kind == "approach"), None)
+        distance = approach.distance if approach is not None else 1.5
+        trigger = cue.trigger
+        if trigger.kind == "at":
+            cues.append(Cue("at", None, cue.person, show.posture, at=trigger.time,
+                            duration=show.duration, distance=distance))  # fmt: skip
+        else:
+            path = None if trigger.step is None else (trigger.step - 1,)
+            cues.append(Cue(trigger.event, trigger.task, cue.person, show.posture,
+                            delay=trigger.delay, path=path, duration=show.duration,
+                            distance=distance))  # fmt: skip
+    return cues

@@ -5,9 +5,10 @@ restored from its saved state gives the same remaining trace."""
 from __future__ import annotations
 
 import copy
+from pathlib import Path
 
 import pytest
-from kinematic_world import Cue, Scenario, World, run_scenario
+from kinematic_world import Cue, Scenario, World, cues_from_ir, run_scenario
 from runtime_builders import office_program
 from test_scheduler_tables import fin, req, start
 
@@ -114,3 +115,23 @@ def test_bad_states_are_refused_with_a_clear_error() -> None:
         load_state(runtime, good.replace(runtime.program.source_sha256, "0" * 64))
     with pytest.raises(StateError, match="corrupt"):
         load_state(runtime, good.replace('"latched": []', '"latched": [999]', 1))
+
+
+def compiled_office():
+    from bnet.compiler import compile_file
+
+    result = compile_file(Path(__file__).resolve().parents[2] / "tasks" / "office.bnet")
+    if result.program is None:
+        pytest.skip(f"tasks/office.bnet does not compile yet: {result.diagnostics[:1]}")
+    return result.program
+
+
+def test_compiled_office_program_plays_table_iv() -> None:
+    program = compiled_office()
+    scenario = next(s for s in program.scenarios if s.name == "table_iv")
+    runtime = Runtime(program.model_copy(update={"queue": scenario.queue}), config=CONFIG)
+    driver = Scenario(World(), cues_from_ir(scenario))
+    runtime.trace.subscribe(driver.listen)
+    run_scenario(runtime, driver, start=0.0, stop=600.0)
+    got = [ExpectedRow(**row.as_expected_row_fields()) for row in rows_of(runtime.trace)]
+    assert got == list(scenario.expected)
