@@ -128,6 +128,7 @@ class Person:
         self.client = client
         self.spec = spec
         self.scale = spec.height / 1.75
+        self._reset = client.resetBasePositionAndOrientation
         self.parts: dict[str, int] = {}
         for name, (region, size) in _PARTS.items():
             half = [s * self.scale / 2 for s in size]
@@ -223,23 +224,32 @@ class Person:
         x, y, z = (v * self.scale for v in local)
         return (self.x + c * x - s * y, self.y + s * x + c * y, z)
 
+    def yaw_quaternion(self, pitch: float = 0.0) -> tuple[float, float, float, float]:
+        """Quaternion (x, y, z, w) of yaw `self.yaw` then pitch `pitch` about the body's y."""
+        cy, sy = math.cos(self.yaw / 2), math.sin(self.yaw / 2)
+        cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
+        return (-sy * sp, cy * sp, sy * cp, cy * cp)
+
     def place(self) -> None:
         """Reset every part's pose for the current position, heading and posture."""
         self._dirty = False
-        layout = _LAYOUTS[self.posture]
-        reset = self.client.resetBasePositionAndOrientation
+        reset = self._reset
         if not self.present:
             for i, body in enumerate(self.parts.values()):
                 reset(body, (HIDDEN_AT[0] + i, HIDDEN_AT[1], HIDDEN_AT[2]), (0, 0, 0, 1))
             return
+        layout = _LAYOUTS[self.posture]
+        upright = self.yaw_quaternion()
+        pitched = self.yaw_quaternion(_HALF_PI)
+        c, s, k = math.cos(self.yaw), math.sin(self.yaw), self.scale
+        px, py = self.x, self.y
         for name, body in self.parts.items():
             x, y, z, pitch = layout[name]
-            orientation = self.client.getQuaternionFromEuler((0.0, pitch, self.yaw))
-            reset(body, self.to_world((x, y, z)), orientation)
+            reset(body, (px + k * (c * x - s * y), py + k * (s * x + c * y), k * z),
+                  upright if pitch == 0.0 else pitched)
 
     def held_object_pose(self) -> tuple[tuple[float, float, float], tuple[float, ...]]:
-        return (self.to_world(HELD_OBJECT_AT),
-                self.client.getQuaternionFromEuler((0.0, 0.0, self.yaw)))
+        return self.to_world(HELD_OBJECT_AT), self.yaw_quaternion()
 
     def truth(self) -> PersonTruth:
         return PersonTruth(self.spec.name, self.spec.known, self.present, self.x, self.y,

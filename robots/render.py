@@ -11,6 +11,9 @@ RGBA comes back from pybullet; it is converted to RGB once, here.
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
+import functools
 import multiprocessing as mp
 from dataclasses import dataclass
 from multiprocessing.connection import Connection
@@ -22,6 +25,7 @@ from pybullet_utils.bullet_client import BulletClient
 
 from .people import Person
 from .pioneer import Pioneer3DX
+from .readings import CameraIntrinsics
 from .scene import Scene, build_scene
 from .specs import DriveLimits, WorldSpec
 
@@ -42,9 +46,10 @@ class Bodies:
         return ids
 
 
-def build_bodies(client: BulletClient, spec: WorldSpec, limits: DriveLimits) -> Bodies:
+def build_bodies(client: BulletClient, spec: WorldSpec, limits: DriveLimits, *,
+                 floor_visual: bool = False) -> Bodies:
     """Build scene, robot and people; the renderer mirror calls this too."""
-    scene = build_scene(client, spec)
+    scene = build_scene(client, spec, floor_visual=floor_visual)
     robot = Pioneer3DX(client, spec.robot_start, limits)
     people = {person.name: Person(client, person) for person in spec.people}
     return Bodies(scene, robot, people)
@@ -52,12 +57,88 @@ def build_bodies(client: BulletClient, spec: WorldSpec, limits: DriveLimits) -> 
 
 @dataclass(frozen=True)
 class RenderRequest:
-    width: int
-    height: int
+    """Everything a renderer needs for one frame: camera and the pose of all that moves."""
+
+    intrinsics: CameraIntrinsics
+    eye: np.ndarray
+    forward: np.ndarray
+    up: np.ndarray
     view: list[float]
     projection: list[float]
+    far: float
     poses: np.ndarray  # N x 7: position, quaternion of `Bodies.movable()`
     wheels: tuple[float, float]
+
+    @property
+    def width(self) -> int:
+        return self.intrinsics.width
+
+    @property
+    def height(self) -> int:
+        return self.intrinsics.height
+
+
+@functools.lru_cache(maxsize=16)
+def floor_shade(rgb: tuple[float, float, float]) -> tuple[int, int, int]:
+    """The color TinyRenderer gives an upward-facing surface of `rgb`: its lighting is a fixed
+    world direction and has no visible specular term on a plane, so one sample fits the whole
+    floor from any viewpoint."""
+    client = BulletClient(connection_mode=pybullet.DIRECT)
+    try:
+        shape = client.createVisualShape(client.GEOM_BOX, halfExtents=(5.0, 5.0, 0.025),
+                                         rgbaColor=(*rgb, 1.0))
+        client.createMultiBody(0.0, -1, shape, basePosition=(0.0, 0.0, -0.025))
+        view = client.computeViewMatrix((0.0, 0.0, 1.0), (1.0, 0.0, 0.0), (0.0, 0.0, 1.0))
+        projection = client.computeProjectionMatrixFOV(40.0, 1.0, 0.05, 30.0)
+        _, _, pixels, _, _ = client.getCameraImage(
+            16, 16, view, projection, renderer=pybullet.ER_TINY_RENDERER, shadow=0,
+            flags=pybullet.ER_NO_SEGMENTATION_MASK)
+        r, g, b = np.asarray(pixels, dtype=np.uint8).reshape(16, 16, 4)[12, 8, :3]
+        return int(r), int(g), int(b)
+    finally:
+        client.disconnect()
+
+
+class FloorPainter:
+    """Paints the floor where TinyRenderer drew nothing and the pixel's ray meets the floor
+    rectangle: the floor is one flat, evenly lit color, so this is what rasterising it would
+    give, at a fraction of the cost (the renderer shades ~120 ns per covered pixel)."""
+
+    def __init__(self, rect: tuple[float, float, float, float],
+                 rgb: tuple[float, float, float]) -> None:
+        self.rect = rect
+        self.color = np.array(floor_shade(rgb), dtype=np.uint8)
+        self._grid: tuple[CameraIntrinsics, np.ndarray, np.ndarray] | None = None
+
+    def _rays(self, k: CameraIntrinsics) -> tuple[np.ndarray, np.ndarray]:
+        if self._grid is None or self._grid[0] != k:
+            u = (np.arange(k.width) - k.cx) / k.fx
+            v = -(np.arange(k.height) - k.cy) / k.fy
+            self._grid = (k, *np.meshgrid(u, v))
+        return self._grid[1], self._grid[2]
+
+    def paint(self, rgb: np.ndarray, depth: np.ndarray, request: RenderRequest) -> None:
+        empty = depth >= 1.0
+        if not empty.any():
+            return
+        right_u, up_v = self._rays(request.intrinsics)
+        right = np.cross(request.forward, request.up)
+        dz = right[2] * right_u + request.up[2] * up_v + request.forward[2]
+        eye = request.eye
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.where(dz < 0, -eye[2] / dz, np.inf)  # t is depth along the optical axis
+        hit = empty & (t < request.far)
+        if not hit.any():
+            return
+        th = t[hit]
+        x = eye[0] + th * (right[0] * right_u[hit] + request.up[0] * up_v[hit]
+                           + request.forward[0])
+        y = eye[1] + th * (right[1] * right_u[hit] + request.up[1] * up_v[hit]
+                           + request.forward[1])
+        xmin, ymin, xmax, ymax = self.rect
+        inside = (x >= xmin) & (x <= xmax) & (y >= ymin) & (y <= ymax)
+        rows, cols = np.nonzero(hit)
+        rgb[rows[inside], cols[inside]] = self.color
 
 
 def snapshot(client: BulletClient, bodies: Bodies) -> tuple[np.ndarray, tuple[float, float]]:
@@ -72,13 +153,18 @@ def snapshot(client: BulletClient, bodies: Bodies) -> tuple[np.ndarray, tuple[fl
     return poses, (left, right)
 
 
-def render_rgb(client: BulletClient, request: RenderRequest) -> np.ndarray:
-    """TinyRenderer, no shadows, no segmentation mask; returns H x W x 3 uint8."""
-    _, _, pixels, _, _ = client.getCameraImage(
+def render_rgb(client: BulletClient, request: RenderRequest,
+               floor: FloorPainter | None = None) -> np.ndarray:
+    """TinyRenderer, no shadows, no segmentation mask, the floor painted by `floor`;
+    returns H x W x 3 uint8."""
+    _, _, pixels, depth, _ = client.getCameraImage(
         request.width, request.height, request.view, request.projection,
         renderer=pybullet.ER_TINY_RENDERER, shadow=0, flags=pybullet.ER_NO_SEGMENTATION_MASK)
     rgba = np.asarray(pixels, dtype=np.uint8).reshape(request.height, request.width, 4)
-    return np.ascontiguousarray(rgba[:, :, :3])
+    rgb = np.ascontiguousarray(rgba[:, :, :3])
+    if floor is not None:
+        floor.paint(rgb, np.asarray(depth).reshape(request.height, request.width), request)
+    return rgb
 
 
 def apply_poses(client: BulletClient, bodies: Bodies, request: RenderRequest) -> None:
@@ -92,88 +178,142 @@ def apply_poses(client: BulletClient, bodies: Bodies, request: RenderRequest) ->
 class Renderer(Protocol):
     def submit(self, request: RenderRequest) -> None: ...
     def collect(self) -> np.ndarray: ...
-    def rebuild(self, spec: WorldSpec, limits: DriveLimits) -> None: ...
+    def rebuild(self, spec: WorldSpec, limits: DriveLimits, scene: Scene) -> None: ...
     def close(self) -> None: ...
+
+
+def painter_for(scene: Scene) -> FloorPainter:
+    return FloorPainter(scene.floor_rect, scene.floor_rgb)
 
 
 class InlineRenderer:
     """Renders in the simulation's client at submit time."""
 
-    def __init__(self, client: BulletClient) -> None:
+    def __init__(self, client: BulletClient, scene: Scene) -> None:
         self.client = client
+        self.floor = painter_for(scene)
         self._frames: list[np.ndarray] = []
 
     def submit(self, request: RenderRequest) -> None:
-        self._frames.append(render_rgb(self.client, request))
+        self._frames.append(render_rgb(self.client, request, self.floor))
 
     def collect(self) -> np.ndarray:
         return self._frames.pop(0)
 
-    def rebuild(self, spec: WorldSpec, limits: DriveLimits) -> None:
+    def rebuild(self, spec: WorldSpec, limits: DriveLimits, scene: Scene) -> None:
+        self.floor = painter_for(scene)
         self._frames.clear()
 
     def close(self) -> None:
         self._frames.clear()
 
 
+def band_rows(height: int, bands: int) -> list[tuple[int, int]]:
+    """Row ranges [start, stop) of `bands` horizontal bands covering an image."""
+    edges = [round(height * i / bands) for i in range(bands + 1)]
+    return [(edges[i], edges[i + 1]) for i in range(bands) if edges[i + 1] > edges[i]]
+
+
+def band_request(client: BulletClient, request: RenderRequest, rows: tuple[int, int],
+                 near: float = 0.05) -> RenderRequest:
+    """The request for rows [start, stop) alone: an off-axis frustum that is an exact slice
+    of the full one, so the bands stack up to the very pixels of a full-frame render."""
+    k = request.intrinsics
+    start, stop = rows
+    top = near * (k.cy + 0.5) / k.fy
+    right = near * (k.cx + 0.5) / k.fx
+    band_top = top - near * start / k.fy
+    band_bottom = top - near * stop / k.fy
+    projection = client.computeProjectionMatrix(-right, right, band_bottom, band_top, near,
+                                                request.far)
+    intrinsics = CameraIntrinsics(k.width, stop - start, k.fx, k.fy, k.cx, k.cy - start)
+    return dataclasses.replace(request, intrinsics=intrinsics, projection=list(projection))
+
+
 def _worker(conn: Connection) -> None:
     client = BulletClient(connection_mode=pybullet.DIRECT)
     bodies: Bodies | None = None
+    floor: FloorPainter | None = None
     while True:
         message = conn.recv()
         kind = message[0]
         if kind == "build":
             client.resetSimulation()
             bodies = build_bodies(client, message[1], message[2])
+            floor = painter_for(bodies.scene)
             conn.send("built")
         elif kind == "render":
             assert bodies is not None
             request: RenderRequest = message[1]
             apply_poses(client, bodies, request)
-            conn.send_bytes(render_rgb(client, request).tobytes())
+            for rows in message[2]:
+                band = band_request(client, request, rows)
+                conn.send_bytes(render_rgb(client, band, floor).tobytes())
         else:
             conn.close()
             return
 
 
 class ProcessRenderer:
-    """Renders in a child process that mirrors the world; `collect` blocks until done."""
+    """Renders in `workers` child processes, each mirroring the world in its own DIRECT
+    client.  A frame is cut into 2 x `workers` horizontal bands dealt out in turn (the top of
+    a view holds walls, the bottom mostly floor, so interleaving balances the work);
+    `collect` blocks until every band is back."""
 
-    def __init__(self, spec: WorldSpec, limits: DriveLimits) -> None:
+    def __init__(self, spec: WorldSpec, limits: DriveLimits, workers: int = 2) -> None:
         context = mp.get_context("spawn")
-        self._conn, child = context.Pipe()
-        self._process = context.Process(target=_worker, args=(child,), daemon=True,
-                                        name="bnet-renderer")
-        self._process.start()
-        child.close()
-        self._shapes: list[tuple[int, int]] = []
+        self._conns: list[Connection] = []
+        self._processes = []
+        for index in range(max(1, workers)):
+            conn, child = context.Pipe()
+            process = context.Process(target=_worker, args=(child,), daemon=True,
+                                      name=f"bnet-renderer-{index}")
+            process.start()
+            child.close()
+            self._conns.append(conn)
+            self._processes.append(process)
+        self._pending: list[tuple[int, int, list[list[tuple[int, int]]]]] = []
         self.rebuild(spec, limits)
 
-    def rebuild(self, spec: WorldSpec, limits: DriveLimits) -> None:
-        while self._shapes:
+    def rebuild(self, spec: WorldSpec, limits: DriveLimits, scene: Scene | None = None) -> None:
+        while self._pending:
             self.collect()
-        self._conn.send(("build", spec, limits))
-        if self._conn.recv() != "built":
-            raise RuntimeError("renderer process failed to build the world")
+        for conn in self._conns:
+            conn.send(("build", spec, limits))
+        for conn in self._conns:
+            if conn.recv() != "built":
+                raise RuntimeError("a renderer process failed to build the world")
 
     def submit(self, request: RenderRequest) -> None:
-        self._conn.send(("render", request))
-        self._shapes.append((request.height, request.width))
+        workers = len(self._conns)
+        bands = band_rows(request.height, 2 * workers if workers > 1 else 1)
+        shares = [bands[i::workers] for i in range(workers)]
+        for conn, share in zip(self._conns, shares, strict=True):
+            if share:
+                conn.send(("render", request, share))
+        self._pending.append((request.height, request.width, shares))
 
     def collect(self) -> np.ndarray:
-        height, width = self._shapes.pop(0)
-        data = self._conn.recv_bytes()
-        return np.frombuffer(data, dtype=np.uint8).reshape(height, width, 3)
+        height, width, shares = self._pending.pop(0)
+        frame = np.empty((height, width, 3), dtype=np.uint8)
+        for conn, share in zip(self._conns, shares, strict=True):
+            for start, stop in share:
+                data = conn.recv_bytes()
+                frame[start:stop] = np.frombuffer(data, dtype=np.uint8).reshape(
+                    stop - start, width, 3)
+        return frame
 
     def close(self) -> None:
-        if self._process.is_alive():
-            try:
-                while self._shapes:
-                    self.collect()
-                self._conn.send(("stop",))
-            except (BrokenPipeError, EOFError, OSError):
-                pass
-            self._process.join(timeout=5)
-            if self._process.is_alive():
-                self._process.terminate()
-        self._conn.close()
+        try:
+            while self._pending:
+                self.collect()
+        except (BrokenPipeError, EOFError, OSError):
+            self._pending.clear()
+        for conn, process in zip(self._conns, self._processes, strict=True):
+            if process.is_alive():
+                with contextlib.suppress(BrokenPipeError, OSError):
+                    conn.send(("stop",))
+                process.join(timeout=5)
+                if process.is_alive():
+                    process.terminate()
+            conn.close()

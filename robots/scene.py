@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 from pybullet_utils.bullet_client import BulletClient
 
-from .colors import rgba
+from .colors import parse_color, rgba
 from .specs import WorldSpec
 
 FLOOR_THICKNESS = 0.05
@@ -19,9 +19,13 @@ FLOOR_THICKNESS = 0.05
 
 @dataclass
 class Scene:
-    """Body ids of what `build_scene` created."""
+    """Body ids of what `build_scene` created.  The floor has no visual shape unless built
+    with `floor_visual=True`: the renderers paint it analytically (see `render.FloorPainter`),
+    which halves the TinyRenderer's work."""
 
     floor: int
+    floor_rect: tuple[float, float, float, float]
+    floor_rgb: tuple[float, float, float]
     static: list[int] = field(default_factory=list)
     targets: dict[str, int] = field(default_factory=dict)
     objects: dict[str, int] = field(default_factory=dict)
@@ -29,13 +33,19 @@ class Scene:
 
 def box_body(client: BulletClient, center: tuple[float, float, float],
              half_extents: tuple[float, float, float], color: object, *, yaw: float = 0.0,
-             mass: float = 0.0, collide: bool = True) -> int:
-    """One box body (static when `mass` is 0)."""
-    visual = client.createVisualShape(client.GEOM_BOX, halfExtents=half_extents,
-                                      rgbaColor=rgba(color))  # type: ignore[arg-type]
+             mass: float = 0.0, collide: bool = True, visual: bool = True) -> int:
+    """One box body (static when `mass` is 0).  With `visual=False` it gets a 2 mm visual
+    box hidden inside it: a body without a visual shape would be drawn by the TinyRenderer
+    from its collision shape, in white."""
+    if visual:
+        shape = client.createVisualShape(client.GEOM_BOX, halfExtents=half_extents,
+                                         rgbaColor=rgba(color))  # type: ignore[arg-type]
+    else:
+        shape = client.createVisualShape(client.GEOM_BOX, halfExtents=(0.001,) * 3,
+                                         rgbaColor=rgba(color))  # type: ignore[arg-type]
     collision = (client.createCollisionShape(client.GEOM_BOX, halfExtents=half_extents)
                  if collide else -1)
-    return client.createMultiBody(mass, collision, visual, basePosition=center,
+    return client.createMultiBody(mass, collision, shape, basePosition=center,
                                   baseOrientation=client.getQuaternionFromEuler((0, 0, yaw)))
 
 
@@ -47,15 +57,18 @@ def cylinder_body(client: BulletClient, center: tuple[float, float, float], radi
     return client.createMultiBody(0.0, collision, visual, basePosition=center)
 
 
-def build_scene(client: BulletClient, spec: WorldSpec) -> Scene:
+def build_scene(client: BulletClient, spec: WorldSpec, *, floor_visual: bool = False) -> Scene:
     """Create floor, walls, boxes, cylinders, target posts and carry objects; return their ids.
     The spec must already have passed `validate_world`."""
     xmin, ymin, xmax, ymax = spec.bounds
     cx, cy = (xmin + xmax) / 2, (ymin + ymax) / 2
     half = ((xmax - xmin) / 2 + 1.0, (ymax - ymin) / 2 + 1.0, FLOOR_THICKNESS / 2)
-    floor = box_body(client, (cx, cy, -FLOOR_THICKNESS / 2), half, spec.floor_color)
+    floor = box_body(client, (cx, cy, -FLOOR_THICKNESS / 2), half, spec.floor_color,
+                     visual=floor_visual)
     client.changeDynamics(floor, -1, lateralFriction=1.0)
-    scene = Scene(floor=floor)
+    scene = Scene(floor=floor, floor_rect=(cx - half[0], cy - half[1], cx + half[0],
+                                           cy + half[1]),
+                  floor_rgb=parse_color(spec.floor_color))
     for wall in spec.walls:
         (x0, y0), (x1, y1) = wall.start, wall.end
         length = math.hypot(x1 - x0, y1 - y0)

@@ -172,7 +172,7 @@ def camera_pose(client: BulletClient, robot: Pioneer3DX, pan: float, tilt: float
 
 
 def camera_matrices(client: BulletClient, eye: np.ndarray, forward: np.ndarray,
-                    up: np.ndarray, intrinsics: CameraIntrinsics, near: float = 0.05,
+                    up: np.ndarray, intrinsics: CameraIntrinsics, *, near: float = 0.05,
                     far: float = 30.0) -> tuple[list[float], list[float]]:
     """pybullet view and projection matrices for a camera pose and intrinsics."""
     view = client.computeViewMatrix(eye.tolist(), (eye + forward).tolist(), up.tolist())

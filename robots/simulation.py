@@ -53,6 +53,8 @@ from .sensors import (
 from .specs import RobotConfig, WorldSpec, validate_world
 from .truth import GroundTruth
 
+CAMERA_FAR = 30.0
+
 
 class _Rate:
     """Fires on the physics steps where floor(step * hz / physics_hz) increases."""
@@ -168,6 +170,7 @@ class Simulation:
                                 f"client: {error}",
                                 hint="use gui=False without a display") from None
         self.client = client
+        self._gui = gui
         self._truth_path = truth_path
         self._truth_rate = _Rate(truth_hz, self.config.physics_hz)
         self._renderer: Renderer | None = None
@@ -193,7 +196,10 @@ class Simulation:
         c.setPhysicsEngineParameter(numSolverIterations=50)
         self.dt = 1.0 / cfg.physics_hz
         self.steps = 0
-        self._bodies: Bodies = build_bodies(c, self.world, cfg.drive)
+        self._bodies: Bodies = build_bodies(c, self.world, cfg.drive, floor_visual=self._gui)
+        # Bound once: BulletClient builds a new partial on every attribute access.
+        self._step_physics = c.stepSimulation
+        self._reset_pose = c.resetBasePositionAndOrientation
         robot = self._bodies.robot
         noise = cfg.noise
         self._laser = Laser(c, robot, cfg.laser_max_range, noise.laser_range,
@@ -211,6 +217,7 @@ class Simulation:
             self._holders[obj.name] = obj.held_by
             if obj.held_by is not None:
                 self._bodies.people[obj.held_by].holding = obj.name
+                self._set_held(obj.name, True)
         self._frame: CameraFrame | None = None
         self._exposures: list[_Exposure] = []
         self._rates = {name: _Rate(getattr(cfg, f"{name}_hz"), cfg.physics_hz)
@@ -221,10 +228,11 @@ class Simulation:
                                       self._robot_xy, self.truth.record)
         if cfg.camera_enabled:
             if self._renderer is None:
-                self._renderer = (ProcessRenderer(self.world, cfg.drive) if cfg.async_render
-                                  else InlineRenderer(c))
+                self._renderer = (ProcessRenderer(self.world, cfg.drive, cfg.render_workers)
+                                  if cfg.async_render
+                                  else InlineRenderer(c, self._bodies.scene))
             else:
-                self._renderer.rebuild(self.world, cfg.drive)
+                self._renderer.rebuild(self.world, cfg.drive, self._bodies.scene)
         self._place_held_objects()
         self._sample_sensors()
 
@@ -259,17 +267,18 @@ class Simulation:
         """One physics step, then whatever people, scenario and sensors are due."""
         robot = self._bodies.robot
         robot.apply_drive(self.dt)
-        self.client.stepSimulation()
+        self._step_physics()
         self.steps += 1
         self._ptz.update(self.dt)
         rates = self._rates
-        if rates["people"].due(self.steps):
+        people_due = rates["people"].due(self.steps)
+        if people_due:
             now = self.time
             self._runner.update(now)
             people_dt = 1.0 / self.config.people_hz
             for person in self._bodies.people.values():
                 person.update(people_dt)
-        self._place_held_objects()
+        self._place_held_objects(people_moved=people_due)
         self._update_gripper()
         self._sample_sensors()
         if self._truth_rate.due(self.steps):
@@ -305,10 +314,11 @@ class Simulation:
         assert self._renderer is not None
         eye, forward, up = self._camera_pose()
         intrinsics = self._intrinsics()
-        view, projection = camera_matrices(self.client, eye, forward, up, intrinsics)
+        view, projection = camera_matrices(self.client, eye, forward, up, intrinsics,
+                                           far=CAMERA_FAR)
         poses, wheels = snapshot(self.client, self._bodies)
-        self._renderer.submit(RenderRequest(intrinsics.width, intrinsics.height, view,
-                                            projection, poses, wheels))
+        self._renderer.submit(RenderRequest(intrinsics, eye, forward, up, view, projection,
+                                            CAMERA_FAR, poses, wheels))
         self._exposures.append(_Exposure(self.steps + self._latency_steps, now, self._ptz.pan,
                                          self._ptz.tilt, float(eye[2]), intrinsics))
 
@@ -342,6 +352,7 @@ class Simulation:
                 holder = self._holders.get(name)
                 if holder is not None:
                     self._bodies.people[holder].holding = None
+                self._set_held(name, True)
                 spec = next(obj for obj in self.world.objects if obj.name == name)
                 self._gripper.attach(name, spec.size)
                 self._holders[name] = "robot"
@@ -353,29 +364,35 @@ class Simulation:
             name = self._gripper.release()
             if name is not None:
                 self._holders[name] = None
+                self._set_held(name, False)
                 self.truth.record({"t": now, "kind": "dropped", "object": name})
         self._gripper_state = self._gripper.state(now)
 
-    def _place_held_objects(self) -> None:
-        """Held objects follow the gripper or a person's hands, kinematically, every step."""
-        client = self.client
+    def _set_held(self, name: str, held: bool) -> None:
+        """A held object is made static (mass 0) so it floats where it is put; released, it
+        gets its mass back and falls."""
+        body = self._bodies.scene.objects[name]
+        mass = 0.0 if held else next(o.mass for o in self.world.objects if o.name == name)
+        self.client.changeDynamics(body, -1, mass=mass)
+        if not held:
+            self.client.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0))
+
+    def _place_held_objects(self, people_moved: bool = True) -> None:
+        """Held objects follow the gripper (every step) or a person's hands (when people
+        move), kinematically."""
+        reset = self._reset_pose
         held = self._gripper.held
         if held is not None:
-            body = self._bodies.scene.objects[held]
-            position, orientation = self._gripper.held_pose()
-            client.resetBasePositionAndOrientation(body, position, orientation)
-            client.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0))
+            reset(self._bodies.scene.objects[held], *self._gripper.held_pose())
+        if not people_moved:
+            return
         for person in self._bodies.people.values():
             if person.holding is None:
                 continue
             body = self._bodies.scene.objects[person.holding]
             if not person.present:
-                position = (HIDDEN_AT[0] - 5.0, HIDDEN_AT[1], HIDDEN_AT[2])
-                orientation = (0.0, 0.0, 0.0, 1.0)
+                reset(body, (HIDDEN_AT[0] - 5.0, HIDDEN_AT[1], HIDDEN_AT[2]), (0, 0, 0, 1))
             elif person.posture is Posture.KNEELING_WITH_OBJECT:
-                position, orientation = person.held_object_pose()
+                reset(body, *person.held_object_pose())
             else:
-                position = person.to_world((0.0, -0.335, 0.80))
-                orientation = client.getQuaternionFromEuler((0.0, 0.0, person.yaw))
-            client.resetBasePositionAndOrientation(body, position, orientation)
-            client.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0))
+                reset(body, person.to_world((0.0, -0.335, 0.80)), person.yaw_quaternion())

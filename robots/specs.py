@@ -184,6 +184,7 @@ class RobotConfig:
     camera_enabled: bool = True
     camera_latency: float = 0.05
     async_render: bool = False
+    render_workers: int = 2
     laser_max_range: float = 8.0
     sonar_max_range: float = 5.0
     gripper_reach: float = 0.4
@@ -204,6 +205,8 @@ class RobotConfig:
             problems.append("robot config: the camera image must be at least 16x16 pixels")
         if not 1.0 <= self.camera_hfov_deg <= 120.0:
             problems.append("robot config: camera_hfov_deg must lie in [1, 120]")
+        if self.render_workers < 1:
+            problems.append("robot config: render_workers must be at least 1")
         if self.camera_latency < 0:
             problems.append("robot config: camera_latency cannot be negative")
         if problems:

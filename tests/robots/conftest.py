@@ -5,8 +5,9 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator
 
 import pytest
-from bnet.robots import RobotConfig, Simulation, WorldSpec
 from robots_helpers import quiet_config
+
+from bnet.robots import RobotConfig, Simulation, WorldSpec
 
 
 @pytest.fixture

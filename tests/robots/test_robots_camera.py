@@ -6,9 +6,10 @@ import math
 
 import numpy as np
 import pytest
+from robots_helpers import person, quiet_config, room
+
 from bnet.robots import Posture, Target
 from bnet.robots.colors import PALETTE
-from robots_helpers import person, quiet_config, room
 
 
 def camera_config(**overrides: object):

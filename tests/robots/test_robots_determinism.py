@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from robots_helpers import quiet_config
+
 from bnet.robots import (
     At,
     Cue,
@@ -17,7 +19,6 @@ from bnet.robots import (
     WalkTo,
     office_world,
 )
-from robots_helpers import quiet_config
 
 NOISY = NoiseConfig(laser_range=0.01, sonar_range=0.03, odometry_per_meter=0.02, pose_xy=0.05,
                     pose_yaw=math.radians(2.0), camera_pixel=2.0)

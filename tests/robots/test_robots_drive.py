@@ -5,9 +5,10 @@ from __future__ import annotations
 import math
 
 import pytest
+from robots_helpers import quiet_config, room
+
 from bnet.robots import DriveLimits, NoiseConfig, Pose2D
 from bnet.robots.pioneer import WHEEL_RADIUS, WHEEL_TRACK
-from robots_helpers import quiet_config, room
 
 
 def test_straight_line_matches_commanded_speed(make_sim):

@@ -5,8 +5,9 @@ from __future__ import annotations
 import math
 
 import pytest
-from bnet.robots import CarryObject, Pose2D, Posture
 from robots_helpers import person, room
+
+from bnet.robots import CarryObject, Pose2D, Posture
 
 
 def cup(at: tuple[float, float], **extra: object) -> CarryObject:

@@ -6,8 +6,9 @@ import math
 
 import numpy as np
 import pytest
-from bnet.robots import Box, NoiseConfig, Pose2D
 from robots_helpers import WALL_HALF, person, quiet_config, room
+
+from bnet.robots import Box, NoiseConfig, Pose2D
 
 
 def laser_origin(sim) -> tuple[float, float]:

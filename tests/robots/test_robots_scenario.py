@@ -6,6 +6,8 @@ import json
 import math
 
 import pytest
+from robots_helpers import person, quiet_config, room
+
 from bnet.robots import (
     Appear,
     Approach,
@@ -22,7 +24,6 @@ from bnet.robots import (
     Wait,
     WalkTo,
 )
-from robots_helpers import person, quiet_config, room
 
 
 def records(sim, kind: str) -> list[dict]:

@@ -6,6 +6,9 @@ import dataclasses
 import math
 
 import pytest
+from robots_helpers import person, room
+
+from bnet.errors import BnetError
 from bnet.robots import (
     BUILTIN_WORLDS,
     Box,
@@ -21,9 +24,6 @@ from bnet.robots import (
     validate_world,
 )
 from bnet.robots.colors import parse_color
-from robots_helpers import person, room
-
-from bnet.errors import BnetError
 
 
 @pytest.mark.parametrize("name", sorted(BUILTIN_WORLDS))
