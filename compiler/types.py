@@ -27,9 +27,9 @@ EXAMPLE_UNIT = {"length": "m", "time": "s", "angle": "deg", "speed": "m/s"}
 
 
 def describe(type_name: str) -> str:
-    if type_name in EXAMPLE_UNIT:
-        return f"a {type_name} (in {EXAMPLE_UNIT[type_name]} or another {type_name} unit)"
     article = "an" if type_name[0] in "aeiou" else "a"
+    if type_name in EXAMPLE_UNIT:
+        return f"{article} {type_name} (in {EXAMPLE_UNIT[type_name]} or another {type_name} unit)"
     return f"{article} {type_name}"
 
 
