@@ -46,7 +46,7 @@ class Context:
     ) -> Symbol | None:
         return self.lookup(scope, s.Ref((name,), name.span), kinds, wanted)
 
-    def env(self, scope: ModuleScope, params: dict[str, str] | None = None) -> Env:
+    def env(self, scope: ModuleScope, params: dict[str, str | None] | None = None) -> Env:
         return Env(scope, params or {})
 
     def unknown_word(

@@ -26,7 +26,7 @@ class Env:
     """Where an expression is checked: its module, and the parameters in scope by type."""
 
     scope: ModuleScope
-    params: dict[str, str] = field(default_factory=dict)
+    params: dict[str, str | None] = field(default_factory=dict)
 
 
 @dataclass

@@ -44,9 +44,11 @@ def check_behavior(ctx: Context, scope: ModuleScope, decl: s.BehaviorDecl) -> No
     if schema is not None:
         schema_decl: s.SchemaDecl = schema.decl
         ctx.expressions.check_params(ctx.env(schema.module), schema_decl.params)
-        ctx.expressions.bind_arguments(
+        bound = ctx.expressions.bind_arguments(
             decl.call, schema_decl.params, env, f"schema '{decl.call.callee.text}'", schema
         )
+        for name, value in (bound or {}).items():
+            ctx.expressions.require_constant(value, env, f"argument '{name}'")
     if decl.when is not None:
         ctx.expressions.expect(decl.when, env, "bool", "a behavior's precondition")
 
@@ -55,7 +57,7 @@ def check_use(
     ctx: Context,
     scope: ModuleScope,
     use: s.Use,
-    params: dict[str, str],
+    params: dict[str, str | None],
     kinds: tuple[str, ...],
     wanted: str,
 ) -> Symbol | None:
@@ -66,10 +68,18 @@ def check_use(
         return None
     declared = symbol.decl.params
     call = use if isinstance(use, s.Call) else s.Call(callee, (), use.span)
+    env = ctx.env(scope, params)
     bound = ctx.expressions.bind_arguments(
-        call, declared, ctx.env(scope, params), f"{symbol.kind} '{callee.text}'", symbol
+        call, declared, env, f"{symbol.kind} '{callee.text}'", symbol
     )
-    return symbol if bound is not None else None
+    if bound is None:
+        return None
+    # Arguments are bound when the program compiles: each use is its own instance.
+    constant = [
+        ctx.expressions.require_constant(value, env, f"argument '{name}'")
+        for name, value in bound.items()
+    ]
+    return symbol if all(constant) else None
 
 
 def check_fusion(ctx: Context, scope: ModuleScope, decl: s.FusionDecl) -> FusionShape | None:

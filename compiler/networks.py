@@ -47,7 +47,7 @@ def check_network_body(
     scope: ModuleScope,
     owner: s.Name,
     items: tuple,
-    params: dict[str, str],
+    params: dict[str, str | None],
 ) -> NetworkShape | None:
     labels: dict[str, int] = {}
     label_spans: dict[str, s.Span] = {}

@@ -9,7 +9,7 @@ from bnet.compiler.context import Context
 from bnet.compiler.diagnostics import Location, Related, did_you_mean
 from bnet.compiler.expressions import Bindings
 from bnet.compiler.scope import ModuleScope, Symbol
-from bnet.compiler.types import COLORS
+from bnet.compiler.types import COLORS, describe
 from bnet.dsl import syntax as s
 
 CLOTHING_PARTS = ("hair", "skin", "shirt", "trousers", "shoes")
@@ -219,11 +219,20 @@ def check_interaction(
             if symbol is not None:
                 values[name] = symbol.name
             continue
-        if not isinstance(prop.value, (s.Number, s.Quantity, s.Binary, s.Unary)):
-            ctx.error(scope, codes.NOT_CONSTANT, f"'{name}' must be a constant", prop.value.span)
+        if isinstance(prop.value, (s.Point, s.Props, s.ListValue)):
+            ctx.error(
+                scope,
+                codes.TYPE_MISMATCH,
+                f"'{name}' must be {describe(expected)}",
+                prop.value.span,
+            )
             ok = False
             continue
-        if not ctx.expressions.expect(prop.value, ctx.env(scope), expected, f"'{name}'"):
+        env = ctx.env(scope)
+        if not (
+            ctx.expressions.expect(prop.value, env, expected, f"'{name}'")
+            and ctx.expressions.require_constant(prop.value, env, f"'{name}'")
+        ):
             ok = False
             continue
         value = ctx.expressions.constant(prop.value, Bindings(scope))

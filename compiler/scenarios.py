@@ -43,7 +43,11 @@ class _ScenarioChecker:
         self.ok = False
 
     def constant(self, expr: s.Expr, type_name: str, what: str) -> float | None:
-        if not self.ctx.expressions.expect(expr, self.ctx.env(self.scope), type_name, what):
+        env = self.ctx.env(self.scope)
+        if not (
+            self.ctx.expressions.expect(expr, env, type_name, what)
+            and self.ctx.expressions.require_constant(expr, env, what)
+        ):
             self.ok = False
             return None
         value = float(self.ctx.expressions.constant(expr, Bindings(self.scope)))
@@ -178,9 +182,10 @@ class _ScenarioChecker:
             coordinates = []
             for axis in (value.x, value.y):
                 number = None
+                env = self.ctx.env(self.scope)
                 if self.ctx.expressions.expect(
-                    axis, self.ctx.env(self.scope), "length", "a coordinate"
-                ):
+                    axis, env, "length", "a coordinate"
+                ) and self.ctx.expressions.require_constant(axis, env, "a coordinate"):
                     number = float(self.ctx.expressions.constant(axis, Bindings(self.scope)))
                 coordinates.append(number)
             if None in coordinates:

@@ -76,14 +76,21 @@ class _WorldChecker:
         if isinstance(expr, (s.Point, s.Props, s.ListValue)):
             self.error(codes.TYPE_MISMATCH, f"{what} must be a length", expr.span)
             return None
-        if not self.ctx.expressions.expect(expr, self.ctx.env(self.scope), "length", what):
+        env = self.ctx.env(self.scope)
+        if not (
+            self.ctx.expressions.expect(expr, env, "length", what)
+            and self.ctx.expressions.require_constant(expr, env, what)
+        ):
             self.ok = False
             return None
         return float(self.ctx.expressions.constant(expr, Bindings(self.scope)))
 
     def angle(self, expr: s.Value, what: str) -> float | None:
-        if isinstance(expr, (s.Point, s.Props, s.ListValue)) or not self.ctx.expressions.expect(
-            expr, self.ctx.env(self.scope), "angle", what
+        env = self.ctx.env(self.scope)
+        if (
+            isinstance(expr, (s.Point, s.Props, s.ListValue))
+            or not self.ctx.expressions.expect(expr, env, "angle", what)
+            or not self.ctx.expressions.require_constant(expr, env, what)
         ):
             self.ok = False
             return None
@@ -244,8 +251,9 @@ class _WorldChecker:
                 )
                 shape.people[name] = element.name.span
 
+        written = {element.kind.text for element in self.decl.elements}
         for found, label in ((bounds, "bounds"), (robots, "robot")):
-            if not found:
+            if label not in written:  # one with errors was reported where it is written
                 self.error(
                     codes.WORLD_SHAPE,
                     f"world '{self.decl.name.text}' has no {label}",
