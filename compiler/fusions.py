@@ -155,7 +155,10 @@ def _check_rows(
                     codes.PATTERN_OVERLAP,
                     "a second default row",
                     row.pattern_span,
-                    related=[Related(Location(scope.path, default.span), "the first default row")],
+                    related=[
+                        Related(Location(scope.path, default.pattern_span), "the first default row")
+                    ],
+                    hint="a table has at most one default row; remove one of them",
                 )
                 ok = False
                 continue
@@ -186,8 +189,7 @@ def _check_rows(
                 ok = False
         if pattern is not None or row.pattern is None:
             rows.append(TableRow(pattern, values, row))
-    if not ok:
-        return None
+    # Overlaps are checked even when other rows have errors: every mistake in one run.
     explicit = [row for row in rows if row.pattern is not None]
     for index, row in enumerate(explicit):
         for earlier in explicit[:index]:
