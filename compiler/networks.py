@@ -228,8 +228,16 @@ def check_task(ctx: Context, scope: ModuleScope, decl: s.TaskDecl) -> TaskShape 
             decl.name.span,
             hint="add `priority low`, `priority medium` or `priority high`",
         )
-    for extra in priorities[1:] + idles[1:]:
-        ctx.error(scope, codes.TASK_SHAPE, "this setting is repeated", extra.span)
+    for found, word in ((priorities, "priority"), (idles, "idle")):
+        for extra in found[1:]:
+            ctx.error(
+                scope,
+                codes.TASK_SHAPE,
+                f"`{word}` is given twice in task '{decl.name.text}'",
+                extra.span,
+                related=[Related(Location(scope.path, found[0].span), "the first one")],
+                hint="remove one of them",
+            )
     if priorities:
         level = priorities[0].level
         priority = PRIORITIES.get(level.text)
