@@ -1,0 +1,128 @@
+"""From the compiled program's worlds and scenarios to the simulator's specs.
+
+The language and the simulator know nothing of each other; this is the one place where an IR
+`World` becomes a `robots.specs.WorldSpec` and an IR `Scenario` a `robots.scenario.Scenario`.
+"""
+
+from __future__ import annotations
+
+from bnet.compiler import ir
+from bnet.errors import BnetError
+from bnet.robots import scenario as sim_scenario
+from bnet.robots import specs
+from bnet.robots.people import Posture
+
+
+def _rgb(color: ir.Color) -> tuple[float, float, float]:
+    return (color.r / 255.0, color.g / 255.0, color.b / 255.0)
+
+
+def _xy(point: ir.Point) -> tuple[float, float]:
+    return (point.x, point.y)
+
+
+def _clothing(clothing: ir.Clothing) -> specs.Clothing:
+    return specs.Clothing(
+        hair=_rgb(clothing.hair),
+        skin=_rgb(clothing.skin),
+        shirt=_rgb(clothing.shirt),
+        trousers=_rgb(clothing.trousers),
+        shoes=_rgb(clothing.shoes),
+    )
+
+
+def world_spec(world: ir.World) -> specs.WorldSpec:
+    return specs.WorldSpec(
+        name=world.name,
+        bounds=(world.bounds.min.x, world.bounds.min.y, world.bounds.max.x, world.bounds.max.y),
+        robot_start=specs.Pose2D(world.robot.position.x, world.robot.position.y, world.robot.heading),
+        walls=tuple(
+            specs.Wall(_xy(wall.start), _xy(wall.end), wall.thickness, wall.height)
+            for wall in world.walls
+        ),
+        boxes=tuple(
+            specs.Box(
+                _xy(box.center),
+                (box.size.x, box.size.y, box.height),
+                box.yaw,
+                _rgb(box.color),
+                box.name,
+            )
+            for box in world.boxes
+        ),
+        cylinders=tuple(
+            specs.Cylinder(_xy(c.center), c.radius, c.height, _rgb(c.color), c.name)
+            for c in world.cylinders
+        ),
+        targets=tuple(
+            specs.Target(target.name, _xy(target.position), _rgb(target.color))
+            for target in world.targets
+        ),
+        objects=tuple(
+            specs.CarryObject(obj.name, _xy(obj.position), _rgb(obj.color), obj.size)
+            for obj in world.objects
+        ),
+        people=tuple(
+            specs.PersonSpec(
+                name=person.name,
+                clothing=_clothing(person.clothing),
+                start=_xy(person.position),
+                yaw=person.heading,
+                known=person.user is not None,
+            )
+            for person in world.people
+        ),
+    )
+
+
+_POSTURES = {posture.value: posture for posture in Posture}
+
+
+def _posture(name: str, scenario: ir.Scenario) -> Posture:
+    posture = _POSTURES.get(name)
+    if posture is None:
+        raise BnetError(
+            f"scenario '{scenario.name}' shows posture '{name}', which the simulator cannot "
+            f"render; it renders {', '.join(_POSTURES)}"
+        )
+    return posture
+
+
+def _action(action: ir.Action, scenario: ir.Scenario) -> sim_scenario.Action:
+    if isinstance(action, ir.WalkTo):
+        return sim_scenario.WalkTo(points=(_xy(action.to),))
+    if isinstance(action, ir.Approach):
+        return sim_scenario.Approach(distance=action.distance)
+    if isinstance(action, ir.FaceRobot):
+        return sim_scenario.FaceRobot()
+    if isinstance(action, ir.Show):
+        return sim_scenario.ShowPosture(_posture(action.posture, scenario), action.duration)
+    if isinstance(action, ir.Wait):
+        return sim_scenario.Wait(action.duration)
+    if isinstance(action, ir.Leave):
+        return sim_scenario.Leave(exit=None if action.to is None else _xy(action.to))
+    assert isinstance(action, ir.Enter)
+    return sim_scenario.Appear(position=_xy(action.at))
+
+
+def _trigger(trigger: ir.AtTime | ir.OnEvent) -> sim_scenario.Trigger:
+    if isinstance(trigger, ir.AtTime):
+        return sim_scenario.At(trigger.time)
+    event: tuple[object, ...] = (trigger.event, trigger.task)
+    if trigger.step is not None:
+        event = (*event, trigger.step)
+    return sim_scenario.On(event, trigger.delay)
+
+
+def scenario_spec(scenario: ir.Scenario) -> sim_scenario.Scenario:
+    return sim_scenario.Scenario(
+        cues=tuple(
+            sim_scenario.Cue(
+                person=cue.person,
+                trigger=_trigger(cue.trigger),
+                actions=tuple(_action(action, scenario) for action in cue.actions),
+            )
+            for cue in scenario.cues
+        ),
+        name=scenario.name,
+    )
