@@ -80,21 +80,23 @@ def props_by_name(
 ) -> dict[str, s.Prop]:
     """Index properties by name, reporting unknown and repeated ones."""
     found: dict[str, s.Prop] = {}
+    code = codes.BAD_CLOTHING if what == "clothing" else codes.UNKNOWN_SETTING
+    word = "part" if what == "clothing" else "setting"
     for prop in props.items:
         name = prop.name.text
         if name not in allowed:
             ctx.error(
                 scope,
-                codes.UNKNOWN_SETTING if what != "clothing" else codes.BAD_CLOTHING,
-                f"'{name}' is not a {what} setting",
+                code,
+                f"'{name}' is not a {what} {word}",
                 prop.name.span,
-                hint=did_you_mean(name, allowed) or f"the settings are: {', '.join(allowed)}",
+                hint=did_you_mean(name, allowed) or f"the {word}s are: {', '.join(allowed)}",
             )
             continue
         if name in found:
             ctx.error(
                 scope,
-                codes.UNKNOWN_SETTING,
+                code,
                 f"'{name}' is set twice",
                 prop.name.span,
                 related=[Related(Location(scope.path, found[name].span), "first set here")],

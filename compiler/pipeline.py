@@ -262,7 +262,13 @@ def _lint(ctx: Context, main: ModuleScope, checked: _Checked) -> None:
     for symbol, shape in checked.fusions.items():
         if symbol.module is main:
             lint_fusion(ctx, main, shape)
-    requested = {task.name for shape in checked.users.values() for _, task in shape.bindings}
+    # As written, so that a user with an error elsewhere does not make its tasks unrequested.
+    requested = {
+        item.task.text
+        for decl in _first(main, s.UserDecl)
+        for item in decl.items
+        if isinstance(item, s.Binding)
+    }
     for symbol, shape in checked.tasks.items():
         if not shape.idle and symbol.name not in requested:
             ctx.error(
