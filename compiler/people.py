@@ -88,7 +88,7 @@ def props_by_name(
             ctx.error(
                 scope,
                 code,
-                f"'{name}' is not a {what} {word}",
+                f"'{name}' is not {'an' if what[0] in 'aeiou' else 'a'} {what} {word}",
                 prop.name.span,
                 hint=did_you_mean(name, allowed) or f"the {word}s are: {', '.join(allowed)}",
             )

@@ -189,14 +189,28 @@ def _check_program_rules(ctx: Context, main: ModuleScope, checked: _Checked) -> 
         if interaction is not None:
             checked.interaction = interaction
     for extra in interactions[1:]:
-        ctx.error(main, codes.UNKNOWN_SETTING, "a second interaction block", extra.span)
+        ctx.error(
+            main,
+            codes.UNKNOWN_SETTING,
+            "a second interaction block",
+            extra.span,
+            related=[Related(Location(main.path, interactions[0].span), "the first one")],
+            hint="put every interaction setting in one block",
+        )
     queues = _first(main, s.QueueDecl)
     if queues:
         queue = check_queue(ctx, main, queues[0].keys)
         if queue is not None:
             checked.queue = queue
     for extra in queues[1:]:
-        ctx.error(main, codes.BAD_QUEUE_POLICY, "a second queue policy", extra.span)
+        ctx.error(
+            main,
+            codes.BAD_QUEUE_POLICY,
+            "a second queue policy",
+            extra.span,
+            related=[Related(Location(main.path, queues[0].span), "the first one")],
+            hint="a program has one queue policy; a scenario can override it with its own `queue`",
+        )
     for decl in _first(main, s.UserDecl):
         shape = check_user(ctx, main, decl, checked.interaction.attention_posture)
         if shape is not None:
