@@ -31,6 +31,7 @@ from .scenario import (
     Wait,
     WalkTo,
     validate_scenario,
+    walk_through,
 )
 from .simulation import RobotHandle, Simulation
 from .specs import (
@@ -96,4 +97,5 @@ __all__ = [
     "office_world",
     "validate_scenario",
     "validate_world",
+    "walk_through",
 ]

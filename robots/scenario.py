@@ -116,6 +116,12 @@ class Scenario:
     name: str = "scenario"
 
 
+def walk_through(person: str, trigger: Trigger, entry: Point, points: tuple[Point, ...],
+                 exit: Point | None = None, speed: float = WALK_SPEED) -> Cue:
+    """A passer-by's cue: appear at `entry`, walk through `points`, leave by `exit`."""
+    return Cue(person, trigger, (Appear(entry), WalkTo(points, speed), Leave(exit, speed)))
+
+
 def validate_scenario(scenario: Scenario, world: WorldSpec) -> None:
     """Raise a `ScenarioError` listing every problem, or return quietly."""
     problems: list[str] = []

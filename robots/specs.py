@@ -169,7 +169,14 @@ class NoiseConfig:
 
 @dataclass(frozen=True)
 class RobotConfig:
-    """Sensor rates (Hz), camera settings and noise of the simulated Pioneer 3DX."""
+    """Sensor rates (Hz), camera settings and noise of the simulated Pioneer 3DX.
+
+    A camera frame is exposed at `camera_hz` and delivered `camera_latency` seconds later
+    (0.1 s: about what a PTZ camera, frame grabber and Player gave on the real robot); the
+    frame's `stamp` is its exposure time.  `async_render` renders frames in
+    `render_workers` child processes while physics runs (same pixels, faster; a script using
+    it needs the usual ``if __name__ == "__main__":`` guard, since workers are spawned).
+    """
 
     physics_hz: float = 240.0
     laser_hz: float = 10.0
@@ -182,7 +189,7 @@ class RobotConfig:
     camera_height: int = 240
     camera_hfov_deg: float = 48.0
     camera_enabled: bool = True
-    camera_latency: float = 0.05
+    camera_latency: float = 0.1
     async_render: bool = False
     render_workers: int = 2
     laser_max_range: float = 8.0

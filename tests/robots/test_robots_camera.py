@@ -41,8 +41,10 @@ def nearest_palette(pixel: np.ndarray, names: list[str]) -> str:
 def test_frame_shape_intrinsics_and_stamps(make_sim):
     sim = make_sim(room(), camera_config())
     frame = sim.robot.camera()
-    assert frame is None  # exposed at t = 0, delivered after the camera latency
-    sim.advance(0.06)
+    latency = sim.config.camera_latency
+    sim.advance(latency - 0.01)
+    assert sim.robot.camera() is None  # exposed at t = 0, delivered after the latency
+    sim.advance(0.02)
     frame = sim.robot.camera()
     assert frame.rgb.shape == (240, 320, 3) and frame.rgb.dtype == np.uint8
     assert frame.stamp == 0.0
@@ -52,7 +54,7 @@ def test_frame_shape_intrinsics_and_stamps(make_sim):
     assert k.fx == pytest.approx(160.0 / math.tan(math.radians(24.0)))
     assert frame.height == pytest.approx(0.477, abs=0.01)
     sim.advance(0.5)
-    assert sim.robot.camera().stamp == pytest.approx(0.5)
+    assert sim.robot.camera().stamp == pytest.approx(round(sim.time - latency, 1))
 
 
 def test_shirt_color_where_the_person_stands(make_sim):
@@ -165,6 +167,6 @@ def test_renderer_process_gives_the_same_pixels(make_sim):
         sim.robot.set_velocity(0.3, 0.2)
         sim.advance(1.0)
     a, b = inline.robot.camera(), other.robot.camera()
-    assert a.stamp == b.stamp == pytest.approx(0.9)
+    assert a.stamp == b.stamp == pytest.approx(1.0 - inline.config.camera_latency)
     assert np.array_equal(a.rgb, b.rgb)
     assert int(np.count_nonzero(a.rgb != a.rgb[0, 0])) > 1000  # not a blank frame

@@ -171,3 +171,18 @@ def test_scenario_with_bad_actions_lists_every_problem():
     with pytest.raises(ScenarioError) as error:
         validate_scenario(scenario, room(people=(person(),)))
     assert len(error.value.problems) == 4
+
+
+def test_a_passer_by_walks_through_and_out(make_sim):
+    from bnet.robots import walk_through
+
+    scenario = Scenario((walk_through("Eve", At(0.2), (4.0, 0.5), ((4.0, 3.5),), (5.5, 3.5)),))
+    world = room(people=(person("Eve", "green", at=(5.0, 3.0), present=False, known=False),))
+    sim = make_sim(world, scenario=scenario)
+    sim.advance(1.7)  # appeared at 0.2, 1.5 m walked
+    eve = sim.truth.person("Eve")
+    assert eve.present and eve.x == pytest.approx(4.0) and eve.y == pytest.approx(2.0, abs=0.05)
+    # The laser sees her crossing in front of the robot.
+    assert sim.robot.laser().ranges[85:96].min() < 3.2
+    sim.advance(4.0)
+    assert not sim.truth.person("Eve").present
