@@ -70,11 +70,12 @@ class _ScenarioChecker:
         for item in self.decl.items:
             if type(item) in settings:
                 settings[type(item)].append(item)
-        for found in settings.values():
+        words = {s.ScenarioWorld: "world", s.ScenarioQueue: "queue", s.ScenarioDuration: "duration"}
+        for kind, found in settings.items():
             for extra in found[1:]:
                 self.error(
                     codes.SCENARIO_SHAPE,
-                    "this setting is repeated",
+                    f"`{words[kind]}` is given twice in scenario '{self.decl.name.text}'",
                     extra.span,
                     related=[Related(Location(self.scope.path, found[0].span), "first set here")],
                 )
@@ -156,7 +157,11 @@ class _ScenarioChecker:
         step = None
         if event == "step_achieved":
             if trigger.step is None:
-                self.error(codes.BAD_TRIGGER, "say which step: on T3 step 2", trigger.event.span)
+                self.error(
+                    codes.BAD_TRIGGER,
+                    f"say which step: on {trigger.task.text} step 1",
+                    trigger.event.span,
+                )
                 return None
             step = int(trigger.step.value)
             steps = self.facts.task_steps.get(task.name) if task else None
