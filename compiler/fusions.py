@@ -312,13 +312,14 @@ def lint_fusion(ctx: Context, scope: ModuleScope, shape: FusionShape) -> None:
             continue
         covered.update(matching_indices(row.pattern))
         for position, (bit, weight) in enumerate(zip(row.pattern, row.weights, strict=True)):
+            use = shape.uses.items[position]
+            name = f"'{(use.callee if isinstance(use, s.Call) else use).text}'"
             if bit == "0" and weight != 0:
-                use = shape.uses.items[position]
                 ctx.error(
                     scope,
                     codes.WEIGHT_ON_INAPPLICABLE,
-                    f"weight {weight:g} is given to behavior {position + 1}, which this "
-                    "row marks inapplicable",
+                    f"weight {weight:g} is given to {name} (behavior {position + 1}), which "
+                    "this row marks inapplicable",
                     row.row.weights[position].span,
                     related=[Related(Location(scope.path, use.span), "that behavior")],
                     notes=["an inapplicable behavior contributes no vector, whatever its weight"],
@@ -327,9 +328,11 @@ def lint_fusion(ctx: Context, scope: ModuleScope, shape: FusionShape) -> None:
                 ctx.error(
                     scope,
                     codes.UNREACHABLE_ROW,
-                    f"pattern {row.pattern} needs behavior {position + 1} inapplicable, "
-                    "but it has no precondition and is always applicable",
+                    f"pattern {row.pattern} needs {name} (behavior {position + 1}) "
+                    "inapplicable, but it has no precondition and is always applicable",
                     span,
+                    hint="write x for an always applicable behavior, or give it a `when` "
+                    "precondition",
                 )
     for row in shape.rows:
         if row.pattern is None and len(covered) == 2**width:
