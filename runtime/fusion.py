@@ -46,6 +46,16 @@ class FusionPrimitive:
         self.weights = np.array(fusion.weights, dtype=float).reshape(2**n, n)
         self._bit_values = (1 << np.arange(n - 1, -1, -1)).astype(np.intp)
 
+    def initialise(self) -> None:
+        """This fusion starts driving the robot: its schemas' `initialise` hooks run."""
+        for schema in self.schemas:
+            schema.initialise()
+
+    def terminate(self) -> None:
+        """This fusion stops driving the robot."""
+        for schema in self.schemas:
+            schema.terminate()
+
     def bac(self, conditions: np.ndarray) -> int:
         """The decimal value of the applicability vector (first behavior = MSB)."""
         return int(self._bit_values @ conditions[self.preconditions])

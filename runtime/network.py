@@ -35,6 +35,7 @@ import numpy as np
 from bnet.compiler import ir
 
 from .errors import ProgramError
+from .status import StepStatus
 
 ORDERING, ENABLING, PERMANENT = 0, 1, 2
 _LINK_CODE = {"ordering": ORDERING, "enabling": ENABLING, "permanent": PERMANENT}
@@ -217,6 +218,7 @@ class TaskProgress:
         self.goal = np.zeros(n + 1, dtype=bool)
         self.ready = np.ones(n + 1, dtype=bool)
         self._last_conditions: np.ndarray | None = None
+        self._current_leaf: int | None = None  # cached: active only changes in evaluate
         self.passes = 0  # evaluation passes run (a measure for tests and benchmarks)
 
     # ------------------------------------------------------------------ lifecycle
@@ -230,6 +232,7 @@ class TaskProgress:
         self.active[:] = False
         self.started[:] = False
         self._last_conditions = None
+        self._current_leaf = None
 
     @property
     def achieved(self) -> bool:
@@ -238,16 +241,20 @@ class TaskProgress:
 
     def current_leaf(self) -> int | None:
         """The fusion step that drives the robot: the first active leaf in tree order."""
-        leaves = self.graph.leaf_nodes
-        active = np.flatnonzero(self.active[leaves])
-        return int(leaves[active[0]]) if active.size else None
+        return self._current_leaf
 
-    def status_of(self, node: int) -> str:
+    def _find_current_leaf(self) -> int | None:
+        leaves = self.graph.leaf_nodes
+        active = self.active[leaves]
+        first = int(active.argmax()) if leaves.size else 0
+        return int(leaves[first]) if leaves.size and active[first] else None
+
+    def status_of(self, node: int) -> StepStatus:
         if self.latched[node]:
-            return "achieved"
+            return StepStatus.ACHIEVED
         if self.active[node]:
-            return "active"
-        return "waiting" if self.active[self.graph.parent[node]] else "disabled"
+            return StepStatus.ACTIVE
+        return StepStatus.WAITING if self.active[self.graph.parent[node]] else StepStatus.DISABLED
 
     # ------------------------------------------------------------------ evaluation
 
@@ -261,24 +268,30 @@ class TaskProgress:
         before = self.latched[:n].copy()
         undone: list[int] = []
         self.active[n] = True
+        latches_moved = False
         for _ in range(2 * n + 4):
             self.passes += 1
             if not self._pass(conditions, undone):
                 break
+            latches_moved = True
         else:  # pragma: no cover - the rules are monotone within a tick; this is a bug guard
             raise RuntimeError(f"task {self.graph.task}: network evaluation did not settle")
         changes: list[StepChange] = []
-        flipped = np.flatnonzero(self.latched[:n] != before)
-        for node in flipped.tolist():
-            changes.append(StepChange(node, "achieved" if self.latched[node] else "undone"))
-        # A step undone and re-achieved within one tick still happened; report it.
-        for node in undone:
-            if self.latched[node] and before[node]:
-                changes.append(StepChange(node, "undone"))
-                changes.append(StepChange(node, "achieved"))
-        newly = np.flatnonzero(self.active[:n] & ~self.started)
-        changes.extend(StepChange(node, "started") for node in newly.tolist())
-        self.started[:] = self.active[:n]
+        if latches_moved:
+            flipped = np.flatnonzero(self.latched[:n] != before)
+            for node in flipped.tolist():
+                changes.append(StepChange(node, "achieved" if self.latched[node] else "undone"))
+            # A step undone and re-achieved within one tick still happened; report it.
+            for node in undone:
+                if self.latched[node] and before[node]:
+                    changes.append(StepChange(node, "undone"))
+                    changes.append(StepChange(node, "achieved"))
+        active = self.active[:n]
+        newly = active & ~self.started
+        if newly.any():
+            changes.extend(StepChange(node, "started") for node in np.flatnonzero(newly).tolist())
+        self.started[:] = active
+        self._current_leaf = self._find_current_leaf()
         return changes
 
     def _pass(self, conditions: np.ndarray, undone: list[int]) -> bool:
@@ -364,3 +377,4 @@ class TaskProgress:
             array[:n] = False
             array[state[key]] = True
         self._last_conditions = None
+        self._current_leaf = self._find_current_leaf()

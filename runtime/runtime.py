@@ -32,7 +32,7 @@ from .scheduler import Scheduler
 from .schemas import MotorSchema
 from .sensors import SensorColumns, SensorView, check_signatures
 from .snapshot import MotionCommand, Pose, PostureEvent, SensorSnapshot, TargetObservation
-from .status import AttentionMode, GripperCommand, TaskStatus
+from .status import AttentionMode, GripperCommand, StepStatus, TaskStatus
 from .trace import EventKind, Trace, TraceEvent
 
 REQUESTER = "requester"
@@ -112,6 +112,7 @@ class Runtime:
         self.active_task: str | None = None
         self.time: float | None = None
         self.last_fusion: FusionOutput | None = None
+        self._driving: FusionPrimitive | None = None  # whose schemas are initialised
         self.pre_tick: list[Hook] = []
         self.post_tick: list[Hook] = []
 
@@ -169,7 +170,7 @@ class Runtime:
             return TaskStatus.QUEUED
         return TaskStatus.IDLE
 
-    def step_statuses(self, task: str) -> dict[tuple[int, ...], str]:
+    def step_statuses(self, task: str) -> dict[tuple[int, ...], StepStatus]:
         """Status of every metabehavior of `task`, keyed by its path (() is the task)."""
         progress = self.progress[task]
         return {
@@ -366,15 +367,23 @@ class Runtime:
         heading: tuple[float, float] = (0.0, 0.0)
         gripper = GripperCommand.HOLD
         self.last_fusion = None
+        driving: FusionPrimitive | None = None
         if task is not None:
-            progress = self.progress[task]
-            leaf = progress.current_leaf()
+            leaf = self.progress[task].current_leaf()
             if leaf is not None:
                 fusion_id = self.graphs[task].fusion_of[leaf]
                 assert fusion_id is not None
-                output = self._fusions[fusion_id].step(conditions, view)
-                self.last_fusion = output
-                heading, gripper = output.heading, output.gripper
+                driving = self._fusions[fusion_id]
+        if driving is not self._driving:  # schema lifecycle: terminate the old, initialise new
+            if self._driving is not None:
+                self._driving.terminate()
+            if driving is not None:
+                driving.initialise()
+            self._driving = driving
+        if driving is not None:
+            output = driving.step(conditions, view)
+            self.last_fusion = output
+            heading, gripper = output.heading, output.gripper
         mode = self.attention.state.mode
         rules = self.program.interaction
         if mode is AttentionMode.APPROACHING and attended is not None:

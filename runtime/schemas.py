@@ -68,6 +68,13 @@ class MotorSchema(ABC):
                     f"must be a {kind.__name__}, got {value!r}"
                 )
 
+    def initialise(self) -> None:  # noqa: B027 - an optional hook, empty by design
+        """Called when a fusion using this schema starts driving the robot (a step starts or
+        resumes).  Stateless potential fields need nothing; stateful plugins reset here."""
+
+    def terminate(self) -> None:  # noqa: B027 - an optional hook, empty by design
+        """Called when that fusion stops driving (its step ended or its task was suspended)."""
+
     def number(self, key: str) -> float:
         return float(self.params[key])
 

@@ -136,11 +136,8 @@ def _scalar_sensors() -> dict[str, Callable[[SensorView], float]]:
     }
 
 
-_TARGET_SENSORS: dict[str, Callable[[TargetObservation], float]] = {
-    "visible": lambda o: 1.0 if o.visible else 0.0,
-    "distance_to": lambda o: float(o.distance),
-    "bearing_to": lambda o: float(o.bearing),
-}
+_TARGET_SLOT = {"visible": 0, "distance_to": 1, "bearing_to": 2}
+_TARGET_SENSORS = frozenset(_TARGET_SLOT)
 
 PROVIDED_SENSORS = frozenset(_scalar_sensors()) | frozenset(_TARGET_SENSORS)
 
@@ -152,27 +149,31 @@ class SensorColumns:
         scalar = _scalar_sensors()
         self.keys: list[SensorKey] = []
         self.column: dict[SensorKey, int] = {}
-        self._readers: list[Callable[[SensorView], float]] = []
+        self._readers: list[tuple[int, Callable[[SensorView], float]]] = []
+        # target -> [visible, distance, bearing] columns (-1: not read): one lookup per target
+        self._per_target: dict[str, list[int]] = {}
         for key in keys:
             if key in self.column:
                 continue
             name, args = key
+            column = len(self.keys) + 1
             if name in scalar:
                 if args:
                     raise ProgramError(f"sensor {name!r} takes no arguments, got {args}")
-                reader = scalar[name]
+                self._readers.append((column, scalar[name]))
             elif name in _TARGET_SENSORS:
                 if len(args) != 1:
                     raise ProgramError(f"sensor {name!r} takes one target, got {args}")
-                reader = _target_reader(_TARGET_SENSORS[name], args[0])
+                slots = self._per_target.setdefault(args[0], [-1, -1, -1])
+                slots[_TARGET_SLOT[name]] = column
             else:
                 raise ProgramError(
                     f"the program reads sensor {name!r}, which this runtime does not provide",
                     hint="provided: " + ", ".join(sorted(PROVIDED_SENSORS)),
                 )
-            self.column[key] = len(self.keys) + 1
+            self.column[key] = column
             self.keys.append(key)
-            self._readers.append(reader)
+        self._targets = [(name, *slots) for name, slots in self._per_target.items()]
         self._vector = np.ones(len(self.keys) + 1)
         self._laser = _GeometryCache()
         self._sonar = _GeometryCache()
@@ -191,15 +192,17 @@ class SensorColumns:
     def fill(self, view: SensorView) -> np.ndarray:
         """The sensor vector for this view (a fresh array: callers may keep it)."""
         vector = self._vector.copy()
-        for position, reader in enumerate(self._readers, start=1):
-            vector[position] = reader(view)
+        for column, reader in self._readers:
+            vector[column] = reader(view)
+        for name, seen, distance, bearing in self._targets:
+            observation = view.target(name)
+            if seen > 0:
+                vector[seen] = 1.0 if observation.visible else 0.0
+            if distance > 0:
+                vector[distance] = observation.distance
+            if bearing > 0:
+                vector[bearing] = observation.bearing
         return vector
-
-
-def _target_reader(
-    read: Callable[[TargetObservation], float], target: str
-) -> Callable[[SensorView], float]:
-    return lambda view: read(view.target(target))
 
 
 def _check_snapshot(snapshot: SensorSnapshot) -> None:
