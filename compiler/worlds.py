@@ -264,7 +264,7 @@ class _WorldChecker:
                 )
             for extra, _ in found[1:]:
                 self.error(codes.WORLD_SHAPE, f"a second {label} in this world", extra.span)
-        if not self.ok or not bounds or not robots:
+        if not bounds or not robots:  # the rest is checked even if other elements had errors
             return None
         rect = bounds[0][1]
         for span, position in located:
