@@ -268,8 +268,10 @@ class PostureDetector:
             (H, N) float32 in [0, 1].
         """
         cols = self._column(idx.shape[1], columns)
-        flat = idx[:, cols].astype(np.intp) * len(self.models) + models[None, :, None]
-        vals = np.take(self._any_flat, flat)  # (H, N, 16)
+        flat = np.take(idx, cols, axis=1).astype(np.intp)  # (H, N, 16)
+        flat *= len(self.models)
+        flat += models[None, :, None]
+        vals = np.take(self._any_flat, flat)
         return vals.sum(axis=2, dtype=np.uint16).astype(np.float32) * (
             1.0 / (REGION_MAX * cols.shape[1])
         )
@@ -281,7 +283,11 @@ class PostureDetector:
             (H, 6) float32, the fraction of the column's pixels in each region.
         """
         cols = self._column(idx.shape[1], np.array([column]))[0]
-        vals = np.take(self._regions[:, model], idx[:, cols], axis=0)  # (H, 16, 6)
+        cell = np.take(idx, cols, axis=1).astype(np.intp)  # (H, 16)
+        cell *= len(self.models)
+        cell += model
+        cell *= MAX_REGIONS
+        vals = np.take(self._regions_flat, cell[:, :, None] + np.arange(MAX_REGIONS))  # (H,16,6)
         return vals.sum(axis=1, dtype=np.uint16).astype(np.float32) * (
             1.0 / (REGION_MAX * len(cols))
         )
@@ -398,19 +404,18 @@ class PostureDetector:
 
     def select(self, cands: Candidates, idx: np.ndarray) -> list[Detection]:
         """Suppress overlapping candidates, keep those above the threshold (step 7)."""
-        order = np.argsort(-cands.score, kind="stable")
+        # A candidate is only ever suppressed by a better one, so the ones below the threshold
+        # can be dropped before the suppression without changing the result.
+        good = np.flatnonzero(cands.score >= self.threshold)
+        order = good[np.argsort(-cands.score[good], kind="stable")]
         kept: list[tuple[int, tuple[float, float, float, float]]] = []
         for i in order.tolist():
-            if not np.isfinite(cands.score[i]):
-                break
             box = self._box(cands, i)
             if any(_overlap(box, other) > self.overlap for _, other in kept):
                 continue
             kept.append((i, box))
         out = []
         for i, box in kept:
-            if cands.score[i] < self.threshold:
-                continue
             m = int(cands.model[i])
             mod = self.models[m]
             prof = self.region_profiles(idx, m, round(float(cands.column[i])))
