@@ -35,9 +35,7 @@ def _run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]
     return code, captured.out, captured.err
 
 
-def _check(
-    expected_path: Path, actual: str, update: bool, request: pytest.FixtureRequest
-) -> None:
+def _check(expected_path: Path, actual: str, update: bool, request: pytest.FixtureRequest) -> None:
     if update:
         expected_path.write_text(actual, encoding="utf-8")
         return
@@ -133,9 +131,10 @@ def test_every_diagnostic_code_has_a_golden_case() -> None:
 
 
 def test_every_expected_file_has_its_program() -> None:
-    orphans = [
-        path.relative_to(GOLDEN)
-        for path in [*GOLDEN.glob("valid/*.ir.json"), *GOLDEN.glob("invalid/*.diagnostics.txt")]
-        if not path.with_name(re.sub(r"\.(ir\.json|diagnostics\.txt)$", ".bnet", path.name)).exists()
+    expected = [*GOLDEN.glob("valid/*.ir.json"), *GOLDEN.glob("invalid/*.diagnostics.txt")]
+    programs = [
+        path.with_name(re.sub(r"\.(ir\.json|diagnostics\.txt)$", ".bnet", path.name))
+        for path in expected
     ]
-    assert orphans == []
+    assert [path.name for path in programs if not path.exists()] == []
+    assert len(expected) == len(VALID) + len(INVALID)
