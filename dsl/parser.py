@@ -468,7 +468,10 @@ def _describe(token_type: str, parser: Lark) -> str:
 
 def _expected_words(expected: set[str], parser: Lark) -> str:
     words = sorted({_describe(token_type, parser) for token_type in expected})
-    keywords = [word for word in words if word.startswith("'")]
+    # Punctuation first: a missing '}' or ')' is the likeliest mistake, never cut off.
+    literals = [word for word in words if word.startswith("'")]
+    keywords = [word for word in literals if not word[1].isalpha()]
+    keywords += [word for word in literals if word[1].isalpha()]
     others = [word for word in words if not word.startswith("'")]
     if len(keywords) > 6:
         keywords = [*keywords[:6], "another keyword"]
@@ -509,8 +512,12 @@ def _to_parse_error(error: UnexpectedInput, text: str, parser: Lark) -> ParseErr
     token = error.token
     span = _token_span(token, text)
     expected = set(error.expected) - {"COMMENT"}
+    if error.state is not None:
+        # LALR merges states, so lark's set names tokens this parse could never take.
+        expected = {kind for kind in expected if _can_shift(error.state, kind)} or expected
     previous = error.state.value_stack[-1] if error.state and error.state.value_stack else None
     previous_type = getattr(previous, "type", None)
+
     if token.type == "NAME" and previous_type in ("NUMBER", "SIGNED_NUMBER"):
         return ParseError(
             f"unknown unit '{token}'",
@@ -523,11 +530,39 @@ def _to_parse_error(error: UnexpectedInput, text: str, parser: Lark) -> ParseErr
             span,
             "write a row's weights separated by commas, like 1x0: 0.5, 0.5, 0",
         )
+    opened = _unclosed_brace(error.state.value_stack if error.state else [])
+    starts_declaration = token.type == "$END" or str(token) in _DECLARATION_WORDS
+    if "RBRACE" in expected and opened is not None and starts_declaration:
+        return ParseError(
+            f"expected '}}' to close the block opened at line {opened.line}, column "
+            f"{opened.column}, found {_found(token)}",
+            span,
+            "every { needs a matching }",
+        )
     message = f"expected {_expected_words(expected, parser)}, found {_found(token)}"
     hint = None
+    before = text[: token.start_pos] if token.start_pos is not None else ""
+    if token.type in ("NUMBER", "QUANTITY", "SIGNED_NUMBER") and re.search(r"\d,[ \t]*$", before):
+        hint = "write decimals with a dot: 1.5 m, not 1,5 m"
     if token.type == "NAME" and "LINK" in expected:
         hint = "steps of a network are joined by ->, => or ==>"
     return ParseError(message, span, hint)
+
+
+# The words that begin a top-level declaration: finding one inside a block means the block
+# was not closed.
+_DECLARATION_WORDS = frozenset(
+    ("import", "from", "schema", "sensor", "predicate", "posture", "target", "behavior",
+     "fusion", "network", "task", "user", "interaction", "queue", "world", "scenario")
+)  # fmt: skip
+
+
+def _unclosed_brace(value_stack) -> Token | None:
+    """The innermost '{' still open: blocks that were closed are reduced to nodes."""
+    for value in reversed(value_stack):
+        if isinstance(value, Token) and value.type == "LBRACE":
+            return value
+    return None
 
 
 def parse(text: str, path: str = "<input>") -> s.Module:
