@@ -98,6 +98,8 @@ class GripperState:
     holding: bool
     moving: bool
     closed: bool
+    in_reach: bool = False
+    """An object is between the open paddles: closing them now would pick it up."""
 
 
 @dataclass(frozen=True)

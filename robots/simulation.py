@@ -342,9 +342,9 @@ class Simulation:
     def _update_gripper(self) -> None:
         now = self.time
         action = self._gripper.due(now)
+        free = {name: body for name, body in self._bodies.scene.objects.items()
+                if self._holders.get(name) != "robot"}
         if action == "pick_up" and self._gripper.held is None:
-            free = {name: body for name, body in self._bodies.scene.objects.items()
-                    if self._holders.get(name) != "robot"}
             name = self._gripper.candidate(free)
             if name is None:
                 self._gripper.closed = True
@@ -366,7 +366,8 @@ class Simulation:
                 self._holders[name] = None
                 self._set_held(name, False)
                 self.truth.record({"t": now, "kind": "dropped", "object": name})
-        self._gripper_state = self._gripper.state(now)
+        in_reach = self._gripper.held is None and self._gripper.candidate(free) is not None
+        self._gripper_state = self._gripper.state(now, in_reach)
 
     def _set_held(self, name: str, held: bool) -> None:
         """A held object is made static (mass 0) so it floats where it is put; released, it

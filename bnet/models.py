@@ -1,0 +1,186 @@
+"""Posture models for a program's users, trained in the simulator and cached on disk.
+
+Section V.C of the paper: each user shows each posture to a stationary robot, moving about in
+front of it, and a model is trained from the segmented frames until it is stable.  Here the
+user is a simulated figure in a plain studio world; a model file is kept per user and
+posture under a folder named by a hash of everything the model depends on (the clothing,
+the posture, the camera and this training procedure), so a second run starts at once.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from bnet.compiler import ir
+from bnet.errors import BnetError
+from bnet.mapping import _clothing
+from bnet.perception.model import PostureModel
+from bnet.perception.modelfile import load_model, save_model
+from bnet.perception.training import PostureTrainer
+from bnet.robots import scenario as sim_scenario
+from bnet.robots import specs
+from bnet.robots.people import Posture
+from bnet.robots.simulation import Simulation
+
+# Bump when the studio, the moves or the trainer's settings change: old models are retrained.
+TRAINING_PROCEDURE = 1
+CAMERA_FPS = 10.0
+BACKGROUND_SECONDS = 1.0
+MAX_TRAINING_SECONDS = 40.0
+
+Progress = Callable[[str, float], None]
+
+
+@dataclass(frozen=True)
+class CameraSetup:
+    width: int = 320
+    height: int = 240
+    hfov_deg: float = 48.0
+    # The PTZ head looks a little up so that a standing person 4-6 m away fits the frame.
+    tilt_deg: float = 10.0
+
+
+def default_cache_dir() -> Path:
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "bnet" / "posture-models"
+
+
+def trained_postures(program: ir.Program) -> list[str]:
+    """The postures the detector must know: the attention posture and every bound one."""
+    postures = {program.interaction.attention_posture}
+    for user in program.users:
+        postures.update(binding.posture for binding in user.requests)
+    return sorted(postures)
+
+
+def model_key(user: ir.User, posture: str, camera: CameraSetup) -> str:
+    document = {
+        "procedure": TRAINING_PROCEDURE,
+        "clothing": user.clothing.model_dump(),
+        "posture": posture,
+        "camera": [camera.width, camera.height, camera.hfov_deg, camera.tilt_deg],
+    }
+    return hashlib.sha256(json.dumps(document, sort_keys=True).encode()).hexdigest()[:16]
+
+
+HELD_OBJECT_COLOR = ir.Color(r=240, g=220, b=30)
+
+
+def _studio(user: ir.User, posture: Posture) -> specs.WorldSpec:
+    """A plain room: the robot at one end looking along +x, the user out of view, holding
+    an object if the posture is shown with one."""
+    held = ()
+    if posture is Posture.KNEELING_WITH_OBJECT:
+        color = HELD_OBJECT_COLOR
+        held = (
+            specs.CarryObject(
+                "held", (5.0, 3.0), (color.r / 255, color.g / 255, color.b / 255), held_by=user.name
+            ),
+        )
+    return specs.WorldSpec(
+        name="training-studio",
+        bounds=(0.0, 0.0, 9.0, 6.0),
+        robot_start=specs.Pose2D(0.6, 3.0, 0.0),
+        # A backdrop tall enough to fill the view: the background model must see a still
+        # scene, not the renderer's empty sky.
+        walls=(
+            specs.Wall((8.8, 0.2), (8.8, 5.8), 0.1, 5.0),
+            specs.Wall((0.2, 0.2), (8.8, 0.2), 0.1, 5.0),
+            specs.Wall((0.2, 5.8), (8.8, 5.8), 0.1, 5.0),
+        ),
+        people=(
+            specs.PersonSpec(
+                name=user.name, clothing=_clothing(user.clothing), start=(4.0, 3.0), yaw=math.pi,
+                present=False,
+            ),
+        ),
+        objects=held,
+    )
+
+
+def _moves(posture: Posture) -> tuple[sim_scenario.Action, ...]:
+    """The user steps into view, then shows the posture at several places and headings."""
+    spots = [(5.4, 3.0), (5.9, 2.5), (4.9, 3.4), (6.2, 3.3), (5.6, 2.7), (5.1, 3.1)]
+    actions: list[sim_scenario.Action] = []
+    for index, (x, y) in enumerate(spots * 3):
+        yaw = math.pi + (0.5 if index % 2 else -0.5) * (index % 3) / 2
+        actions.append(sim_scenario.Appear(position=(x, y), yaw=yaw))
+        actions.append(sim_scenario.ShowPosture(posture, 2.0))
+    return tuple(actions)
+
+
+def train_model(
+    user: ir.User, posture_name: str, camera: CameraSetup, *, progress: Progress | None = None
+) -> PostureModel:
+    posture = {p.value: p for p in Posture}.get(posture_name)
+    if posture is None:
+        raise BnetError(f"the simulator cannot show posture '{posture_name}' to train on")
+    scenario = sim_scenario.Scenario(
+        cues=(
+            sim_scenario.Cue(user.name, sim_scenario.At(BACKGROUND_SECONDS), _moves(posture)),
+        ),
+        name=f"train {user.name} {posture_name}",
+    )
+    config = specs.RobotConfig(
+        camera_width=camera.width,
+        camera_height=camera.height,
+        camera_hfov_deg=camera.hfov_deg,
+        camera_hz=CAMERA_FPS,
+        noise=specs.NoiseConfig(camera_pixel=2.0),
+    )
+    trainer = PostureTrainer(
+        user.name, posture_name, fps=CAMERA_FPS, warmup_frames=round(BACKGROUND_SECONDS * CAMERA_FPS)
+    )
+    with Simulation(_studio(user, posture), config, scenario=scenario, seed=7) as sim:
+        sim.robot.point_camera(0.0, math.radians(camera.tilt_deg))
+        last_stamp = None
+        while sim.time < MAX_TRAINING_SECONDS:
+            sim.advance(1.0 / CAMERA_FPS)
+            frame = sim.robot.camera()
+            if frame is None or frame.stamp == last_stamp:
+                continue
+            last_stamp = frame.stamp
+            trainer.feed(frame.rgb)
+            if progress is not None:
+                progress(f"{user.name} {posture_name}", min(1.0, sim.time / MAX_TRAINING_SECONDS))
+            if trainer.converged:
+                break
+    return trainer.finish()
+
+
+def ensure_models(
+    program: ir.Program,
+    cache_dir: Path,
+    camera: CameraSetup,
+    *,
+    progress: Progress | None = None,
+    retrain: bool = False,
+) -> list[PostureModel]:
+    """Load every model the program needs from the cache, training the missing ones."""
+    models = []
+    for user in program.users:
+        for posture in trained_postures(program):
+            path = cache_dir / model_key(user, posture, camera) / f"{user.name}-{posture}.npz"
+            if path.exists() and not retrain:
+                models.append(load_model(path))
+                continue
+            model = train_model(user, posture, camera, progress=progress)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            save_model(model, path, overwrite=retrain)
+            models.append(model)
+    return models
+
+
+def missing_models(program: ir.Program, cache_dir: Path, camera: CameraSetup) -> Sequence[str]:
+    return [
+        f"{user.name}/{posture}"
+        for user in program.users
+        for posture in trained_postures(program)
+        if not (cache_dir / model_key(user, posture, camera) / f"{user.name}-{posture}.npz").exists()
+    ]
