@@ -16,12 +16,26 @@ that `cv2.createBackgroundSubtractorMOG2()` can be swapped in for comparison.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import cv2
 import numpy as np
 
 from .errors import PerceptionError
 from .images import check_frame
+
+
+class BackgroundSubtractor(Protocol):
+    """Anything with OpenCV's `apply(frame) -> mask` (e.g. `cv2.createBackgroundSubtractorMOG2`)."""
+
+    def apply(self, image, *args, **kwargs): ...
+
+
+def learn(model: BackgroundSubtractor, frame: np.ndarray, rate: float) -> np.ndarray:
+    """`model.apply` with an explicit learning rate, for ours or an OpenCV subtractor."""
+    if isinstance(model, GaussianBackground):
+        return model.apply(frame, learning_rate=rate)
+    return model.apply(frame, learningRate=rate)
 
 
 @dataclass

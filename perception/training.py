@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from .background import Blob, GaussianBackground, largest_blob
+from .background import BackgroundSubtractor, Blob, GaussianBackground, largest_blob, learn
 from .color import (
     MAX_REGIONS,
     N_BANDS,
@@ -65,7 +65,8 @@ class PostureTrainer:
         background: the background model; by default a `GaussianBackground` that learns only
             pixels classified as background, so that a person who lingers in one place is not
             absorbed into the background (the paper's eqs. 2-3 update every pixel; pass
-            `GaussianBackground()` for exactly that).
+            `GaussianBackground()` for exactly that).  Any OpenCV background subtractor may be
+            passed instead (its mask is taken as foreground where non-zero).
     """
 
     user: str
@@ -80,7 +81,7 @@ class PostureTrainer:
     border: int = 1
     max_components: int = 3
     merge_distance: float = 0.35
-    background: GaussianBackground = field(
+    background: BackgroundSubtractor = field(
         default_factory=lambda: GaussianBackground(selective=True)
     )
     frames_seen: int = 0
@@ -140,7 +141,7 @@ class PostureTrainer:
         self.frames_seen += 1
         if self.frames_seen <= (self.warmup_frames or 0):
             # Running mean and variance over the warm-up frames: alpha_t = 1/t.
-            self.background.apply(frame, learning_rate=1.0 / self.frames_seen)
+            learn(self.background, frame, 1.0 / self.frames_seen)
             return None
         mask = self.background.apply(frame)
         h, w = frame.shape[:2]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 import pytest
 
@@ -65,3 +66,12 @@ def test_frames_of_another_size_are_rejected():
 def test_bad_frame_rate(fps):
     with pytest.raises(PerceptionError, match="fps"):
         PostureTrainer("u", "p", fps=fps)
+
+
+def test_an_opencv_background_subtractor_can_be_swapped_in():
+    mog = cv2.createBackgroundSubtractorMOG2(history=200, detectShadows=False)
+    frames = training_stream(USERS["user1"], "standing", n_frames=150, fps=FPS, empty_frames=5)
+    model = train_posture(frames, user="u", posture="standing", fps=FPS, background=mog,
+                          warmup_frames=5, require_convergence=False)
+    assert model.metadata["frames_used"] > 50
+    assert model.n_regions >= 4
