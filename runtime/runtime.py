@@ -210,6 +210,24 @@ class Runtime:
 
         self._hear(time, snapshot.pose, postures)
         attended = self.attention.update(time, self.postures.tracks)
+        view, conditions = self._sense(time, snapshot)
+        sensed_for = self.requester
+        # Each pass ends at most one task; the next one is judged in the same tick.
+        for _ in range(len(self.graphs) + 1):
+            if not self._monitor(time, dt, conditions):
+                break
+            dt = 0.0  # this tick's time was already counted
+            if self.requester != sensed_for:
+                # The new task serves someone else: `requester` must mean them before its
+                # network is judged or its step drives.
+                view, conditions = self._sense(time, snapshot)
+                sensed_for = self.requester
+        command = self._command(conditions, view, attended)
+        for hook in self.post_tick:
+            hook(self, time)
+        return command
+
+    def _sense(self, time: float, snapshot: SensorSnapshot) -> tuple[SensorView, np.ndarray]:
         targets = dict(snapshot.targets)
         for name in self._targets_needed:
             if name not in targets:
@@ -221,12 +239,7 @@ class Runtime:
         if REQUESTER not in targets:
             targets[REQUESTER] = self._requester_observation(time, snapshot.pose)
         view = self.columns.view(snapshot, targets)
-        conditions = self.conditions.evaluate(self.columns.fill(view))
-        self._monitor(time, dt, conditions)
-        command = self._command(conditions, view, attended)
-        for hook in self.post_tick:
-            hook(self, time)
-        return command
+        return view, self.conditions.evaluate(self.columns.fill(view))
 
     # -- people
 
@@ -298,30 +311,28 @@ class Runtime:
             self.progress[self.active_task].deactivate()
         self.active_task = task
 
-    def _monitor(self, time: float, dt: float, conditions: np.ndarray) -> None:
-        counted = False
-        for _ in range(len(self.graphs) + 1):  # each pass ends a task or settles
-            task = self.scheduler.current
-            self._activate(task, time)
-            if task is None:
-                return
-            progress = self.progress[task]
-            changes = progress.evaluate(conditions)
-            if changes:
-                self._report(time, task, changes)
-                self.stall[task] = 0.0
-            if task == self.idle_task:
-                return
-            if progress.achieved:
-                self._end(time, task, failed=None)
-                continue
-            if not counted and self.attention.state.mode is AttentionMode.NONE:
-                self.stall[task] += dt
-            counted = True
-            if self.stall[task] > self.config.step_timeout:
-                self._end(time, task, failed=self._stall_reason(task))
-                continue
-            return
+    def _monitor(self, time: float, dt: float, conditions: np.ndarray) -> bool:
+        """Monitor the current task's network; True if the task ended (another took over)."""
+        task = self.scheduler.current
+        self._activate(task, time)
+        if task is None:
+            return False
+        progress = self.progress[task]
+        changes = progress.evaluate(conditions)
+        if changes:
+            self._report(time, task, changes)
+            self.stall[task] = 0.0
+        if task == self.idle_task:
+            return False
+        if progress.achieved:
+            self._end(time, task, failed=None)
+            return True
+        if self.attention.state.mode is AttentionMode.NONE:
+            self.stall[task] += dt
+        if self.stall[task] > self.config.step_timeout:
+            self._end(time, task, failed=self._stall_reason(task))
+            return True
+        return False
 
     def _stall_reason(self, task: str) -> str:
         progress = self.progress[task]

@@ -5,21 +5,24 @@ to drive: near(t, 1.0 m) is made true by putting the target 0.5 m away."""
 from __future__ import annotations
 
 from runtime_builders import (
+    all_of,
     behavior,
     chain,
     flag,
     fusion,
     near,
     node,
+    not_,
     office_program,
     program,
     snapshot,
     task,
+    user,
     visible,
 )
 
 from bnet.compiler import ir
-from bnet.runtime import EventKind, Runtime, RuntimeConfig
+from bnet.runtime import EventKind, GripperCommand, PostureEvent, Runtime, RuntimeConfig
 
 NEAR, FAR = 0.5, 5.0
 
@@ -255,3 +258,28 @@ def test_a_stalled_task_fails_with_a_reason_and_the_robot_moves_on() -> None:
     assert len(failed) == 1 and failed[0].task == "T"
     assert "step 0 (at1)" in failed[0].reason
     assert rt.current_task == "I"
+
+
+def test_a_task_that_takes_over_is_judged_with_its_own_requester() -> None:
+    # A completes; B, queued for another user, takes over in the same tick.  B's drop step
+    # may only open the gripper near *its* requester, not near the one A served.
+    behaviors, fusions = base_parts()
+    behaviors.append(behavior("release", "drop", all_of(flag("holding"), near("requester", 0.8))))
+    fusions.append(fusion("give", ["release"], not_(flag("holding"))))
+    prog = program(
+        behaviors=behaviors, fusions=fusions,
+        networks=[chain("NA", ["at1"]), chain("NB", ["give"])],
+        tasks=[task("A", "medium", "NA"), task("B", "medium", "NB")],
+        users=[user("u1", {"kneeling": "A"}), user("u2", {"kneeling": "B"})],
+    )  # fmt: skip
+    rt = Runtime(prog)
+    rt.tick(0.0, at(holding=True), [PostureEvent("u1", "standing", 0.0, 0.0, 0.5),
+                                    PostureEvent("u2", "standing", 0.0, 3.0, 5.0)])  # fmt: skip
+    rt.request_task("A", 0.1, user="u1")
+    rt.request_task("B", 0.1, user="u2")
+    rt.tick(0.1, at(holding=True))
+    assert rt.current_task == "A"
+    command = rt.tick(0.2, at("target1", holding=True))
+    assert rt.current_task == "B" and rt.requester == "u2"
+    assert command.gripper is GripperCommand.HOLD  # u2 is 5 m away
+    assert statuses(rt, "B")[(0,)] == "active"
