@@ -92,7 +92,9 @@ class PoseEstimate:
 
 @dataclass(frozen=True)
 class GripperState:
-    """The gripper's break-beam `holding` sensor and whether the paddles are moving."""
+    """The gripper: `holding` (the inner break-beam), whether the paddles are `moving` or
+    `closed`, and `in_reach` (an object is between the open paddles' reach, so closing now
+    would pick it up; sampled at the odometry rate)."""
 
     stamp: float
     holding: bool

@@ -256,5 +256,5 @@ class Gripper:
         self.closed = False
         return name
 
-    def state(self, stamp: float, in_reach: bool = False) -> GripperState:
+    def state(self, stamp: float, in_reach: bool) -> GripperState:
         return GripperState(stamp, self.held is not None, self.moving, self.closed, in_reach)

@@ -211,7 +211,6 @@ class Simulation:
         self._camera_rng = generator(self.seed, "camera")
         self._ptz = PtzHead(math.radians(cfg.camera_hfov_deg))
         self._gripper = Gripper(c, robot, cfg.gripper_reach, cfg.gripper_time)
-        self._gripper_state = self._gripper.state(0.0)
         self._holders: dict[str, str | None] = {}
         for obj in self.world.objects:
             self._holders[obj.name] = obj.held_by
@@ -234,6 +233,8 @@ class Simulation:
             else:
                 self._renderer.rebuild(self.world, cfg.drive, self._bodies.scene)
         self._place_held_objects()
+        self._gripper_state = self._gripper.state(
+            0.0, self._gripper.candidate(self._free_objects()) is not None)
         self._sample_sensors()
 
     def close(self) -> None:
@@ -339,13 +340,18 @@ class Simulation:
         pose = self._bodies.robot.true_pose()
         return pose.x, pose.y
 
+    def _free_objects(self) -> dict[str, int]:
+        return {name: body for name, body in self._bodies.scene.objects.items()
+                if self._holders.get(name) != "robot"}
+
     def _update_gripper(self) -> None:
+        """Finish a pending gripper action; refresh the gripper reading (its `in_reach`
+        break-beam is sampled at the odometry rate, like the rest of the P3DX's SIP packet,
+        and whenever the paddles finish moving)."""
         now = self.time
         action = self._gripper.due(now)
-        free = {name: body for name, body in self._bodies.scene.objects.items()
-                if self._holders.get(name) != "robot"}
         if action == "pick_up" and self._gripper.held is None:
-            name = self._gripper.candidate(free)
+            name = self._gripper.candidate(self._free_objects())
             if name is None:
                 self._gripper.closed = True
             else:
@@ -366,8 +372,12 @@ class Simulation:
                 self._holders[name] = None
                 self._set_held(name, False)
                 self.truth.record({"t": now, "kind": "dropped", "object": name})
-        in_reach = self._gripper.held is None and self._gripper.candidate(free) is not None
-        self._gripper_state = self._gripper.state(now, in_reach)
+        if action is not None or self.steps == 0 or self._rates["odometry"].due(self.steps):
+            in_reach = (self._gripper.held is None
+                        and self._gripper.candidate(self._free_objects()) is not None)
+            self._gripper_state = self._gripper.state(now, in_reach)
+        elif self._gripper.moving != self._gripper_state.moving:
+            self._gripper_state = self._gripper.state(now, self._gripper_state.in_reach)
 
     def _set_held(self, name: str, held: bool) -> None:
         """A held object is made static (mass 0) so it floats where it is put; released, it

@@ -82,3 +82,19 @@ def test_take_an_object_from_a_kneeling_person(make_sim):
     picked = [r for r in sim.truth.records if r["kind"] == "picked_up"]
     assert picked == [{"t": pytest.approx(0.7), "kind": "picked_up", "object": "cup",
                        "from": "Alice"}]
+
+
+def test_in_reach_break_beam(make_sim):
+    sim = make_sim(room(start=Pose2D(1.0, 2.0, 0.0), objects=(cup((1.9, 2.0)),)))
+    assert not sim.robot.gripper().in_reach  # 0.6 m ahead of the paddles: too far
+    sim.robot.set_velocity(0.2, 0.0)
+    sim.advance(2.0)
+    sim.robot.set_velocity(0.0, 0.0)
+    sim.advance(1.0)
+    state = sim.robot.gripper()
+    assert state.in_reach and not state.holding
+    assert state.stamp == pytest.approx(3.0)
+    sim.robot.pick_up()
+    sim.advance(0.6)
+    state = sim.robot.gripper()
+    assert state.holding and not state.in_reach
