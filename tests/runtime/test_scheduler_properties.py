@@ -115,3 +115,104 @@ def test_scheduler_matches_reference_model(priorities, policy, script) -> None:
         elif event.event in (EventKind.TASK_SUSPENDED, EventKind.TASK_COMPLETED):
             running.discard(event.task)
         assert len(running) <= 1
+
+
+# ---------------------------------------------------------------------------- end to end
+
+USERS = ["u1", "u2", "u3"]
+ASKING = ["arms_up", "kneeling", "kneeling_with_object"]
+REQUEST_AFTER, IGNORE_REQUESTER, FRAME = 0.5, 3.0, 0.1
+
+
+def end_to_end_program(priorities, bindings, policy):
+    from runtime_builders import behavior, chain, fusion, program, user, visible
+
+    from bnet.compiler import ir
+
+    targets = [f"done_{name}" for name in TASKS]
+    behaviors = [behavior("explore", "space_attraction")]
+    fusions = [fusion(f"F{name}", ["explore"], visible(f"done_{name}")) for name in TASKS]
+    networks = [chain(f"N{name}", [f"F{name}"]) for name in TASKS]
+    networks.append(chain("Nidle", ["Fidle"]))
+    fusions.append(fusion("Fidle", ["explore"], ir.Const(type="bool", value=False)))
+    tasks = [task(name, p, f"N{name}") for name, p in zip(TASKS, priorities, strict=True)]
+    tasks.append(task("I", "low", "Nidle", idle=True))
+    users = [user(u, {posture: bindings[u, posture] for posture in ASKING}) for u in USERS]
+    rules = ir.Interaction(request_after=REQUEST_AFTER, ignore_requester=IGNORE_REQUESTER,
+                           ignore_passerby=2.0, attention_timeout=1.0)  # fmt: skip
+    return program(behaviors=behaviors, fusions=fusions, networks=networks, tasks=tasks,
+                   users=users, targets=tuple(targets), interaction=rules, queue=policy)  # fmt: skip
+
+
+steps = st.lists(
+    st.one_of(
+        st.tuples(st.just("show"), st.sampled_from(USERS), st.sampled_from(ASKING)),
+        st.tuples(st.just("finish"), st.none(), st.none()),
+        st.tuples(st.just("wait"), st.none(), st.none()),
+    ),
+    max_size=25,
+)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    priorities=st.lists(st.sampled_from(["low", "medium", "high"]), min_size=5, max_size=5),
+    choices=st.lists(st.sampled_from(TASKS), min_size=9, max_size=9),
+    policy=st.sampled_from(POLICIES),
+    script=steps,
+)
+def test_runtime_serves_posture_requests_like_the_reference_model(
+    priorities, choices, policy, script
+) -> None:
+    """Requests made by showing postures (filter, cooldown, scheduler, network completion)
+    against the reference model plus the requester-cooldown rule."""
+    from runtime_builders import snapshot
+
+    from bnet.runtime import PostureEvent, Runtime
+
+    bindings = {(u, p): choices[3 * i + j] for i, u in enumerate(USERS)
+                for j, p in enumerate(ASKING)}  # fmt: skip
+    runtime = Runtime(end_to_end_program(priorities, bindings, policy))
+    rank = {name: PRIORITY_RANK[p] for name, p in zip(TASKS, priorities, strict=True)}
+    model = ReferenceModel(rank, policy)
+    cooldown_until: dict[str, float] = {}
+    targets = tuple(f"done_{name}" for name in TASKS)
+    clock = [0]
+
+    def tick(events=(), done: str | None = None) -> None:
+        time = round(clock[0] * FRAME, 9)
+        seen = (f"done_{done}",) if done else ()
+        runtime.tick(time, snapshot(targets=targets, visible=seen), list(events))
+        clock[0] += 1
+
+    tick()
+    for what, who, posture in script:
+        if what == "show":
+            onset = round(clock[0] * FRAME, 9)
+            for _ in range(round(REQUEST_AFTER / FRAME) + 2):
+                time = round(clock[0] * FRAME, 9)
+                tick([PostureEvent(who, posture, time, 0.0, 2.0)])
+            for _ in range(10):  # out of sight for longer than the gap tolerance
+                tick()
+            fired = onset + REQUEST_AFTER
+            if cooldown_until.get(who, -1.0) <= fired + 1e-9:
+                model.request(bindings[who, posture], fired)
+                cooldown_until[who] = fired + IGNORE_REQUESTER
+        elif what == "finish":
+            current = runtime.current_task
+            tick(done=current)
+            if current != "I":
+                model.finish()
+        else:
+            for _ in range(20):
+                tick()
+        expected_current = model.current[0] if model.current else "I"
+        assert runtime.current_task == expected_current
+        assert list(runtime.scheduler.waiting()) == model.order()
+    # Nothing run twice: a task completes at most once per accepted request for it.
+    for name in TASKS:
+        completed = sum(1 for e in runtime.trace
+                        if e.event is EventKind.TASK_COMPLETED and e.task == name)  # fmt: skip
+        accepted = sum(1 for e in runtime.trace
+                       if e.event is EventKind.REQUEST_RECEIVED and e.request == name)  # fmt: skip
+        assert completed <= accepted
