@@ -140,8 +140,10 @@ def end_to_end_program(priorities, bindings, policy):
     users = [user(u, {posture: bindings[u, posture] for posture in ASKING}) for u in USERS]
     rules = ir.Interaction(request_after=REQUEST_AFTER, ignore_requester=IGNORE_REQUESTER,
                            ignore_passerby=2.0, attention_timeout=1.0)  # fmt: skip
-    return program(behaviors=behaviors, fusions=fusions, networks=networks, tasks=tasks,
-                   users=users, targets=tuple(targets), interaction=rules, queue=policy)  # fmt: skip
+    return program(
+        behaviors=behaviors, fusions=fusions, networks=networks, tasks=tasks, users=users,
+        targets=tuple(targets), interaction=rules, queue=policy,
+    )  # fmt: skip
 
 
 steps = st.lists(
