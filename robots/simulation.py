@@ -9,6 +9,8 @@
 from __future__ import annotations
 
 import math
+import os
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -162,6 +164,10 @@ class Simulation:
         self.scenario = scenario or Scenario()
         validate_scenario(self.scenario, world)
         if client is None:
+            if gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
+                # pybullet's GUI calls exit() when it cannot reach an X server.
+                raise BnetError("cannot open the pybullet GUI: no display (DISPLAY is unset)",
+                                hint="run headless (gui=False) or set DISPLAY")
             mode = pybullet.GUI if gui else pybullet.DIRECT
             try:
                 client = BulletClient(connection_mode=mode)
@@ -254,6 +260,11 @@ class Simulation:
     @property
     def time(self) -> float:
         return self.steps * self.dt
+
+    @property
+    def scenario_finished(self) -> bool:
+        """Every cue of the scenario has fired and been played to its end."""
+        return len(self._runner.finished_cues) == len(self.scenario.cues)
 
     def notify(self, event: Event) -> None:
         """The runtime reports a robot event, e.g. ``("task_completed", "T1")``."""

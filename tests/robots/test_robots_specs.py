@@ -102,3 +102,13 @@ def test_colors_parse_names_hex_and_tuples():
 def test_bad_robot_config_is_a_world_error():
     with pytest.raises(WorldError, match="laser_hz cannot exceed physics_hz"):
         Simulation(room(), RobotConfig(laser_hz=1000.0))
+
+
+def test_gui_without_a_display_is_a_user_error(monkeypatch):
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        pytest.skip("the DISPLAY check is for X11")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    with pytest.raises(BnetError, match="no display"):
+        Simulation(room(), gui=True)
