@@ -31,7 +31,15 @@ from .status import (
     StepStatus,
     TaskStatus,
 )
-from .trace import EventKind, TableRow, Trace, TraceEvent, read_jsonl, table_rows
+from .trace import (
+    EventKind,
+    TableRow,
+    Trace,
+    TraceEvent,
+    read_jsonl,
+    table_mismatches,
+    table_rows,
+)
 
 __all__ = [
     "ENTRY_POINT_GROUP",
@@ -64,5 +72,6 @@ __all__ = [
     "TraceEvent",
     "UnknownSchemaError",
     "read_jsonl",
+    "table_mismatches",
     "table_rows",
 ]

@@ -67,10 +67,11 @@ class FusionPrimitive:
         x = y = 0.0
         gripper = GripperCommand.HOLD
         for weight, is_applicable, schema in zip(row, applicable, self.schemas, strict=True):
-            if weight <= 0.0 or not is_applicable:
+            if weight == 0.0 or not is_applicable:
                 continue
             if schema.action is not None:
-                if gripper is GripperCommand.HOLD:  # the first action listed wins a conflict
+                # An action acts when weighted positively; the first listed wins a conflict.
+                if weight > 0.0 and gripper is GripperCommand.HOLD:
                     gripper = schema.action
                 continue
             vx, vy = schema.vector(view)

@@ -109,6 +109,7 @@ class Runtime:
         )  # fmt: skip
         self.people: dict[str, tuple[float, float]] = {}  # last known map position per user
         self.stall: dict[str, float] = {task: 0.0 for task in self.graphs}
+        self.outcomes: dict[str, TaskStatus] = {}  # how each task last ended
         self.active_task: str | None = None
         self.time: float | None = None
         self.last_fusion: FusionOutput | None = None
@@ -134,6 +135,14 @@ class Runtime:
                 p.name: p.default for p in (signature.params if signature else ())
                 if p.default is not None
             }  # fmt: skip
+            for param in signature.params if signature else ():
+                value = behavior.params.get(param.name)
+                if param.type == "target" and value is not None and value not in program.targets:
+                    raise ProgramError(
+                        f"behavior {behavior.id!r} aims {behavior.schema_name!r} at "
+                        f"{value!r}, which is not a target of the program",
+                        hint="targets: " + ", ".join(program.targets),
+                    )
             schemas.append(schema_class(behavior.id, {**defaults, **behavior.params}))
             rows.append(self.conditions.add(behavior.precondition))
         return FusionPrimitive(fusion, schemas, rows)
@@ -168,7 +177,7 @@ class Runtime:
             return TaskStatus.RUNNING
         if task in self.scheduler.waiting():
             return TaskStatus.QUEUED
-        return TaskStatus.IDLE
+        return self.outcomes.get(task, TaskStatus.IDLE)
 
     def step_statuses(self, task: str) -> dict[tuple[int, ...], StepStatus]:
         """Status of every metabehavior of `task`, keyed by its path (() is the task)."""
@@ -347,6 +356,7 @@ class Runtime:
     def _end(self, time: float, task: str, *, failed: str | None) -> None:
         self.progress[task].reset()  # a later request for it starts afresh
         self.stall[task] = 0.0
+        self.outcomes[task] = TaskStatus.FAILED if failed is not None else TaskStatus.COMPLETED
         if self.active_task == task:
             self.active_task = None
         self.scheduler.finish(time, failed=failed)

@@ -17,7 +17,7 @@ from .errors import StateError
 from .postures import PostureTrack
 from .runtime import Runtime
 from .scheduler import TaskRequest
-from .status import AttentionMode
+from .status import AttentionMode, TaskStatus
 
 STATE_FORMAT = "bnet.runtime.state"
 STATE_VERSION = 1
@@ -63,6 +63,7 @@ def to_state(runtime: Runtime) -> dict[str, Any]:
         },
         "tracks": [_track(t) for _, t in sorted(runtime.postures.tracks.items())],
         "people": {user: list(xy) for user, xy in sorted(runtime.people.items())},
+        "outcomes": {task: status.value for task, status in sorted(runtime.outcomes.items())},
     }
 
 
@@ -139,6 +140,9 @@ def _apply(runtime: Runtime, document: dict[str, Any]) -> None:
         track = PostureTrack(**{name: data[name] for name in PostureTrack.__slots__})
         tracks[track.user] = track
     people = {str(u): (float(xy[0]), float(xy[1])) for u, xy in document["people"].items()}
+    outcomes = {str(t): TaskStatus(s) for t, s in document["outcomes"].items()}
+    if not set(outcomes) <= tasks:
+        raise ValueError("outcomes name tasks this program does not have")
 
     # Everything parsed: only now change the runtime, so a corrupt state changes nothing.
     for task, progress in runtime.progress.items():
@@ -157,3 +161,4 @@ def _apply(runtime: Runtime, document: dict[str, Any]) -> None:
     state.requester_until = {str(u): float(t) for u, t in attention["requester_until"].items()}
     runtime.postures.tracks = tracks
     runtime.people = people
+    runtime.outcomes = outcomes

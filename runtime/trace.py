@@ -8,7 +8,7 @@ so the same run gives the same bytes.
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, fields
 from enum import StrEnum
 from pathlib import Path
@@ -167,6 +167,37 @@ class TableRow:
             "current": self.current,
             "queue": self.queue,
         }
+
+
+def table_mismatches(events: Iterable[TraceEvent], expected: Sequence[Any]) -> list[str]:
+    """How the trace's table differs from `expected` (IR `ExpectedRow`s, or anything with the
+    same fields), one sentence per differing row; empty when they agree."""
+    got = table_rows(events)
+    problems = []
+    for number, (row, want) in enumerate(zip(got, expected, strict=False), start=1):
+        want_fields = {name: getattr(want, name) for name in row.as_expected_row_fields()}
+        want_fields["queue"] = tuple(want_fields["queue"])
+        if row.as_expected_row_fields() != want_fields:
+            problems.append(f"row {number}: expected {_describe(want_fields)}, "
+                            f"the run gave {_describe(row.as_expected_row_fields())}")  # fmt: skip
+    for number, row in enumerate(got[len(expected):], start=len(expected) + 1):
+        problems.append(f"row {number}: not expected, the run gave "
+                        f"{_describe(row.as_expected_row_fields())}")  # fmt: skip
+    for number, want in enumerate(expected[len(got):], start=len(got) + 1):
+        fields_ = {name: getattr(want, name) for name in TableRow.__slots__}
+        problems.append(f"row {number}: expected {_describe(fields_)}, the run ended first")
+    return problems
+
+
+def _describe(row: dict[str, Any]) -> str:
+    queue = ", ".join(row["queue"]) or "empty queue"
+    if row["event"] == "request":
+        head = f"{row['user']} {row['posture']} requests {row['request']}: {row['action']}"
+    elif row["event"] in ("finish", "fail"):
+        head = f"{row['event']} {row['task']}"
+    else:
+        head = "start"
+    return f"'{head} -> {row['current']} [{queue}]'"
 
 
 def table_rows(events: Iterable[TraceEvent]) -> list[TableRow]:

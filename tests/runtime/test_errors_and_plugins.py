@@ -120,3 +120,14 @@ def test_a_broken_plugin_is_reported_not_crashed_on(monkeypatch) -> None:
     fake_entry_points(monkeypatch, "no_such_module_anywhere:Thing")
     with pytest.raises(ProgramError, match="failed to load"):
         Runtime(one_behavior_program("sidestep"))
+
+
+def test_a_behavior_aimed_at_an_undeclared_target_is_refused() -> None:
+    prog = program(
+        behaviors=[behavior("seek", "goal_attraction", goal="target9")],
+        fusions=[fusion("F", ["seek"], flag("holding"))],
+        networks=[chain("N", ["F"])],
+        tasks=[task("T", "medium", "N")],
+    )
+    with pytest.raises(ProgramError, match="'target9', which is not a target"):
+        Runtime(prog)

@@ -69,7 +69,7 @@ def test_ordering_link_is_latched() -> None:
     rt.tick(0.2, at())  # the robot leaves target 1: what was done stays done
     assert statuses(rt)[(0,)] == "achieved" and statuses(rt)[(1,)] == "active"
     rt.tick(0.3, at("target2"))
-    assert rt.task_status("T") != "running"
+    assert rt.task_status("T") == "completed"
     assert [e.task for e in rt.trace if e.event is EventKind.TASK_COMPLETED] == ["T"]
 
 
@@ -258,6 +258,7 @@ def test_a_stalled_task_fails_with_a_reason_and_the_robot_moves_on() -> None:
     assert len(failed) == 1 and failed[0].task == "T"
     assert "step 0 (at1)" in failed[0].reason
     assert rt.current_task == "I"
+    assert rt.task_status("T") == "failed"
 
 
 def test_a_task_that_takes_over_is_judged_with_its_own_requester() -> None:

@@ -131,3 +131,22 @@ def test_requests_for_running_or_queued_tasks_are_ignored() -> None:
     assert [e.reason for e in trace if e.event == "request_ignored"] == [
         "already_running", "already_queued",
     ]  # fmt: skip
+
+
+def test_table_mismatches_says_which_row_differs() -> None:
+    from bnet.runtime import Trace, table_mismatches
+
+    program = office_program()
+    trace = Trace()
+    scheduler = Scheduler(program.tasks, QueuePolicy(keys=("priority", "fifo")), trace, "T0")
+    scheduler.start(0.0)
+    scheduler.request("T1", "user1", "kneeling", 1.0)
+    right = [start("T0"), req("user1", "kneeling", "T1", "switch", "T1", ["T0"])]
+    assert table_mismatches(trace, right) == []
+    wrong = [start("T0"), req("user1", "kneeling", "T1", "continue", "T0", ["T1"])]
+    (problem,) = table_mismatches(trace, wrong)
+    assert problem.startswith("row 2: expected 'user1 kneeling requests T1: continue -> T0 [T1]'")
+    assert "the run gave 'user1 kneeling requests T1: switch -> T1 [T0]'" in problem
+    assert table_mismatches(trace, [*right, fin("T1", "T0", [])]) == [
+        "row 3: expected 'finish T1 -> T0 [empty queue]', the run ended first"
+    ]
