@@ -6,11 +6,16 @@ detection.  Single-threaded (OpenCV set to one thread).  Models are trained here
 footage (5 users x 3 postures); nothing is downloaded.
 
     /work/venv/bin/python benchmarks/perception.py [--frames 300] [--repeat 5] [--profile]
+        [--table]
+
+`--table` also runs the Table II protocol on scripted synthetic footage (each user shows
+each posture for 10 + 200 frames while walking, with unknown people in view).
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import time
 from collections.abc import Callable
 
@@ -20,14 +25,18 @@ from rich.console import Console
 from rich.table import Table
 
 from bnet.perception.detector import PostureDetector
-from bnet.perception.evaluation import TruthPerson, match
+from bnet.perception.evaluation import TruthPerson, evaluate, match, render_evaluation
+from bnet.perception.geometry import GroundCamera
 from bnet.perception.images import color_index
+from bnet.perception.recognizer import PostureRecognizer
 from bnet.perception.synthetic import (
     UNKNOWN,
     USERS,
+    Actor,
     ScenePerson,
     make_background,
     render,
+    scripted_stream,
     training_stream,
 )
 from bnet.perception.training import train_posture
@@ -128,12 +137,49 @@ def stages(det: PostureDetector, frames, repeat: int) -> dict[str, float]:
     }
 
 
+def table_ii(models, console: Console, seed: int) -> None:
+    """The paper's protocol on synthetic footage, users in two groups with a stranger each."""
+    cam = GroundCamera.from_fov(width=320, height_px=240, hfov=math.radians(60), height=1.0,
+                                tilt=math.radians(12))
+    hold = 210  # 10 frames to settle + 200 measured, per posture
+    groups = [
+        [("user1", 3.0, 0.9), ("user2", 4.2, -0.1), ("user3", 3.4, -1.0),
+         ("stranger_black", 5.2, 0.4)],
+        [("user4", 3.2, 0.6), ("user5", 4.0, -0.8), ("stranger_green", 4.8, 1.2)],
+    ]
+    rec = PostureRecognizer.from_models(models, camera=cam)
+    total = None
+    for g, group in enumerate(groups):
+        actors = [
+            Actor(name, {**USERS, **UNKNOWN}[name], name if name in USERS else None,
+                  POSTURES[k % 3:] + POSTURES[: k % 3], hold=hold, forward=fwd, left=left,
+                  sway=0.25, period=150 + 20 * k)
+            for k, (name, fwd, left) in enumerate(group)
+        ]
+        rec.reset()
+        ev = evaluate(scripted_stream(cam, actors, frames=3 * hold, seed=seed + g), rec.process)
+        if total is None:
+            total = ev
+        else:
+            total.correct.update(ev.correct)
+            total.measured.update(ev.measured)
+            total.confusion.update(ev.confusion)
+            total.unknown_frames += ev.unknown_frames
+            total.unknown_false += ev.unknown_false
+            total.spurious += ev.spurious
+            total.frames += ev.frames
+            total.distance_errors += ev.distance_errors
+            total.absolute_errors += ev.absolute_errors
+    render_evaluation(total, console)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=300)
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--profile", action="store_true", help="time each detection step")
+    ap.add_argument("--table", action="store_true", help="also run the Table II protocol")
     args = ap.parse_args()
     cv2.setNumThreads(1)
     console = Console(width=110)
@@ -181,6 +227,9 @@ def main() -> None:
         for name, v in stages(PostureDetector(models), frames, args.repeat).items():
             prof.add_row(name, f"{v:.1f}" if name.startswith("candidates") else f"{1e3 * v:.3f}")
         console.print(prof)
+
+    if args.table:
+        table_ii(models, console, args.seed)
 
 
 if __name__ == "__main__":

@@ -245,15 +245,18 @@ def table_ii(ev: Evaluation, *, title: str = "Posture recognition (Table II)") -
 
 
 def confusion_table(ev: Evaluation) -> Table:
-    """The confusion matrix: true labels as rows, predicted labels as columns."""
+    """The confusion matrix: true labels as rows, predicted labels as numbered columns."""
     truths = sorted({t for t, _ in ev.confusion})
-    preds = [*sorted({p for _, p in ev.confusion} - {NONE}), NONE]
-    table = Table(title="Confusion (frames)")
+    labels = sorted(set(truths) | ({p for _, p in ev.confusion} - {NONE}))
+    number = {label: i + 1 for i, label in enumerate(labels)}
+    preds = [*labels, NONE]
+    table = Table(title="Confusion (frames; columns numbered as the rows)")
     table.add_column("true \\ predicted")
     for p in preds:
-        table.add_column(p, justify="right")
-    for t in truths:
-        table.add_row(t, *(str(ev.confusion.get((t, p), 0) or ".") for p in preds))
+        table.add_column(NONE if p == NONE else str(number[p]), justify="right")
+    for t in labels:  # predicted-only labels get a row too, so every number is explained
+        cells = (str(ev.confusion.get((t, p), 0) or ".") for p in preds)
+        table.add_row(f"{number[t]} {t}", *cells)
     return table
 
 
