@@ -253,7 +253,14 @@ class Runtime:
     # -- people
 
     def _hear(self, time: float, pose: Pose, postures: Sequence[PostureEvent]) -> None:
-        for event in sorted(postures, key=lambda e: (e.time, e.user, e.posture)):
+        known = [e for e in postures if e.user is not None]  # unknown people are no one's
+        for event in sorted(known, key=lambda e: (e.time, e.user, e.posture)):
+            if not math.isfinite(event.bearing) or math.isnan(event.distance):
+                raise PostureEventError(
+                    f"posture event for {event.user!r} has bearing {event.bearing} and "
+                    f"distance {event.distance}; the bearing must be finite (distance may be "
+                    "inf when unknown)"
+                )
             if event.posture not in self.program.postures:
                 raise PostureEventError(
                     f"posture event for {event.user!r} names posture {event.posture!r}, which "
@@ -266,11 +273,12 @@ class Runtime:
                     "unknown people by leaving them out"
                 )
             self.postures.observe(event)
-            heading = pose.yaw + event.bearing
-            self.people[event.user] = (
-                pose.x + event.distance * math.cos(heading),
-                pose.y + event.distance * math.sin(heading),
-            )
+            if math.isfinite(event.distance):  # an unranged person cannot be placed
+                heading = pose.yaw + event.bearing
+                self.people[event.user] = (
+                    pose.x + event.distance * math.cos(heading),
+                    pose.y + event.distance * math.sin(heading),
+                )
         self.postures.expire(time)
         for track in self.postures.due_requests(self.program.interaction.attention_posture):
             self._request(time, track)

@@ -65,10 +65,11 @@ class SensorSnapshot:
 @dataclass(frozen=True, slots=True)
 class PostureEvent:
     """One detector output: a known `user` seen in `posture` at sim `time`, at `bearing`
-    (robot frame, left positive) and `distance` from the robot.  One event per person per
-    detector frame; the runtime filters the noise (missed and wrong frames)."""
+    (robot frame, left positive) and `distance` from the robot (inf when the detector could
+    not range the person).  One event per person per detector frame; the runtime filters
+    the noise (missed and wrong frames).  `user` None is an unknown person: ignored."""
 
-    user: str
+    user: str | None
     posture: str
     time: float
     bearing: float

@@ -11,6 +11,7 @@ from another program, or from a document of another version, is refused.
 from __future__ import annotations
 
 import json
+import math
 from typing import Any
 
 from .errors import StateError
@@ -33,7 +34,10 @@ def _request(request: TaskRequest | None) -> dict[str, Any] | None:
 
 
 def _track(track: PostureTrack) -> dict[str, Any]:
-    return {name: getattr(track, name) for name in PostureTrack.__slots__}
+    document = {name: getattr(track, name) for name in PostureTrack.__slots__}
+    if not math.isfinite(document["distance"]):
+        document["distance"] = None  # JSON has no infinity: an unranged person
+    return document
 
 
 def to_state(runtime: Runtime) -> dict[str, Any]:
@@ -137,7 +141,10 @@ def _apply(runtime: Runtime, document: dict[str, Any]) -> None:
     mode = AttentionMode(attention["mode"])
     tracks = {}
     for data in document["tracks"]:
-        track = PostureTrack(**{name: data[name] for name in PostureTrack.__slots__})
+        fields = {name: data[name] for name in PostureTrack.__slots__}
+        if fields["distance"] is None:
+            fields["distance"] = math.inf
+        track = PostureTrack(**fields)
         tracks[track.user] = track
     people = {str(u): (float(xy[0]), float(xy[1])) for u, xy in document["people"].items()}
     outcomes = {str(t): TaskStatus(s) for t, s in document["outcomes"].items()}

@@ -131,3 +131,20 @@ def test_a_behavior_aimed_at_an_undeclared_target_is_refused() -> None:
     )
     with pytest.raises(ProgramError, match="'target9', which is not a target"):
         Runtime(prog)
+
+
+def test_unknown_people_and_unranged_people_are_handled() -> None:
+    from bnet.runtime.state import dump_state, load_state
+
+    runtime = Runtime(office_program())
+    events = [
+        PostureEvent(None, "kneeling", 0.0, 0.2, 3.0),
+        PostureEvent("user2", "standing", 0.0, 0.3, math.inf),
+    ]
+    runtime.tick(0.0, snapshot(), events)
+    assert "user2" in runtime.postures.tracks and "user2" not in runtime.people
+    restored = Runtime(office_program())
+    load_state(restored, dump_state(runtime))
+    assert restored.postures.tracks["user2"].distance == math.inf
+    with pytest.raises(PostureEventError, match="bearing must be finite"):
+        runtime.tick(0.1, snapshot(), [PostureEvent("user1", "kneeling", 0.1, math.nan, 2.0)])
