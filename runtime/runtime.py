@@ -321,7 +321,7 @@ class Runtime:
 
     # -- tasks
 
-    def _activate(self, task: str | None, time: float) -> None:
+    def _activate(self, task: str | None) -> None:
         if self.active_task == task:
             return
         if self.active_task is not None:
@@ -331,7 +331,7 @@ class Runtime:
     def _monitor(self, time: float, dt: float, conditions: np.ndarray) -> bool:
         """Monitor the current task's network; True if the task ended (another took over)."""
         task = self.scheduler.current
-        self._activate(task, time)
+        self._activate(task)
         if task is None:
             return False
         progress = self.progress[task]

@@ -10,4 +10,5 @@ from bnet.compiler import ir
 
 @pytest.fixture(scope="session")
 def office() -> ir.Program:
+    """tasks/office.bnet's IR, built by hand (frozen, so one per session is safe)."""
     return office_program()

@@ -239,7 +239,8 @@ def office_program(queue: Sequence[str] = ("priority", "fifo")) -> ir.Program:
                    near(target, 1.0), rows, (0.0, 0.0, 0.0, 1.0))
         )  # fmt: skip
 
-    def carry_rows(action_bit_rows):
+    def carry_rows():
+        # patterns xx1x (the action), 1x0x, 0x0x over (avoid, seek(requester), action, explore)
         rows = {}
         for index in range(16):
             bits = [(index >> (3 - k)) & 1 for k in range(4)]
@@ -252,9 +253,9 @@ def office_program(queue: Sequence[str] = ("priority", "fifo")) -> ir.Program:
         return rows
 
     fusions.append(fusion("take_object", ["avoid", "seek(requester)", "grab", "explore"],
-                          flag("holding"), carry_rows(None), (0.0, 0.0, 0.0, 1.0)))
+                          flag("holding"), carry_rows(), (0.0, 0.0, 0.0, 1.0)))
     fusions.append(fusion("drop_object", ["avoid", "seek(requester)", "release", "explore"],
-                          not_(flag("holding")), carry_rows(None), (0.0, 0.0, 0.0, 1.0)))
+                          not_(flag("holding")), carry_rows(), (0.0, 0.0, 0.0, 1.0)))
     wander_rows = {}
     for index in range(16):
         bits = [(index >> (3 - k)) & 1 for k in range(4)]

@@ -50,15 +50,15 @@ def test_every_runtime_error_is_a_bnet_error() -> None:
         assert issubclass(error, BnetError)
 
 
-def test_a_snapshot_missing_a_target_the_program_reads() -> None:
-    runtime = Runtime(office_program())
+def test_a_snapshot_missing_a_target_the_program_reads(office: ir.Program) -> None:
+    runtime = Runtime(office)
     partial = snapshot(targets=("target1", "target2"))
     with pytest.raises(SnapshotError, match="target3"):
         runtime.tick(0.0, partial)
 
 
-def test_a_snapshot_with_mismatched_arrays() -> None:
-    runtime = Runtime(office_program())
+def test_a_snapshot_with_mismatched_arrays(office: ir.Program) -> None:
+    runtime = Runtime(office)
     good = snapshot()
     bad = type(good)(**{**{f: getattr(good, f) for f in good.__slots__},
                         "laser_ranges": np.ones(3)})  # fmt: skip
@@ -81,16 +81,16 @@ def test_an_unknown_sensor_is_refused_when_the_runtime_is_built() -> None:
         Runtime(prog)
 
 
-def test_posture_events_must_name_declared_users_and_postures() -> None:
-    runtime = Runtime(office_program())
+def test_posture_events_must_name_declared_users_and_postures(office: ir.Program) -> None:
+    runtime = Runtime(office)
     with pytest.raises(PostureEventError, match="posture 'waving'"):
         runtime.tick(0.0, snapshot(), [PostureEvent("user1", "waving", 0.0, 0.0, 2.0)])
     with pytest.raises(PostureEventError, match="user 'mallory'"):
         runtime.tick(0.1, snapshot(), [PostureEvent("mallory", "standing", 0.1, 0.0, 2.0)])
 
 
-def test_sim_time_must_not_go_backwards() -> None:
-    runtime = Runtime(office_program())
+def test_sim_time_must_not_go_backwards(office: ir.Program) -> None:
+    runtime = Runtime(office)
     runtime.tick(1.0, snapshot())
     with pytest.raises(RuntimeInputError, match="backwards"):
         runtime.tick(0.5, snapshot())
