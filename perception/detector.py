@@ -349,9 +349,14 @@ class PostureDetector:
         c_pos = (np.arange(wide)[:, None] + lo - cols / 2.0 + off[None, :]).ravel()
         ys = np.floor(top[:, None] + r_pos[None, :] * s[:, None]).astype(np.intp)  # (N, rows*k)
         xs = np.floor(columns[:, None] + c_pos[None, :] * s[:, None]).astype(np.intp)
-        ok = ((ys >= 0) & (ys < h))[:, :, None] & ((xs >= 0) & (xs < w))[:, None, :]
-        sub = idx[np.clip(ys, 0, h - 1)[:, :, None], np.clip(xs, 0, w - 1)[:, None, :]]
-        cell = np.where(ok, sub, self._outside).astype(np.intp)  # (N, rows*k, wide*k)
+        # Samples outside the image read the extra row or column of a padded index image,
+        # which holds the all-zero color row of the tables.
+        padded = np.full((h + 1, w + 1), self._outside, np.uint16)
+        padded[:h, :w] = idx
+        ys = np.where((ys >= 0) & (ys < h), ys, h) * (w + 1)
+        xs = np.where((xs >= 0) & (xs < w), xs, w)
+        lin = ys[:, :, None] + xs[:, None, :]  # (N, rows*k, wide*k)
+        cell = np.take(padded.reshape(-1), lin).astype(np.intp)
         cell *= n_models
         cell += models[:, None, None]
         anyr = np.take(self._any_flat, cell)
