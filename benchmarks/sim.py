@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
 import time
-
-import numpy as np
+from dataclasses import dataclass
 
 from bnet.robots import At, Cue, RobotConfig, Scenario, Simulation, WalkTo, office_world
-from bnet.robots.render import RenderRequest, painter_for, render_rgb, snapshot
+from bnet.robots.render import RenderRequest, SceneMirror, snapshot
 from bnet.robots.sensors import camera_matrices
 
 # The users walk east down the corridor a little faster than the robot drives, staying ahead.
@@ -27,31 +27,51 @@ SCENARIO = Scenario((
 ))
 
 
-def run(config: RobotConfig, seconds: float) -> tuple[float, dict[str, bool]]:
+@dataclass
+class Result:
+    factor: float  # sim seconds per wall second
+    main_cpu_ms: float  # this process's CPU per sim second
+    worker_cpu_ms: float  # renderer processes' CPU per sim second (0 when in-process)
+    in_view: dict[str, bool]
+
+
+def run(config: RobotConfig, seconds: float) -> Result:
     with Simulation(office_world(), config, scenario=SCENARIO, seed=1) as sim:
         sim.robot.set_velocity(0.2, 0.0)
-        sim.advance(0.5)  # warm up (and let the renderer process start)
+        sim.advance(0.5)  # warm up (and let the renderer processes start)
+        before = os.times()
         start = time.perf_counter()
         sim.advance(seconds)
         wall = time.perf_counter() - start
+        after_main = os.times()
         in_view = {name: sim.truth.in_camera_view(name) for name in ("User1", "User2")}
-    return seconds / wall, in_view
+        children_before = before.children_user + before.children_system
+    # Closing joined the renderer processes, so their CPU time is now counted as children's;
+    # their warm-up (world build) is included, a few tens of ms.
+    after = os.times()
+    main_cpu = (after_main.user + after_main.system) - (before.user + before.system)
+    worker_cpu = after.children_user + after.children_system - children_before
+    return Result(seconds / wall, main_cpu / seconds * 1000, worker_cpu / seconds * 1000,
+                  in_view)
 
 
 def render_cost(frames: int = 50) -> float:
-    """Milliseconds per TinyRenderer frame of the office view, in this process."""
-    with Simulation(office_world(), RobotConfig(camera_enabled=False), seed=1) as sim:
+    """Milliseconds per TinyRenderer frame of the office view at the start, in this process."""
+    config = RobotConfig(camera_enabled=False)
+    with Simulation(office_world(), config, seed=1) as sim:
         eye, forward, up = sim._camera_pose()
         k = sim._intrinsics()
         view, projection = camera_matrices(sim.client, eye, forward, up, k, far=30.0)
         poses, wheels = snapshot(sim.client, sim._bodies)
         request = RenderRequest(k, eye, forward, up, view, projection, 30.0, poses, wheels)
-        floor = painter_for(sim._bodies.scene)
-        render_rgb(sim.client, request, floor)
+        mirror = SceneMirror(office_world(), config.drive)
+        mirror.render(request)
         start = time.perf_counter()
         for _ in range(frames):
-            render_rgb(sim.client, request, floor)
-        return (time.perf_counter() - start) / frames * 1000.0
+            mirror.render(request)
+        elapsed = time.perf_counter() - start
+        mirror.close()
+        return elapsed / frames * 1000.0
 
 
 def main() -> None:
@@ -59,6 +79,7 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=20.0, help="sim seconds per run")
     parser.add_argument("--latency", type=float, default=None,
                         help="camera latency in seconds (default: RobotConfig's)")
+    parser.add_argument("--workers", type=int, default=2, help="renderer processes")
     args = parser.parse_args()
     base = RobotConfig(physics_hz=240.0, laser_hz=10.0, camera_hz=10.0, camera_width=320,
                        camera_height=240)
@@ -72,13 +93,19 @@ def main() -> None:
     runs = {
         "camera off": dataclasses.replace(base, camera_enabled=False),
         "camera, rendered in-process": dataclasses.replace(base, async_render=False),
-        "camera, renderer process": dataclasses.replace(base, async_render=True),
+        f"camera, {args.workers} renderer process(es)": dataclasses.replace(
+            base, async_render=True, render_workers=args.workers),
     }
+    print(f"  {'':30s} {'real time':>10s} {'CPU ms per sim s':>24s}")
+    print(f"  {'':30s} {'factor':>10s} {'main':>10s} {'renderers':>12s}")
     for label, config in runs.items():
-        factor, in_view = run(config, args.seconds)
-        seen = ", ".join(name for name, visible in in_view.items() if visible) or "nobody"
-        print(f"  {label:30s} {factor:6.1f}x real time   (in view at the end: {seen})")
-    _ = np  # numpy is imported for the renderer's arrays
+        result = run(config, args.seconds)
+        seen = ", ".join(n for n, visible in result.in_view.items() if visible) or "nobody"
+        print(f"  {label:30s} {result.factor:9.1f}x {result.main_cpu_ms:10.0f} "
+              f"{result.worker_cpu_ms:12.0f}   (in view at the end: {seen})")
+    load = os.getloadavg()
+    print(f"load average before the last run's end: {load[0]:.2f} (this machine has "
+          f"{os.cpu_count()} cores; other jobs slow the renderer processes most)")
 
 
 if __name__ == "__main__":

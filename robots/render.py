@@ -1,10 +1,15 @@
-"""Rendering camera frames with pybullet's TinyRenderer, in-process or in a second process.
+"""Rendering camera frames with pybullet's TinyRenderer, in-process or in child processes.
 
-`InlineRenderer` renders in the simulation's own client.  `ProcessRenderer` keeps a mirror of
-the world in a child process (its own DIRECT client, built from the same spec in the same
-order), sends it the poses of everything that moves and the camera matrices, and collects the
-frame later, so rendering overlaps physics on a second core.  Both return identical pixels for
-identical poses: the frame is a function of the world at the exposure time only.
+Frames are rendered from a `SceneMirror`: a render-only copy of the world in its own DIRECT
+client, built from the same spec by the same code, to which the simulation sends the pose of
+everything that moves and the camera.  `InlineRenderer` keeps one mirror in-process;
+`ProcessRenderer` keeps one per child process and deals each frame out in horizontal bands,
+so rendering overlaps physics.  Both return identical pixels for identical requests.
+
+What the mirror does for speed, measured (TinyRenderer shades ~120 ns per covered pixel, so
+cost follows covered pixels and overdraw, not triangles): no shadows, no segmentation mask;
+the floor is painted analytically (`FloorPainter`); static bodies are re-created in near-to-far
+order whenever the camera has moved, so hidden walls fail the depth test before shading.
 
 RGBA comes back from pybullet; it is converted to RGB once, here.
 """
@@ -178,7 +183,7 @@ def apply_poses(client: BulletClient, bodies: Bodies, request: RenderRequest) ->
 class Renderer(Protocol):
     def submit(self, request: RenderRequest) -> None: ...
     def collect(self) -> np.ndarray: ...
-    def rebuild(self, spec: WorldSpec, limits: DriveLimits, scene: Scene) -> None: ...
+    def rebuild(self, spec: WorldSpec, limits: DriveLimits) -> None: ...
     def close(self) -> None: ...
 
 
@@ -186,26 +191,91 @@ def painter_for(scene: Scene) -> FloorPainter:
     return FloorPainter(scene.floor_rect, scene.floor_rgb)
 
 
-class InlineRenderer:
-    """Renders in the simulation's client at submit time."""
+RESORT_DISTANCE = 0.5  # m the camera moves before static bodies are re-ordered
 
-    def __init__(self, client: BulletClient, scene: Scene) -> None:
-        self.client = client
-        self.floor = painter_for(scene)
+
+class SceneMirror:
+    """A render-only copy of the world in its own DIRECT client."""
+
+    def __init__(self, spec: WorldSpec, limits: DriveLimits) -> None:
+        self.client = BulletClient(connection_mode=pybullet.DIRECT)
+        self.build(spec, limits)
+
+    def build(self, spec: WorldSpec, limits: DriveLimits) -> None:
+        client = self.client
+        client.resetSimulation()
+        self.bodies = build_bodies(client, spec, limits)
+        self.floor = painter_for(self.bodies.scene)
+        visuals = self.bodies.scene.static_visuals
+        self._static = list(visuals.values())
+        self._static_ids = list(visuals)
+        self._shapes: list[int] | None = None
+        self._order = list(range(len(self._static)))
+        self._sorted_at: np.ndarray | None = None
+        low = np.array([v.xy_min for v in self._static]).reshape(-1, 2)
+        high = np.array([v.xy_max for v in self._static]).reshape(-1, 2)
+        self._low, self._high = low, high
+
+    def _resort(self, eye: np.ndarray) -> None:
+        """Re-create the static bodies nearest-first (by floor-plane distance from the eye)
+        once the eye has moved `RESORT_DISTANCE` since the last sort."""
+        if not self._static:
+            return
+        xy = eye[:2]
+        if self._sorted_at is not None and np.hypot(*(xy - self._sorted_at)) < RESORT_DISTANCE:
+            return
+        self._sorted_at = xy.copy()
+        gap = np.maximum(np.maximum(self._low - xy, xy - self._high), 0.0)
+        distance = np.hypot(gap[:, 0], gap[:, 1])
+        order = sorted(range(len(self._static)), key=lambda i: (float(distance[i]), i))
+        if order == self._order and self._shapes is not None:
+            return
+        client = self.client
+        if self._shapes is None:
+            self._shapes = [client.createVisualShape(**v.shape) for v in self._static]
+        for body in self._static_ids:
+            client.removeBody(body)
+        self._static_ids = [
+            client.createMultiBody(0.0, -1, self._shapes[i], basePosition=self._static[i].position,
+                                   baseOrientation=self._static[i].orientation)
+            for i in order]
+        self._order = order
+
+    def render(self, request: RenderRequest,
+               bands: list[tuple[int, int]] | None = None) -> list[np.ndarray]:
+        """The frame (or the given row bands of it) for `request`."""
+        apply_poses(self.client, self.bodies, request)
+        self._resort(request.eye)
+        if bands is None:
+            return [render_rgb(self.client, request, self.floor)]
+        return [render_rgb(self.client, band_request(self.client, request, rows), self.floor)
+                for rows in bands]
+
+    def close(self) -> None:
+        with contextlib.suppress(pybullet.error):
+            self.client.disconnect()
+
+
+class InlineRenderer:
+    """Renders in-process, from its own mirror, at submit time."""
+
+    def __init__(self, spec: WorldSpec, limits: DriveLimits) -> None:
+        self.mirror = SceneMirror(spec, limits)
         self._frames: list[np.ndarray] = []
 
     def submit(self, request: RenderRequest) -> None:
-        self._frames.append(render_rgb(self.client, request, self.floor))
+        self._frames.append(self.mirror.render(request)[0])
 
     def collect(self) -> np.ndarray:
         return self._frames.pop(0)
 
-    def rebuild(self, spec: WorldSpec, limits: DriveLimits, scene: Scene) -> None:
-        self.floor = painter_for(scene)
+    def rebuild(self, spec: WorldSpec, limits: DriveLimits) -> None:
+        self.mirror.build(spec, limits)
         self._frames.clear()
 
     def close(self) -> None:
         self._frames.clear()
+        self.mirror.close()
 
 
 def band_rows(height: int, bands: int) -> list[tuple[int, int]]:
@@ -231,25 +301,23 @@ def band_request(client: BulletClient, request: RenderRequest, rows: tuple[int, 
 
 
 def _worker(conn: Connection) -> None:
-    client = BulletClient(connection_mode=pybullet.DIRECT)
-    bodies: Bodies | None = None
-    floor: FloorPainter | None = None
+    mirror: SceneMirror | None = None
     while True:
         message = conn.recv()
         kind = message[0]
         if kind == "build":
-            client.resetSimulation()
-            bodies = build_bodies(client, message[1], message[2])
-            floor = painter_for(bodies.scene)
+            if mirror is None:
+                mirror = SceneMirror(message[1], message[2])
+            else:
+                mirror.build(message[1], message[2])
             conn.send("built")
         elif kind == "render":
-            assert bodies is not None
-            request: RenderRequest = message[1]
-            apply_poses(client, bodies, request)
-            for rows in message[2]:
-                band = band_request(client, request, rows)
-                conn.send_bytes(render_rgb(client, band, floor).tobytes())
+            assert mirror is not None
+            for band in mirror.render(message[1], message[2]):
+                conn.send_bytes(band.tobytes())
         else:
+            if mirror is not None:
+                mirror.close()
             conn.close()
             return
 
@@ -275,7 +343,7 @@ class ProcessRenderer:
         self._pending: list[tuple[int, int, list[list[tuple[int, int]]]]] = []
         self.rebuild(spec, limits)
 
-    def rebuild(self, spec: WorldSpec, limits: DriveLimits, scene: Scene | None = None) -> None:
+    def rebuild(self, spec: WorldSpec, limits: DriveLimits) -> None:
         while self._pending:
             self.collect()
         for conn in self._conns:
@@ -288,9 +356,10 @@ class ProcessRenderer:
         workers = len(self._conns)
         bands = band_rows(request.height, 2 * workers if workers > 1 else 1)
         shares = [bands[i::workers] for i in range(workers)]
+        # Every worker sees every frame (a mirror's draw order depends on the camera's path),
+        # even one with no band to render this time.
         for conn, share in zip(self._conns, shares, strict=True):
-            if share:
-                conn.send(("render", request, share))
+            conn.send(("render", request, share))
         self._pending.append((request.height, request.width, shares))
 
     def collect(self) -> np.ndarray:

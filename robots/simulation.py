@@ -235,9 +235,9 @@ class Simulation:
             if self._renderer is None:
                 self._renderer = (ProcessRenderer(self.world, cfg.drive, cfg.render_workers)
                                   if cfg.async_render
-                                  else InlineRenderer(c, self._bodies.scene))
+                                  else InlineRenderer(self.world, cfg.drive))
             else:
-                self._renderer.rebuild(self.world, cfg.drive, self._bodies.scene)
+                self._renderer.rebuild(self.world, cfg.drive)
         self._place_held_objects()
         self._gripper_state = self._gripper.state(
             0.0, self._gripper.candidate(self._free_objects()) is not None)
