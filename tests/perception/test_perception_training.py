@@ -7,7 +7,14 @@ import numpy as np
 import pytest
 
 from bnet.perception.errors import PerceptionError
-from bnet.perception.synthetic import USERS, training_stream
+from bnet.perception.synthetic import (
+    USERS,
+    ScenePerson,
+    add_noise,
+    make_background,
+    render,
+    training_stream,
+)
 from bnet.perception.training import PostureTrainer, train_posture
 
 FPS = 10.0
@@ -75,3 +82,25 @@ def test_an_opencv_background_subtractor_can_be_swapped_in():
                           warmup_frames=5, require_convergence=False)
     assert model.metadata["frames_used"] > 50
     assert model.n_regions >= 4
+
+
+def test_a_person_who_lingers_is_not_absorbed_into_the_background():
+    rng = np.random.default_rng(5)
+    room = make_background(320, 240, seed=4)
+    style = USERS["user2"]
+    trainer = PostureTrainer("user2", "standing", fps=FPS, warmup_frames=5)
+    heights = []
+    for i in range(160):
+        if i < 5:
+            frame = add_noise(room, sigma=4.0, rng=rng)
+        else:
+            t = max(0, i - 65) / FPS  # stands still for 6 s, then walks
+            x = 160 + 80 * np.sin(0.6 * t)
+            frame, _ = render(room, [ScenePerson(style, "standing", x, 225, 110, phase=i)],
+                              rng=rng)
+        blob = trainer.feed(frame)
+        if blob is not None:
+            heights.append(blob.height)
+    assert min(heights) >= 100  # the whole figure, every frame, even after 6 s standing still
+    model = trainer.finish()
+    assert np.abs(model.band_means[12, 0] - style.shirt).max() < 15
