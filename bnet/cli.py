@@ -20,6 +20,9 @@ from bnet.errors import BnetError
 COMMANDS: dict[str, str] = {
     "compile": "compile",
     "lint": "lint",
+    "run": "run",
+    "report": "report",
+    "train": "train",
 }
 
 EXIT_INTERNAL_ERROR = 3

@@ -35,7 +35,9 @@ def world_spec(world: ir.World) -> specs.WorldSpec:
     return specs.WorldSpec(
         name=world.name,
         bounds=(world.bounds.min.x, world.bounds.min.y, world.bounds.max.x, world.bounds.max.y),
-        robot_start=specs.Pose2D(world.robot.position.x, world.robot.position.y, world.robot.heading),
+        robot_start=specs.Pose2D(
+            world.robot.position.x, world.robot.position.y, world.robot.heading
+        ),
         walls=tuple(
             specs.Wall(_xy(wall.start), _xy(wall.end), wall.thickness, wall.height)
             for wall in world.walls

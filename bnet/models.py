@@ -96,7 +96,10 @@ def _studio(user: ir.User, posture: Posture) -> specs.WorldSpec:
         ),
         people=(
             specs.PersonSpec(
-                name=user.name, clothing=_clothing(user.clothing), start=(4.0, 3.0), yaw=math.pi,
+                name=user.name,
+                clothing=_clothing(user.clothing),
+                start=(4.0, 3.0),
+                yaw=math.pi,
                 present=False,
             ),
         ),
@@ -122,9 +125,7 @@ def train_model(
     if posture is None:
         raise BnetError(f"the simulator cannot show posture '{posture_name}' to train on")
     scenario = sim_scenario.Scenario(
-        cues=(
-            sim_scenario.Cue(user.name, sim_scenario.At(BACKGROUND_SECONDS), _moves(posture)),
-        ),
+        cues=(sim_scenario.Cue(user.name, sim_scenario.At(BACKGROUND_SECONDS), _moves(posture)),),
         name=f"train {user.name} {posture_name}",
     )
     config = specs.RobotConfig(
@@ -135,7 +136,10 @@ def train_model(
         noise=specs.NoiseConfig(camera_pixel=2.0),
     )
     trainer = PostureTrainer(
-        user.name, posture_name, fps=CAMERA_FPS, warmup_frames=round(BACKGROUND_SECONDS * CAMERA_FPS)
+        user.name,
+        posture_name,
+        fps=CAMERA_FPS,
+        warmup_frames=round(BACKGROUND_SECONDS * CAMERA_FPS),
     )
     with Simulation(_studio(user, posture), config, scenario=scenario, seed=7) as sim:
         sim.robot.point_camera(0.0, math.radians(camera.tilt_deg))
@@ -182,5 +186,7 @@ def missing_models(program: ir.Program, cache_dir: Path, camera: CameraSetup) ->
         f"{user.name}/{posture}"
         for user in program.users
         for posture in trained_postures(program)
-        if not (cache_dir / model_key(user, posture, camera) / f"{user.name}-{posture}.npz").exists()
+        if not (
+            cache_dir / model_key(user, posture, camera) / f"{user.name}-{posture}.npz"
+        ).exists()
     ]

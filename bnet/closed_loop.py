@@ -1,0 +1,245 @@
+"""The robot in the loop: simulator sensors -> runtime, camera frames -> detector -> runtime,
+runtime commands -> simulator, runtime events -> scenario.
+
+What the runtime is told comes only from the robot's own sensors and its map: laser and
+sonar ranges, the gripper's break-beams, the localisation estimate, the map's target
+positions seen through that estimate, and the posture detector's reading of camera frames.
+The simulator's ground truth (who is where doing what) is written beside the trace for
+evaluation and never read here.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from bnet.compiler import ir
+from bnet.mapping import scenario_spec, world_spec
+from bnet.models import CameraSetup
+from bnet.perception.geometry import GroundCamera
+from bnet.perception.model import PostureModel
+from bnet.perception.recognizer import PostureRecognizer
+from bnet.robots import specs
+from bnet.robots.readings import CameraFrame
+from bnet.robots.simulation import Simulation
+from bnet.runtime.runtime import Runtime
+from bnet.runtime.snapshot import Pose, PostureEvent, SensorSnapshot, TargetObservation
+from bnet.runtime.status import GripperCommand
+from bnet.runtime.trace import EventKind, Trace, TraceEvent
+
+CONTROL_HZ = 10.0
+# A target counts as seen when it is inside the camera's field of view and the laser beam
+# toward it is not cut short by something nearer (people, furniture, walls).
+VISIBILITY_MARGIN = 0.4
+
+
+@dataclass
+class LoopStatus:
+    time: float
+    current: str | None
+    step: str | None
+    queue: tuple[str, ...]
+    people: list[tuple[str, str]]  # (user, posture) recognised in the last frame
+
+
+@dataclass
+class FrameLog:
+    """Per camera frame: what the detector reported (for the run's recognition rates)."""
+
+    time: float
+    detections: list[dict[str, object]] = field(default_factory=list)
+
+
+class ClosedLoop:
+    def __init__(
+        self,
+        program: ir.Program,
+        scenario: ir.Scenario,
+        world: ir.World,
+        models: list[PostureModel],
+        *,
+        seed: int,
+        camera: CameraSetup,
+        trace: Trace,
+        truth_path: Path | None = None,
+        gui: bool = False,
+    ) -> None:
+        self.program = program
+        self.scenario = scenario
+        self.world = world_spec(world)
+        self.camera_setup = camera
+        config = specs.RobotConfig(
+            camera_width=camera.width,
+            camera_height=camera.height,
+            camera_hfov_deg=camera.hfov_deg,
+        )
+        self.sim = Simulation(
+            self.world,
+            config,
+            scenario=scenario_spec(scenario),
+            seed=seed,
+            gui=gui,
+            truth_path=truth_path,
+        )
+        self.runtime = Runtime(program, trace=trace)
+        self.runtime.trace.subscribe(self._forward_event)
+        self.recognizer = PostureRecognizer.from_models(models) if models else None
+        self.frames: list[FrameLog] = []
+        self._last_frame_stamp: float | None = None
+        self._people: list[tuple[str, str]] = []
+        self._targets = {target.name: target.position for target in self.world.targets}
+        self.sim.robot.point_camera(0.0, math.radians(camera.tilt_deg))
+
+    def close(self) -> None:
+        self.sim.close()
+
+    # ------------------------------------------------------------------ events
+
+    def _forward_event(self, event: TraceEvent) -> None:
+        """Tell the scenario what the robot did, so that cues can wait for it."""
+        if event.event is EventKind.TASK_STARTED and event.task:
+            self.sim.notify(("task_started", event.task))
+        elif event.event is EventKind.TASK_COMPLETED and event.task:
+            self.sim.notify(("task_completed", event.task))
+        elif (
+            event.event is EventKind.STEP_ACHIEVED
+            and event.task
+            and event.path is not None
+            and len(event.path) == 1
+            and event.step is not None
+        ):
+            self.sim.notify(("step_achieved", event.task, event.step))
+
+    # ------------------------------------------------------------------ sensing
+
+    def _pose(self) -> Pose:
+        estimate = self.sim.robot.pose_estimate()
+        assert estimate is not None  # sampled at time 0
+        return Pose(estimate.x, estimate.y, estimate.yaw)
+
+    def _targets_seen(self, pose: Pose, laser_angles: np.ndarray, laser_ranges: np.ndarray):
+        ptz = self.sim.robot.ptz()
+        observations = {}
+        for name, (x, y) in self._targets.items():
+            dx, dy = x - pose.x, y - pose.y
+            distance = math.hypot(dx, dy)
+            bearing = math.atan2(dy, dx) - pose.yaw
+            bearing = math.atan2(math.sin(bearing), math.cos(bearing))
+            in_view = abs(bearing - ptz.pan) <= ptz.hfov / 2
+            if in_view:
+                beam = int(np.argmin(np.abs(laser_angles - bearing)))
+                in_view = laser_ranges[beam] >= distance - VISIBILITY_MARGIN
+            observations[name] = TargetObservation(in_view, distance, bearing)
+        return observations
+
+    def _snapshot(self) -> SensorSnapshot:
+        robot = self.sim.robot
+        laser = robot.laser()
+        sonar = robot.sonar()
+        gripper = robot.gripper()
+        pose = self._pose()
+        return SensorSnapshot(
+            laser_ranges=laser.ranges,
+            laser_angles=laser.angles,
+            sonar_ranges=sonar.rear,
+            sonar_angles=sonar.rear_angles,
+            holding=gripper.holding,
+            object_in_reach=gripper.in_reach,
+            pose=pose,
+            targets=self._targets_seen(pose, laser.angles, laser.ranges),
+        )
+
+    def _postures(self, now: float) -> list[PostureEvent]:
+        frame = self.sim.robot.camera()
+        if self.recognizer is None or frame is None or frame.stamp == self._last_frame_stamp:
+            return []
+        self._last_frame_stamp = frame.stamp
+        self.recognizer.camera = self._ground_camera(frame)
+        detections = self.recognizer.process(frame.rgb)
+        events = []
+        log = FrameLog(frame.stamp)
+        for detection in detections:
+            log.detections.append(
+                {
+                    "user": detection.user,
+                    "posture": detection.posture,
+                    "score": round(float(detection.score), 4),
+                    "bearing": None
+                    if detection.bearing is None
+                    else round(detection.bearing + frame.pan, 4),
+                    "distance": None
+                    if detection.distance is None
+                    else round(detection.distance, 3),
+                    "track": detection.track_id,
+                }
+            )
+            if detection.bearing is None:
+                continue
+            events.append(
+                PostureEvent(
+                    user=detection.user,
+                    posture=detection.posture,
+                    time=now,
+                    bearing=detection.bearing + frame.pan,
+                    distance=detection.distance if detection.distance is not None else math.inf,
+                )
+            )
+        self.frames.append(log)
+        self._people = [(d.user, d.posture) for d in detections]
+        return events
+
+    def _ground_camera(self, frame: CameraFrame) -> GroundCamera:
+        intrinsics = frame.intrinsics
+        return GroundCamera(
+            width=intrinsics.width,
+            height_px=intrinsics.height,
+            focal=intrinsics.fx,
+            height=frame.height,
+            tilt=-frame.tilt,  # the simulator's tilt is positive up; the ground model's down
+            cx=intrinsics.cx,
+            cy=intrinsics.cy,
+        )
+
+    # ------------------------------------------------------------------ acting
+
+    def tick(self) -> None:
+        self.sim.advance(1.0 / CONTROL_HZ)
+        now = self.sim.time
+        command = self.runtime.tick(now, self._snapshot(), self._postures(now))
+        robot = self.sim.robot
+        robot.set_velocity(command.forward, command.turn)
+        if command.gripper is GripperCommand.CLOSE:
+            robot.pick_up()
+        elif command.gripper is GripperCommand.OPEN:
+            robot.drop()
+
+    def status(self) -> LoopStatus:
+        runtime = self.runtime
+        current = runtime.current_task
+        return LoopStatus(
+            time=self.sim.time,
+            current=current,
+            step=None,
+            queue=runtime.scheduler.waiting(),
+            people=list(self._people),
+        )
+
+    def finished(self) -> bool:
+        """Every cue has played and the robot is back to its idle task with nothing queued."""
+        runtime = self.runtime
+        return (
+            self.sim.scenario_finished
+            and runtime.current_task == runtime.idle_task
+            and not runtime.scheduler.waiting()
+        )
+
+    def run(self, until: float, on_tick: Callable[[ClosedLoop], None] | None = None) -> None:
+        """Run until sim time `until`, or until the scenario is over and the robot idle."""
+        while self.sim.time < until and not self.finished():
+            self.tick()
+            if on_tick is not None:
+                on_tick(self)
