@@ -43,6 +43,8 @@ MISSING_UNIT = Code("E302", "number without a unit")
 UNKNOWN_TYPE = Code("E303", "unknown type")
 BAD_ARGUMENTS = Code("E304", "wrong arguments")
 NOT_CONSTANT = Code("E305", "value must be a constant")
+NOT_FINITE = Code("E306", "number too large or not a number")
+TOO_DEEP = Code("E307", "expression nested too deeply")
 
 PATTERN_WIDTH = Code("E401", "pattern width differs from the behavior count")
 PATTERN_CHARACTER = Code("E402", "invalid pattern character")

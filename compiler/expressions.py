@@ -7,6 +7,7 @@ instance, with each parameter bound to a concrete IR value, and inlines predicat
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass, field
 
 from bnet.compiler import codes, ir
@@ -112,6 +113,15 @@ class Expressions:
 
     def type_of(self, expr: s.Expr, env: Env) -> str | None:
         """The type of `expr`, or None after reporting why it has none."""
+        if isinstance(expr, (s.Number, s.Quantity)) and not math.isfinite(expr.value):
+            self._error(
+                env,
+                codes.NOT_FINITE,
+                "this number is too large for bnet to compute with",
+                expr.span,
+                notes=[f"numbers must stay below {sys.float_info.max:.3g}"],
+            )
+            return None
         if isinstance(expr, s.Number):
             return "number"
         if isinstance(expr, s.Quantity):
@@ -423,9 +433,25 @@ class Expressions:
         return None
 
     def require_constant(self, expr: s.Value, env: Env, what: str) -> bool:
-        """Report `expr` if it reads a sensor: `what` must be fixed when the program compiles."""
+        """Report `expr` if it reads a sensor: `what` must be fixed when the program compiles.
+
+        An expression of constants alone is also folded here, so that an overflow or a
+        division by zero is reported rather than written into the IR."""
         reading = self.sensor_reading(expr, env)
         if reading is None:
+            if isinstance(expr, s.Point | s.Props | s.ListValue) or _names_a_parameter(expr, env):
+                return True
+            value = self.constant(expr, Bindings(env.scope))
+            if isinstance(value, float) and not math.isfinite(value):
+                self._error(
+                    env,
+                    codes.NOT_FINITE,
+                    f"{what} is {'infinite' if math.isinf(value) else 'not a number'} "
+                    "when it is computed",
+                    _span_of(expr),
+                    hint="check for a division by zero or a huge number",
+                )
+                return False
             return True
         name = (reading.callee if isinstance(reading, s.Call) else reading).text
         self._error(
@@ -501,6 +527,19 @@ class Expressions:
                 assert param.default is not None
                 values[param.name.text] = self.lower(param.default, Bindings(bindings.scope))
         return values
+
+
+def _names_a_parameter(expr: s.Value, env: Env) -> bool:
+    """Whether `expr` refers to a parameter (bound, and so foldable, only per instance)."""
+    if isinstance(expr, s.Ref):
+        return len(expr.parts) == 1 and expr.parts[0].text in env.params
+    if isinstance(expr, s.Call):
+        return any(_names_a_parameter(arg.value, env) for arg in expr.args)
+    if isinstance(expr, s.Unary):
+        return _names_a_parameter(expr.operand, env)
+    if isinstance(expr, s.Binary):
+        return _names_a_parameter(expr.left, env) or _names_a_parameter(expr.right, env)
+    return False
 
 
 class NotConstant(Exception):

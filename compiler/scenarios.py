@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from bnet.compiler import codes, ir
@@ -162,6 +163,9 @@ class _ScenarioChecker:
                     f"say which step: on {trigger.task.text} step 1",
                     trigger.event.span,
                 )
+                return None
+            if not math.isfinite(trigger.step.value):
+                self.error(codes.NOT_FINITE, "this step number is too large", trigger.step.span)
                 return None
             step = int(trigger.step.value)
             steps = self.facts.task_steps.get(task.name) if task else None
