@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 from robots_helpers import person, quiet_config, room
 
-from bnet.robots import Posture, Target
+from bnet.robots import Posture, Target, office_world
 from bnet.robots.colors import PALETTE
 
 
@@ -163,10 +164,39 @@ def test_renderer_process_gives_the_same_pixels(make_sim):
     world = room(people=(person(shirt="blue", at=(4.0, 2.4)),))
     inline = make_sim(world, camera_config())
     other = make_sim(world, camera_config(async_render=True))
-    for sim in (inline, other):
-        sim.robot.set_velocity(0.3, 0.2)
-        sim.advance(1.0)
-    a, b = inline.robot.camera(), other.robot.camera()
-    assert a.stamp == b.stamp == pytest.approx(1.0 - inline.config.camera_latency)
-    assert np.array_equal(a.rgb, b.rgb)
-    assert int(np.count_nonzero(a.rgb != a.rgb[0, 0])) > 1000  # not a blank frame
+    for _ in range(2):
+        for sim in (inline, other):
+            sim.robot.set_velocity(0.5, 0.2)
+            sim.advance(2.0)  # far enough for the mirrors to re-order their walls
+        a, b = inline.robot.camera(), other.robot.camera()
+        assert a.stamp == b.stamp == pytest.approx(2.0 - inline.config.camera_latency)
+        assert np.array_equal(a.rgb, b.rgb)
+        assert int(np.count_nonzero(a.rgb != a.rgb[0, 0])) > 1000  # not a blank frame
+        for sim in (inline, other):
+            sim.reset(seed=3)  # the renderer processes rebuild their mirrors
+
+
+def test_draw_order_does_not_change_the_pixels(make_sim):
+    from bnet.robots.render import RenderRequest, SceneMirror, snapshot
+    from bnet.robots.sensors import camera_matrices
+
+    world = office_world()
+    sim = make_sim(world)
+    sim.advance(0.1)
+    eye, forward, up = sim._camera_pose()
+    k = sim._intrinsics()
+    view, projection = camera_matrices(sim.client, eye, forward, up, k, far=30.0)
+    poses, wheels = snapshot(sim.client, sim._bodies)
+    request = RenderRequest(k, eye, forward, up, view, projection, 30.0, poses, wheels)
+    near_first = SceneMirror(world, sim.config.drive)
+    elsewhere = SceneMirror(world, sim.config.drive)
+    try:
+        far_eye = np.array([17.0, 9.0, eye[2]])
+        elsewhere.render(dataclasses.replace(request, eye=far_eye))  # sorted for another spot
+        elsewhere._sorted_at = eye[:2].copy()  # ...and kept for this one
+        a, b = near_first.render(request)[0], elsewhere.render(request)[0]
+        assert near_first._order != elsewhere._order
+        assert np.array_equal(a, b)
+    finally:
+        near_first.close()
+        elsewhere.close()
