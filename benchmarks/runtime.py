@@ -14,8 +14,9 @@
 3. py_trees (if installed) ticking a tree of the same shape and node count, with every node
    visited each tick, in the same process; and the ratio.
 
-Timings are wall-clock medians over repeated runs: noisy on a shared machine, so read the
-order of magnitude.  Nothing here is asserted.
+Generated-network timings are the best of several batches (as timeit does); the office
+tick is the median and p99 over the recorded run.  On a shared machine read the order of
+magnitude.  Nothing here is asserted.
 """
 
 from __future__ import annotations
@@ -46,15 +47,16 @@ from bnet.runtime import (  # noqa: E402
 )
 
 
-def median_time(function, repeats: int, inner: int) -> float:
-    """Median seconds per call of `function()` over `repeats` batches of `inner` calls."""
+def best_time(function, repeats: int, inner: int) -> float:
+    """Seconds per call of `function()`: the best of `repeats` batches of `inner` calls.
+    As with timeit, the minimum is the estimate least disturbed by other processes."""
     samples = []
     for _ in range(repeats):
         start = time.perf_counter()
         for _ in range(inner):
             function()
         samples.append((time.perf_counter() - start) / inner)
-    return statistics.median(samples)
+    return min(samples)
 
 
 # ---------------------------------------------------------------------------- office
@@ -189,7 +191,7 @@ def py_trees_tick_cost(branches: int, branch_length: int, repeats: int) -> float
         root.add_child(sequence)
     tree = py_trees.trees.BehaviourTree(root)
     tree.setup()
-    return median_time(tree.tick, repeats, 2)
+    return best_time(tree.tick, repeats, 2)
 
 
 def measure(size: int, branch_length: int, quick: bool) -> str:
@@ -219,11 +221,11 @@ def measure(size: int, branch_length: int, quick: bool) -> str:
         changing()
     inner = max(2, 20_000 // size)
     repeats = 3 if quick else 7
-    cost = median_time(changing, repeats, inner)
+    cost = best_time(changing, repeats, inner)
     branches = nodes // (branch_length + 1)
     assert int(progress.active.sum()) >= branches, "not every branch is being monitored"
-    network_cost = median_time(monitor, repeats, inner)
-    steady_cost = median_time(steady, repeats, inner)
+    network_cost = best_time(monitor, repeats, inner)
+    steady_cost = best_time(steady, repeats, inner)
     baseline = py_trees_tick_cost(branches, branch_length, 3 if size >= 10_000 or quick else 5)
     if baseline is None:
         tail = f"{'(py_trees not installed)':>33}"

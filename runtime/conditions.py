@@ -228,6 +228,14 @@ class ConditionTable:
             atom_indices.extend(index for index, _ in literals)
             negations.extend(negated for _, negated in literals)
         self._groups = []
+        # The common case — every row a single literal, in row order, nothing interpreted —
+        # is one gather and one xor.
+        self._direct: tuple[np.ndarray, np.ndarray] | None = None
+        rows, starts, negations, atom_indices = groups["and"]
+        if not self._fallback and not groups["or"][0] and len(atom_indices) == len(rows) and (
+            rows == list(range(len(self._lowered)))
+        ):
+            self._direct = (np.array(atom_indices, dtype=np.intp), np.array(negations, dtype=bool))
         for mode, (rows, starts, negations, atom_indices) in groups.items():
             if not rows:
                 continue
@@ -244,22 +252,28 @@ class ConditionTable:
             )
 
     def evaluate(self, vector: np.ndarray) -> np.ndarray:
+        atoms = self._atom_values(vector) if self._atoms else None
+        if self._direct is not None and atoms is not None:
+            atom_index, negations = self._direct
+            return atoms[atom_index] ^ negations
         out = np.empty(len(self._lowered), dtype=bool)
-        if self._atoms:
-            values = vector[self._atom_column]
-            if self._single_op:
-                compare, _ = self._op_groups[0]
-                atoms = compare(values, self._atom_threshold)
-            else:
-                atoms = np.empty(values.shape, dtype=bool)
-                for compare, index in self._op_groups:
-                    atoms[index] = compare(values[index], self._atom_threshold[index])
+        if atoms is not None:
             for reduce, rows, starts, atom_index, negations, singles in self._groups:
                 literals = atoms[atom_index] ^ negations
                 out[rows] = literals if singles else reduce.reduceat(literals, starts)
         for row, expr in self._fallback:
             out[row] = bool(interpret(expr, vector, self._columns))
         return out
+
+    def _atom_values(self, vector: np.ndarray) -> np.ndarray:
+        values = vector[self._atom_column]
+        if self._single_op:
+            compare, _ = self._op_groups[0]
+            return compare(values, self._atom_threshold)
+        atoms = np.empty(values.shape, dtype=bool)
+        for compare, index in self._op_groups:
+            atoms[index] = compare(values[index], self._atom_threshold[index])
+        return atoms
 
 
 def collect_keys(exprs: Sequence[ir.Expr]) -> list[SensorKey]:

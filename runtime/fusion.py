@@ -45,6 +45,7 @@ class FusionPrimitive:
         self.preconditions = np.array(preconditions, dtype=np.intp)
         self.weights = np.array(fusion.weights, dtype=float).reshape(2**n, n)
         self._bit_values = (1 << np.arange(n - 1, -1, -1)).astype(np.intp)
+        self._rows: list[list[float]] = self.weights.tolist()
 
     def initialise(self) -> None:
         """This fusion starts driving the robot: its schemas' `initialise` hooks run."""
@@ -61,9 +62,12 @@ class FusionPrimitive:
         return int(self._bit_values @ conditions[self.preconditions])
 
     def step(self, conditions: np.ndarray, view: SensorView) -> FusionOutput:
-        applicable = conditions[self.preconditions]
-        index = int(self._bit_values @ applicable)
-        row = self.weights[index]
+        # A handful of behaviors: plain Python on lists beats numpy calls here.
+        applicable = conditions[self.preconditions].tolist()
+        index = 0
+        for bit in applicable:
+            index = (index << 1) | bit
+        row = self._rows[index]
         x = y = 0.0
         gripper = GripperCommand.HOLD
         for weight, is_applicable, schema in zip(row, applicable, self.schemas, strict=True):
@@ -75,8 +79,8 @@ class FusionPrimitive:
                     gripper = schema.action
                 continue
             vx, vy = schema.vector(view)
-            x += float(weight) * vx
-            y += float(weight) * vy
+            x += weight * vx
+            y += weight * vy
         length = math.hypot(x, y)
         heading = (float(x / length), float(y / length)) if length > 1e-9 else (0.0, 0.0)
         return FusionOutput(index, (float(x), float(y)), heading, gripper)

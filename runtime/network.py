@@ -55,15 +55,13 @@ class StepInfo:
 class _Level:
     nodes: np.ndarray
     parents: np.ndarray
-    cond_nodes: np.ndarray
-    cond_rows: np.ndarray
     implicit_nodes: np.ndarray
     sink_nodes: np.ndarray
     sink_owner: np.ndarray
     sink_counts: np.ndarray
     link_src: np.ndarray
     link_dst: np.ndarray
-    link_targets: np.ndarray
+    link_dst_position: np.ndarray  # each link's target as a position within `nodes`
     is_ordering: np.ndarray
     is_enabling: np.ndarray
     is_permanent: np.ndarray
@@ -111,11 +109,16 @@ class TaskGraph:
         self.steps = b.steps
         self.leaf_nodes = np.flatnonzero(self.is_leaf)
         goal_row = np.array(b.goal_row, dtype=np.intp)
+        # Explicit goals (every fusion's, and networks that state one) read conditions only,
+        # which are fixed within a tick: they are gathered once per evaluation, not per pass.
+        self.cond_nodes = np.flatnonzero(goal_row >= 0)
+        self.cond_rows = goal_row[self.cond_nodes]
         links = np.array(b.links, dtype=np.intp).reshape(-1, 3)
+        # The root's sinks when its goal is implicit (None: an explicit goal).
+        self.root_sinks = None if goal_row[0] >= 0 else np.array(b.sinks[0], dtype=np.intp)
         self.levels: list[_Level] = []
         for depth in range(int(self.depth.max()) + 1):
             nodes = np.flatnonzero(self.depth == depth)
-            with_goal = nodes[goal_row[nodes] >= 0]
             implicit = [i for i in nodes.tolist() if goal_row[i] < 0]
             sink_nodes = [s for i in implicit for s in b.sinks[i]]
             sink_owner = [k for k, i in enumerate(implicit) for _ in b.sinks[i]]
@@ -125,15 +128,13 @@ class TaskGraph:
                 _Level(
                     nodes=nodes,
                     parents=self.parent[nodes],
-                    cond_nodes=with_goal,
-                    cond_rows=goal_row[with_goal],
                     implicit_nodes=np.array(implicit, dtype=np.intp),
                     sink_nodes=np.array(sink_nodes, dtype=np.intp),
                     sink_owner=np.array(sink_owner, dtype=np.intp),
                     sink_counts=np.array([len(b.sinks[i]) for i in implicit], dtype=float),
                     link_src=level_links[:, 0].copy(),
                     link_dst=level_links[:, 1].copy(),
-                    link_targets=np.unique(level_links[:, 1]),
+                    link_dst_position=np.searchsorted(nodes, level_links[:, 1]),
                     is_ordering=kinds == ORDERING,
                     is_enabling=kinds == ENABLING,
                     is_permanent=kinds == PERMANENT,
@@ -216,8 +217,7 @@ class TaskProgress:
         self.active = np.zeros(n + 1, dtype=bool)  # [n] is the sentinel: task is current
         self.started = np.zeros(n, dtype=bool)
         self.goal = np.zeros(n + 1, dtype=bool)
-        self.ready = np.ones(n + 1, dtype=bool)
-        self._last_conditions: np.ndarray | None = None
+        self._last_conditions: bytes | None = None
         self._current_leaf: int | None = None  # cached: active only changes in evaluate
         self.passes = 0  # evaluation passes run (a measure for tests and benchmarks)
 
@@ -260,15 +260,16 @@ class TaskProgress:
 
     def evaluate(self, conditions: np.ndarray) -> list[StepChange]:
         """One tick of monitoring for the current task.  Returns the status changes."""
-        last = self._last_conditions
-        if last is not None and np.array_equal(last, conditions):
+        key = conditions.tobytes()  # cheaper than np.array_equal for the arrays seen here
+        if key == self._last_conditions:
             return []  # nothing the network reads changed: the last fixpoint still holds
-        self._last_conditions = conditions
+        self._last_conditions = key
         n = self.graph.size
         before = self.latched[:n].copy()
         undone: list[int] = []
         self.active[n] = True
         latches_moved = False
+        self.goal[self.graph.cond_nodes] = conditions[self.graph.cond_rows]
         for _ in range(2 * n + 4):
             self.passes += 1
             if not self._pass(conditions, undone):
@@ -295,13 +296,9 @@ class TaskProgress:
         return changes
 
     def _pass(self, conditions: np.ndarray, undone: list[int]) -> bool:
-        latched, active, goal, ready, started = (
-            self.latched, self.active, self.goal, self.ready, self.started
-        )  # fmt: skip
-        changed = False
-        for level in self.graph.levels:
-            if level.cond_nodes.size:
-                goal[level.cond_nodes] = conditions[level.cond_rows]
+        latched, active, goal, started = self.latched, self.active, self.goal, self.started
+        changed = self._root_step()
+        for level in self.graph.levels[1:]:
             if level.implicit_nodes.size:
                 done = np.bincount(
                     level.sink_owner, weights=latched[level.sink_nodes],
@@ -327,9 +324,8 @@ class TaskProgress:
                     if broken.any():
                         self._undo(np.unique(src[broken]), undone)
                         changed = True
-                ready[level.link_targets] = True
-                ready[dst[~satisfied]] = False
-                open_ = active[level.parents] & ready[nodes] & ~latched[nodes]
+                open_ = active[level.parents] & ~latched[nodes]
+                open_[level.link_dst_position[~satisfied]] = False  # a link does not hold
             else:
                 open_ = active[level.parents] & ~latched[nodes]
             achieved = open_ & goal[nodes]
@@ -339,6 +335,21 @@ class TaskProgress:
                 changed = True
             active[nodes] = open_
         return changed
+
+    def _root_step(self) -> bool:
+        """The task's own node (always alone on level 0, no links): scalars, not arrays."""
+        graph = self.graph
+        if graph.root_sinks is not None:
+            self.goal[0] = bool(self.latched[graph.root_sinks].all())
+        if not self.active[graph.size] or self.latched[0]:
+            self.active[0] = False
+            return False
+        if self.goal[0]:
+            self.latched[0] = True
+            self.active[0] = False
+            return True
+        self.active[0] = True
+        return False
 
     def _undo(self, sources: np.ndarray, undone: list[int]) -> None:
         for node in sources.tolist():
