@@ -132,6 +132,7 @@ class PtzHead:
         self.pan = 0.0
         self.tilt = 0.0
         self.hfov = min(max(hfov, self.HFOV_MIN), math.radians(120.0))
+        self._widest = self.hfov  # a wider lens than the VC-C4's, if configured
         self._target = (0.0, 0.0, self.hfov)
 
     def point(self, pan: float, tilt: float) -> None:
@@ -139,8 +140,8 @@ class PtzHead:
                         max(self.TILT_MIN, min(self.TILT_MAX, tilt)), self._target[2])
 
     def zoom(self, hfov: float) -> None:
-        self._target = (self._target[0], self._target[1],
-                        max(self.HFOV_MIN, min(self.HFOV_MAX, hfov)))
+        widest = max(self.HFOV_MAX, self._widest)
+        self._target = (self._target[0], self._target[1], max(self.HFOV_MIN, min(widest, hfov)))
 
     def update(self, dt: float) -> None:
         def toward(value: float, target: float, speed: float) -> float:

@@ -8,6 +8,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import sys
@@ -148,8 +149,9 @@ class RobotHandle:
 class Simulation:
     """A world built from a `WorldSpec`, a Pioneer 3DX, people and an optional scenario.
 
-    `client` injects a physics client (a fresh DIRECT one by default; `gui=True` opens the
-    pybullet GUI instead).  `reset(seed=...)` rebuilds everything; one seed fixes every noise
+    `client` injects a physics client, which the simulation resets and then owns the contents
+    of (a fresh DIRECT one by default, disconnected by `close`; `gui=True` opens the pybullet
+    GUI instead).  `reset(seed=...)` rebuilds everything; one seed fixes every noise
     source.  With `config.async_render` the camera is rendered in a second process.
     """
 
@@ -158,6 +160,7 @@ class Simulation:
                  client: BulletClient | None = None, gui: bool = False,
                  truth_path: str | Path | None = None, truth_hz: float = 10.0) -> None:
         self.world = world
+        self._owns_client = False
         self.config = config or RobotConfig()
         validate_world(world)
         self.config.validate()
@@ -169,6 +172,7 @@ class Simulation:
                 raise BnetError("cannot open the pybullet GUI: no display (DISPLAY is unset)",
                                 hint="run headless (gui=False) or set DISPLAY")
             mode = pybullet.GUI if gui else pybullet.DIRECT
+            self._owns_client = True
             try:
                 client = BulletClient(connection_mode=mode)
             except pybullet.error as error:
@@ -244,10 +248,16 @@ class Simulation:
         self._sample_sensors()
 
     def close(self) -> None:
+        """Stop renderer processes, close the truth file, and disconnect the physics client
+        if this simulation made it (an injected client is left connected)."""
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
         self.truth.close()
+        if self._owns_client:
+            self._owns_client = False
+            with contextlib.suppress(pybullet.error):
+                self.client.disconnect()
 
     def __enter__(self) -> Simulation:
         return self
