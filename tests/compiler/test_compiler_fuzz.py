@@ -20,7 +20,6 @@ REPO = Path(__file__).resolve().parents[2]
 OFFICE = (REPO / "tasks" / "office.bnet").read_text(encoding="utf-8")
 # Words, numbers with units, arrows and single punctuation marks, each with the spaces after it.
 TOKEN = re.compile(r"==>|=>|->|\d+(?:\.\d+)?\s*(?:m/s|min|deg|rad|cm|mm|ms|m|s)\b|\w+|\S")
-OFFICE_TOKENS = [match.span() for match in TOKEN.finditer(OFFICE)]
 
 VOCABULARY = [
     "import", "from", "as", "std", '"lib.bnet"', "schema", "sensor", "predicate", "posture",
@@ -31,22 +30,23 @@ VOCABULARY = [
     "requests", "switch", "to", "for", "within", "approach", "show", "leave", "walk", "wait",
     "laser_avoid", "goal_attraction", "visible", "near", "holding", "kneeling", "standing",
     "T0", "T1", "x", "t", "length", "number", "bool", "rgb", "red",
-    "0.5 m", "2 s", "90 deg", "1.2", "-3", "1e9", "10", "1x0", "xx", "01", "0", "1",
+    "0.5 m", "2 s", "90 deg", "1.2", "-3", "1e9", "1e400 m", "1e308", "10", "1x0", "xx", "01",
+    "0", "1", "not not not not",
     "{", "}", "(", ")", "[", "]", ":", ",", ".", "=", "->", "=>", "==>", "<", "<=", ">", "==",
     "+", "-", "*", "/", "#", "@", ";", "'", '"', "\\", "\n", "\n", "\n", " ", "\t",
     "# bnet: allow W101", "# bnet: allow-file E201",
 ]  # fmt: skip
 
 
+MUTATIONS = [
+    "delete", "duplicate", "swap", "delete_line", "duplicate_line", "swap_lines",
+    "insert_char", "insert_word",
+]  # fmt: skip
+
+
 def _mutate(text: str, data: st.DataObject) -> str:
     """Apply one random token-, line- or character-level edit."""
-    kind = data.draw(
-        st.sampled_from(
-            ["delete", "duplicate", "swap", "delete_line", "duplicate_line", "swap_lines",
-             "insert_char", "insert_word"]
-        ),  # fmt: skip
-        label="mutation",
-    )
+    kind = data.draw(st.sampled_from(MUTATIONS), label="mutation")
     if kind in ("delete", "duplicate", "swap"):
         spans = [match.span() for match in TOKEN.finditer(text)] or [(0, 0)]
         index = data.draw(st.integers(0, len(spans) - 1), label="token")
