@@ -288,11 +288,11 @@ class TaskProgress:
                     changes.append(StepChange(node, "undone"))
                     changes.append(StepChange(node, "achieved"))
         active = self.active[:n]
-        newly = active & ~self.started
-        if newly.any():
+        if active.tobytes() != self.started.tobytes():  # usually equal: skip the bookkeeping
+            newly = active & ~self.started
             changes.extend(StepChange(node, "started") for node in np.flatnonzero(newly).tolist())
-        self.started[:] = active
-        self._current_leaf = self._find_current_leaf()
+            self.started[:] = active
+            self._current_leaf = self._find_current_leaf()
         return changes
 
     def _pass(self, conditions: np.ndarray, undone: list[int]) -> bool:
