@@ -83,9 +83,9 @@ class Runtime:
         expressions += [n.goal for n in program.networks if n.goal is not None]
         self.columns = SensorColumns(collect_keys(expressions))
         self.conditions = ConditionTable(self.columns.column)
-        self._fusions = {
-            f.id: self._build_fusion(f, behaviors, program) for f in program.fusions
-        }
+        # Every behavior's schema is built (and so checked), used by a fusion or not.
+        schemas = {b.id: self._build_schema(b, program) for b in program.behaviors}
+        self._fusions = {f.id: self._build_fusion(f, schemas, behaviors) for f in program.fusions}
         self.graphs = {
             t.id: TaskGraph(t, networks, fusions, self.conditions.add) for t in program.tasks
         }
@@ -119,33 +119,33 @@ class Runtime:
 
     # ------------------------------------------------------------------ construction
 
-    def _build_fusion(self, fusion: ir.Fusion, behaviors, program: ir.Program) -> FusionPrimitive:
-        signatures = {s.name: s for s in program.schemas}
-        schemas: list[MotorSchema] = []
-        rows: list[int] = []
-        for behavior_id in fusion.behaviors:
-            behavior = behaviors.get(behavior_id)
-            if behavior is None:
+    def _build_schema(self, behavior: ir.Behavior, program: ir.Program) -> MotorSchema:
+        """The schema instance of one behavior, its arguments checked against the program's
+        signature (defaults filled in, targets declared) and the schema class."""
+        schema_class = self.registry.get(behavior.schema_name)
+        signature = next((s for s in program.schemas if s.name == behavior.schema_name), None)
+        params = signature.params if signature is not None else ()
+        for param in params:
+            value = behavior.params.get(param.name)
+            if param.type == "target" and value is not None and value not in program.targets:
                 raise ProgramError(
-                    f"fusion {fusion.id!r} uses behavior {behavior_id!r}, which is not defined"
+                    f"behavior {behavior.id!r} aims {behavior.schema_name!r} at "
+                    f"{value!r}, which is not a target of the program",
+                    hint="targets: " + ", ".join(program.targets),
                 )
-            schema_class = self.registry.get(behavior.schema_name)
-            signature = signatures.get(behavior.schema_name)
-            defaults = {
-                p.name: p.default for p in (signature.params if signature else ())
-                if p.default is not None
-            }  # fmt: skip
-            for param in signature.params if signature else ():
-                value = behavior.params.get(param.name)
-                if param.type == "target" and value is not None and value not in program.targets:
-                    raise ProgramError(
-                        f"behavior {behavior.id!r} aims {behavior.schema_name!r} at "
-                        f"{value!r}, which is not a target of the program",
-                        hint="targets: " + ", ".join(program.targets),
-                    )
-            schemas.append(schema_class(behavior.id, {**defaults, **behavior.params}))
-            rows.append(self.conditions.add(behavior.precondition))
-        return FusionPrimitive(fusion, schemas, rows)
+        defaults = {p.name: p.default for p in params if p.default is not None}
+        return schema_class(behavior.id, {**defaults, **behavior.params})
+
+    def _build_fusion(
+        self, fusion: ir.Fusion, schemas: dict[str, MotorSchema], behaviors
+    ) -> FusionPrimitive:
+        missing = [b for b in fusion.behaviors if b not in schemas]
+        if missing:
+            raise ProgramError(
+                f"fusion {fusion.id!r} uses behavior {missing[0]!r}, which is not defined"
+            )
+        rows = [self.conditions.add(behaviors[b].precondition) for b in fusion.behaviors]
+        return FusionPrimitive(fusion, [schemas[b] for b in fusion.behaviors], rows)
 
     def _build_bindings(self, program: ir.Program) -> dict[tuple[str, str], str]:
         tasks = {t.id for t in program.tasks}
