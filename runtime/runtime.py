@@ -30,7 +30,7 @@ from .postures import FilterConfig, PostureFilter, PostureTrack
 from .registry import SchemaRegistry
 from .scheduler import Scheduler
 from .schemas import MotorSchema
-from .sensors import SensorColumns, SensorView, check_signatures
+from .sensors import SensorColumns, SensorView, check_signatures, check_snapshot
 from .snapshot import MotionCommand, Pose, PostureEvent, SensorSnapshot, TargetObservation
 from .status import AttentionMode, GripperCommand, StepStatus, TaskStatus
 from .trace import EventKind, Trace, TraceEvent
@@ -99,6 +99,8 @@ class Runtime:
         self.idle_task = idle[0] if idle else None
         self._bindings = self._build_bindings(program)
         self._targets_needed = [t for t in program.targets if t != REQUESTER]
+        self._postures = frozenset(program.postures)
+        self._users = frozenset(u.name for u in program.users)
 
         rules = program.interaction
         self.scheduler = Scheduler(program.tasks, program.queue, self.trace, self.idle_task)
@@ -202,16 +204,10 @@ class Runtime:
         self, time: float, snapshot: SensorSnapshot, postures: Sequence[PostureEvent] = ()
     ) -> MotionCommand:
         """Advance the runtime to sim time `time` and answer with this tick's command."""
-        if not math.isfinite(time):
-            raise RuntimeInputError(f"tick time must be a finite number of seconds, got {time}")
+        self._validate(time, snapshot, postures)  # before anything changes: bad input is inert
         if self.time is None:
             self.time = time
             self.scheduler.start(time)
-        elif time < self.time:
-            raise RuntimeInputError(
-                f"tick time went backwards: {time} s after {self.time} s; sim time must not "
-                "decrease"
-            )
         dt = time - self.time
         self.time = time
         for hook in self.pre_tick:
@@ -236,18 +232,50 @@ class Runtime:
             hook(self, time)
         return command
 
-    def _sense(self, time: float, snapshot: SensorSnapshot) -> tuple[SensorView, np.ndarray]:
-        targets = dict(snapshot.targets)
+    def _validate(
+        self, time: float, snapshot: SensorSnapshot, postures: Sequence[PostureEvent]
+    ) -> None:
+        if not math.isfinite(time):
+            raise RuntimeInputError(f"tick time must be a finite number of seconds, got {time}")
+        if self.time is not None and time < self.time:
+            raise RuntimeInputError(
+                f"tick time went backwards: {time} s after {self.time} s; sim time must not "
+                "decrease"
+            )
+        check_snapshot(snapshot)
         for name in self._targets_needed:
-            if name not in targets:
+            if name not in snapshot.targets:
                 raise SnapshotError(
                     f"the snapshot has no observation of target {name!r}, which the program "
                     "declares",
                     hint="fill SensorSnapshot.targets with one TargetObservation per target",
                 )
+        for event in postures:
+            if event.user is None:
+                continue  # an unknown person: nobody's request
+            if not math.isfinite(event.bearing) or math.isnan(event.distance):
+                raise PostureEventError(
+                    f"posture event for {event.user!r} has bearing {event.bearing} and "
+                    f"distance {event.distance}; the bearing must be finite (distance may be "
+                    "inf when unknown)"
+                )
+            if event.posture not in self._postures:
+                raise PostureEventError(
+                    f"posture event for {event.user!r} names posture {event.posture!r}, which "
+                    "the program does not declare",
+                    hint="declared: " + ", ".join(self.program.postures),
+                )
+            if event.user not in self._users:
+                raise PostureEventError(
+                    f"posture event names user {event.user!r}, who is not declared; report "
+                    "unknown people with user None"
+                )
+
+    def _sense(self, time: float, snapshot: SensorSnapshot) -> tuple[SensorView, np.ndarray]:
+        targets = dict(snapshot.targets)
         if REQUESTER not in targets:
             targets[REQUESTER] = self._requester_observation(time, snapshot.pose)
-        view = self.columns.view(snapshot, targets)
+        view = self.columns.view(snapshot, targets, check=False)  # validated on entry
         return view, self.conditions.evaluate(self.columns.fill(view))
 
     # -- people
@@ -255,23 +283,6 @@ class Runtime:
     def _hear(self, time: float, pose: Pose, postures: Sequence[PostureEvent]) -> None:
         known = [e for e in postures if e.user is not None]  # unknown people are no one's
         for event in sorted(known, key=lambda e: (e.time, e.user, e.posture)):
-            if not math.isfinite(event.bearing) or math.isnan(event.distance):
-                raise PostureEventError(
-                    f"posture event for {event.user!r} has bearing {event.bearing} and "
-                    f"distance {event.distance}; the bearing must be finite (distance may be "
-                    "inf when unknown)"
-                )
-            if event.posture not in self.program.postures:
-                raise PostureEventError(
-                    f"posture event for {event.user!r} names posture {event.posture!r}, which "
-                    "the program does not declare",
-                    hint="declared: " + ", ".join(self.program.postures),
-                )
-            if not any(u.name == event.user for u in self.program.users):
-                raise PostureEventError(
-                    f"posture event names user {event.user!r}, who is not declared; report "
-                    "unknown people by leaving them out"
-                )
             self.postures.observe(event)
             if math.isfinite(event.distance):  # an unranged person cannot be placed
                 heading = pose.yaw + event.bearing

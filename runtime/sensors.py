@@ -183,9 +183,14 @@ class SensorColumns:
         return len(self.keys) + 1
 
     def view(
-        self, snapshot: SensorSnapshot, targets: Mapping[str, TargetObservation]
+        self,
+        snapshot: SensorSnapshot,
+        targets: Mapping[str, TargetObservation],
+        *,
+        check: bool = True,
     ) -> SensorView:
-        _check_snapshot(snapshot)
+        if check:
+            check_snapshot(snapshot)
         laser = self._laser.get(snapshot.laser_angles)
         return SensorView(snapshot, laser, self._sonar.get(snapshot.sonar_angles), targets)
 
@@ -205,7 +210,8 @@ class SensorColumns:
         return vector
 
 
-def _check_snapshot(snapshot: SensorSnapshot) -> None:
+def check_snapshot(snapshot: SensorSnapshot) -> None:
+    """Raise SnapshotError unless the scanner arrays are 1-D numpy arrays of matching sizes."""
     for name in ("laser_ranges", "laser_angles", "sonar_ranges", "sonar_angles"):
         value = getattr(snapshot, name)
         if not isinstance(value, np.ndarray) or value.ndim != 1:

@@ -148,3 +148,17 @@ def test_unknown_people_and_unranged_people_are_handled() -> None:
     assert restored.postures.tracks["user2"].distance == math.inf
     with pytest.raises(PostureEventError, match="bearing must be finite"):
         runtime.tick(0.1, snapshot(), [PostureEvent("user1", "kneeling", 0.1, math.nan, 2.0)])
+
+
+def test_a_refused_tick_changes_nothing(office: ir.Program) -> None:
+    from bnet.runtime.state import dump_state
+
+    runtime = Runtime(office)
+    runtime.tick(0.0, snapshot())
+    before = dump_state(runtime)
+    events = [PostureEvent("user1", "kneeling", 0.1, 0.0, 2.0)]
+    with pytest.raises(SnapshotError):
+        runtime.tick(0.1, snapshot(targets=("target1",)), events)
+    with pytest.raises(PostureEventError):
+        runtime.tick(0.1, snapshot(), [*events, PostureEvent("user1", "dancing", 0.1, 0.0, 2.0)])
+    assert dump_state(runtime) == before
