@@ -79,7 +79,8 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=20.0, help="sim seconds per run")
     parser.add_argument("--latency", type=float, default=None,
                         help="camera latency in seconds (default: RobotConfig's)")
-    parser.add_argument("--workers", type=int, default=2, help="renderer processes")
+    parser.add_argument("--workers", type=int, default=2,
+                        help="renderer processes in the all-in-children run")
     args = parser.parse_args()
     base = RobotConfig(physics_hz=240.0, laser_hz=10.0, camera_hz=10.0, camera_width=320,
                        camera_height=240)
@@ -93,8 +94,10 @@ def main() -> None:
     runs = {
         "camera off": dataclasses.replace(base, camera_enabled=False),
         "camera, rendered in-process": dataclasses.replace(base, async_render=False),
-        f"camera, {args.workers} renderer process(es)": dataclasses.replace(
+        f"camera, {args.workers} renderer processes": dataclasses.replace(
             base, async_render=True, render_workers=args.workers),
+        "camera, 1 renderer process + main": dataclasses.replace(
+            base, async_render=True, render_workers=1, render_in_main=True),
     }
     print(f"  {'':30s} {'real time':>10s} {'CPU ms per sim s':>24s}")
     print(f"  {'':30s} {'factor':>10s} {'main':>10s} {'renderers':>12s}")

@@ -324,11 +324,14 @@ def _worker(conn: Connection) -> None:
 
 class ProcessRenderer:
     """Renders in `workers` child processes, each mirroring the world in its own DIRECT
-    client.  A frame is cut into 2 x `workers` horizontal bands dealt out in turn (the top of
-    a view holds walls, the bottom mostly floor, so interleaving balances the work);
-    `collect` blocks until every band is back."""
+    client, and with `share_main` also in this process, from a mirror of its own.  A frame
+    is cut into 2 bands per participant, dealt out in turn (the top of a view holds walls,
+    the bottom mostly floor, so interleaving balances the work).  This process renders its
+    share at `submit`, after sending the others theirs; `collect` blocks until every band is
+    back."""
 
-    def __init__(self, spec: WorldSpec, limits: DriveLimits, workers: int = 2) -> None:
+    def __init__(self, spec: WorldSpec, limits: DriveLimits, workers: int = 2, *,
+                 share_main: bool = False) -> None:
         context = mp.get_context("spawn")
         self._conns: list[Connection] = []
         self._processes = []
@@ -340,7 +343,9 @@ class ProcessRenderer:
             child.close()
             self._conns.append(conn)
             self._processes.append(process)
-        self._pending: list[tuple[int, int, list[list[tuple[int, int]]]]] = []
+        self._mirror = SceneMirror(spec, limits) if share_main else None
+        self._pending: list[tuple[int, int, list[list[tuple[int, int]]],
+                                  list[np.ndarray]]] = []
         self.rebuild(spec, limits)
 
     def rebuild(self, spec: WorldSpec, limits: DriveLimits) -> None:
@@ -348,28 +353,34 @@ class ProcessRenderer:
             self.collect()
         for conn in self._conns:
             conn.send(("build", spec, limits))
+        if self._mirror is not None:
+            self._mirror.build(spec, limits)
         for conn in self._conns:
             if conn.recv() != "built":
                 raise RuntimeError("a renderer process failed to build the world")
 
     def submit(self, request: RenderRequest) -> None:
-        workers = len(self._conns)
-        bands = band_rows(request.height, 2 * workers if workers > 1 else 1)
-        shares = [bands[i::workers] for i in range(workers)]
+        participants = len(self._conns) + (self._mirror is not None)
+        bands = band_rows(request.height, 2 * participants if participants > 1 else 1)
+        shares = [bands[i::participants] for i in range(participants)]
         # Every worker sees every frame (a mirror's draw order depends on the camera's path),
         # even one with no band to render this time.
-        for conn, share in zip(self._conns, shares, strict=True):
+        for conn, share in zip(self._conns, shares, strict=False):
             conn.send(("render", request, share))
-        self._pending.append((request.height, request.width, shares))
+        own = [] if self._mirror is None else self._mirror.render(request, shares[-1])
+        self._pending.append((request.height, request.width, shares, own))
 
     def collect(self) -> np.ndarray:
-        height, width, shares = self._pending.pop(0)
+        height, width, shares, own = self._pending.pop(0)
         frame = np.empty((height, width, 3), dtype=np.uint8)
-        for conn, share in zip(self._conns, shares, strict=True):
+        for conn, share in zip(self._conns, shares, strict=False):
             for start, stop in share:
                 data = conn.recv_bytes()
                 frame[start:stop] = np.frombuffer(data, dtype=np.uint8).reshape(
                     stop - start, width, 3)
+        if self._mirror is not None:
+            for (start, stop), band in zip(shares[-1], own, strict=True):
+                frame[start:stop] = band
         return frame
 
     def close(self) -> None:
@@ -386,3 +397,5 @@ class ProcessRenderer:
                 if process.is_alive():
                     process.terminate()
             conn.close()
+        if self._mirror is not None:
+            self._mirror.close()

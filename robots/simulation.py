@@ -237,7 +237,8 @@ class Simulation:
                                       self._robot_xy, self.truth.record)
         if cfg.camera_enabled:
             if self._renderer is None:
-                self._renderer = (ProcessRenderer(self.world, cfg.drive, cfg.render_workers)
+                self._renderer = (ProcessRenderer(self.world, cfg.drive, cfg.render_workers,
+                                                  share_main=cfg.render_in_main)
                                   if cfg.async_render
                                   else InlineRenderer(self.world, cfg.drive))
             else:

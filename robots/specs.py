@@ -175,7 +175,8 @@ class RobotConfig:
     (0.1 s: about what a PTZ camera, frame grabber and Player gave on the real robot); the
     frame's `stamp` is its exposure time.  `async_render` renders frames in
     `render_workers` child processes while physics runs (same pixels, faster; a script using
-    it needs the usual ``if __name__ == "__main__":`` guard, since workers are spawned).
+    it needs the usual ``if __name__ == "__main__":`` guard, since workers are spawned); with
+    `render_in_main` this process renders a share of each frame too, at exposure.
     """
 
     physics_hz: float = 240.0
@@ -191,7 +192,8 @@ class RobotConfig:
     camera_enabled: bool = True
     camera_latency: float = 0.1
     async_render: bool = False
-    render_workers: int = 2
+    render_workers: int = 1
+    render_in_main: bool = True
     laser_max_range: float = 8.0
     sonar_max_range: float = 5.0
     gripper_reach: float = 0.4

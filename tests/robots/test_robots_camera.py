@@ -160,10 +160,12 @@ def test_pan_and_tilt_respect_their_speed_limits(make_sim):
     assert sim.robot.camera().pan == pytest.approx(math.radians(100.0))
 
 
-def test_renderer_process_gives_the_same_pixels(make_sim):
+@pytest.mark.parametrize(("workers", "in_main"), [(1, True), (2, False)])
+def test_renderer_processes_give_the_same_pixels(make_sim, workers, in_main):
     world = room(people=(person(shirt="blue", at=(4.0, 2.4)),))
     inline = make_sim(world, camera_config())
-    other = make_sim(world, camera_config(async_render=True))
+    other = make_sim(world, camera_config(async_render=True, render_workers=workers,
+                                          render_in_main=in_main))
     for _ in range(2):
         for sim in (inline, other):
             sim.robot.set_velocity(0.5, 0.2)
