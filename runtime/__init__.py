@@ -5,6 +5,7 @@ The public surface, for the simulator and detector wiring:
     runtime = Runtime(program)                      # a bnet.compiler.ir.Program
     command = runtime.tick(time, snapshot, postures)  # SensorSnapshot, [PostureEvent]
     rows = table_rows(runtime.trace)                # Table IV/V rows from the trace
+    text = dump_state(runtime); load_state(Runtime(program), text)   # survive a restart
 
 See docs/runtime.md.
 """
@@ -23,6 +24,7 @@ from .runtime import Runtime, RuntimeConfig
 from .schemas import ActionSchema, MotorSchema
 from .sensors import SensorView
 from .snapshot import MotionCommand, Pose, PostureEvent, SensorSnapshot, TargetObservation
+from .state import STATE_VERSION, dump_state, load_state
 from .status import (
     AttentionMode,
     GripperCommand,
@@ -43,6 +45,7 @@ from .trace import (
 
 __all__ = [
     "ENTRY_POINT_GROUP",
+    "STATE_VERSION",
     "ActionSchema",
     "AttentionMode",
     "DriveConfig",
@@ -71,6 +74,8 @@ __all__ = [
     "Trace",
     "TraceEvent",
     "UnknownSchemaError",
+    "dump_state",
+    "load_state",
     "read_jsonl",
     "table_mismatches",
     "table_rows",
