@@ -29,8 +29,9 @@ from bnet.robots.people import Posture
 from bnet.robots.simulation import Simulation
 
 # Bump when the studio, the moves or the trainer's settings change: old models are retrained.
-TRAINING_PROCEDURE = 1
+TRAINING_PROCEDURE = 3
 CAMERA_FPS = 10.0
+PTZ_SETTLE_SECONDS = 0.5
 BACKGROUND_SECONDS = 1.0
 MAX_TRAINING_SECONDS = 40.0
 
@@ -125,7 +126,9 @@ def train_model(
     if posture is None:
         raise BnetError(f"the simulator cannot show posture '{posture_name}' to train on")
     scenario = sim_scenario.Scenario(
-        cues=(sim_scenario.Cue(user.name, sim_scenario.At(BACKGROUND_SECONDS), _moves(posture)),),
+        cues=(sim_scenario.Cue(
+                user.name, sim_scenario.At(PTZ_SETTLE_SECONDS + BACKGROUND_SECONDS), _moves(posture)
+            ),),
         name=f"train {user.name} {posture_name}",
     )
     config = specs.RobotConfig(
@@ -133,7 +136,6 @@ def train_model(
         camera_height=camera.height,
         camera_hfov_deg=camera.hfov_deg,
         camera_hz=CAMERA_FPS,
-        noise=specs.NoiseConfig(camera_pixel=2.0),
     )
     trainer = PostureTrainer(
         user.name,
@@ -143,6 +145,8 @@ def train_model(
     )
     with Simulation(_studio(user, posture), config, scenario=scenario, seed=7) as sim:
         sim.robot.point_camera(0.0, math.radians(camera.tilt_deg))
+        # The background is learned from a still camera: let the head finish tilting first.
+        sim.advance(PTZ_SETTLE_SECONDS)
         last_stamp = None
         while sim.time < MAX_TRAINING_SECONDS:
             sim.advance(1.0 / CAMERA_FPS)
