@@ -198,7 +198,7 @@ class _Builder:
         return s.Unary("-", operand, span)
 
     def not_op(self, span, children):
-        return s.Unary("not", children[0], span)
+        return s.Unary("not", children[-1], span)  # the span starts at the NOT keyword
 
     def _binary_chain(self, span, children) -> s.Binary:
         left = children[0]
