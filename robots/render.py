@@ -360,15 +360,25 @@ class ProcessRenderer:
                 raise RuntimeError("a renderer process failed to build the world")
 
     def submit(self, request: RenderRequest) -> None:
-        participants = len(self._conns) + (self._mirror is not None)
-        bands = band_rows(request.height, 2 * participants if participants > 1 else 1)
-        shares = [bands[i::participants] for i in range(participants)]
+        shares = self._shares(request.height)
         # Every worker sees every frame (a mirror's draw order depends on the camera's path),
         # even one with no band to render this time.
         for conn, share in zip(self._conns, shares, strict=False):
             conn.send(("render", request, share))
         own = [] if self._mirror is None else self._mirror.render(request, shares[-1])
         self._pending.append((request.height, request.width, shares, own))
+
+    def _shares(self, height: int) -> list[list[tuple[int, int]]]:
+        """Bands per worker, then this process's share last.  This process also steps the
+        physics, so it takes one band in three and the workers split the rest."""
+        workers = len(self._conns)
+        if self._mirror is None:
+            bands = band_rows(height, 2 * workers if workers > 1 else 1)
+            return [bands[i::workers] for i in range(workers)]
+        bands = band_rows(height, 3 * (workers + 1))
+        mine = bands[1::3]
+        rest = [band for index, band in enumerate(bands) if index % 3 != 1]
+        return [rest[i::workers] for i in range(workers)] + [mine]
 
     def collect(self) -> np.ndarray:
         height, width, shares, own = self._pending.pop(0)
