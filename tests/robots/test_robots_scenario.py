@@ -63,6 +63,7 @@ def test_timed_cue_plays_its_actions_in_order(make_sim):
     sim.advance(1.0)
     done = records(sim, "cue_done")
     assert [r["cue"] for r in done] == [0]
+    assert sim.scenario_finished
     assert done[0]["t"] == pytest.approx(posture_at + 3.0, abs=0.02)
 
 
@@ -81,6 +82,7 @@ def test_event_cue_fires_after_its_delay_and_queues_behind_a_busy_person(make_si
     sim.robot.notify(("task_started", "T1"))  # the runtime's handle forwards events too
     sim.advance(0.49)
     assert len(records(sim, "cue_fired")) == 1
+    assert not sim.scenario_finished
     sim.advance(0.02)
     fired = records(sim, "cue_fired")
     assert [(r["person"], r["cue"]) for r in fired] == [("Alice", 0), ("Alice", 1)]
