@@ -200,7 +200,20 @@ class _ScenarioChecker:
             if None in coordinates:
                 self.ok = False
                 return None
-            return ir.Point(x=coordinates[0], y=coordinates[1]), None
+            bounds = world.world.bounds
+            x, y = coordinates
+            if not (bounds.min.x <= x <= bounds.max.x and bounds.min.y <= y <= bounds.max.y):
+                self.error(
+                    codes.OUTSIDE_BOUNDS,
+                    f"({x:g} m, {y:g} m) lies outside the bounds of world '{world.world.name}'",
+                    value.span,
+                    notes=[
+                        f"the bounds are ({bounds.min.x:g} m, {bounds.min.y:g} m) to "
+                        f"({bounds.max.x:g} m, {bounds.max.y:g} m)"
+                    ],
+                )
+                return None
+            return ir.Point(x=x, y=y), None
         if isinstance(value, s.Ref) and len(value.parts) == 1:
             position = world.positions.get(value.text)
             if position is not None:
