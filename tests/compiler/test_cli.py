@@ -331,3 +331,29 @@ def test_documents_that_are_not_this_ir_are_rejected(text: str, expected: str) -
     with pytest.raises(ir.IRVersionError) as error:
         ir.parse_json(text, source="old.ir.json")
     assert str(error.value).startswith(expected)
+
+
+# ---------------------------------------------------------------------------- failures
+
+
+def test_an_unwritable_output_is_a_clean_error(capsys, tmp_path: Path) -> None:
+    out_path = tmp_path / "no" / "such" / "dir" / "office.ir.json"
+    code, _, err = run(capsys, "compile", str(OFFICE), "-o", str(out_path))
+    assert code == 1
+    assert err == f"{out_path}: cannot write the output: No such file or directory\n"
+
+
+def test_a_bug_is_exit_3_without_a_traceback_unless_debug(capsys, monkeypatch) -> None:
+    import bnet.compiler
+
+    def broken(*args, **kwargs):
+        raise ZeroDivisionError("simulated bug")
+
+    monkeypatch.setattr(bnet.compiler, "compile_file", broken)
+    code, _, err = run(capsys, "compile", str(OFFICE))
+    assert code == 3
+    assert err.startswith("internal error: ZeroDivisionError: simulated bug\n")
+    assert "--debug" in err
+    code = main(["--debug", "compile", str(OFFICE)])
+    assert code == 3
+    assert "Traceback" in capsys.readouterr().err
