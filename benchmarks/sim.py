@@ -1,11 +1,13 @@
 """Real-time factor of the office world: physics 240 Hz, laser 10 Hz, camera 10 Hz 320x240.
 
-    python benchmarks/sim.py [--seconds 20] [--latency 0.1]
+    python benchmarks/sim.py [--seconds 20] [--latency 0.1] [--repeat 3] [--workers 2]
 
 Runs the same drive through the office corridor, with User1 and User2 walking ahead of the
-robot inside the camera's view, three ways in one process: camera off, camera rendered
-in-process, camera rendered in a second process.  Prints sim seconds per wall second for each
-and how long a frame takes to render.  Timings on a shared machine are noisy: run it twice.
+robot inside the camera's view, several ways in one process: camera off; camera rendered
+in-process; camera rendered in `--workers` renderer processes; camera shared between this
+process and one renderer process (the `async_render` default).  Prints sim seconds per wall
+second and CPU milliseconds per sim second for each, and how long a frame takes to render.
+Timings on a shared machine are noisy: use --repeat and read the best, and the CPU columns.
 """
 
 from __future__ import annotations
@@ -79,6 +81,9 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=20.0, help="sim seconds per run")
     parser.add_argument("--latency", type=float, default=None,
                         help="camera latency in seconds (default: RobotConfig's)")
+    parser.add_argument("--repeat", type=int, default=1,
+                        help="runs per layout; the best and the median are shown (the best "
+                             "is the least disturbed by other jobs)")
     parser.add_argument("--workers", type=int, default=2,
                         help="renderer processes in the all-in-children run")
     args = parser.parse_args()
@@ -99,13 +104,15 @@ def main() -> None:
         "camera, 1 renderer process + main": dataclasses.replace(
             base, async_render=True, render_workers=1, render_in_main=True),
     }
-    print(f"  {'':30s} {'real time':>10s} {'CPU ms per sim s':>24s}")
-    print(f"  {'':30s} {'factor':>10s} {'main':>10s} {'renderers':>12s}")
+    print(f"  {'':34s} {'real-time factor':>17s} {'CPU ms per sim s':>22s}")
+    print(f"  {'':34s} {'best':>8s} {'median':>8s} {'main':>10s} {'renderers':>11s}")
     for label, config in runs.items():
-        result = run(config, args.seconds)
-        seen = ", ".join(n for n, visible in result.in_view.items() if visible) or "nobody"
-        print(f"  {label:30s} {result.factor:9.1f}x {result.main_cpu_ms:10.0f} "
-              f"{result.worker_cpu_ms:12.0f}   (in view at the end: {seen})")
+        results = sorted((run(config, args.seconds) for _ in range(max(1, args.repeat))),
+                         key=lambda r: r.factor)
+        best, median = results[-1], results[len(results) // 2]
+        seen = ", ".join(n for n, visible in best.in_view.items() if visible) or "nobody"
+        print(f"  {label:34s} {best.factor:7.1f}x {median.factor:7.1f}x "
+              f"{best.main_cpu_ms:10.0f} {best.worker_cpu_ms:11.0f}   (in view: {seen})")
     load = os.getloadavg()
     print(f"load average before the last run's end: {load[0]:.2f} (this machine has "
           f"{os.cpu_count()} cores; other jobs slow the renderer processes most)")
