@@ -41,6 +41,7 @@ class Lowering:
         self.networks: dict[str, ir.Network] = {}
         self.schemas: dict[str, ir.SchemaSignature] = {}
         self.sensors: dict[str, ir.SensorSignature] = {}
+        self.prefixes = _module_prefixes(ctx.program.modules.values(), ctx.program.main)
 
     # ------------------------------------------------------------------ instances
 
@@ -60,8 +61,8 @@ class Lowering:
 
     def _instance_id(self, symbol: Symbol, args: dict[str, ir.Const | ir.Entity]) -> str:
         prefix = symbol.name
-        if not symbol.module.path.startswith("<") and symbol.module is not self.ctx.program.main:
-            prefix = f"{_module_stem(symbol.module)}.{symbol.name}"
+        if symbol.module in self.prefixes:
+            prefix = f"{self.prefixes[symbol.module]}.{symbol.name}"
         if not symbol.decl.params:
             return prefix
         return f"{prefix}({', '.join(_format_value(value) for value in args.values())})"
@@ -199,8 +200,22 @@ def _step_label(use: s.Use, args: dict[str, ir.Const | ir.Entity]) -> str:
     return f"{name}({', '.join(_format_value(value) for value in args.values())})"
 
 
-def _module_stem(scope: ModuleScope) -> str:
-    return Path(scope.path).stem
+def _module_prefixes(modules, main: ModuleScope) -> dict[ModuleScope, str]:
+    """The prefix of each imported file's instance ids: its stem (`lib.go_to(dock)`), or,
+    when two imported files share a stem, its path from the main file's folder (`a/lib`)."""
+    imported = [scope for scope in modules if scope is not main and not scope.path.startswith("<")]
+    stems = [Path(scope.path).stem for scope in imported]
+    base = Path(main.path).parent
+    prefixes = {}
+    for scope, stem in zip(imported, stems, strict=True):
+        if stems.count(stem) == 1:
+            prefixes[scope] = stem
+            continue
+        path = Path(scope.path).with_suffix("")
+        if path.is_relative_to(base):
+            path = path.relative_to(base)
+        prefixes[scope] = path.as_posix()
+    return prefixes
 
 
 def source_digest(sources: list[str]) -> str:
