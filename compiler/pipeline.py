@@ -117,6 +117,7 @@ def _check(ctx: Context, main: ModuleScope) -> _Checked:
     checked = _Checked()
     for scope in ctx.program.modules.values():
         _check_module(ctx, scope, checked, is_main=scope is main)
+    _check_runtime_names(ctx)
     check_recursion(ctx, checked.networks)
     _check_idle(ctx, main, checked)
     _check_program_rules(ctx, main, checked)
@@ -155,6 +156,34 @@ def _check_module(ctx: Context, scope: ModuleScope, checked: _Checked, *, is_mai
             shape = check_task(ctx, scope, item)
             if shape is not None:
                 checked.tasks[scope.declared[item.name.text]] = shape
+
+
+def _signature(symbol: Symbol) -> tuple:
+    decl = symbol.decl
+    params = tuple((param.name.text, param.type.text) for param in decl.params)
+    return (params, decl.result_type.text) if symbol.kind == "sensor" else params
+
+
+def _check_runtime_names(ctx: Context) -> None:
+    """Schemas and sensors are the runtime's, known to it by name alone: two modules may
+    declare one only if they declare it alike."""
+    first: dict[tuple[str, str], Symbol] = {}
+    for symbol in ctx.program.all_symbols():
+        if symbol.kind not in ("schema", "sensor"):
+            continue
+        earlier = first.setdefault((symbol.kind, symbol.name), symbol)
+        if earlier is not symbol and _signature(earlier) != _signature(symbol):
+            # Reported where it can be fixed: not in std.
+            here, there = (earlier, symbol) if symbol.is_std else (symbol, earlier)
+            ctx.error(
+                here.module,
+                codes.NAME_CLASH,
+                f"{here.kind} '{here.name}' is declared differently in another module",
+                here.span,
+                related=[Related(there.location, f"the other {here.kind} '{here.name}'")],
+                notes=[f"the runtime knows a {symbol.kind} by its name alone"],
+                hint="give this one another name",
+            )
 
 
 def _first(scope: ModuleScope, kind: type) -> list:
