@@ -15,10 +15,12 @@ Per frame:
    blocks of expected background.  In every block the evidence e is the mean probability of the
    region that the block's band belongs to (`samples` x `samples` pixels per block), and f the
    largest region probability of any region;
-6. score = coverage - `spill_weight` * spill, where
+6. score = coverage - `spill_weight` * spill - `top_weight` * above, where
    coverage = sum(p_shape * e) / sum(p_shape) (the expected colors are where the shape map
-   expects the person) and spill = sum((1 - p_shape) * f) / sum(1 - p_shape) (model colors
-   where the shape map expects background);
+   expects the person), spill = sum((1 - p_shape) * f) / sum(1 - p_shape) (model colors
+   where the shape map expects background) and above = the mean f over the margin rows above
+   the map, within its width (e.g. raised arms over a standing model: thin, so diluted in
+   spill, but plain here);
 7. candidates are sorted by score; one that overlaps a better one (intersection over the
    smaller box above `overlap`) is the same person and dropped; the rest at or above
    `threshold` are detections: the best posture per person, or nobody.
@@ -117,6 +119,7 @@ class PostureDetector:
         margin_top: blocks of expected background above the shape map.
         margin_side: blocks of expected background left and right of the shape map.
         spill_weight: weight of the spill term in the score.
+        top_weight: weight of the term for model colors above the figure.
         overlap: intersection over the smaller box above which two boxes are one person.
         refine: horizontal shifts, in blocks, at which each candidate is also scored; the best
             placement is kept (the column-sum peak can sit a few pixels off the body axis).
@@ -140,6 +143,7 @@ class PostureDetector:
         margin_top: int = 4,
         margin_side: int = 2,
         spill_weight: float = 1.0,
+        top_weight: float = 1.0,
         overlap: float = 0.4,
         refine: tuple[float, ...] = (-1.0, 0.0, 1.0),
         floor: float = 0.01,
@@ -161,6 +165,7 @@ class PostureDetector:
         self.margin_top = margin_top
         self.margin_side = margin_side
         self.spill_weight = spill_weight
+        self.top_weight = top_weight
         self.overlap = overlap
         self.refine = tuple(refine)
         self.luts: list[ColorLUT] = [
@@ -201,6 +206,13 @@ class PostureDetector:
             lo, hi = (used[0], used[-1] + 1) if used.size else (0, w)
             box_cols[i] = (lo - w / 2.0, hi - w / 2.0)
         background = (1.0 - np.pad(shape, ((0, 0), (self.margin_top, 0), (0, 0)))) * valid
+        top = np.zeros((m, rows, cols), np.float32)
+        for i, mod in enumerate(self.models):
+            w = mod.shape_map.shape[1]
+            c0 = (cols - w) // 2
+            top[i, : self.margin_top, c0 : c0 + w] = 1.0
+        self._top = top
+        self._top_sum = np.maximum(top.sum(axis=(1, 2)), 1e-6)
         self._grid_cols = cols
         self._shape = shape
         self._shape_sum = np.maximum(shape.sum(axis=(1, 2)), 1e-6)
@@ -376,6 +388,11 @@ class PostureDetector:
         spill = np.stack([np.einsum("nrc,nrc->n", bg, f[:, :, o - lo : o - lo + cols])
                           for o in shifts]) / self._background_sum[models]
         total = cov - self.spill_weight * spill  # (shifts, N)
+        if self.top_weight:
+            top_mask = self._top[models]
+            above = np.stack([np.einsum("nrc,nrc->n", top_mask, f[:, :, o - lo : o - lo + cols])
+                              for o in shifts]) / self._top_sum[models]
+            total -= self.top_weight * above
         best = np.argmax(total, axis=0)
         pick = (best, np.arange(n))
         score = np.where(run_len >= self.min_height, total[pick], -np.inf)
