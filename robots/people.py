@@ -172,6 +172,10 @@ class Person:
     def moving(self) -> bool:
         return bool(self._path) or self._face is not None
 
+    @property
+    def walking(self) -> bool:
+        return bool(self._path)
+
     def set_posture(self, posture: Posture) -> None:
         if posture is not self.posture:
             self.posture = posture

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from .errors import ScenarioError
 from .people import WALK_SPEED, Person, Posture
 from .specs import Point, WorldSpec
+from .walkable import WalkableGrid
 
 Event = tuple[object, ...]
 
@@ -163,6 +164,7 @@ class _Playing:
     actions: list[Action]
     started: float = math.nan
     deadline: float = math.inf
+    planned_for: Point | None = None  # where the robot was when an approach was planned
 
 
 @dataclass
@@ -178,8 +180,14 @@ class ScenarioRunner:
     """Fires cues and plays actions; `update` is called by the World at the people rate."""
 
     def __init__(self, scenario: Scenario, world: WorldSpec, people: dict[str, Person],
-                 robot_xy: Callable[[], tuple[float, float]], record: Record) -> None:
+                 robot_xy: Callable[[], tuple[float, float]], record: Record,
+                 walkable: WalkableGrid | None = None, sight: WalkableGrid | None = None
+                 ) -> None:
+        """`walkable` routes people around obstacles (straight lines without it); `sight`
+        (obstacles not grown) decides whether a person can see the robot."""
         validate_scenario(scenario, world)
+        self.walkable = walkable
+        self.sight = sight
         self.scenario = scenario
         self.world = world
         self.people = people
@@ -250,7 +258,7 @@ class ScenarioRunner:
     def _start(self, person: Person, action: Action, playing: _Playing, now: float) -> None:
         person.activity = type(action).__name__
         if isinstance(action, WalkTo):
-            person.walk(list(action.points), action.speed)
+            person.walk(self._route((person.x, person.y), action.points), action.speed)
         elif isinstance(action, Approach):
             playing.deadline = now + action.timeout
         elif isinstance(action, FaceRobot):
@@ -266,27 +274,53 @@ class ScenarioRunner:
         elif isinstance(action, Wait):
             playing.deadline = now + action.duration
         elif isinstance(action, Leave):
-            person.walk([action.exit or self._nearest_exit(person)], action.speed)
+            exit_point = action.exit or self._nearest_exit(person)
+            person.walk(self._route((person.x, person.y), (exit_point,)), action.speed)
         elif isinstance(action, Appear):
             x, y = action.position or (person.x, person.y)
             person.teleport(x, y, person.yaw if action.yaw is None else action.yaw)
             person.set_present(True)
 
-    def _approach(self, person: Person, action: Approach) -> bool:
-        """Steer toward the robot; True once within `distance` (+5 cm) and facing it."""
-        rx, ry = self.robot_xy()
-        dx, dy = person.x - rx, person.y - ry
-        distance = math.hypot(dx, dy)
-        if distance > action.distance + 0.05:
-            scale = action.distance / max(distance, 1e-9)
-            person.walk([(rx + dx * scale, ry + dy * scale)], action.speed)
-            return False
-        heading = self._face_robot_yaw(person)
-        if abs((heading - person.yaw + math.pi) % (2 * math.pi) - math.pi) > 0.03:
-            person.face(heading)
-            return False
-        person.stop()
-        return True
+    def _route(self, start: Point, points: tuple[Point, ...]) -> list[Point]:
+        """Waypoints through `points` around obstacles (straight legs where none is found)."""
+        route: list[Point] = []
+        here = start
+        for point in points:
+            leg = None if self.walkable is None else self.walkable.plan(here, point)
+            route.extend(leg if leg else [point])
+            here = point
+        return route
+
+    def _sees(self, person: Person, robot: Point) -> bool:
+        return self.sight is None or self.sight.line_is_free((person.x, person.y), robot)
+
+    def _approach(self, person: Person, action: Approach, playing: _Playing) -> bool:
+        """Walk toward the robot (around obstacles, re-planned when it has moved 0.5 m)
+        until within `distance` of it with nothing in between, then face it.  True once
+        there and facing."""
+        robot = self.robot_xy()
+        distance = math.hypot(person.x - robot[0], person.y - robot[1])
+        if distance <= action.distance + 0.05 and self._sees(person, robot):
+            heading = self._face_robot_yaw(person)
+            if abs((heading - person.yaw + math.pi) % (2 * math.pi) - math.pi) > 0.03:
+                if person.walking:
+                    person.stop()
+                person.face(heading)
+                return False
+            person.stop()
+            return True
+        moved = (playing.planned_for is None
+                 or math.dist(playing.planned_for, robot) > 0.5 or not person.moving)
+        if moved:
+            playing.planned_for = robot
+            if self._sees(person, robot) or self.walkable is None:
+                # In plain view: walk straight to the point `distance` short of the robot.
+                scale = action.distance / max(distance, 1e-9)
+                person.walk([(robot[0] + (person.x - robot[0]) * scale,
+                              robot[1] + (person.y - robot[1]) * scale)], action.speed)
+            else:
+                person.walk(self._route((person.x, person.y), (robot,)), action.speed)
+        return False
 
     def _done(self, person: Person, action: Action, playing: _Playing, now: float) -> bool:
         if isinstance(action, WalkTo | Leave | FaceRobot):
@@ -295,7 +329,7 @@ class ScenarioRunner:
             if now >= playing.deadline:
                 person.stop()
                 return True
-            return self._approach(person, action)
+            return self._approach(person, action, playing)
         if isinstance(action, ShowPosture | Wait):
             return now >= playing.deadline - 1e-9
         return True

@@ -55,6 +55,7 @@ from .sensors import (
 )
 from .specs import RobotConfig, WorldSpec, validate_world
 from .truth import GroundTruth
+from .walkable import WalkableGrid
 
 CAMERA_FAR = 30.0
 
@@ -184,6 +185,9 @@ class Simulation:
         self._truth_path = truth_path
         self._truth_rate = _Rate(truth_hz, self.config.physics_hz)
         self._renderer: Renderer | None = None
+        # Where people may walk (obstacles grown by their clearance) and see (not grown).
+        self._walkable = WalkableGrid(world)
+        self._sight = WalkableGrid(world, clearance=0.0)
         self.truth: GroundTruth
         self.robot = RobotHandle(self)
         self.reset(seed=seed)
@@ -234,7 +238,8 @@ class Simulation:
         self._latency_steps = round(cfg.camera_latency * cfg.physics_hz)
         self.truth = GroundTruth(self, self._truth_path)
         self._runner = ScenarioRunner(self.scenario, self.world, self._bodies.people,
-                                      self._robot_xy, self.truth.record)
+                                      self._robot_xy, self.truth.record, self._walkable,
+                                      self._sight)
         if cfg.camera_enabled:
             if self._renderer is None:
                 self._renderer = (ProcessRenderer(self.world, cfg.drive, cfg.render_workers,

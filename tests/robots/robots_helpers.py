@@ -19,11 +19,12 @@ WALL_HALF = 0.05
 
 
 def room(*, people: tuple[PersonSpec, ...] = (), start: Pose2D | None = None,
-         **extra: object) -> WorldSpec:
-    """A 6 x 4 m room with 0.1 m walls on its bounds; the robot starts at (1, 2) by default."""
+         extra_walls: tuple[Wall, ...] = (), **extra: object) -> WorldSpec:
+    """A 6 x 4 m room with 0.1 m walls on its bounds (plus `extra_walls`); the robot starts
+    at (1, 2) by default."""
     start = start or Pose2D(1.0, 2.0, 0.0)
     walls = (Wall((0.0, 0.0), (6.0, 0.0)), Wall((6.0, 0.0), (6.0, 4.0)),
-             Wall((6.0, 4.0), (0.0, 4.0)), Wall((0.0, 4.0), (0.0, 0.0)))
+             Wall((6.0, 4.0), (0.0, 4.0)), Wall((0.0, 4.0), (0.0, 0.0)), *extra_walls)
     return WorldSpec(name="room", bounds=ROOM, robot_start=start, walls=walls, people=people,
                      **extra)  # type: ignore[arg-type]
 

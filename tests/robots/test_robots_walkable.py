@@ -1,0 +1,74 @@
+"""People walk around walls and furniture instead of through them."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import pytest
+from robots_helpers import person, room
+
+from bnet.robots import Approach, At, Cue, Pose2D, Scenario, WalkTo, Wall, office_world
+from bnet.robots.walkable import WalkableGrid
+
+# A wall across the room from y = 0 to y = 3 at x = 3: the way round is the gap at the top.
+DIVIDED = {"extra_walls": (Wall((3.0, 0.0), (3.0, 3.0)),)}
+
+
+def crossed_the_wall(track: list[tuple[float, float]]) -> bool:
+    """Did any step of the track pass through the divider's footprint?"""
+    for (x0, y0), (x1, y1) in itertools.pairwise(track):
+        if (x0 - 3.0) * (x1 - 3.0) <= 0 and min(y0, y1) < 3.05:
+            return True
+    return False
+
+
+def test_office_paths_go_through_doors():
+    world = office_world()
+    grid = WalkableGrid(world)
+    sight = WalkableGrid(world, clearance=0.0)
+    path = grid.plan((3.0, 9.0), (15.0, 2.0))  # room N1 to room S3
+    assert path is not None and path[-1] == (15.0, 2.0)
+    legs = zip([(3.0, 9.0), *path], path, strict=False)
+    assert all(sight.line_is_free(a, b) for a, b in legs)  # no leg cuts a wall
+    assert not sight.line_is_free((3.0, 9.0), (15.0, 2.0))
+    # Through the doors at x = 3 (north) and x = 15 (south).
+    assert any(abs(x - 3.0) < 0.5 and 5.5 < y < 6.5 for x, y in path)
+    assert any(abs(x - 15.0) < 0.5 and 3.5 < y < 4.5 for x, y in path)
+
+
+def test_no_way_through_gives_none():
+    world = room(extra_walls=(Wall((3.0, 0.0), (3.0, 4.0)),))
+    assert WalkableGrid(world).plan((1.5, 2.0), (4.5, 2.0)) is None
+
+
+def test_walk_to_goes_round_a_wall(make_sim):
+    world = room(people=(person(at=(2.0, 1.0)),), start=Pose2D(5.0, 3.5, 0.0), **DIVIDED)
+    scenario = Scenario((Cue("Alice", At(0.0), (WalkTo(((4.5, 1.0),)),)),))
+    sim = make_sim(world, scenario=scenario)
+    track = []
+    for _ in range(120):
+        sim.advance(0.1)
+        alice = sim.truth.person("Alice")
+        track.append((alice.x, alice.y))
+    assert track[-1] == pytest.approx((4.5, 1.0))
+    assert not crossed_the_wall(track)
+    assert max(y for _, y in track) > 3.0  # went round the end of the wall
+
+
+def test_approach_goes_round_a_wall_and_stops_in_sight(make_sim):
+    world = room(people=(person(at=(1.5, 1.0)),), start=Pose2D(4.5, 1.0, math.pi),
+                 **DIVIDED)
+    scenario = Scenario((Cue("Alice", At(0.0), (Approach(1.2),)),))
+    sim = make_sim(world, scenario=scenario)
+    track = []
+    for _ in range(150):
+        sim.advance(0.1)
+        alice = sim.truth.person("Alice")
+        track.append((alice.x, alice.y))
+    robot = sim.truth.robot_pose()
+    alice = sim.truth.person("Alice")
+    assert not crossed_the_wall(track)
+    assert math.hypot(alice.x - robot.x, alice.y - robot.y) <= 1.25
+    assert alice.x > 3.0  # on the robot's side of the wall
+    assert sim.scenario_finished
