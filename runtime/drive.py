@@ -20,16 +20,41 @@ class DriveConfig:
     """Heading error (rad) at and beyond which the robot turns in place."""
     attention_speed: float = 0.3
     """Fraction of the forward speed kept while attending to a standing user."""
+    behind_error: float = 3 * math.pi / 4
+    """Heading error (rad) beyond which the robot comes about: it turns left on the spot
+    until the error is below `about_done_error`."""
+    about_done_error: float = math.pi / 2
+
+
+def coming_about(heading: tuple[float, float], config: DriveConfig, *, already: bool) -> bool:
+    """Whether the robot turns about on the spot this tick.
+
+    A heading behind the robot flips sides with the smallest change (the fused vector of a
+    potential field near a wall does), and steering toward whichever side it is on leaves
+    the robot rocking in place.  So once the heading is well behind, the robot commits to
+    turning left until the heading is comfortably ahead again."""
+    x, y = heading
+    if x == 0.0 and y == 0.0:
+        return False
+    error = abs(math.atan2(y, x))
+    return error > (config.about_done_error if already else config.behind_error)
 
 
 def drive(
-    heading: tuple[float, float], config: DriveConfig, *, speed_scale: float = 1.0
+    heading: tuple[float, float],
+    config: DriveConfig,
+    *,
+    speed_scale: float = 1.0,
+    about: bool = False,
 ) -> tuple[float, float]:
     """(forward m/s, turn rad/s) for a unit heading in the robot frame.  The forward speed
-    falls linearly with the heading error and is zero for no heading."""
+    falls linearly with the heading error and is zero for no heading; `about` turns the
+    robot left on the spot (see `coming_about`)."""
     x, y = heading
     if x == 0.0 and y == 0.0:
         return 0.0, 0.0
+    if about:
+        return 0.0, config.max_turn
     error = math.atan2(y, x)
     turn = max(-config.max_turn, min(config.max_turn, config.turn_gain * error))
     slowdown = max(0.0, 1.0 - abs(error) / config.stop_turn_error)

@@ -22,7 +22,7 @@ from bnet.compiler import ir
 
 from .attention import Attention
 from .conditions import ConditionTable, collect_keys
-from .drive import DriveConfig, drive
+from .drive import DriveConfig, coming_about, drive
 from .errors import PostureEventError, ProgramError, RuntimeInputError, SnapshotError
 from .fusion import FusionOutput, FusionPrimitive
 from .network import StepChange, TaskGraph, TaskProgress
@@ -116,6 +116,7 @@ class Runtime:
         self.time: float | None = None
         self.last_fusion: FusionOutput | None = None
         self._driving: FusionPrimitive | None = None  # whose schemas are initialised
+        self.coming_about = False  # turning on the spot toward a heading behind (drive.py)
         self.pre_tick: list[Hook] = []
         self.post_tick: list[Hook] = []
 
@@ -424,6 +425,7 @@ class Runtime:
             output = driving.step(conditions, view)
             self.last_fusion = output
             heading, gripper = output.heading, output.gripper
+        self.coming_about = coming_about(heading, self.config.drive, already=self.coming_about)
         mode = self.attention.state.mode
         rules = self.program.interaction
         if mode is AttentionMode.APPROACHING and attended is not None:
@@ -438,5 +440,5 @@ class Runtime:
                 speed_scale=self.config.drive.attention_speed if scale is None else scale,
             )  # fmt: skip
         else:
-            forward, turn = drive(heading, self.config.drive)
+            forward, turn = drive(heading, self.config.drive, about=self.coming_about)
         return MotionCommand(forward, turn, gripper, heading, mode)

@@ -21,7 +21,7 @@ from .scheduler import TaskRequest
 from .status import AttentionMode, TaskStatus
 
 STATE_FORMAT = "bnet.runtime.state"
-STATE_VERSION = 1
+STATE_VERSION = 2
 
 
 def _request(request: TaskRequest | None) -> dict[str, Any] | None:
@@ -68,6 +68,7 @@ def to_state(runtime: Runtime) -> dict[str, Any]:
         "tracks": [_track(t) for _, t in sorted(runtime.postures.tracks.items())],
         "people": {user: list(xy) for user, xy in sorted(runtime.people.items())},
         "outcomes": {task: status.value for task, status in sorted(runtime.outcomes.items())},
+        "coming_about": runtime.coming_about,
     }
 
 
@@ -150,6 +151,9 @@ def _apply(runtime: Runtime, document: dict[str, Any]) -> None:
     outcomes = {str(t): TaskStatus(s) for t, s in document["outcomes"].items()}
     if not set(outcomes) <= tasks:
         raise ValueError("outcomes name tasks this program does not have")
+    about = document["coming_about"]
+    if not isinstance(about, bool):
+        raise ValueError("coming_about is not true or false")
 
     # Everything parsed: only now change the runtime, so a corrupt state changes nothing.
     for task, progress in runtime.progress.items():
@@ -169,3 +173,4 @@ def _apply(runtime: Runtime, document: dict[str, Any]) -> None:
     runtime.postures.tracks = tracks
     runtime.people = people
     runtime.outcomes = outcomes
+    runtime.coming_about = about

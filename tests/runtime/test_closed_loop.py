@@ -15,7 +15,7 @@ from test_scheduler_tables import fin, req, start
 from bnet.compiler.ir import ExpectedRow
 from bnet.runtime import DriveConfig, EventKind, Runtime, RuntimeConfig, StateError, Trace
 from bnet.runtime import table_rows as rows_of
-from bnet.runtime.state import dump_state, load_state
+from bnet.runtime.state import STATE_VERSION, dump_state, load_state
 
 CONFIG = RuntimeConfig(drive=DriveConfig(max_forward=0.8))
 DURATION = 420.0
@@ -106,7 +106,7 @@ def test_bad_states_are_refused_with_a_clear_error() -> None:
     runtime, _ = fresh()
     good = dump_state(runtime)
     with pytest.raises(StateError, match="version 99"):
-        load_state(runtime, good.replace('"version": 1', '"version": 99'))
+        load_state(runtime, good.replace(f'"version": {STATE_VERSION}', '"version": 99'))
     with pytest.raises(StateError, match="invalid JSON"):
         load_state(runtime, good[:40])
     with pytest.raises(StateError, match="corrupt"):
