@@ -116,34 +116,34 @@ class FloorPainter:
         self._grid: tuple[CameraIntrinsics, np.ndarray, np.ndarray] | None = None
 
     def _rays(self, k: CameraIntrinsics) -> tuple[np.ndarray, np.ndarray]:
+        """Per pixel (flattened), the ray's right and up components for a unit forward."""
         if self._grid is None or self._grid[0] != k:
             u = (np.arange(k.width) - k.cx) / k.fx
             v = -(np.arange(k.height) - k.cy) / k.fy
-            self._grid = (k, *np.meshgrid(u, v))
+            right_u, up_v = np.meshgrid(u, v)
+            self._grid = (k, right_u.ravel(), up_v.ravel())
         return self._grid[1], self._grid[2]
 
     def paint(self, rgb: np.ndarray, depth: np.ndarray, request: RenderRequest) -> None:
-        empty = depth >= 1.0
-        if not empty.any():
+        empty = np.flatnonzero(depth.ravel() >= 1.0)
+        if empty.size == 0:
             return
         right_u, up_v = self._rays(request.intrinsics)
-        right = np.cross(request.forward, request.up)
-        dz = right[2] * right_u + request.up[2] * up_v + request.forward[2]
-        eye = request.eye
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = np.where(dz < 0, -eye[2] / dz, np.inf)  # t is depth along the optical axis
-        hit = empty & (t < request.far)
-        if not hit.any():
+        ru, uv = right_u[empty], up_v[empty]
+        forward, up = request.forward, request.up
+        right = np.cross(forward, up)
+        dz = right[2] * ru + up[2] * uv + forward[2]
+        down = dz < -1e-9
+        if not down.any():
             return
-        th = t[hit]
-        x = eye[0] + th * (right[0] * right_u[hit] + request.up[0] * up_v[hit]
-                           + request.forward[0])
-        y = eye[1] + th * (right[1] * right_u[hit] + request.up[1] * up_v[hit]
-                           + request.forward[1])
+        empty, ru, uv, dz = empty[down], ru[down], uv[down], dz[down]
+        eye = request.eye
+        t = -eye[2] / dz  # depth along the optical axis where the ray meets z = 0
+        x = eye[0] + t * (right[0] * ru + up[0] * uv + forward[0])
+        y = eye[1] + t * (right[1] * ru + up[1] * uv + forward[1])
         xmin, ymin, xmax, ymax = self.rect
-        inside = (x >= xmin) & (x <= xmax) & (y >= ymin) & (y <= ymax)
-        rows, cols = np.nonzero(hit)
-        rgb[rows[inside], cols[inside]] = self.color
+        hit = (t < request.far) & (x >= xmin) & (x <= xmax) & (y >= ymin) & (y <= ymax)
+        rgb.reshape(-1, 3)[empty[hit]] = self.color
 
 
 def snapshot(client: BulletClient, bodies: Bodies) -> tuple[np.ndarray, tuple[float, float]]:

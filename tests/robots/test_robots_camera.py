@@ -202,3 +202,42 @@ def test_draw_order_does_not_change_the_pixels(make_sim):
     finally:
         near_first.close()
         elsewhere.close()
+
+
+def test_painted_floor_matches_a_rasterised_one(make_sim):
+    import pybullet
+    from pybullet_utils.bullet_client import BulletClient
+
+    from bnet.robots.render import (
+        RenderRequest,
+        apply_poses,
+        build_bodies,
+        painter_for,
+        render_rgb,
+        snapshot,
+    )
+    from bnet.robots.sensors import camera_matrices
+
+    world = office_world()
+    sim = make_sim(world)
+    sim.robot.point_camera(0.4, -0.2)
+    sim.advance(1.0)
+    eye, forward, up = sim._camera_pose()
+    k = sim._intrinsics()
+    view, projection = camera_matrices(sim.client, eye, forward, up, k, far=30.0)
+    poses, wheels = snapshot(sim.client, sim._bodies)
+    request = RenderRequest(k, eye, forward, up, view, projection, 30.0, poses, wheels)
+    frames = []
+    for floor_visual in (False, True):
+        client = BulletClient(connection_mode=pybullet.DIRECT)
+        try:
+            bodies = build_bodies(client, world, sim.config.drive, floor_visual=floor_visual)
+            apply_poses(client, bodies, request)
+            frames.append(render_rgb(client, request, painter_for(bodies.scene)))
+        finally:
+            client.disconnect()
+    painted, rasterised = frames
+    floor = np.all(rasterised == painted[-1, 160], axis=2)
+    assert floor.mean() > 0.2  # a good part of the view is floor
+    differ = np.any(painted != rasterised, axis=2)
+    assert differ.mean() < 0.005, differ.mean()  # edge pixels at most
