@@ -15,7 +15,7 @@ from pathlib import Path
 from bnet.compiler import codes
 from bnet.compiler.diagnostics import Diagnostics, Location, Related, did_you_mean
 from bnet.dsl import syntax as s
-from bnet.dsl.parser import ParseError, parse
+from bnet.dsl.parser import NestingTooDeep, ParseError, parse
 
 STD_MODULE = "std"
 STD_PATH = "<std>/std.bnet"
@@ -104,19 +104,10 @@ class Program:
         try:
             module = parse(text, path)
         except ParseError as error:
-            self.diagnostics.report(codes.SYNTAX, error.message, path, error.span, hint=error.hint)
-            return None
-        deep = too_deep(module.items)
-        if deep is not None:
-            # Like a syntax error: every later pass recurses through expressions.
-            self.diagnostics.report(
-                codes.TOO_DEEP,
-                f"this expression nests operators and calls more than {MAX_EXPRESSION_DEPTH} "
-                "levels deep",
-                path,
-                deep.span,
-                hint="name parts of it with `predicate`s",
-            )
+            # Too deep a nesting is refused like a syntax error: every later pass recurses
+            # through expressions.
+            code = codes.TOO_DEEP if isinstance(error, NestingTooDeep) else codes.SYNTAX
+            self.diagnostics.report(code, error.message, path, error.span, hint=error.hint)
             return None
         scope = ModuleScope(path, module)
         self.modules[path] = scope
@@ -330,32 +321,6 @@ class Program:
 
     def all_symbols(self) -> list[Symbol]:
         return [symbol for scope in self.modules.values() for symbol in scope.declared.values()]
-
-
-MAX_EXPRESSION_DEPTH = 100
-_LEAVES = (s.Name, s.Number, s.Quantity, s.String, s.Bool, str, int, float, bool, type(None))
-
-
-def too_deep(items) -> s.Unary | s.Binary | s.Call | None:
-    """The outermost expression with an operator or call nested deeper than
-    MAX_EXPRESSION_DEPTH, if any.
-
-    Iterative, so that it cannot itself run out of stack on the inputs it exists to reject."""
-    stack = [(item, 0, None) for item in reversed(items)]
-    while stack:
-        node, depth, root = stack.pop()
-        if isinstance(node, (*_LEAVES, s.Span)):
-            continue
-        if isinstance(node, tuple):
-            stack.extend((child, depth, root) for child in reversed(node))
-            continue
-        if isinstance(node, (s.Unary, s.Binary, s.Call)):
-            depth += 1
-            root = root or node
-            if depth > MAX_EXPRESSION_DEPTH:
-                return root
-        stack.extend((child, depth, root) for child in reversed(vars(node).values()))
-    return None
 
 
 @cache

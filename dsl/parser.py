@@ -109,6 +109,26 @@ def bare_parser() -> Lark:
 # ---------------------------------------------------------------------------- tree building
 
 
+MAX_EXPRESSION_DEPTH = 100
+
+
+class NestingTooDeep(ParseError):
+    """An expression nests operators and calls deeper than every later pass can recurse."""
+
+
+def _nested(span: s.Span, *operands) -> int:
+    """The depth of a new operator or call node over `operands`, refused past the limit."""
+    depth = 1 + max((getattr(operand, "depth", 0) for operand in operands), default=0)
+    if depth > MAX_EXPRESSION_DEPTH:
+        raise NestingTooDeep(
+            f"this expression nests operators and calls more than {MAX_EXPRESSION_DEPTH} "
+            "levels deep",
+            span,
+            "name parts of it with `predicate`s",
+        )
+    return depth
+
+
 def _span_of_children(children: list | tuple) -> s.Span | None:
     """From the first to the last child that has a position (tokens and syntax nodes)."""
     for child in children:
@@ -187,7 +207,8 @@ class _Builder:
 
     def call(self, span, children):
         callee, *args = children
-        return s.Call(callee, tuple(arg for arg in args if arg is not None), span)
+        args = tuple(arg for arg in args if arg is not None)
+        return s.Call(callee, args, span, _nested(span, *(arg.value for arg in args)))
 
     def arg(self, span, children):
         name, value = children
@@ -195,15 +216,16 @@ class _Builder:
 
     def negate(self, span, children):
         _, operand = children
-        return s.Unary("-", operand, span)
+        return s.Unary("-", operand, span, _nested(span, operand))
 
     def not_op(self, span, children):
-        return s.Unary("not", children[-1], span)  # the span starts at the NOT keyword
+        operand = children[-1]  # the span starts at the NOT keyword
+        return s.Unary("not", operand, span, _nested(span, operand))
 
     def _binary_chain(self, span, children) -> s.Binary:
         left = children[0]
         for op, right in zip(children[1::2], children[2::2], strict=True):
-            left = s.Binary(str(op), left, right, span)
+            left = s.Binary(str(op), left, right, span, _nested(span, left, right))
         return left
 
     sum = _binary_chain
@@ -219,7 +241,7 @@ class _Builder:
     def _logic(self, op, span, children):
         left = children[0]
         for right in children[1:]:
-            left = s.Binary(op, left, right, span)
+            left = s.Binary(op, left, right, span, _nested(span, left, right))
         return left
 
     def point(self, span, children):

@@ -88,6 +88,7 @@ class Call:
     callee: Ref
     args: tuple[Arg, ...]
     span: Span
+    depth: int = field(default=1, compare=False, repr=False)  # operators and calls, nested
 
 
 @dataclass(frozen=True)
@@ -95,6 +96,7 @@ class Unary:
     op: str  # "-" or "not"
     operand: Expr
     span: Span
+    depth: int = field(default=1, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -105,6 +107,7 @@ class Binary:
     left: Expr
     right: Expr
     span: Span
+    depth: int = field(default=1, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
