@@ -86,6 +86,13 @@ def _out_folder(args, label: str) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
+    from bnet.quiet import native_stdout_silenced
+
+    with native_stdout_silenced():
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.markup import escape
 

@@ -21,6 +21,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from bnet.quiet import native_stdout_silenced
+
+    with native_stdout_silenced():
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     from rich.console import Console
 
     from bnet.commands.diagnose import print_diagnostics

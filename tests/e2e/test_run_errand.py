@@ -1,0 +1,80 @@
+"""`bnet run` end to end on a shortened scenario: the detector reads rendered frames, the
+runtime serves the request, the run folder holds the paper-style report."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+PROGRAM = Path(__file__).with_name("errand.bnet")
+
+
+def bnet(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "bnet", *args], capture_output=True, text=True, timeout=600
+    )
+
+
+@pytest.fixture(scope="module")
+def models(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("models")
+
+
+@pytest.fixture(scope="module")
+def first_run(models, tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("runs") / "errand"
+    result = bnet("run", str(PROGRAM), "--models", str(models), "--out", str(out), "--check",
+                  "--quiet")  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert "Traceback" not in result.stderr
+    assert "every row matches" in result.stderr
+    return out
+
+
+def test_the_request_is_seen_served_and_reported(first_run: Path) -> None:
+    for name in ("run.json", "trace.jsonl", "truth.jsonl", "frames.jsonl", "table.md",
+                 "recognition.md", "timeline.png"):  # fmt: skip
+        assert (first_run / name).is_file(), name
+    events = [json.loads(line) for line in (first_run / "trace.jsonl").read_text().splitlines()]
+    received = [e for e in events if e["event"] == "request_received"]
+    assert [(e["user"], e["posture"], e["request"]) for e in received] == [
+        ("ann", "kneeling", "T1")
+    ]
+    assert any(e["event"] == "task_completed" and e["task"] == "T1" for e in events)
+    table = (first_run / "table.md").read_text()
+    assert "| ann kneeling | T1 | Switch to T1 | T1 | T0 |" in table
+    assert (first_run / "timeline.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_request_comes_from_camera_frames(first_run: Path) -> None:
+    frames = [json.loads(line) for line in (first_run / "frames.jsonl").read_text().splitlines()]
+    kneeling = [d for f in frames for d in f["detections"] if d["posture"] == "kneeling"]
+    assert len(kneeling) >= 10  # request_after 1.5 s at 10 frames/s, and more
+    assert all(d["user"] == "ann" for d in kneeling)
+
+
+def test_report_remakes_the_table_from_the_folder(first_run: Path) -> None:
+    before = (first_run / "table.md").read_text()
+    (first_run / "table.md").unlink()
+    result = bnet("report", str(first_run), "--check")
+    assert result.returncode == 0, result.stderr
+    assert (first_run / "table.md").read_text() == before
+
+
+def test_same_seed_same_trace(first_run: Path, models: Path, tmp_path: Path) -> None:
+    again = tmp_path / "again"
+    result = bnet("run", str(PROGRAM), "--models", str(models), "--out", str(again), "--quiet")
+    assert result.returncode == 0, result.stderr
+    assert (again / "trace.jsonl").read_bytes() == (first_run / "trace.jsonl").read_bytes()
+    assert (again / "truth.jsonl").read_bytes() == (first_run / "truth.jsonl").read_bytes()
+
+
+def test_a_run_never_overwrites_an_earlier_one(first_run: Path, models: Path) -> None:
+    result = bnet("run", str(PROGRAM), "--models", str(models), "--out", str(first_run))
+    assert result.returncode == 1
+    assert "never overwrites" in result.stderr
+    assert "Traceback" not in result.stderr
