@@ -174,9 +174,10 @@ class RobotConfig:
     A camera frame is exposed at `camera_hz` and delivered `camera_latency` seconds later
     (0.1 s: about what a PTZ camera, frame grabber and Player gave on the real robot); the
     frame's `stamp` is its exposure time.  `async_render` renders frames in
-    `render_workers` child processes while physics runs (same pixels, faster; a script using
-    it needs the usual ``if __name__ == "__main__":`` guard, since workers are spawned); with
-    `render_in_main` this process renders a share of each frame too, at exposure.
+    `render_workers` child processes while physics runs (same pixels; faster only when a
+    core is free — on a loaded machine in-process rendering wins, see docs/robots.md; a
+    script using it needs the usual ``if __name__ == "__main__":`` guard, since workers are
+    spawned); with `render_in_main` this process renders one band in three too.
     """
 
     physics_hz: float = 240.0
