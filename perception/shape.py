@@ -2,11 +2,10 @@
 
 Each training blob is normalised in position and height and quantised into square blocks:
 the blob's height is 32 blocks, so a block is h/32 pixels on a side; horizontally the grid is
-centred on the blob's *axis* (the peak of its smoothed column counts, which is also where the
-detector's column search lands).  A block is foreground in frame k (fg_k(i) = 1) when more
-than half its pixels are.  p_shape(i) = (1/N) sum_k fg_k(i).  The map is accumulated 32 blocks
-wide and cut at the end of training to `w` blocks, where w follows the blob's median
-height-to-width ratio (see `shape_width`).
+centred on the blob's *axis* (the median column of its pixels).  A block is foreground in
+frame k (fg_k(i) = 1) when more than half its pixels are.  p_shape(i) = (1/N) sum_k fg_k(i).
+The map is accumulated 32 blocks wide and cut at the end of training to `w` blocks, where w
+follows the blob's median height-to-width ratio (see `shape_width`).
 """
 
 from __future__ import annotations
@@ -26,20 +25,23 @@ FULL_WIDTH = 32
 COLUMN_PX = 16
 
 
-def blob_axis(blob: Blob, *, smooth: int = 5) -> float:
-    """The blob's vertical axis: the column, in blob coordinates, with most foreground.
+def blob_axis(blob: Blob) -> float:
+    """The blob's vertical axis: the median column of its foreground pixels.
+
+    The median stays on the body for symmetric figures (raised arms, both legs) and moves
+    only a little towards a limb on one side, which the detector's refinement absorbs.
 
     Args:
         blob: a foreground component.
-        smooth: width of the box filter applied to the column counts first.
     Returns:
-        Column (float, blob coordinates) of the peak of the smoothed column counts.
+        Column (float, blob coordinates) of the axis.
     """
     counts = blob.mask.sum(axis=0).astype(np.float64)
-    if smooth > 1:
-        counts = np.convolve(counts, np.ones(smooth) / smooth, mode="same")
-    peaks = np.flatnonzero(counts == counts.max())
-    return float(peaks.mean())
+    cum = np.cumsum(counts)
+    half = 0.5 * cum[-1]
+    i = int(np.searchsorted(cum, half))
+    before = cum[i - 1] if i > 0 else 0.0
+    return float(i + (half - before) / max(counts[i], 1.0) - 0.5)
 
 
 def quantise_blob(blob: Blob, *, axis: float | None = None) -> np.ndarray:

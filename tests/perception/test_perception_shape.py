@@ -26,11 +26,16 @@ def test_a_rectangle_fills_the_central_blocks():
     assert not blocks[:, :12].any() and not blocks[:, 20:].any()
 
 
-def test_axis_is_the_fullest_column():
+def test_axis_is_the_median_column():
     mask = np.zeros((40, 20), bool)
-    mask[:, 2:6] = True
-    mask[:10, 12:14] = True
-    assert blob_axis(Blob(mask, 0, 0, int(mask.sum())), smooth=1) == pytest.approx(3.5)
+    mask[:, 2:6] = True  # 160 pixels
+    mask[:10, 12:14] = True  # 20 pixels: the median (90th pixel) is a quarter into column 4
+    assert blob_axis(Blob(mask, 0, 0, int(mask.sum()))) == pytest.approx(3.75)
+    arms_up = np.zeros((60, 21), bool)
+    arms_up[15:, 7:14] = True  # body
+    arms_up[:30, 2:4] = True  # raised arms, one each side
+    arms_up[:30, 17:19] = True
+    assert blob_axis(Blob(arms_up, 0, 0, int(arms_up.sum()))) == pytest.approx(10.0)
 
 
 def test_eq5_is_the_fraction_of_frames_a_block_is_foreground():

@@ -24,9 +24,11 @@ def test_trained_model_has_shape_and_color_regions(model):
     assert model.user == "user1" and model.posture == "standing"
     assert model.shape_map.shape[0] == 32
     assert 6 <= model.shape_map.shape[1] <= 20
-    # the body axis is foreground in nearly every frame, the corners almost never
+    # torso and legs are foreground in nearly every frame, the corners almost never
     mid = model.shape_map.shape[1] // 2
-    assert model.shape_map[8:30, mid - 1 : mid + 1].min() > 0.9
+    assert model.shape_map[6:15, mid - 2 : mid + 2].min() > 0.9
+    assert model.shape_map[18:30, mid - 3 : mid - 1].min() > 0.8  # one leg
+    assert model.shape_map[18:30, mid + 1 : mid + 3].min() > 0.8  # the other
     assert model.shape_map[:, 0].max() < 0.1
     # hair, face, shirt, trousers, shoes at least
     assert 5 <= model.n_regions <= 6
