@@ -87,7 +87,8 @@ class Wait:
 
 @dataclass(frozen=True)
 class Leave:
-    """Walk to `exit` (default: the world's nearest exit, else the start) and disappear."""
+    """Walk to `exit` (default: the world's nearest exit, else the start) and disappear.
+    A later action other than `Wait` brings the person back from there."""
 
     exit: Point | None = None
     speed: float = WALK_SPEED
@@ -257,6 +258,12 @@ class ScenarioRunner:
 
     def _start(self, person: Person, action: Action, playing: _Playing, now: float) -> None:
         person.activity = type(action).__name__
+        if not person.present and isinstance(action, WalkTo | Approach | FaceRobot
+                                             | ShowPosture | Stand):
+            # Someone who left (or was not there yet) comes back where they left the scene.
+            person.set_present(True)
+            self.record({"t": now, "kind": "person_returned", "person": person.spec.name,
+                         "x": round(person.x, 4), "y": round(person.y, 4)})
         if isinstance(action, WalkTo):
             person.walk(self._route((person.x, person.y), action.points), action.speed)
         elif isinstance(action, Approach):

@@ -188,3 +188,25 @@ def test_a_passer_by_walks_through_and_out(make_sim):
     assert sim.robot.laser().ranges[85:96].min() < 3.2
     sim.advance(4.0)
     assert not sim.truth.person("Eve").present
+
+
+def test_a_person_who_left_comes_back_for_a_later_cue(make_sim):
+    scenario = Scenario((
+        Cue("Alice", At(0.0), (Leave((5.5, 3.5)),)),
+        Cue("Alice", On(("task_completed", "T1")), (Approach(1.5),
+                                                    ShowPosture(Posture.ARMS_UP, 2.0))),
+    ))
+    sim = make_sim(room(people=(person(at=(4.5, 3.0)),)), scenario=scenario)
+    sim.advance(3.0)
+    assert not sim.truth.person("Alice").present
+    sim.notify(("task_completed", "T1"))
+    sim.advance(0.1)
+    alice = sim.truth.person("Alice")
+    assert alice.present and math.hypot(alice.x - 5.5, alice.y - 3.5) < 0.2
+    returned = records(sim, "person_returned")
+    assert [(r["person"], r["x"], r["y"]) for r in returned] == [("Alice", 5.5, 3.5)]
+    sim.advance(5.0)
+    alice = sim.truth.person("Alice")
+    robot = sim.truth.robot_pose()
+    assert math.hypot(alice.x - robot.x, alice.y - robot.y) <= 1.55
+    assert alice.posture is Posture.ARMS_UP
