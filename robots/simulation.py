@@ -205,8 +205,8 @@ class Simulation:
         c.resetSimulation()
         c.setGravity(0, 0, -9.81)
         c.setTimeStep(1.0 / cfg.physics_hz)
-        # 50 solver iterations: with the default 10 the two wheel motors track their targets
-        # unevenly and a straight drive curves by ~1.5 deg/m.
+        # 50 solver iterations: with the default 10 the wheel motors track their targets
+        # poorly (0.5 deg/m of curve at 0.5 m/s, 13 % short at 1 m/s; see docs/robots.md).
         c.setPhysicsEngineParameter(numSolverIterations=50)
         self.dt = 1.0 / cfg.physics_hz
         self.steps = 0
