@@ -91,6 +91,7 @@ UNREACHABLE_ROW = Code("W104", "row no applicability vector can reach")
 SHADOWED = Code("W105", "shadowed name")
 UNREQUESTED_TASK = Code("W106", "task no posture requests")
 NEVER_ACHIEVED = Code("W107", "goal that can never be achieved")
+MISSING_LINK = Code("W108", "steps on one line without a link")
 
 ALL_CODES: dict[str, Code] = {
     value.code: value for value in list(globals().values()) if isinstance(value, Code)

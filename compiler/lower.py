@@ -124,7 +124,11 @@ class Lowering:
             else:
                 reference = ir.MetabehaviorRef(kind="fusion", id=self.fusion(step.symbol, args))
             nodes.append(
-                ir.Node(index=index, label=_step_label(step.use, args), metabehavior=reference)
+                ir.Node(
+                    index=index,
+                    label=step.label if step.named else _step_label(step.use, args),
+                    metabehavior=reference,
+                )
             )
         goal = None
         if shape.goal is not None:

@@ -8,6 +8,7 @@ its own, so `visit(t3) -> visit(t1) -> visit(t3)` has three steps.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import pairwise
 
 from bnet.compiler import codes
 from bnet.compiler.context import Context
@@ -26,6 +27,7 @@ class Step:
     label: str
     use: s.Use
     symbol: Symbol
+    named: bool = False  # declared with `node label = use`: the label is the user's name
 
 
 @dataclass(frozen=True)
@@ -57,11 +59,11 @@ def check_network_body(
     goals = [item for item in items if isinstance(item, s.Goal)]
     ok = True
 
-    def add_step(label: str, use: s.Use) -> int:
+    def add_step(label: str, use: s.Use, *, named: bool = False) -> int:
         symbol = check_use(
             ctx, scope, use, params, METABEHAVIOR_KINDS, "a fusion primitive or network"
         )
-        steps.append(None if symbol is None else Step(label, use, symbol))
+        steps.append(None if symbol is None else Step(label, use, symbol, named))
         return len(steps) - 1
 
     for item in items:
@@ -78,7 +80,7 @@ def check_network_body(
                 )
                 ok = False
                 continue
-            labels[item.label.text] = add_step(item.label.text, item.use)
+            labels[item.label.text] = add_step(item.label.text, item.use, named=True)
             label_spans[item.label.text] = item.label.span
     for item in items:
         if not isinstance(item, s.Chain):
@@ -205,6 +207,23 @@ def _find_cycle(count: int, links: list[tuple[int, int, str]]) -> list[int] | No
             if found is not None:
                 return found
     return None
+
+
+def lint_chains(ctx: Context, scope: ModuleScope, items: tuple) -> None:
+    """Warn where two chains share a line: `visit(a) visit(b)` is two independent steps,
+    which is legal (parallel branches) but far more often a forgotten arrow."""
+    chains = [item for item in items if isinstance(item, s.Chain)]
+    for before, after in pairwise(chains):
+        if before.span.end_line == after.span.line:
+            ctx.error(
+                scope,
+                codes.MISSING_LINK,
+                f"'{_label_of(after.steps[0], 0)}' follows '{_label_of(before.steps[-1], 0)}' on "
+                "the same line without a link, so the two run independently",
+                after.steps[0].span,
+                hint="join them with ->, => or ==>, or put independent branches on lines "
+                "of their own",
+            )
 
 
 def check_network(ctx: Context, scope: ModuleScope, decl: s.NetworkDecl) -> NetworkShape | None:

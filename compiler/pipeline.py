@@ -25,6 +25,7 @@ from bnet.compiler.networks import (
     check_network,
     check_recursion,
     check_task,
+    lint_chains,
 )
 from bnet.compiler.people import UserShape, check_interaction, check_queue, check_user
 from bnet.compiler.scenarios import ProgramFacts, check_scenario
@@ -305,6 +306,8 @@ def _lint(ctx: Context, main: ModuleScope, checked: _Checked) -> None:
     for symbol, shape in checked.fusions.items():
         if symbol.module is main:
             lint_fusion(ctx, main, shape)
+    for decl in _first(main, (s.NetworkDecl, s.TaskDecl)):
+        lint_chains(ctx, main, decl.items)
     # As written, so that a user with an error elsewhere does not make its tasks unrequested.
     requested = {
         item.task.text
