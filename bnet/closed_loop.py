@@ -67,6 +67,7 @@ class ClosedLoop:
         trace: Trace,
         truth_path: Path | None = None,
         gui: bool = False,
+        camera_enabled: bool = True,
     ) -> None:
         self.program = program
         self.scenario = scenario
@@ -76,6 +77,7 @@ class ClosedLoop:
             camera_width=camera.width,
             camera_height=camera.height,
             camera_hfov_deg=camera.hfov_deg,
+            camera_enabled=camera_enabled,
         )
         self.sim = Simulation(
             self.world,

@@ -1,0 +1,75 @@
+"""Wall time and real-time factor of the paper's full scenarios, the detector in the loop.
+
+    python benchmarks/run.py [--program tasks/office.bnet] [--world office] [--seed 0]
+
+Runs every scenario of the program (Table IV and Table V for tasks/office.bnet) in one
+process, as `bnet run` would, and prints for each: simulated time, wall time, the
+real-time factor, and whether the table rows matched the expected ones.  The baseline in
+the same run is the same loop with the camera and the detector switched off (sim, runtime
+and sensors only), so the cost of seeing is visible.  Target: a full scenario (about 20
+minutes of robot time in the paper) in under 4 minutes of wall time on this 2-core machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from bnet.closed_loop import ClosedLoop
+from bnet.compiler import compile_file
+from bnet.models import CameraSetup, default_cache_dir, ensure_models
+from bnet.quiet import native_stdout_silenced
+from bnet.runtime.trace import Trace, table_mismatches
+
+
+def run_once(program, scenario, world, models, seed: int, camera: CameraSetup, *, camera_on: bool):
+    loop = ClosedLoop(
+        program, scenario, world, models if camera_on else [], seed=seed, camera=camera,
+        trace=Trace(), camera_enabled=camera_on,
+    )  # fmt: skip
+    started = time.perf_counter()
+    try:
+        loop.run(scenario.duration or 1800.0)
+    finally:
+        loop.close()
+    wall = time.perf_counter() - started
+    mismatches = table_mismatches(loop.runtime.trace.events, scenario.expected)
+    return loop.sim.time, wall, mismatches
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--program", default="tasks/office.bnet")
+    parser.add_argument("--world", help="run every scenario in this world")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--models", type=Path, default=None)
+    args = parser.parse_args()
+    result = compile_file(args.program)
+    if not result.ok:
+        raise SystemExit(f"{args.program} does not compile: {result.diagnostics[0].message}")
+    program = result.program
+    camera = CameraSetup()
+    with native_stdout_silenced():
+        models = ensure_models(program, args.models or default_cache_dir(), camera)
+    worlds = {world.name: world for world in program.worlds}
+    header = ("scenario", "world", "mode", "sim s", "wall s", "x real")
+    print(f"{header[0]:<12} {header[1]:<10} {header[2]:<14} {header[3]:>8} {header[4]:>8} "
+          f"{header[5]:>7}  rows")  # fmt: skip
+    for scenario in program.scenarios:
+        world = worlds[args.world or scenario.world]
+        for camera_on in (False, True):
+            with native_stdout_silenced():
+                sim_s, wall, mismatches = run_once(
+                    program, scenario, world, models, args.seed, camera, camera_on=camera_on
+                )
+            mode = "camera+detect" if camera_on else "blind baseline"
+            rows = "match" if not mismatches else f"{len(mismatches)} differ"
+            print(
+                f"{scenario.name:<12} {world.name:<10} {mode:<14} {sim_s:>8.0f} {wall:>8.1f} "
+                f"{sim_s / wall:>7.1f}  {rows}"
+            )
+
+
+if __name__ == "__main__":
+    main()
