@@ -31,7 +31,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "rates and a Fig. 8-style timeline to a new folder. Exit codes: 0 done, 1 errors "
         "(or, with --check, rows that differ from the scenario's expected rows), 2 usage.",
     )
-    parser.add_argument("file", help="the .bnet program")
+    parser.add_argument("file", help="the .bnet program, or an IR file bnet compile wrote")
     parser.add_argument("--scenario", help="scenario to run (default: the file's first)")
     parser.add_argument("--world", help="run the scenario in this world instead of its own")
     parser.add_argument("--seed", type=int, default=0, help="fixes every noise source (0)")
@@ -96,14 +96,14 @@ def _run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.markup import escape
 
-    from bnet.compiler import compile_file
+    from bnet.program import ProgramNotCompiled, load_program
 
     console = Console(stderr=True)
-    result = compile_file(args.file)
-    if not result.ok:
-        print_diagnostics(result, args.format)
+    try:
+        program = load_program(args.file)
+    except ProgramNotCompiled as failure:
+        print_diagnostics(failure.result, args.format)
         return 1
-    program = result.program
     scenario, world = _choose(program, args)
 
     from bnet.closed_loop import ClosedLoop

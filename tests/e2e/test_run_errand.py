@@ -78,3 +78,16 @@ def test_a_run_never_overwrites_an_earlier_one(first_run: Path, models: Path) ->
     assert result.returncode == 1
     assert "never overwrites" in result.stderr
     assert "Traceback" not in result.stderr
+
+
+def test_run_takes_a_compiled_ir_file_and_refuses_a_foreign_one(tmp_path: Path) -> None:
+    foreign = tmp_path / "future.json"
+    foreign.write_text('{"schema_version": 7}')
+    result = bnet("run", str(foreign))
+    assert result.returncode == 1
+    assert "IR schema version 7" in result.stderr and "Traceback" not in result.stderr
+    broken = tmp_path / "broken.bnet"
+    broken.write_text("task T1 {\n")
+    result = bnet("run", str(broken))
+    assert result.returncode == 1
+    assert f"{broken}:2:1: error[E001]" in result.stderr
