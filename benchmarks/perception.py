@@ -139,13 +139,15 @@ def stages(det: PostureDetector, frames, repeat: int) -> dict[str, float]:
 
 def table_ii(models, console: Console, seed: int) -> None:
     """The paper's protocol on synthetic footage, users in two groups with a stranger each."""
+    # Tilted 5 degrees down from 1 m, everyone from 3.2 m away is fully in view (raised hands
+    # included) and the floor is visible from 1.9 m.
     cam = GroundCamera.from_fov(width=320, height_px=240, hfov=math.radians(60), height=1.0,
-                                tilt=math.radians(12))
+                                tilt=math.radians(5))
     hold = 210  # 10 frames to settle + 200 measured, per posture
     groups = [
-        [("user1", 3.0, 0.9), ("user2", 4.2, -0.1), ("user3", 3.4, -1.0),
-         ("stranger_black", 5.2, 0.4)],
-        [("user4", 3.2, 0.6), ("user5", 4.0, -0.8), ("stranger_green", 4.8, 1.2)],
+        [("user1", 3.4, 0.9), ("user2", 4.4, -0.1), ("user3", 3.8, -1.0),
+         ("stranger_black", 5.4, 0.4)],
+        [("user4", 3.5, 0.6), ("user5", 4.2, -0.8), ("stranger_green", 5.0, 1.2)],
     ]
     rec = PostureRecognizer.from_models(models, camera=cam)
     total = None

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from rich import box
 from rich.console import Console
 from rich.table import Table
 
@@ -250,8 +251,9 @@ def confusion_table(ev: Evaluation) -> Table:
     labels = sorted(set(truths) | ({p for _, p in ev.confusion} - {NONE}))
     number = {label: i + 1 for i, label in enumerate(labels)}
     preds = [*labels, NONE]
-    table = Table(title="Confusion (frames; columns numbered as the rows)")
-    table.add_column("true \\ predicted")
+    table = Table(title="Confusion (frames; columns numbered as the rows)", box=box.SIMPLE,
+                  padding=(0, 1, 0, 0))
+    table.add_column("true \\ predicted", no_wrap=True)
     for p in preds:
         table.add_column(NONE if p == NONE else str(number[p]), justify="right")
     for t in labels:  # predicted-only labels get a row too, so every number is explained
