@@ -61,7 +61,9 @@ def world_spec(world: ir.World) -> specs.WorldSpec:
             for target in world.targets
         ),
         objects=tuple(
-            specs.CarryObject(obj.name, _xy(obj.position), _rgb(obj.color), obj.size)
+            specs.CarryObject(
+                obj.name, _xy(obj.position), _rgb(obj.color), obj.size, held_by=obj.held_by
+            )
             for obj in world.objects
         ),
         people=tuple(
@@ -74,6 +76,7 @@ def world_spec(world: ir.World) -> specs.WorldSpec:
             )
             for person in world.people
         ),
+        exits=tuple(_xy(point) for point in world.exits),
     )
 
 

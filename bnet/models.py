@@ -126,9 +126,11 @@ def train_model(
     if posture is None:
         raise BnetError(f"the simulator cannot show posture '{posture_name}' to train on")
     scenario = sim_scenario.Scenario(
-        cues=(sim_scenario.Cue(
+        cues=(
+            sim_scenario.Cue(
                 user.name, sim_scenario.At(PTZ_SETTLE_SECONDS + BACKGROUND_SECONDS), _moves(posture)
-            ),),
+            ),
+        ),
         name=f"train {user.name} {posture_name}",
     )
     config = specs.RobotConfig(

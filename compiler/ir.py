@@ -302,10 +302,13 @@ class TargetPlacement(IRModel):
 
 
 class ObjectPlacement(IRModel):
+    """An object to carry; `held_by` names the person holding it at the start."""
+
     name: str
     position: Point
     color: Color
     size: float
+    held_by: str | None = None
 
 
 class Place(IRModel):
@@ -337,6 +340,8 @@ class World(IRModel):
     places: tuple[Place, ...]
     robot: RobotStart
     people: tuple[PersonPlacement, ...]
+    exits: tuple[Point, ...] = ()
+    """Where people who leave walk to (the nearest one); without any, back to their start."""
 
 
 # ---------------------------------------------------------------------------- scenarios

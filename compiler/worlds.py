@@ -47,8 +47,11 @@ ELEMENTS: dict[str, ElementKind] = {
         True, False, {"radius": "length", "height": "length", "color": "color"}, ("radius",)
     ),
     "target": ElementKind(True, False, {"color": "color"}, ("color",)),
-    "object": ElementKind(True, False, {"color": "color", "size": "length"}, ("color",)),
+    "object": ElementKind(
+        True, False, {"color": "color", "size": "length", "held_by": "person"}, ("color",)
+    ),
     "place": ElementKind(True, False, {}),
+    "exit": ElementKind(False, False, {}),
     "robot": ElementKind(False, False, {"heading": "angle"}),
     "person": ElementKind(True, False, {"heading": "angle", "clothing": "clothing"}),
 }
@@ -113,6 +116,8 @@ class _WorldChecker:
         targets: list[ir.TargetPlacement] = []
         objects: list[ir.ObjectPlacement] = []
         places: list[ir.Place] = []
+        exits: list[ir.Point] = []
+        holders: dict[str, s.Props] = {}
         people: list[ir.PersonPlacement] = []
         names: dict[str, s.Name] = {}
         located: list[tuple[s.Span, ir.Point]] = []
@@ -211,10 +216,17 @@ class _WorldChecker:
             elif what == "object":
                 objects.append(
                     ir.ObjectPlacement(
-                        name=name, position=at, color=props["color"], size=props.get("size", 0.1)
+                        name=name,
+                        position=at,
+                        color=props["color"],
+                        size=props.get("size", 0.1),
+                        held_by=props.get("held_by"),
                     )
                 )
+                holders[name] = element.props
                 shape.positions[name] = at
+            elif what == "exit":
+                exits.append(at)
             elif what == "place":
                 places.append(ir.Place(name=name, position=at))
                 shape.positions[name] = at
@@ -252,6 +264,16 @@ class _WorldChecker:
                 shape.people[name] = element.name.span
 
         written = {element.kind.text for element in self.decl.elements}
+        for obj in objects:
+            if obj.held_by is not None and obj.held_by not in shape.people:
+                prop = next(p for p in holders[obj.name].items if p.name.text == "held_by")
+                self.error(
+                    codes.BAD_ELEMENT,
+                    f"object '{obj.name}' is held by '{obj.held_by}', who is not a person "
+                    "of this world",
+                    prop.value.span,
+                    hint=did_you_mean(obj.held_by, shape.people),
+                )
         for found, label in ((bounds, "bounds"), (robots, "robot")):
             if label not in written:  # one with errors was reported where it is written
                 self.error(
@@ -302,6 +324,7 @@ class _WorldChecker:
             places=tuple(places),
             robot=robot,
             people=tuple(people),
+            exits=tuple(exits),
         )
         return shape
 
@@ -370,6 +393,11 @@ class _WorldChecker:
 
     def property_value(self, type_name: str, prop: s.Prop, element: s.WorldElement):
         label = f"'{prop.name.text}'"
+        if type_name == "person":
+            if isinstance(prop.value, s.Ref) and len(prop.value.parts) == 1:
+                return prop.value.text
+            self.error(codes.BAD_ELEMENT, f"{label} names a person of this world", prop.value.span)
+            return None
         if type_name == "length":
             value = self.length(prop.value, label)
             if value is not None and value <= 0:
