@@ -7,10 +7,13 @@ Per frame:
    and model, (H, W, M); one reduction sums it per column, (W, M);
 3. the smoothed column sums' local maxima above `min_pixels` are the promising x positions
    (at most `max_candidates` per model, `min_separation` apart);
-4. in a 16-pixel column at each candidate, the region probabilities are summed per row, giving
-   each region's vertical profile; rows where any region covers more than `fill` of the column
-   form the figure's run (gaps up to `max_gap` rows closed); its top and bottom, with the
-   model's `column_extent`, give the figure's top, height and block size;
+4. in a 16-pixel column at each candidate, each row's pixels are looked up in the model's
+   regions; rows where more than `fill` of the column is in any region (the largest of the
+   six region probabilities, precomputed per color) form the figure's run (gaps up to
+   `max_gap` rows closed, the longest run kept); its top and bottom, with the model's
+   `column_extent`, give the figure's top, height and block size.  For the detections
+   finally reported, the per-region row sums in that column give the vertical extent of each
+   color region;
 5. the model's shape map is laid over the image there, with `margin_top` / `margin_side` extra
    blocks of expected background.  In every block the evidence e is the mean probability of the
    region that the block's band belongs to (`samples` x `samples` pixels per block), and f the
@@ -25,7 +28,7 @@ Per frame:
    smaller box above `overlap`) is the same person and dropped; the rest at or above
    `threshold` are detections: the best posture per person, or nobody.
 
-Steps 4-6 are batched over all candidates of all models; step 5-6 is repeated at `refine`
+Steps 4-6 are batched over all candidates of all models; steps 5-6 are repeated at `refine`
 horizontal shifts of each candidate and the best placement kept.
 """
 
@@ -112,7 +115,8 @@ class PostureDetector:
         min_separation: least distance in pixels between two candidates of one model.
         smooth: width in pixels of the box filter applied to the column sums.
         column_px: width of the column examined at each candidate (16 in the paper).
-        fill: fraction of the column a region must cover for a row to be part of the figure.
+        fill: fraction of the column that must be in the model's colors (any region) for a
+            row to be part of the figure; also the per-region level for region extents.
         max_gap: longest gap in rows closed inside the figure's run.
         min_height: shortest run, in rows, considered a figure.
         samples: pixels sampled per block side when scoring.
@@ -121,8 +125,8 @@ class PostureDetector:
         spill_weight: weight of the spill term in the score.
         top_weight: weight of the term for model colors above the figure.
         overlap: intersection over the smaller box above which two boxes are one person.
-        refine: horizontal shifts, in blocks, at which each candidate is also scored; the best
-            placement is kept (the column-sum peak can sit a few pixels off the body axis).
+        refine: horizontal shifts, in whole blocks, at which each candidate is also scored; the
+            best placement is kept (the column-sum peak can sit a few pixels off the body axis).
         floor, saturation: see `lut.compile_lut`.
     """
 
@@ -145,7 +149,7 @@ class PostureDetector:
         spill_weight: float = 1.0,
         top_weight: float = 1.0,
         overlap: float = 0.4,
-        refine: tuple[float, ...] = (-1.0, 0.0, 1.0),
+        refine: tuple[int, ...] = (-1, 0, 1),
         floor: float = 0.01,
         saturation: float = 0.5,
     ) -> None:
@@ -175,7 +179,11 @@ class PostureDetector:
 
     @property
     def nbytes(self) -> int:
-        """Memory of all the models' lookup tables in bytes (262,144 per model)."""
+        """Memory of all the models' lookup tables in bytes (262,144 per model).
+
+        The detector also keeps working copies stacked for the batched lookups (the tables
+        again plus a 1-byte any-region maximum per color and model).
+        """
         return sum(lut.nbytes for lut in self.luts)
 
     def _stack(self) -> None:
