@@ -47,12 +47,45 @@ class GroundTruth:
         return (position[0], position[1], position[2])
 
     def object_holder(self, name: str) -> str | None:
-        """"robot", a person's name, or None for an object lying free."""
+        """ "robot", a person's name, or None for an object lying free."""
         return self._sim._holders.get(name)
 
     def in_camera_view(self, name: str) -> bool:
         """True when part of the person projects into the current camera image unoccluded."""
         return self._visible(self._sim._bodies.people[name])
+
+    def image_box(self, name: str) -> tuple[int, int, int, int] | None:
+        """The person's box (x0, y0, x1, y1; x1, y1 exclusive) in the current camera image,
+        from the corners of every body part, clipped to the image; None when out of view."""
+        person = self._sim._bodies.people[name]
+        if not self._visible(person):
+            return None
+        sim = self._sim
+        eye, forward, up = sim._camera_pose()
+        intrinsics = sim._intrinsics()
+        right = np.cross(forward, up)
+        corners = []
+        for body in person.bodies():
+            low, high = sim.client.getAABB(body)
+            corners += [(x, y, z) for x in (low[0], high[0]) for y in (low[1], high[1])
+                        for z in (low[2], high[2])]  # fmt: skip
+        rel = np.asarray(corners) - eye
+        depth = np.maximum(rel @ forward, 1e-6)
+        u = intrinsics.cx + intrinsics.fx * (rel @ right) / depth
+        v = intrinsics.cy - intrinsics.fy * (rel @ up) / depth
+        x0 = max(0, int(np.floor(u.min())))
+        y0 = max(0, int(np.floor(v.min())))
+        x1 = min(intrinsics.width, int(np.ceil(u.max())) + 1)
+        y1 = min(intrinsics.height, int(np.ceil(v.max())) + 1)
+        if x1 <= x0 or y1 <= y0:
+            return None
+        return (x0, y0, x1, y1)
+
+    def distance_to(self, name: str) -> float:
+        """True floor distance from the robot to the person (m)."""
+        pose = self.robot_pose()
+        person = self._sim._bodies.people[name]
+        return float(np.hypot(person.x - pose.x, person.y - pose.y))
 
     def _visible(self, person: Person) -> bool:
         if not person.present:
@@ -66,8 +99,13 @@ class GroundTruth:
         depth = rel @ forward
         u = intrinsics.cx + intrinsics.fx * (rel @ right) / np.maximum(depth, 1e-6)
         v = intrinsics.cy - intrinsics.fy * (rel @ up) / np.maximum(depth, 1e-6)
-        inside = ((depth > 0.05) & (u >= 0) & (u <= intrinsics.width - 1) & (v >= 0)
-                  & (v <= intrinsics.height - 1))
+        inside = (
+            (depth > 0.05)
+            & (u >= 0)
+            & (u <= intrinsics.width - 1)
+            & (v >= 0)
+            & (v <= intrinsics.height - 1)
+        )
         if not inside.any():
             return False
         candidates = points[inside]
@@ -87,15 +125,29 @@ class GroundTruth:
         people = []
         for person in self._sim._bodies.people.values():
             truth = person.truth()
-            people.append({"name": truth.name, "known": truth.known, "present": truth.present,
-                           "x": round(truth.x, 4), "y": round(truth.y, 4),
-                           "yaw": round(truth.yaw, 4), "posture": truth.posture.value,
-                           "activity": truth.activity, "holding": truth.holding,
-                           "in_view": self._visible(person)})
-        self.record({"t": round(now, 6), "kind": "truth",
-                     "robot": {"x": round(pose.x, 4), "y": round(pose.y, 4),
-                               "yaw": round(pose.yaw, 4)},
-                     "holding": self._sim._gripper.held, "people": people})
+            people.append(
+                {
+                    "name": truth.name,
+                    "known": truth.known,
+                    "present": truth.present,
+                    "x": round(truth.x, 4),
+                    "y": round(truth.y, 4),
+                    "yaw": round(truth.yaw, 4),
+                    "posture": truth.posture.value,
+                    "activity": truth.activity,
+                    "holding": truth.holding,
+                    "in_view": self._visible(person),
+                }
+            )
+        self.record(
+            {
+                "t": round(now, 6),
+                "kind": "truth",
+                "robot": {"x": round(pose.x, 4), "y": round(pose.y, 4), "yaw": round(pose.yaw, 4)},
+                "holding": self._sim._gripper.held,
+                "people": people,
+            }
+        )
 
     def close(self) -> None:
         if self._file is not None:

@@ -65,7 +65,7 @@ def test_shirt_color_where_the_person_stands(make_sim):
     alice = sim._bodies.people["Alice"]
     u, v = project(sim, alice.to_world((0.0, 0.0, 1.10)))
     assert 0 <= u < 320 and 0 <= v < 240
-    patch = frame.rgb[int(v) - 2:int(v) + 3, int(u) - 2:int(u) + 3].reshape(-1, 3)
+    patch = frame.rgb[int(v) - 2 : int(v) + 3, int(u) - 2 : int(u) + 3].reshape(-1, 3)
     choices = ["red", "orange", "blue", "green", "wall", "floor", "denim", "skin_light"]
     assert nearest_palette(np.median(patch, axis=0), choices) == "red"
     # Where nobody stands (left of her) there is wall or floor, not shirt.
@@ -81,11 +81,13 @@ def test_regions_stack_in_the_detector_order(make_sim):
     alice = sim._bodies.people["Alice"]
     names = ["hair_brown", "skin_light", "green", "denim", "black", "wall", "floor"]
     # (part, where on it in the person frame at 1.75 m, expected color)
-    probes = [("hair", (0.0, 0.0, 1.72), "hair_brown"),
-              ("face", (0.0, 0.0, 1.57), "skin_light"),
-              ("shirt", (0.0, 0.0, 1.15), "green"),
-              ("trousers", (0.0, 0.10, 0.5), "denim"),
-              ("shoes", (0.1, 0.10, 0.04), "black")]
+    probes = [
+        ("hair", (0.0, 0.0, 1.72), "hair_brown"),
+        ("face", (0.0, 0.0, 1.57), "skin_light"),
+        ("shirt", (0.0, 0.0, 1.15), "green"),
+        ("trousers", (0.0, 0.10, 0.5), "denim"),
+        ("shoes", (0.1, 0.10, 0.04), "black"),
+    ]
     rows = []
     for part, local, color in probes:
         u, v = project(sim, alice.to_world(local))
@@ -99,8 +101,9 @@ def test_regions_stack_in_the_detector_order(make_sim):
 def top_row_of(frame, color: str, column: int) -> int:
     target = np.array(PALETTE[color]) * 255
     col = frame.rgb[:, column].astype(float)
-    close = np.where(np.abs(col / np.maximum(col.sum(1, keepdims=True), 1)
-                            - target / target.sum()).sum(1) < 0.08)[0]
+    close = np.where(
+        np.abs(col / np.maximum(col.sum(1, keepdims=True), 1) - target / target.sum()).sum(1) < 0.08
+    )[0]
     return int(close.min()) if close.size else -1
 
 
@@ -164,8 +167,9 @@ def test_pan_and_tilt_respect_their_speed_limits(make_sim):
 def test_renderer_processes_give_the_same_pixels(make_sim, workers, in_main):
     world = room(people=(person(shirt="blue", at=(4.0, 2.4)),))
     inline = make_sim(world, camera_config())
-    other = make_sim(world, camera_config(async_render=True, render_workers=workers,
-                                          render_in_main=in_main))
+    other = make_sim(
+        world, camera_config(async_render=True, render_workers=workers, render_in_main=in_main)
+    )
     for _ in range(2):
         for sim in (inline, other):
             sim.robot.set_velocity(0.5, 0.2)
@@ -241,3 +245,20 @@ def test_painted_floor_matches_a_rasterised_one(make_sim):
     assert floor.mean() > 0.2  # a good part of the view is floor
     differ = np.any(painted != rasterised, axis=2)
     assert differ.mean() < 0.005, differ.mean()  # edge pixels at most
+
+
+def test_ground_truth_box_frames_the_person_and_only_the_person(make_sim):
+    sim = make_sim(room(people=(person(shirt="red", at=(4.5, 2.0)),)), camera_config())
+    sim.advance(0.2)
+    box = sim.truth.image_box("Alice")
+    assert box is not None
+    x0, y0, x1, y1 = box
+    red = np.all(np.abs(sim.robot.camera().rgb.astype(int) - [208, 28, 28]) < 60, axis=2)
+    rows, cols = np.nonzero(red)
+    assert rows.size > 50
+    # Every shirt pixel lies in the box, and the box is not much wider than the figure.
+    assert x0 <= cols.min() and cols.max() < x1 and y0 <= rows.min() and rows.max() < y1
+    assert (x1 - x0) < 3 * (cols.max() - cols.min() + 1)
+    assert sim.truth.distance_to("Alice") == pytest.approx(
+        math.dist((4.5, 2.0), (1.0, 2.0)), abs=0.3
+    )
