@@ -75,8 +75,8 @@ class Tracker:
     max_missed: int = 10
     identity_penalty: float = 0.25
     smoothing: float = 0.6
-    tracks: list[Track] = field(default_factory=list)
-    _next_id: int = 1
+    tracks: list[Track] = field(default_factory=list, init=False)
+    _next_id: int = field(default=1, init=False, repr=False)
 
     def update(self, detections: Sequence[Detection]) -> list[Detection]:
         """Assign the frame's detections to tracks.

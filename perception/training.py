@@ -67,6 +67,10 @@ class PostureTrainer:
             absorbed into the background (the paper's eqs. 2-3 update every pixel; pass
             `GaussianBackground()` for exactly that).  Any OpenCV background subtractor may be
             passed instead (its mask is taken as foreground where non-zero).
+        frames_seen: frames fed so far (state, not an option).
+        frames_used: frames whose blob was learned.
+        shape_change: largest shape-map change over the last window (inf before two windows).
+        color_change: largest band-histogram change over the last window.
     """
 
     user: str
@@ -84,15 +88,15 @@ class PostureTrainer:
     background: BackgroundSubtractor = field(
         default_factory=lambda: GaussianBackground(selective=True)
     )
-    frames_seen: int = 0
-    frames_used: int = 0
-    shape_change: float = float("inf")
-    color_change: float = float("inf")
-    _shape: ShapeAccumulator = field(default_factory=ShapeAccumulator, repr=False)
-    _hists: BandHistograms = field(default_factory=BandHistograms.empty, repr=False)
-    _snapshot: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
-    _image_size: tuple[int, int] | None = field(default=None, repr=False)
-    _heights: list[int] = field(default_factory=list, repr=False)
+    frames_seen: int = field(default=0, init=False)
+    frames_used: int = field(default=0, init=False)
+    shape_change: float = field(default=float("inf"), init=False)
+    color_change: float = field(default=float("inf"), init=False)
+    _shape: ShapeAccumulator = field(default_factory=ShapeAccumulator, init=False, repr=False)
+    _hists: BandHistograms = field(default_factory=BandHistograms.empty, init=False, repr=False)
+    _snapshot: tuple[np.ndarray, np.ndarray] | None = field(default=None, init=False, repr=False)
+    _image_size: tuple[int, int] | None = field(default=None, init=False, repr=False)
+    _heights: list[int] = field(default_factory=list, init=False, repr=False)
 
     def __post_init__(self) -> None:
         if not self.user or not self.posture:
