@@ -28,6 +28,7 @@ class GroundCamera:
         tilt: downward pitch of the optical axis in radians (0: horizontal).
         cx: principal point column; the image centre if None.
         cy: principal point row; the image centre if None.
+        focal_y: vertical focal length in pixels if pixels are not square (None: `focal`).
     """
 
     width: int
@@ -37,10 +38,18 @@ class GroundCamera:
     tilt: float = 0.0
     cx: float | None = None
     cy: float | None = None
+    focal_y: float | None = None
 
     def __post_init__(self) -> None:
         if self.focal <= 0 or self.height <= 0 or self.width <= 0 or self.height_px <= 0:
             raise PerceptionError("camera focal length, height and image size must be positive")
+        if self.focal_y is not None and self.focal_y <= 0:
+            raise PerceptionError("camera focal_y must be positive")
+
+    @property
+    def fy(self) -> float:
+        """Vertical focal length in pixels."""
+        return self.focal if self.focal_y is None else self.focal_y
 
     @classmethod
     def from_fov(
@@ -59,7 +68,7 @@ class GroundCamera:
     def ground_point(self, u: float, v: float) -> tuple[float, float] | None:
         """Floor point (forward, left) in metres seen at pixel (u, v); None above the horizon."""
         cx, cy = self.principal
-        dx, dy = (u - cx) / self.focal, (v - cy) / self.focal
+        dx, dy = (u - cx) / self.focal, (v - cy) / self.fy
         c, s = math.cos(self.tilt), math.sin(self.tilt)
         forward = c - dy * s
         up = -s - dy * c
@@ -80,7 +89,7 @@ class GroundCamera:
         """Bearing in radians of the ray through column `u` (and row `v`, default centre)."""
         cx, cy = self.principal
         v = cy if v is None else v
-        dx, dy = (u - cx) / self.focal, (v - cy) / self.focal
+        dx, dy = (u - cx) / self.focal, (v - cy) / self.fy
         forward = math.cos(self.tilt) - dy * math.sin(self.tilt)
         return math.atan2(-dx, forward)
 
@@ -94,4 +103,4 @@ class GroundCamera:
         y = -(forward * s + rel_up * c)
         x = -left
         cx, cy = self.principal
-        return cx + self.focal * x / z, cy + self.focal * y / z
+        return cx + self.focal * x / z, cy + self.fy * y / z

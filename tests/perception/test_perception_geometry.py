@@ -50,3 +50,11 @@ def test_field_of_view_and_bad_camera():
         GroundCamera(320, 240, focal=0.0, height=1.0)
     with pytest.raises(PerceptionError, match="behind"):
         cam.project(-1.0, 0.0)
+
+
+def test_non_square_pixels():
+    cam = GroundCamera(320, 240, focal=300.0, focal_y=150.0, height=1.0)
+    # rows are half as many pixels per radian: 3 m ahead is 50 px below the centre
+    assert cam.range_bearing(159.5, 169.5) == pytest.approx((3.0, 0.0))
+    u, v = cam.project(2.0, 0.5)
+    assert cam.range_bearing(u, v) == pytest.approx((math.hypot(2.0, 0.5), math.atan2(0.5, 2.0)))
