@@ -19,7 +19,7 @@ from .geometry import GroundCamera
 
 RGB = tuple[int, int, int]
 
-POSTURES = ("standing", "arms_up", "kneeling", "kneeling_object")
+POSTURES = ("standing", "arms_up", "kneeling", "kneeling_with_object")
 
 
 @dataclass(frozen=True)
@@ -126,7 +126,7 @@ def draw_person(img: np.ndarray, p: ScenePerson) -> tuple[int, int, int, int]:
             a0, a1 = sorted((side * 0.13, side * 0.2))
             _rect(img, x_t, f, h, a0 + side * swing, a1 + side * swing, sh - 0.06, 1.05, s.shirt)
             _rect(img, x_t, f, h, a0 + side * swing, a1 + side * swing, 1.05, 1.12, s.skin)
-    elif p.posture == "kneeling_object":
+    elif p.posture == "kneeling_with_object":
         for side in (-1, 1):
             a0, a1 = sorted((side * 0.13, side * 0.2))
             _rect(img, x_t, f, h, a0, a1, sh - 0.2, sh, s.shirt)

@@ -81,7 +81,7 @@ def test_end_to_end_on_a_scripted_stream(models):
     actors = [
         Actor("a", USERS["user1"], "user1", ("standing", "arms_up", "kneeling"), hold=25,
               forward=3.2, left=0.7, sway=0.3, period=80),
-        Actor("b", USERS["user3"], "user3", ("kneeling_object", "standing"), hold=30,
+        Actor("b", USERS["user3"], "user3", ("kneeling_with_object", "standing"), hold=30,
               forward=4.0, left=-0.6, sway=0.25, period=60),
         Actor("c", UNKNOWN["stranger_black"], None, ("standing",), forward=5.0, left=0.0,
               sway=0.4, period=100),
