@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import zipfile
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from bnet.errors import BnetError
 from bnet.perception.errors import ModelFileError
@@ -107,3 +110,25 @@ def test_pickled_object_arrays_are_not_loaded(model, tmp_path):
         np.savez(fh, **data)
     with pytest.raises(ModelFileError):
         load_model(path)
+
+
+@settings(max_examples=20, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(
+    user=st.text(min_size=1, max_size=20),
+    posture=st.text(min_size=1, max_size=20),
+    note=st.dictionaries(st.text(max_size=8), st.one_of(st.integers(), st.text(max_size=8),
+                                                       st.booleans(), st.none()), max_size=4),
+)
+def test_round_trip_of_any_names_and_metadata(model, tmp_path_factory, user, posture, note):
+    m = dataclasses.replace(model, user=user, posture=posture, metadata={**model.metadata,
+                                                                         "note": note})
+    path = save_model(m, tmp_path_factory.mktemp("m") / "x.npz")
+    assert load_model(path) == m
+
+
+def test_metadata_that_is_not_json_is_refused(model, tmp_path):
+    m = dataclasses.replace(model, metadata={"when": object()})
+    with pytest.raises(ModelFileError, match="JSON"):
+        save_model(m, tmp_path / "x.npz")
+    assert not (tmp_path / "x.npz").exists()

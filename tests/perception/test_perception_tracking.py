@@ -86,3 +86,15 @@ def test_recognizer_tracks_and_ranges_rendered_people(models):
             assert abs(d.bearing - math.atan2(left, fwd)) < math.radians(3)
     assert ids["user1"] != ids["user3"]
     assert max(errors) < 0.08
+
+
+def test_recognizer_without_camera_gives_no_range(models):
+    rec = PostureRecognizer.from_models(models[:1])
+    frame, _ = render(make_background(seed=1),
+                      [ScenePerson(USERS["user1"], "standing", 160, 225, 110)],
+                      rng=np.random.default_rng(0))
+    (d,) = rec(frame)
+    assert d.user == "user1" and d.distance is None and d.bearing is None
+    assert d.track_id == 1
+    rec.reset()
+    assert rec.tracker.tracks == []
