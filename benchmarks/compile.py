@@ -76,13 +76,16 @@ def generate(lines: int) -> str:
     return HEADER + "".join(BLOCK.format(i=i) for i in range(blocks)) + FOOTER
 
 
-def best_of(repeat: int, work) -> float:
-    times = []
+def best_of_interleaved(repeat: int, *works) -> list[float]:
+    """The best time of each piece of work, run in turns so that a burst of load from
+    another process on this shared machine hits them alike."""
+    best = [float("inf")] * len(works)
     for _ in range(repeat):
-        start = time.perf_counter()
-        work()
-        times.append(time.perf_counter() - start)
-    return min(times)
+        for index, work in enumerate(works):
+            start = time.perf_counter()
+            work()
+            best[index] = min(best[index], time.perf_counter() - start)
+    return best
 
 
 def full_compile(text: str) -> None:
@@ -107,7 +110,7 @@ def lint_process_seconds(repeat: int) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[1_000, 10_000, 100_000])
-    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
     lark = bare_parser()
     full_compile(generate(200))  # warm caches and lazy model builds
@@ -115,8 +118,9 @@ def main() -> None:
     for size in args.sizes:
         text = generate(size)
         count = text.count("\n")
-        bare = best_of(args.repeat, lambda text=text: lark.parse(text))
-        whole = best_of(args.repeat, lambda text=text: full_compile(text))
+        bare, whole = best_of_interleaved(
+            args.repeat, lambda text=text: lark.parse(text), lambda text=text: full_compile(text)
+        )
         print(
             f"{count:>8} {count / bare:>10.0f} l/s {count / whole:>10.0f} l/s "
             f"{bare / whole:>6.2f} {whole:>10.3f}"
