@@ -23,6 +23,7 @@ COMMANDS: dict[str, str] = {
     "run": "run",
     "report": "report",
     "train": "train",
+    "eval-perception": "eval_perception",
 }
 
 EXIT_INTERNAL_ERROR = 3
