@@ -104,6 +104,9 @@ def _layout(posture: Posture) -> dict[str, tuple[float, float, float, float]]:
 _LAYOUTS = {posture: _layout(posture) for posture in Posture}
 # Where a held object sits in the person frame (between the hands), at 1.75 m.
 HELD_OBJECT_AT = (0.36, 0.0, 1.13 - _KNEEL_DROP + 0.02)
+# Where it is carried when not held out: against the small of the back, hidden from a camera
+# the person faces (a parcel shown beside the knees reads as kneeling with an object).
+CARRIED_OBJECT_AT = (-0.19, 0.0, 1.0)
 
 
 @dataclass
@@ -253,7 +256,14 @@ class Person:
                   upright if pitch == 0.0 else pitched)
 
     def held_object_pose(self) -> tuple[tuple[float, float, float], tuple[float, ...]]:
-        return self.to_world(HELD_OBJECT_AT), self.yaw_quaternion()
+        """Where the object this person holds is: held out in front when kneeling with it,
+        else carried behind the back (lower when kneeling)."""
+        if self.posture is Posture.KNEELING_WITH_OBJECT:
+            return self.to_world(HELD_OBJECT_AT), self.yaw_quaternion()
+        x, y, z = CARRIED_OBJECT_AT
+        if self.posture is Posture.KNEELING:
+            z -= _KNEEL_DROP
+        return self.to_world((x, y, z)), self.yaw_quaternion()
 
     def truth(self) -> PersonTruth:
         return PersonTruth(self.spec.name, self.spec.known, self.present, self.x, self.y,

@@ -19,6 +19,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import functools
+import math
 import multiprocessing as mp
 from dataclasses import dataclass
 from multiprocessing.connection import Connection
@@ -158,13 +159,30 @@ def snapshot(client: BulletClient, bodies: Bodies) -> tuple[np.ndarray, tuple[fl
     return poses, (left, right)
 
 
+# TinyRenderer's own light direction with z up (measured: passing it changes no pixel).
+DEFAULT_LIGHT = (-50.0, 30.0, 100.0)
+
+
+def light_direction(forward: np.ndarray) -> tuple[float, float, float]:
+    """The light turned with the camera's heading: `DEFAULT_LIGHT` when the camera looks
+    along +x.  With the world's fixed light, a person's shirt had other colors seen from the
+    west than from the east, and models trained looking one way found nobody looking the
+    other; turned with the camera, a surface's shade depends only on how it faces the camera.
+    The floor (normal up) keeps one shade, so `floor_shade` holds for every heading."""
+    yaw = math.atan2(float(forward[1]), float(forward[0]))
+    c, s = math.cos(yaw), math.sin(yaw)
+    x, y, z = DEFAULT_LIGHT
+    return (c * x - s * y, s * x + c * y, z)
+
+
 def render_rgb(client: BulletClient, request: RenderRequest,
                floor: FloorPainter | None = None) -> np.ndarray:
-    """TinyRenderer, no shadows, no segmentation mask, the floor painted by `floor`;
-    returns H x W x 3 uint8."""
+    """TinyRenderer, no shadows, no segmentation mask, lit from the camera's side (see
+    `light_direction`), the floor painted by `floor`; returns H x W x 3 uint8."""
     _, _, pixels, depth, _ = client.getCameraImage(
         request.width, request.height, request.view, request.projection,
-        renderer=pybullet.ER_TINY_RENDERER, shadow=0, flags=pybullet.ER_NO_SEGMENTATION_MASK)
+        renderer=pybullet.ER_TINY_RENDERER, shadow=0, flags=pybullet.ER_NO_SEGMENTATION_MASK,
+        lightDirection=light_direction(request.forward))
     rgba = np.asarray(pixels, dtype=np.uint8).reshape(request.height, request.width, 4)
     rgb = np.ascontiguousarray(rgba[:, :, :3])
     if floor is not None:

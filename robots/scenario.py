@@ -24,6 +24,16 @@ from .walkable import WalkableGrid
 
 Event = tuple[object, ...]
 
+# Where an approaching person stands: straight ahead of the robot first, then this much to
+# either side (rad) -- inside the camera's 48 deg field of view with the figure's width to
+# spare.
+FRONT_OFFSETS = (0.0, math.radians(8.0), math.radians(-8.0), math.radians(15.0),
+                 math.radians(-15.0))
+FRONT_HALF_ANGLE = max(abs(offset) for offset in FRONT_OFFSETS) + math.radians(4.0)
+REPLAN = 0.4  # m the spot in front may drift before the person re-plans the walk to it
+ROBOT_CLEARANCE = 0.9  # m a person keeps from the robot's centre when walking past it
+DETOUR = 1.4  # m beside the robot of the waypoint that walks a person around it
+
 
 @dataclass(frozen=True)
 class At:
@@ -53,7 +63,14 @@ class WalkTo:
 
 @dataclass(frozen=True)
 class Approach:
-    """Walk toward the robot until `distance` metres from it, then face it."""
+    """Present oneself to the robot: walk to a spot about `distance` metres in front of it,
+    where its camera sees the whole figure, and face it.
+
+    The spot lies along the robot's heading (or up to `FRONT_OFFSETS` to either side when
+    something is in the way), is re-chosen as the robot moves, and is reached around
+    obstacles and around the robot itself.  When no spot in front is free (the robot faces
+    a wall), the person walks toward the robot and waits for one.  The action ends there,
+    facing the robot, or after `timeout` seconds."""
 
     distance: float = 1.2
     speed: float = WALK_SPEED
@@ -165,7 +182,8 @@ class _Playing:
     actions: list[Action]
     started: float = math.nan
     deadline: float = math.inf
-    planned_for: Point | None = None  # where the robot was when an approach was planned
+    planned_for: Point | None = None  # the spot (or robot position) an approach aims at
+    holding: str | None = None  # what the person held when a posture started
 
 
 @dataclass
@@ -182,11 +200,14 @@ class ScenarioRunner:
 
     def __init__(self, scenario: Scenario, world: WorldSpec, people: dict[str, Person],
                  robot_xy: Callable[[], tuple[float, float]], record: Record,
-                 walkable: WalkableGrid | None = None, sight: WalkableGrid | None = None
-                 ) -> None:
+                 walkable: WalkableGrid | None = None, sight: WalkableGrid | None = None,
+                 robot_yaw: Callable[[], float] | None = None) -> None:
         """`walkable` routes people around obstacles (straight lines without it); `sight`
-        (obstacles not grown) decides whether a person can see the robot."""
+        (obstacles not grown) decides whether a person can see the robot; `robot_yaw`
+        says where the robot faces, so that an approaching person can stand in front of
+        it (without it, people walk straight toward the robot)."""
         validate_scenario(scenario, world)
+        self.robot_yaw = robot_yaw
         self.walkable = walkable
         self.sight = sight
         self.scenario = scenario
@@ -273,6 +294,7 @@ class ScenarioRunner:
         elif isinstance(action, ShowPosture):
             person.stop()
             person.set_posture(action.posture)
+            playing.holding = person.holding
             person.activity = f"showing {action.posture.value}"
             if action.duration is not None:
                 playing.deadline = now + action.duration
@@ -301,21 +323,106 @@ class ScenarioRunner:
     def _sees(self, person: Person, robot: Point) -> bool:
         return self.sight is None or self.sight.line_is_free((person.x, person.y), robot)
 
-    def _approach(self, person: Person, action: Approach, playing: _Playing) -> bool:
-        """Walk toward the robot (around obstacles, re-planned when it has moved 0.5 m)
-        until within `distance` of it with nothing in between, then face it.  True once
-        there and facing."""
+    def _handed_over(self, person: Person, action: ShowPosture, playing: _Playing) -> bool:
+        """A person holding an object out (kneeling with it) stops once it has been taken."""
+        return (action.posture is Posture.KNEELING_WITH_OBJECT and playing.holding is not None
+                and person.holding is None)
+
+    def _front_spot(self, distance: float) -> Point | None:
+        """A free spot about `distance` in front of the robot, in plain view of it, or None.
+        Straight ahead first, then a little to either side, a little nearer or farther."""
+        assert self.robot_yaw is not None
+        rx, ry = self.robot_xy()
+        yaw = self.robot_yaw()
+        for scale in (1.0, 0.9, 1.12):
+            for offset in FRONT_OFFSETS:
+                heading = yaw + offset
+                spot = (rx + distance * scale * math.cos(heading),
+                        ry + distance * scale * math.sin(heading))
+                if not self._inside(spot):
+                    continue
+                if self.walkable is not None and not self.walkable.is_free(spot):
+                    continue
+                if self.sight is not None and not self.sight.line_is_free((rx, ry), spot):
+                    continue
+                return spot
+        return None
+
+    def _inside(self, point: Point) -> bool:
+        xmin, ymin, xmax, ymax = self.world.bounds
+        return xmin + 0.3 <= point[0] <= xmax - 0.3 and ymin + 0.3 <= point[1] <= ymax - 0.3
+
+    def _in_front(self, person: Person, distance: float) -> bool:
+        """Whether the person stands where the robot's camera sees them whole."""
         robot = self.robot_xy()
-        distance = math.hypot(person.x - robot[0], person.y - robot[1])
-        if distance <= action.distance + 0.05 and self._sees(person, robot):
+        if self.robot_yaw is None:
+            return (math.hypot(person.x - robot[0], person.y - robot[1]) <= distance + 0.05
+                    and self._sees(person, robot))
+        rx, ry = robot
+        bearing = math.atan2(person.y - ry, person.x - rx) - self.robot_yaw()
+        bearing = (bearing + math.pi) % (2 * math.pi) - math.pi
+        gap = math.hypot(person.x - rx, person.y - ry)
+        return (abs(bearing) <= FRONT_HALF_ANGLE
+                and 0.85 * distance <= gap <= 1.2 * distance + 0.05 and self._sees(person, robot))
+
+    def _walk_around_robot(self, person: Person, spot: Point) -> list[Point]:
+        """The way to `spot`, with a detour beside the robot when the straight line would
+        pass through it (people are solid: walking through the robot would shove it)."""
+        rx, ry = self.robot_xy()
+        px, py = person.x, person.y
+        dx, dy = spot[0] - px, spot[1] - py
+        length_sq = dx * dx + dy * dy
+        t = 0.0 if length_sq < 1e-9 else max(0.0, min(1.0, ((rx - px) * dx + (ry - py) * dy)
+                                                     / length_sq))
+        if math.hypot(px + t * dx - rx, py + t * dy - ry) >= ROBOT_CLEARANCE or t in (0.0, 1.0):
+            return self._route((px, py), (spot,))
+        # Pass the robot on the side the line to the spot passes it, or else the other.
+        side = math.copysign(1.0, (rx - px) * dy - (ry - py) * dx)
+        norm = math.sqrt(length_sq)
+        for sign in (side, -side):
+            detour = (rx - sign * dy / norm * DETOUR, ry + sign * dx / norm * DETOUR)
+            if self._inside(detour) and (self.walkable is None
+                                         or self.walkable.is_free(detour)):
+                return self._route((px, py), (detour, spot))
+        return self._route((px, py), (spot,))
+
+    def _approach(self, person: Person, action: Approach, playing: _Playing) -> bool:
+        """Walk to the spot in front of the robot (re-chosen as the robot moves), then face
+        the robot.  True once there and facing it."""
+        robot = self.robot_xy()
+        if not person.walking and self._in_front(person, action.distance):
             heading = self._face_robot_yaw(person)
             if abs((heading - person.yaw + math.pi) % (2 * math.pi) - math.pi) > 0.03:
-                if person.walking:
-                    person.stop()
                 person.face(heading)
                 return False
             person.stop()
             return True
+        spot = None if self.robot_yaw is None else self._front_spot(action.distance)
+        if spot is None:
+            return self._walk_toward_robot(person, action, playing, robot)
+        if (playing.planned_for is None or math.dist(playing.planned_for, spot) > REPLAN
+                or not person.moving):
+            playing.planned_for = spot
+            if math.dist((person.x, person.y), spot) < 0.05:
+                person.face(self._face_robot_yaw(person))
+            else:
+                person.walk(self._walk_around_robot(person, spot), action.speed)
+        return False
+
+    def _walk_toward_robot(self, person: Person, action: Approach, playing: _Playing,
+                           robot: Point) -> bool:
+        """No free spot in front: walk toward the robot, stopping `distance` from it."""
+        distance = math.hypot(person.x - robot[0], person.y - robot[1])
+        if distance <= action.distance + 0.05 and self._sees(person, robot):
+            if person.walking:
+                person.stop()
+            if self.robot_yaw is None:
+                heading = self._face_robot_yaw(person)
+                if abs((heading - person.yaw + math.pi) % (2 * math.pi) - math.pi) > 0.03:
+                    person.face(heading)
+                    return False
+                return True
+            return False  # wait there for the robot to turn toward open space
         moved = (playing.planned_for is None
                  or math.dist(playing.planned_for, robot) > 0.5 or not person.moving)
         if moved:
@@ -337,6 +444,8 @@ class ScenarioRunner:
                 person.stop()
                 return True
             return self._approach(person, action, playing)
+        if isinstance(action, ShowPosture) and self._handed_over(person, action, playing):
+            return True  # the robot took what they held out: nothing left to show
         if isinstance(action, ShowPosture | Wait):
             return now >= playing.deadline - 1e-9
         return True

@@ -22,7 +22,7 @@ from pybullet_utils.bullet_client import BulletClient
 from bnet.errors import BnetError
 
 from .noise import generator
-from .people import HIDDEN_AT, Posture
+from .people import HIDDEN_AT
 from .pioneer import PoseEstimator, WheelOdometry
 from .readings import (
     CameraFrame,
@@ -239,7 +239,7 @@ class Simulation:
         self.truth = GroundTruth(self, self._truth_path)
         self._runner = ScenarioRunner(self.scenario, self.world, self._bodies.people,
                                       self._robot_xy, self.truth.record, self._walkable,
-                                      self._sight)
+                                      self._sight, robot_yaw=self._robot_yaw)
         if cfg.camera_enabled:
             if self._renderer is None:
                 self._renderer = (ProcessRenderer(self.world, cfg.drive, cfg.render_workers,
@@ -367,6 +367,9 @@ class Simulation:
         pose = self._bodies.robot.true_pose()
         return pose.x, pose.y
 
+    def _robot_yaw(self) -> float:
+        return self._bodies.robot.true_pose().yaw
+
     def _free_objects(self) -> dict[str, int]:
         return {name: body for name, body in self._bodies.scene.objects.items()
                 if self._holders.get(name) != "robot"}
@@ -430,7 +433,5 @@ class Simulation:
             body = self._bodies.scene.objects[person.holding]
             if not person.present:
                 reset(body, (HIDDEN_AT[0] - 5.0, HIDDEN_AT[1], HIDDEN_AT[2]), (0, 0, 0, 1))
-            elif person.posture is Posture.KNEELING_WITH_OBJECT:
-                reset(body, *person.held_object_pose())
             else:
-                reset(body, person.to_world((0.0, -0.335, 0.80)), person.yaw_quaternion())
+                reset(body, *person.held_object_pose())

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from robots_helpers import person, quiet_config, room
 
-from bnet.robots import Posture, Target, office_world
+from bnet.robots import Pose2D, Posture, Target, WorldSpec, office_world
 from bnet.robots.colors import PALETTE
 
 
@@ -262,3 +262,24 @@ def test_ground_truth_box_frames_the_person_and_only_the_person(make_sim):
     assert sim.truth.distance_to("Alice") == pytest.approx(
         math.dist((4.5, 2.0), (1.0, 2.0)), abs=0.3
     )
+
+
+def test_a_person_facing_the_camera_looks_the_same_from_any_heading(make_sim):
+    """The light turns with the camera: the posture models are trained looking one way and
+    must recognise people seen from every other."""
+    frames = []
+    for heading in (0.0, math.pi / 2, math.pi):
+        c, s = math.cos(heading), math.sin(heading)
+        start = Pose2D(3.0 - 1.5 * c, 2.0 - 1.5 * s, heading)
+        alice = person(at=(3.0 + 1.5 * c, 2.0 + 1.5 * s), yaw=heading + math.pi)
+        world = WorldSpec(name="open", bounds=(-2.0, -2.0, 8.0, 6.0), robot_start=start,
+                          people=(alice,))
+        sim = make_sim(world, quiet_config(camera_enabled=True))
+        sim.advance(0.3)
+        box = sim.truth.image_box("Alice")
+        assert box is not None
+        x0, y0, x1, y1 = box
+        figure = sim.robot.camera().rgb[y0:y1, x0:x1].reshape(-1, 3)
+        colors, counts = np.unique(figure, axis=0, return_counts=True)
+        frames.append({tuple(c) for c in colors[counts > 40].tolist()})  # the big regions
+    assert frames[0] == frames[1] == frames[2]

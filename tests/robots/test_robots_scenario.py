@@ -12,10 +12,12 @@ from bnet.robots import (
     Appear,
     Approach,
     At,
+    CarryObject,
     Cue,
     FaceRobot,
     Leave,
     On,
+    Pose2D,
     Posture,
     Scenario,
     ScenarioError,
@@ -116,7 +118,8 @@ def test_approach_face_and_leave(make_sim):
     assert alice.posture is Posture.KNEELING
     robot = sim.truth.robot_pose()
     assert math.hypot(alice.x - robot.x, alice.y - robot.y) == pytest.approx(1.2, abs=0.06)
-    assert alice.yaw == pytest.approx(math.atan2(robot.y - alice.y, robot.x - alice.x), abs=0.05)
+    facing = math.atan2(robot.y - alice.y, robot.x - alice.x)
+    assert abs(math.remainder(alice.yaw - facing, math.tau)) < 0.05
     sim.advance(6.0)
     alice = sim.truth.person("Alice")
     assert not alice.present and (alice.x, alice.y) == pytest.approx((5.5, 3.5))
@@ -210,3 +213,62 @@ def test_a_person_who_left_comes_back_for_a_later_cue(make_sim):
     robot = sim.truth.robot_pose()
     assert math.hypot(alice.x - robot.x, alice.y - robot.y) <= 1.55
     assert alice.posture is Posture.ARMS_UP
+
+
+def _bearing_from_robot(sim, name: str) -> tuple[float, float]:
+    """(distance, bearing from the robot's heading) of a person, from the ground truth."""
+    alice = sim.truth.person(name)
+    robot = sim.truth.robot_pose()
+    bearing = math.atan2(alice.y - robot.y, alice.x - robot.x) - robot.yaw
+    return (math.hypot(alice.x - robot.x, alice.y - robot.y),
+            math.remainder(bearing, math.tau))
+
+
+def test_an_approaching_person_walks_around_the_robot_to_stand_in_front(make_sim):
+    # Alice starts behind the robot; she must not walk through it, and ends in its view.
+    scenario = Scenario((Cue("Alice", At(0.0), (Approach(2.5),)),))
+    world = room(people=(person(at=(0.5, 2.0), yaw=0.0),), start=Pose2D(1.5, 2.0, 0.0))
+    sim = make_sim(world, quiet_config(), scenario=scenario)
+    closest = math.inf
+    for _ in range(80):
+        sim.advance(0.1)
+        closest = min(closest, _bearing_from_robot(sim, "Alice")[0])
+    assert closest > 0.7  # kept clear of the robot's body (0.45 m long, 0.38 m wide)
+    assert [r["action"] for r in records(sim, "action_done")] == ["Approach"]
+    distance, bearing = _bearing_from_robot(sim, "Alice")
+    assert distance == pytest.approx(2.5, abs=0.3)
+    assert abs(bearing) < math.radians(20)
+    alice = sim.truth.person("Alice")
+    robot = sim.truth.robot_pose()
+    facing = math.atan2(robot.y - alice.y, robot.x - alice.x)
+    assert abs(math.remainder(alice.yaw - facing, math.tau)) < 0.05
+
+
+def test_the_spot_in_front_follows_a_turning_robot(make_sim):
+    scenario = Scenario((Cue("Alice", At(0.0), (Approach(2.0),)),))
+    world = room(people=(person(at=(5.5, 0.5)),), start=Pose2D(3.0, 1.0, 0.0))
+    sim = make_sim(world, quiet_config(), scenario=scenario)
+    sim.robot.set_velocity(0.0, 0.8)  # the robot turns to face +y while she walks
+    sim.advance(1.96)
+    sim.robot.set_velocity(0.0, 0.0)
+    sim.advance(6.0)
+    assert [r["action"] for r in records(sim, "action_done")] == ["Approach"]
+    distance, bearing = _bearing_from_robot(sim, "Alice")
+    assert abs(bearing) < math.radians(20) and distance == pytest.approx(2.0, abs=0.25)
+
+
+def test_a_person_holding_an_object_out_stops_once_it_is_taken(make_sim):
+    alice = person(at=(1.95, 2.0), yaw=math.pi)
+    world = room(start=Pose2D(1.0, 2.0, 0.0), people=(alice,),
+                 objects=(CarryObject("cup", (1.9, 2.0), "lime", size=0.08,
+                                      held_by="Alice"),))
+    scenario = Scenario((Cue("Alice", At(0.0), (
+        ShowPosture(Posture.KNEELING_WITH_OBJECT, 30.0), Leave((5.5, 3.5)))),))
+    sim = make_sim(world, scenario=scenario)
+    sim.advance(2.0)
+    assert sim.truth.person("Alice").posture is Posture.KNEELING_WITH_OBJECT
+    sim.robot.pick_up()
+    sim.advance(1.0)
+    assert sim.truth.object_holder("cup") == "robot"
+    alice = sim.truth.person("Alice")
+    assert alice.posture is Posture.STANDING and alice.activity == "Leave"
