@@ -1,12 +1,15 @@
 """The syntax tree of a .bnet file: plain immutable records, each with its source span.
 
+Named tuples rather than frozen dataclasses: a parse builds one per construct and token, and a
+named tuple costs a third as much to define and half as much to build.  Compare nodes by
+identity or by their fields, never with ==, which compares plain tuples.
+
 The tree says what was written, not whether it makes sense; the compiler's passes decide
 that.  Every node that a diagnostic may point at carries a `Span`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from typing import NamedTuple
 
 
@@ -28,8 +31,7 @@ class Span(NamedTuple):
 NO_SPAN = Span(1, 1, 1, 1)
 
 
-@dataclass(frozen=True)
-class Name:
+class Name(NamedTuple):
     text: str
     span: Span
 
@@ -37,14 +39,12 @@ class Name:
 # ---------------------------------------------------------------------------- expressions
 
 
-@dataclass(frozen=True)
-class Number:
+class Number(NamedTuple):
     value: float
     span: Span
 
 
-@dataclass(frozen=True)
-class Quantity:
+class Quantity(NamedTuple):
     """A number with a unit of measure, e.g. ``0.8 m``."""
 
     value: float
@@ -52,20 +52,17 @@ class Quantity:
     span: Span
 
 
-@dataclass(frozen=True)
-class String:
+class String(NamedTuple):
     value: str
     span: Span
 
 
-@dataclass(frozen=True)
-class Bool:
+class Bool(NamedTuple):
     value: bool
     span: Span
 
 
-@dataclass(frozen=True)
-class Ref:
+class Ref(NamedTuple):
     """A possibly qualified name, e.g. ``holding`` or ``std.holding``."""
 
     parts: tuple[Name, ...]
@@ -76,62 +73,54 @@ class Ref:
         return ".".join(part.text for part in self.parts)
 
 
-@dataclass(frozen=True)
-class Arg:
+class Arg(NamedTuple):
     name: Name | None
     value: Expr
     span: Span
 
 
-@dataclass(frozen=True)
-class Call:
+class Call(NamedTuple):
     callee: Ref
     args: tuple[Arg, ...]
     span: Span
-    depth: int = field(default=1, compare=False, repr=False)  # operators and calls, nested
+    depth: int = 1  # operators and calls nested in this one, itself included
 
 
-@dataclass(frozen=True)
-class Unary:
+class Unary(NamedTuple):
     op: str  # "-" or "not"
     operand: Expr
     span: Span
-    depth: int = field(default=1, compare=False, repr=False)
+    depth: int = 1
 
 
-@dataclass(frozen=True)
-class Binary:
+class Binary(NamedTuple):
     """Arithmetic (+ - * /), comparison (< <= > >= == !=) or logic (and, or)."""
 
     op: str
     left: Expr
     right: Expr
     span: Span
-    depth: int = field(default=1, compare=False, repr=False)
+    depth: int = 1
 
 
-@dataclass(frozen=True)
-class Point:
+class Point(NamedTuple):
     x: Expr
     y: Expr
     span: Span
 
 
-@dataclass(frozen=True)
-class Prop:
+class Prop(NamedTuple):
     name: Name
     value: Value
     span: Span
 
 
-@dataclass(frozen=True)
-class Props:
+class Props(NamedTuple):
     items: tuple[Prop, ...]
     span: Span
 
 
-@dataclass(frozen=True)
-class ListValue:
+class ListValue(NamedTuple):
     items: tuple[Value, ...]
     span: Span
 
@@ -143,65 +132,56 @@ Value = Expr | Point | Props | ListValue
 # ---------------------------------------------------------------------------- declarations
 
 
-@dataclass(frozen=True)
-class Param:
+class Param(NamedTuple):
     name: Name
     type: Name
     default: Expr | None
     span: Span
 
 
-@dataclass(frozen=True)
-class ImportModule:
+class ImportModule(NamedTuple):
     module: String | Name
     alias: Name | None
     span: Span
 
 
-@dataclass(frozen=True)
-class ImportNames:
+class ImportNames(NamedTuple):
     module: String | Name
     names: tuple[Name, ...]
     span: Span
 
 
-@dataclass(frozen=True)
-class SchemaDecl:
+class SchemaDecl(NamedTuple):
     name: Name
     params: tuple[Param, ...]
     span: Span
 
 
-@dataclass(frozen=True)
-class SensorDecl:
+class SensorDecl(NamedTuple):
     name: Name
     params: tuple[Param, ...]
     result_type: Name
     span: Span
 
 
-@dataclass(frozen=True)
-class PredicateDecl:
+class PredicateDecl(NamedTuple):
     name: Name
     params: tuple[Param, ...]
     body: Expr
     span: Span
 
 
-@dataclass(frozen=True)
-class PostureDecl:
+class PostureDecl(NamedTuple):
     names: tuple[Name, ...]
     span: Span
 
 
-@dataclass(frozen=True)
-class TargetDecl:
+class TargetDecl(NamedTuple):
     names: tuple[Name, ...]
     span: Span
 
 
-@dataclass(frozen=True)
-class BehaviorDecl:
+class BehaviorDecl(NamedTuple):
     name: Name
     params: tuple[Param, ...]
     call: Call
@@ -212,8 +192,7 @@ class BehaviorDecl:
 Use = Call | Ref  # a use of a behavior or metabehavior, with or without arguments
 
 
-@dataclass(frozen=True)
-class WeightRow:
+class WeightRow(NamedTuple):
     """One BAC table row; `pattern` is None for the default row."""
 
     pattern: str | None
@@ -222,47 +201,40 @@ class WeightRow:
     span: Span
 
 
-@dataclass(frozen=True)
-class Uses:
+class Uses(NamedTuple):
     items: tuple[Use, ...]
     span: Span
 
 
-@dataclass(frozen=True)
-class Weights:
+class Weights(NamedTuple):
     rows: tuple[WeightRow, ...]
     span: Span
 
 
-@dataclass(frozen=True)
-class Goal:
+class Goal(NamedTuple):
     condition: Expr
     span: Span
 
 
-@dataclass(frozen=True)
-class FusionDecl:
+class FusionDecl(NamedTuple):
     name: Name
     params: tuple[Param, ...]
     sections: tuple[Uses | Weights | Goal, ...]
     span: Span
 
 
-@dataclass(frozen=True)
-class NodeDecl:
+class NodeDecl(NamedTuple):
     label: Name
     use: Use
     span: Span
 
 
-@dataclass(frozen=True)
-class LinkToken:
+class LinkToken(NamedTuple):
     arrow: str  # "->", "=>" or "==>"
     span: Span
 
 
-@dataclass(frozen=True)
-class Chain:
+class Chain(NamedTuple):
     """`a -> b => c`: len(links) == len(steps) - 1."""
 
     steps: tuple[Use, ...]
@@ -270,72 +242,62 @@ class Chain:
     span: Span
 
 
-@dataclass(frozen=True)
-class PriorityItem:
+class PriorityItem(NamedTuple):
     level: Name
     span: Span
 
 
-@dataclass(frozen=True)
-class IdleItem:
+class IdleItem(NamedTuple):
     span: Span
 
 
 NetworkItem = NodeDecl | Chain | Goal
 
 
-@dataclass(frozen=True)
-class NetworkDecl:
+class NetworkDecl(NamedTuple):
     name: Name
     params: tuple[Param, ...]
     items: tuple[NetworkItem, ...]
     span: Span
 
 
-@dataclass(frozen=True)
-class TaskDecl:
+class TaskDecl(NamedTuple):
     name: Name
     title: String | None
     items: tuple[NetworkItem | PriorityItem | IdleItem, ...]
     span: Span
 
 
-@dataclass(frozen=True)
-class ClothingItem:
+class ClothingItem(NamedTuple):
     props: Props
     span: Span
 
 
-@dataclass(frozen=True)
-class Binding:
+class Binding(NamedTuple):
     posture: Name
     arrow: LinkToken
     task: Name
     span: Span
 
 
-@dataclass(frozen=True)
-class UserDecl:
+class UserDecl(NamedTuple):
     name: Name
     title: String | None
     items: tuple[ClothingItem | Binding, ...]
     span: Span
 
 
-@dataclass(frozen=True)
-class InteractionDecl:
+class InteractionDecl(NamedTuple):
     props: Props
     span: Span
 
 
-@dataclass(frozen=True)
-class QueueDecl:
+class QueueDecl(NamedTuple):
     keys: tuple[Name, ...]
     span: Span
 
 
-@dataclass(frozen=True)
-class WorldElement:
+class WorldElement(NamedTuple):
     kind: Name
     name: Name | None
     at: Point
@@ -344,8 +306,7 @@ class WorldElement:
     span: Span
 
 
-@dataclass(frozen=True)
-class WorldDecl:
+class WorldDecl(NamedTuple):
     name: Name
     elements: tuple[WorldElement, ...]
     span: Span
@@ -354,14 +315,12 @@ class WorldDecl:
 # ---------------------------------------------------------------------------- scenarios
 
 
-@dataclass(frozen=True)
-class AtTime:
+class AtTime(NamedTuple):
     time: Expr
     span: Span
 
 
-@dataclass(frozen=True)
-class OnEvent:
+class OnEvent(NamedTuple):
     """`on T3 step 2 + 5 s`: task, event word, optional step number, optional delay."""
 
     task: Name
@@ -371,31 +330,27 @@ class OnEvent:
     span: Span
 
 
-@dataclass(frozen=True)
-class ActionArg:
+class ActionArg(NamedTuple):
     preposition: Name
     value: Expr | Point
     span: Span
 
 
-@dataclass(frozen=True)
-class Action:
+class Action(NamedTuple):
     verb: Name
     object: Point | Ref | Quantity | None
     args: tuple[ActionArg, ...]
     span: Span
 
 
-@dataclass(frozen=True)
-class Cue:
+class Cue(NamedTuple):
     trigger: AtTime | OnEvent
     person: Name
     actions: tuple[Action, ...]
     span: Span
 
 
-@dataclass(frozen=True)
-class ExpectRow:
+class ExpectRow(NamedTuple):
     """`user1 kneeling requests T1: switch -> T1 [T0]` or `finish T1 -> T0 []`."""
 
     words: tuple[Name, ...]  # ("start",), ("finish", T1), or (user, posture)
@@ -407,32 +362,27 @@ class ExpectRow:
     span: Span
 
 
-@dataclass(frozen=True)
-class ScenarioWorld:
+class ScenarioWorld(NamedTuple):
     world: Name
     span: Span
 
 
-@dataclass(frozen=True)
-class ScenarioQueue:
+class ScenarioQueue(NamedTuple):
     keys: tuple[Name, ...]
     span: Span
 
 
-@dataclass(frozen=True)
-class ScenarioDuration:
+class ScenarioDuration(NamedTuple):
     duration: Expr
     span: Span
 
 
-@dataclass(frozen=True)
-class Expect:
+class Expect(NamedTuple):
     rows: tuple[ExpectRow, ...]
     span: Span
 
 
-@dataclass(frozen=True)
-class ScenarioDecl:
+class ScenarioDecl(NamedTuple):
     name: Name
     title: String | None
     items: tuple[ScenarioWorld | ScenarioQueue | ScenarioDuration | Cue | Expect, ...]
@@ -447,8 +397,7 @@ Declaration = (
 Item = ImportModule | ImportNames | Declaration
 
 
-@dataclass(frozen=True)
-class Module:
+class Module(NamedTuple):
     path: str
     source: str
-    items: tuple[Item, ...] = field(default=())
+    items: tuple[Item, ...] = ()
