@@ -108,7 +108,7 @@ class DistanceStats:
             person's centre.
         laser: |d - r| / r, r the nearest laser return within the person's width at the
             detection's bearing (frames where the laser saw something there).
-        truth_m, laser_m: the same errors in metres.
+        truth_m, laser_m: the signed errors d - d_true and d - r in metres.
     """
 
     truth: list[float] = field(default_factory=list)
@@ -120,12 +120,17 @@ class DistanceStats:
         def mean(values: list[float]) -> float | None:
             return float(np.mean(values)) if values else None
 
+        def mean_abs(values: list[float]) -> float | None:
+            return float(np.mean(np.abs(values))) if values else None
+
         return {
             "vs_truth_relative": mean(self.truth),
-            "vs_truth_m": mean(self.truth_m),
+            "vs_truth_m": mean_abs(self.truth_m),
+            "vs_truth_bias_m": mean(self.truth_m),
             "vs_truth_frames": len(self.truth),
             "vs_laser_relative": mean(self.laser),
-            "vs_laser_m": mean(self.laser_m),
+            "vs_laser_m": mean_abs(self.laser_m),
+            "vs_laser_bias_m": mean(self.laser_m),
             "vs_laser_frames": len(self.laser),
         }
 
@@ -137,7 +142,34 @@ class Footage:
     frames: int = 0
     users_cut_by_border: int = 0  # user-frames left out: the figure touched the image border
     frames_with_two_users: int = 0
+    # Detections matched to nobody in frames where no user was left out for touching the
+    # border (there, the detector finding the cut figure is no false alarm).
+    unmatched_without_cut: int = 0
     log: list[dict[str, Any]] = field(default_factory=list)
+
+
+FACING_LIMIT_DEG = 30.0
+
+
+def by_view(log: Sequence[dict[str, Any]]) -> dict[str, dict[str, dict[str, Any]]]:
+    """A diagnostic beside Table II, over every frame a user is in view (not only the
+    measured windows): per user and posture, the frames and % correct when the person faces
+    the camera (within FACING_LIMIT_DEG) and when turned further away (walking across)."""
+    counts: dict[tuple[str, str, str], list[int]] = {}
+    for entry in log:
+        for p in entry["people"]:
+            if p["user"] is None:
+                continue
+            view = "facing" if p["facing_away_deg"] <= FACING_LIMIT_DEG else "turned"
+            cell = counts.setdefault((p["user"], p["posture"], view), [0, 0])
+            cell[0] += 1
+            cell[1] += p["seen"] == f"{p['user']}/{p['posture']}"
+    out: dict[str, dict[str, dict[str, Any]]] = {}
+    for (user, posture, view), (n, ok) in sorted(counts.items()):
+        out.setdefault(user, {}).setdefault(posture, {})[view] = {
+            "frames": n, "percent": 100.0 * ok / n,
+        }
+    return out
 
 
 @dataclass
@@ -147,6 +179,7 @@ class Result:
     distances: DistanceStats
     footage: Footage
     world: str
+    group: GroupScene | None = None
 
     def targets(self) -> dict[str, dict[str, Any]]:
         """Each target of the issue with the measured value and whether it is met."""
@@ -192,7 +225,10 @@ class Result:
             "frames": self.footage.frames,
             "user_frames_cut_by_border": self.footage.users_cut_by_border,
             "frames_with_two_users": self.footage.frames_with_two_users,
+            "unmatched_detections_without_cut_users": self.footage.unmatched_without_cut,
             "targets": self.targets(),
+            "all_frames_by_view": by_view(self.footage.log),
+            "fig6": None if self.group is None else self.group.to_dict(),
         }
 
 
@@ -226,6 +262,15 @@ def choose_world(program: ir.Program, users: Sequence[str], name: str | None) ->
             hint="add a `person` for each user to the world",
         )
     return chosen
+
+
+def check_world(world: ir.World) -> None:
+    """A world to film in needs someone for the detector to ignore (Fig. 6)."""
+    if all(person.user is not None for person in world.people):
+        raise BnetError(
+            f"world '{world.name}' has no unknown person to ignore",
+            hint="add a `person` with its own clothing that is not a user (Fig. 6)",
+        )
 
 
 @dataclass(frozen=True)
@@ -421,6 +466,14 @@ def laser_range(scan: LaserScan, bearing: float, distance: float) -> float | Non
     return float(ranges.min()) if ranges.size else None
 
 
+def _camera_xy(sim: Simulation) -> tuple[float, float]:
+    """The floor point below the camera (and the laser's origin: both sit 0.13 m ahead of
+    the axle). `GroundTruth` has no public camera pose, and its `robot_pose` is the base's
+    centre of mass, about 2 cm behind the axle, so this asks the simulation directly."""
+    eye, _, _ = sim._camera_pose()
+    return float(eye[0]), float(eye[1])
+
+
 def _drive(sim: Simulation) -> None:
     """With `moving`: back away for DRIVE_HALF_PERIOD, return as long, turning gently."""
     t = sim.time
@@ -436,6 +489,10 @@ class _Context:
     frame: CameraFrame | None = None
     scan: LaserScan | None = None
     people: tuple[TruthPerson, ...] = ()
+    # Per person in view: how far (deg) they face away from the camera, and what they do.
+    facing: dict[str, float] = field(default_factory=dict)
+    activity: dict[str, str] = field(default_factory=dict)
+    cut: list[str] = field(default_factory=list)  # users left out: cut by the image border
 
 
 def _frames(sim: Simulation, plan: Plan, until: float, context: _Context, footage: Footage,
@@ -451,11 +508,10 @@ def _frames(sim: Simulation, plan: Plan, until: float, context: _Context, footag
         if frame is None or frame.stamp == last:
             continue
         last = frame.stamp
-        pose = truth.robot_pose()
-        cam_x = pose.x + SENSOR_AHEAD_OF_AXLE * math.cos(pose.yaw)
-        cam_y = pose.y + SENSOR_AHEAD_OF_AXLE * math.sin(pose.yaw)
+        cam_x, cam_y = _camera_xy(sim)
         people = []
         users = 0
+        context.facing, context.activity, context.cut = {}, {}, []
         for person in truth.people():
             if not person.present:
                 continue
@@ -466,8 +522,13 @@ def _frames(sim: Simulation, plan: Plan, until: float, context: _Context, footag
                 x0, y0, x1, y1 = box
                 if x0 <= 0 or y0 <= 0 or x1 >= width or y1 >= height:
                     footage.users_cut_by_border += 1
+                    context.cut.append(person.name)
                     continue
                 users += 1
+            toward = math.atan2(cam_y - person.y, cam_x - person.x)
+            away = (person.yaw - toward + math.pi) % (2 * math.pi) - math.pi
+            context.facing[person.name] = math.degrees(abs(away))
+            context.activity[person.name] = person.activity
             people.append(
                 TruthPerson(
                     person=person.name,
@@ -500,6 +561,12 @@ def _recognize(recognizer: PostureRecognizer, context: _Context, distances: Dist
             record.append({
                 "person": p.person, "user": p.user, "posture": p.posture, "box": list(p.box),
                 "distance": round(p.distance or 0.0, 3),
+                "facing_away_deg": round(context.facing.get(p.person, 0.0), 1),
+                "activity": context.activity.get(p.person, ""),
+                "score": None if d is None else round(float(d.score), 3),
+                "estimate": None if d is None or d.distance is None else round(d.distance, 3),
+                "seen_box": None if d is None else list(d.box),
+                "feet_row": None if d is None else round(float(d.feet_row), 1),
                 "seen": None if d is None else f"{d.user}/{d.posture}",
             })
             ok = d is not None and p.user is not None and (d.user, d.posture) == (p.user,
@@ -507,16 +574,19 @@ def _recognize(recognizer: PostureRecognizer, context: _Context, distances: Dist
             if not ok or d.distance is None or not p.distance:
                 continue
             distances.truth.append(abs(d.distance - p.distance) / p.distance)
-            distances.truth_m.append(abs(d.distance - p.distance))
+            distances.truth_m.append(d.distance - p.distance)
             if context.scan is not None and d.bearing is not None:
                 r = laser_range(context.scan, d.bearing + frame.pan, d.distance)
                 if r is not None:
                     distances.laser.append(abs(d.distance - r) / r)
-                    distances.laser_m.append(abs(d.distance - r))
+                    distances.laser_m.append(d.distance - r)
         unmatched = [
             f"{d.user}/{d.posture}" for i, d in enumerate(found) if i not in pairs.values()
         ]
-        footage.log.append({"t": round(frame.stamp, 3), "people": record, "unmatched": unmatched})
+        if not context.cut:
+            footage.unmatched_without_cut += len(unmatched)
+        footage.log.append({"t": round(frame.stamp, 3), "people": record, "unmatched": unmatched,
+                            "cut_by_border": context.cut})
         return found
 
     return recognize
@@ -532,13 +602,8 @@ def film_and_measure(
     progress: Callable[[float], None] | None = None,
 ) -> Result:
     """Film `plan` in `world` and measure the detector compiled from `models` on it."""
+    check_world(world)
     spec = world_spec(world)
-    strangers = [p.name for p in spec.people if not p.known]
-    if not strangers:
-        raise BnetError(
-            f"world '{world.name}' has no unknown person to ignore",
-            hint="add a `person` with its own clothing that is not a user (Fig. 6)",
-        )
     modelled = {(m.user, m.posture) for m in models}
     missing = [f"{u}/{p}" for u in plan.users for p in plan.postures if (u, p) not in modelled]
     if missing:
@@ -569,7 +634,108 @@ def film_and_measure(
             settle_frames=plan.settle_frames,
             measure_frames=plan.measure_frames,
         )
-    return Result(plan, evaluation, distances, footage, world.name)
+    group = group_scene(spec, plan, models, camera=camera)
+    return Result(plan, evaluation, distances, footage, world.name, group)
+
+
+# ---------------------------------------------------------------------------- Fig. 6
+
+GROUP_SECONDS = 3.0
+GROUP_SETTLE_FRAMES = 5
+# (distance from the camera m, bearing deg) of up to three users, then two unknown people
+# standing behind them in the gaps.
+GROUP_USER_SPOTS = ((4.6, 0.0), (5.0, 13.0), (4.3, -13.0))
+GROUP_UNKNOWN_SPOTS = ((6.4, 6.5), (6.4, -6.5))
+
+
+@dataclass
+class GroupScene:
+    """Fig. 6: up to three users, each in a posture, and the unknown people, all at once.
+
+    Attributes:
+        evaluation: the scene measured from GROUP_SETTLE_FRAMES frames on.
+        shown: {user: posture} as staged.
+        image: the last frame, annotated, (2H, 2W, 3) uint8 BGR for PNG writing.
+    """
+
+    evaluation: Evaluation
+    shown: dict[str, str]
+    image: np.ndarray
+
+    def to_dict(self) -> dict[str, Any]:
+        ev = self.evaluation
+        fr = ev.false_recognition_rate
+        return {
+            "shown": self.shown,
+            "users_percent": {u: ev.percent(u, p) for u, p in self.shown.items()},
+            "unknown_frames": ev.unknown_frames,
+            "unknown_false_percent": None if fr is None else 100.0 * fr,
+            "frames": ev.frames,
+        }
+
+
+def group_scene(spec: specs.WorldSpec, plan: Plan, models: Sequence[PostureModel], *,
+                camera: CameraSetup) -> GroupScene:
+    """Stage Fig. 6 in `spec` (everyone starting out of view) and measure it."""
+    stage = _stage(spec, camera)
+    users = plan.users[: len(GROUP_USER_SPOTS)]
+    shown = {u: plan.postures[(i + 1) % len(plan.postures)] for i, u in enumerate(users)}
+    unknown = [p.name for p in spec.people if not p.known][: len(GROUP_UNKNOWN_SPOTS)]
+    hold = sim_scenario.Wait(GROUP_SECONDS + 10.0)
+    cues = []
+    for (distance, bearing), user in zip(GROUP_USER_SPOTS, users, strict=False):
+        where = stage.point(distance, math.radians(bearing))
+        toward = math.atan2(stage.y - where[1], stage.x - where[0])
+        posture = _posture(shown[user])
+        pose = (sim_scenario.Stand() if posture is Posture.STANDING
+                else sim_scenario.ShowPosture(posture, GROUP_SECONDS + 10.0))  # fmt: skip
+        cues.append(sim_scenario.Cue(user, sim_scenario.At(SETTLE_SECONDS), (
+            sim_scenario.Appear(position=where, yaw=toward), pose, hold)))
+    for (distance, bearing), name in zip(GROUP_UNKNOWN_SPOTS, unknown, strict=False):
+        where = stage.point(distance, math.radians(bearing))
+        toward = math.atan2(stage.y - where[1], stage.x - where[0])
+        cues.append(sim_scenario.Cue(name, sim_scenario.At(SETTLE_SECONDS), (
+            sim_scenario.Appear(position=where, yaw=toward), hold)))
+    config = specs.RobotConfig(camera_width=camera.width, camera_height=camera.height,
+                               camera_hfov_deg=camera.hfov_deg, camera_hz=FPS,
+                               camera_latency=0.0)  # fmt: skip
+    recognizer = PostureRecognizer.from_models(list(models))
+    context = _Context()
+    footage = Footage()
+    still = dataclasses.replace(plan, moving=False)
+    scenario = sim_scenario.Scenario(cues=tuple(cues), name="fig6")
+    with Simulation(spec, config, scenario=scenario, seed=plan.seed) as sim:
+        sim.robot.point_camera(0.0, math.radians(camera.tilt_deg))
+        sim.advance(SETTLE_SECONDS)
+        stream = _frames(sim, still, SETTLE_SECONDS + GROUP_SECONDS, context, footage, None)
+        recognize = _recognize(recognizer, context, DistanceStats(), footage)
+        evaluation = evaluate(stream, recognize, settle_frames=GROUP_SETTLE_FRAMES,
+                              measure_frames=10**6)  # fmt: skip
+    assert context.frame is not None
+    return GroupScene(evaluation, shown, _annotate(context.frame.rgb, footage.log[-1]))
+
+
+def _annotate(rgb: np.ndarray, entry: dict[str, Any]) -> np.ndarray:
+    """The frame at twice its size: each person's true box, green when recognised as who
+    and what they are, orange for an unknown person correctly ignored, red otherwise."""
+    import cv2
+
+    image = cv2.resize(cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2BGR), None,
+                       fx=2, fy=2, interpolation=cv2.INTER_NEAREST)  # fmt: skip
+    for p in entry["people"]:
+        x0, y0, x1, y1 = (2 * v for v in p["box"])
+        if p["user"] is None:
+            ok = p["seen"] is None
+            text = "unknown: ignored" if ok else f"unknown taken for {p['seen']}"
+            color = (0, 140, 255) if ok else (0, 0, 255)
+        else:
+            ok = p["seen"] == f"{p['user']}/{p['posture']}"
+            text = f"{p['seen'] or 'not seen'}" + ("" if ok else f" (is {p['posture']})")
+            color = (0, 200, 0) if ok else (0, 0, 255)
+        cv2.rectangle(image, (x0, y0), (x1 - 1, y1 - 1), color, 2)
+        cv2.putText(image, text, (x0, max(12, y0 - 6)), cv2.FONT_HERSHEY_SIMPLEX, 0.4, color, 1,
+                    cv2.LINE_AA)  # fmt: skip
+    return image
 
 
 # ---------------------------------------------------------------------------- writing
@@ -612,12 +778,34 @@ def markdown(result: Result) -> str:
         lines += [f"| {t} | {p} | {n} |" for n, t, p in wrong]
     else:
         lines.append("None: every measured frame was recognised correctly.")
+    views = by_view(result.footage.log)
+    lines += [
+        "",
+        "## By view (diagnostic, every frame in view)",
+        "",
+        f"% correct over all frames of each posture, facing the camera (within "
+        f"{FACING_LIMIT_DEG:g} deg) or turned further away, e.g. walking across the view; "
+        "frames in brackets.",
+        "",
+        "| user | posture | facing | turned |",
+        "|---|---|---:|---:|",
+    ]
+    for user, postures in views.items():
+        for posture, cells in postures.items():
+            shown = [
+                f"{cells[v]['percent']:.1f} % ({cells[v]['frames']})" if v in cells else "-"
+                for v in ("facing", "turned")
+            ]
+            lines.append(f"| {user} | {posture} | {shown[0]} | {shown[1]} |")
     fr = ev.false_recognition_rate
     dist = result.distances.summary()
 
     def rel(key: str) -> str:
         v = dist[f"{key}_relative"]
-        return "-" if v is None else f"{100 * v:.1f} % of range (mean {dist[key + '_m']:.2f} m)"
+        return "-" if v is None else (
+            f"{100 * v:.1f} % of range (mean {dist[key + '_m']:.2f} m, "
+            f"bias {dist[key + '_bias_m']:+.2f} m)"
+        )
 
     lines += [
         "",
@@ -625,7 +813,8 @@ def markdown(result: Result) -> str:
         "",
         f"- unknown people taken for a user: {_pct(None if fr is None else 100 * fr)} of "
         f"{ev.unknown_frames} frames in which one was in view ({ev.unknown_false} frames)",
-        f"- detections matched to nobody: {ev.spurious}",
+        f"- detections matched to nobody: {ev.spurious} ({result.footage.unmatched_without_cut} "
+        "in frames where no user was left out for touching the border)",
         f"- user frames left out because the figure touched the image border: "
         f"{result.footage.users_cut_by_border}",
         f"- distance error vs the true distance: {rel('vs_truth')}, "
@@ -644,15 +833,45 @@ def markdown(result: Result) -> str:
             f"| {name.replace('_', ' ')} | {wanted} | {_pct(item['measured'])} | "
             f"{'yes' if item['met'] else 'no'} |"
         )
+    if result.group is not None:
+        group = result.group.to_dict()
+        lines += ["", "## Fig. 6: users and unknown people at once", "",
+                  "| person | shown | recognised correctly |", "|---|---|---:|"]
+        for user, posture in group["shown"].items():
+            lines.append(f"| {user} | {posture} | {_pct(group['users_percent'][user])} |")
+        lines += ["", f"Unknown people taken for a user: {_pct(group['unknown_false_percent'])} "
+                  f"of {group['unknown_frames']} frames (`fig6.png`: the last frame)."]
     return "\n".join(lines) + "\n"
+
+
+def source_version() -> dict[str, Any]:
+    """The git commit the evaluated code came from, and whether its tree had local changes
+    (None outside a git checkout): the detector, renderer and models change often."""
+    import subprocess
+
+    root = Path(__file__).resolve().parent.parent
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True,
+                                text=True, timeout=10, check=True).stdout.strip()  # fmt: skip
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=root, capture_output=True, text=True, timeout=10,
+                               check=True).stdout.strip()  # fmt: skip
+    except (OSError, subprocess.SubprocessError):
+        return {"commit": None, "local_changes": None}
+    return {"commit": commit, "local_changes": sorted(line[3:] for line in dirty.splitlines())}
 
 
 def write_results(result: Result, folder: Path) -> None:
     """results.json, results.md and frames.jsonl (per frame: truth and what was seen)."""
+    document = {**result.to_dict(), "source": source_version()}
     (folder / "results.json").write_text(
-        json.dumps(result.to_dict(), indent=2, sort_keys=True) + "\n", encoding="utf-8"
+        json.dumps(document, indent=2, sort_keys=True) + "\n", encoding="utf-8"
     )
     (folder / "results.md").write_text(markdown(result), encoding="utf-8")
+    if result.group is not None:
+        import cv2
+
+        cv2.imwrite(str(folder / "fig6.png"), result.group.image)
     with (folder / "frames.jsonl").open("w", encoding="utf-8") as out:
         for entry in result.footage.log:
             out.write(json.dumps(entry, sort_keys=True) + "\n")

@@ -112,6 +112,8 @@ def _run(args: argparse.Namespace) -> int:
     if args.settle < 0:
         raise UsageError("--settle cannot be negative")
     console = Console(stderr=True)
+    if not console.is_terminal:  # a log file: wide enough for the 15-model confusion matrix
+        console = Console(stderr=True, width=160)
     path = _program_path(args)
     try:
         program = load_program(path)
@@ -131,6 +133,7 @@ def _run(args: argparse.Namespace) -> int:
     from bnet.perception.evaluation import render_evaluation
 
     world = pe.choose_world(program, users, args.world)
+    pe.check_world(world)
     filmed = program.model_copy(update={"users": [u for u in program.users if u.name in users]})
     postures = trained_postures(filmed)
     # Standing first: the user walks in standing, then shows the others.
@@ -189,8 +192,8 @@ def _print_extra(console, result) -> None:
     for key, what in (("vs_truth", "the true distance"), ("vs_laser", "the laser's range")):
         value = dist[f"{key}_relative"]
         text = "-" if value is None else (
-            f"{100 * value:.1f}% of range (mean {dist[key + '_m']:.2f} m, "
-            f"{dist[key + '_frames']} frames)"
+            f"{100 * value:.1f}% of range (mean {dist[key + '_m']:.2f} m, bias "
+            f"{dist[key + '_bias_m']:+.2f} m, {dist[key + '_frames']} frames)"
         )
         console.print(f"distance error against {what}: {text}")
     console.print(
