@@ -493,6 +493,7 @@ class _Context:
     facing: dict[str, float] = field(default_factory=dict)
     activity: dict[str, str] = field(default_factory=dict)
     cut: list[str] = field(default_factory=list)  # users left out: cut by the image border
+    robot: list[float] = field(default_factory=list)  # true x, y, yaw
 
 
 def _frames(sim: Simulation, plan: Plan, until: float, context: _Context, footage: Footage,
@@ -509,6 +510,8 @@ def _frames(sim: Simulation, plan: Plan, until: float, context: _Context, footag
             continue
         last = frame.stamp
         cam_x, cam_y = _camera_xy(sim)
+        pose = truth.robot_pose()
+        context.robot = [round(pose.x, 3), round(pose.y, 3), round(pose.yaw, 4)]
         people = []
         users = 0
         context.facing, context.activity, context.cut = {}, {}, []
@@ -586,7 +589,7 @@ def _recognize(recognizer: PostureRecognizer, context: _Context, distances: Dist
         if not context.cut:
             footage.unmatched_without_cut += len(unmatched)
         footage.log.append({"t": round(frame.stamp, 3), "people": record, "unmatched": unmatched,
-                            "cut_by_border": context.cut})
+                            "cut_by_border": context.cut, "robot": context.robot})
         return found
 
     return recognize

@@ -125,6 +125,26 @@ def test_distances_are_compared_with_truth_and_laser(short_run) -> None:
     assert "distance error against the laser's range" in run.stderr
 
 
+def test_the_robot_drives_while_people_pose_and_a_seed_replays_a_run(short_run, models,
+                                                                    tmp_path) -> None:
+    runs = []
+    for name in ("moving", "again"):
+        out = tmp_path / name
+        result = bnet("eval-perception", str(PROGRAM), "--users", "user1", "--moving",
+                      "--seconds", "2", "--frames", "5", "--seed", "3", "--models", str(models),
+                      "--out", str(out))  # fmt: skip
+        assert result.returncode == 0, result.stderr
+        runs.append(out)
+    frames = [json.loads(line) for line in (runs[0] / "frames.jsonl").read_text().splitlines()]
+    xs = [f["robot"][0] for f in frames]
+    yaws = [f["robot"][2] for f in frames]
+    assert max(xs) - min(xs) > 0.4  # backs away 0.75 m and returns
+    assert max(yaws) - min(yaws) > 0.02  # and turns a little
+    results = json.loads((runs[0] / "results.json").read_text())
+    assert results["plan"]["moving"] is True and results["plan"]["seed"] == 3
+    assert (runs[0] / "frames.jsonl").read_bytes() == (runs[1] / "frames.jsonl").read_bytes()
+
+
 def test_results_are_never_overwritten(short_run, models) -> None:
     out, _ = short_run
     before = (out / "results.json").read_bytes()
