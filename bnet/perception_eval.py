@@ -466,12 +466,14 @@ def laser_range(scan: LaserScan, bearing: float, distance: float) -> float | Non
     return float(ranges.min()) if ranges.size else None
 
 
-def _camera_xy(sim: Simulation) -> tuple[float, float]:
+def _camera_xy(sim: Simulation) -> tuple[float, float, float]:
     """The floor point below the camera (and the laser's origin: both sit 0.13 m ahead of
-    the axle). `GroundTruth` has no public camera pose, and its `robot_pose` is the base's
-    centre of mass, about 2 cm behind the axle, so this asks the simulation directly."""
-    eye, _, _ = sim._camera_pose()
-    return float(eye[0]), float(eye[1])
+    the axle), and the camera's true pitch (rad, up positive: the PTZ tilt plus the body's
+    own pitch, which the frame's `tilt` leaves out). `GroundTruth` has no public camera
+    pose, and its `robot_pose` is the base's centre of mass, about 2 cm behind the axle, so
+    this asks the simulation directly."""
+    eye, forward, _ = sim._camera_pose()
+    return float(eye[0]), float(eye[1]), math.asin(max(-1.0, min(1.0, float(forward[2]))))
 
 
 def _drive(sim: Simulation) -> None:
@@ -494,6 +496,7 @@ class _Context:
     activity: dict[str, str] = field(default_factory=dict)
     cut: list[str] = field(default_factory=list)  # users left out: cut by the image border
     robot: list[float] = field(default_factory=list)  # true x, y, yaw
+    pitch: float = 0.0  # the camera's true pitch, deg up
 
 
 def _frames(sim: Simulation, plan: Plan, until: float, context: _Context, footage: Footage,
@@ -509,9 +512,10 @@ def _frames(sim: Simulation, plan: Plan, until: float, context: _Context, footag
         if frame is None or frame.stamp == last:
             continue
         last = frame.stamp
-        cam_x, cam_y = _camera_xy(sim)
+        cam_x, cam_y, pitch = _camera_xy(sim)
         pose = truth.robot_pose()
         context.robot = [round(pose.x, 3), round(pose.y, 3), round(pose.yaw, 4)]
+        context.pitch = round(math.degrees(pitch), 3)
         people = []
         users = 0
         context.facing, context.activity, context.cut = {}, {}, []
@@ -589,7 +593,9 @@ def _recognize(recognizer: PostureRecognizer, context: _Context, distances: Dist
         if not context.cut:
             footage.unmatched_without_cut += len(unmatched)
         footage.log.append({"t": round(frame.stamp, 3), "people": record, "unmatched": unmatched,
-                            "cut_by_border": context.cut, "robot": context.robot})
+                            "cut_by_border": context.cut, "robot": context.robot,
+                            "camera_pitch_deg": context.pitch, "camera_tilt_deg":
+                            round(math.degrees(frame.tilt), 3)})
         return found
 
     return recognize
