@@ -864,10 +864,12 @@ def source_version() -> dict[str, Any]:
                                 text=True, timeout=10, check=True).stdout.strip()  # fmt: skip
         dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
                                cwd=root, capture_output=True, text=True, timeout=10,
-                               check=True).stdout.strip()  # fmt: skip
+                               check=True).stdout  # fmt: skip
     except (OSError, subprocess.SubprocessError):
         return {"commit": None, "local_changes": None}
-    return {"commit": commit, "local_changes": sorted(line[3:] for line in dirty.splitlines())}
+    # Porcelain lines are two status letters, a space and the path.
+    return {"commit": commit, "local_changes": sorted(line[3:] for line in dirty.splitlines()
+                                                      if line.strip())}
 
 
 def write_results(result: Result, folder: Path) -> None:
