@@ -41,7 +41,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "a slowly driving) robot, the unknown people passing by, and measure the detector "
         "with the paper's protocol: Table II, the confusions, the unknown people's "
         "false-recognition rate and the distance error against the truth and the laser. "
-        "Writes results.json, results.md and frames.jsonl to a new folder. Exit codes: 0 "
+        "Writes results.json, results.md, frames.jsonl and fig6.png to a new folder. Exit codes: 0 "
         "done, 1 errors (or, with --check, a target missed), 2 usage.",
     )
     parser.add_argument(
