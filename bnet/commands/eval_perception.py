@@ -106,7 +106,7 @@ def _run(args: argparse.Namespace) -> int:
     from rich.progress import Progress
 
     from bnet.commands.diagnose import print_diagnostics
-    from bnet.commands.run import _train
+    from bnet.commands.shared import models_for, results_folder
     from bnet.program import ProgramNotCompiled, load_program
 
     if args.settle < 0:
@@ -122,30 +122,24 @@ def _run(args: argparse.Namespace) -> int:
         return 1
     users = _choose_users(program, args.users)
 
-    from bnet import perception_eval as pe
-    from bnet.models import (
-        CameraSetup,
-        default_cache_dir,
-        ensure_models,
-        missing_models,
-        trained_postures,
-    )
+    from bnet.eval_results import Plan, write_results
+    from bnet.eval_script import check_world, choose_world
+    from bnet.models import CameraSetup, default_cache_dir, trained_postures
     from bnet.perception.evaluation import render_evaluation
+    from bnet.perception_eval import film_and_measure
 
-    world = pe.choose_world(program, users, args.world)
-    pe.check_world(world)
+    world = choose_world(program, users, args.world)
+    check_world(world)
     filmed = program.model_copy(update={"users": [u for u in program.users if u.name in users]})
     postures = trained_postures(filmed)
     # Standing first: the user walks in standing, then shows the others.
     order = sorted(postures, key=lambda p: (p != program.interaction.attention_posture, p))
     camera = CameraSetup()
     cache = args.models or default_cache_dir()
-    models = _train(
-        console, filmed, cache, camera, missing_models(filmed, cache, camera), ensure_models
-    )
-    folder = _out_folder(args, f"eval-perception-seed{args.seed}"
-                         + ("-moving" if args.moving else ""))  # fmt: skip
-    plan = pe.Plan(
+    models = models_for(console, filmed, cache, camera)
+    label = f"eval-perception-seed{args.seed}" + ("-moving" if args.moving else "")
+    folder = results_folder(args.out, label)
+    plan = Plan(
         users=tuple(users),
         postures=tuple(order),
         seconds=args.seconds,
@@ -156,11 +150,11 @@ def _run(args: argparse.Namespace) -> int:
     )
     with Progress(console=console, transient=True) as progress:
         bar = progress.add_task("filming", total=1.0)
-        result = pe.film_and_measure(
+        result = film_and_measure(
             program, world, models, plan, camera=camera,
             progress=lambda fraction: progress.update(bar, completed=fraction),
         )
-    pe.write_results(result, folder)
+    write_results(result, folder)
     render_evaluation(result.evaluation, console)
     _print_extra(console, result)
     console.print(f"results in {folder}/")
@@ -170,21 +164,6 @@ def _run(args: argparse.Namespace) -> int:
         return 1 if args.check else 0
     console.print("[bold green]every target met")
     return 0
-
-
-def _out_folder(args: argparse.Namespace, label: str) -> Path:
-    from bnet.commands.run import new_run_folder
-
-    if args.out is None:
-        return new_run_folder(Path("runs"), label)
-    if args.out.exists() and (not args.out.is_dir() or any(args.out.iterdir())):
-        raise BnetError(
-            "the output folder exists and is not empty; bnet never overwrites results",
-            path=args.out,
-            hint="name a new folder, or leave out --out to get one under runs/",
-        )
-    args.out.mkdir(parents=True, exist_ok=True)
-    return args.out
 
 
 def _print_extra(console, result) -> None:

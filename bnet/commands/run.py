@@ -60,31 +60,6 @@ def _choose(program, args):
     return scenario, worlds[world_name]
 
 
-def new_run_folder(base: Path, label: str) -> Path:
-    """A folder no earlier run wrote: runs/LABEL, runs/LABEL-2, ..."""
-    for index in range(1, 10_000):
-        folder = base / (label if index == 1 else f"{label}-{index}")
-        try:
-            folder.mkdir(parents=True, exist_ok=False)
-            return folder
-        except FileExistsError:
-            continue
-    raise BnetError(f"too many runs named {label} in {base}")
-
-
-def _out_folder(args, label: str) -> Path:
-    if args.out is None:
-        return new_run_folder(Path("runs"), label)
-    if args.out.exists() and any(args.out.iterdir()):
-        raise BnetError(
-            "the output folder exists and is not empty; bnet never overwrites a run",
-            path=args.out,
-            hint="name a new folder, or leave out --out to get one under runs/",
-        )
-    args.out.mkdir(parents=True, exist_ok=True)
-    return args.out
-
-
 def run(args: argparse.Namespace) -> int:
     from bnet.quiet import native_stdout_silenced
 
@@ -107,17 +82,14 @@ def _run(args: argparse.Namespace) -> int:
     scenario, world = _choose(program, args)
 
     from bnet.closed_loop import ClosedLoop
-    from bnet.models import CameraSetup, default_cache_dir, ensure_models, missing_models
+    from bnet.commands.shared import models_for, results_folder
+    from bnet.models import CameraSetup, default_cache_dir
     from bnet.report import FRAMES, RUN, TRACE, TRUTH, load_run, row_cells, write_report
     from bnet.runtime.trace import Trace
 
     camera = CameraSetup()
-    cache = args.models or default_cache_dir()
-    models = _train(
-        console, program, cache, camera, missing_models(program, cache, camera), ensure_models
-    )
-    label = f"{scenario.name}-{world.name}-seed{args.seed}"
-    folder = _out_folder(args, label)
+    models = models_for(console, program, args.models or default_cache_dir(), camera)
+    folder = results_folder(args.out, f"{scenario.name}-{world.name}-seed{args.seed}")
     until = args.until if args.until is not None else (scenario.duration or 1800.0)
     meta = {
         "source": program.source,
@@ -165,28 +137,6 @@ def _run(args: argparse.Namespace) -> int:
             return 1 if args.check else 0
         console.print("[bold green]every row matches the scenario's expected table")
     return 0
-
-
-def _train(console, program, cache, camera, missing, ensure_models):
-    from rich.progress import Progress
-
-    if not missing:
-        return ensure_models(program, cache, camera)
-    console.print(
-        f"training {len(missing)} posture model(s) in the simulator (once; cached in {cache})"
-    )
-    with Progress(console=console, transient=True) as progress:
-        bar = progress.add_task("training", total=len(missing))
-        done: set[str] = set()
-
-        def advance(name: str, fraction: float) -> None:
-            progress.update(bar, description=f"training {name}")
-            if fraction >= 1.0 and name not in done:
-                done.add(name)
-
-        models = ensure_models(program, cache, camera, progress=advance)
-        progress.update(bar, completed=len(missing))
-    return models
 
 
 def _status_text(loop, started: float) -> str:
