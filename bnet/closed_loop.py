@@ -26,6 +26,7 @@ from bnet.perception.recognizer import PostureRecognizer
 from bnet.robots import specs
 from bnet.robots.readings import CameraFrame
 from bnet.robots.simulation import Simulation
+from bnet.robots.walkable import RouteField, WalkableGrid
 from bnet.runtime.runtime import Runtime
 from bnet.runtime.snapshot import Pose, PostureEvent, SensorSnapshot, TargetObservation
 from bnet.runtime.status import GripperCommand
@@ -35,6 +36,10 @@ CONTROL_HZ = 10.0
 # A target counts as seen when it is inside the camera's field of view and the laser beam
 # toward it is not cut short by something nearer (people, furniture, walls).
 VISIBILITY_MARGIN = 0.4
+# The robot's map: walls and furniture grown by this much (its half width and a margin), on
+# which the way to each target is planned.
+MAP_CLEARANCE = 0.3
+ROUTE_LOOKAHEAD = 3.0  # m down the planned way the robot heads for
 
 
 @dataclass
@@ -52,6 +57,24 @@ class FrameLog:
 
     time: float
     detections: list[dict[str, object]] = field(default_factory=list)
+
+
+# A figure whose box comes this near the frame's top or bottom edge is cut by it.
+EDGE_ROWS = 2
+
+
+def _whole_figure(box: tuple[float, float, float, float], width: int, height: int) -> bool:
+    """Whether the detector saw the figure whole: a person cut by the frame's top or bottom
+    edge (too near the camera, or arms raised out of it) has a wrong shape and, without the
+    feet on the floor, a wrong range; such readings are logged but not believed (a kneeling
+    person 2 m away, the feet out of view, read as arms up)."""
+    x0, y0, x1, y1 = box
+    centre = (x0 + x1) / 2
+    return y0 > EDGE_ROWS and y1 < height - EDGE_ROWS and 0 <= centre < width
+
+
+def _wrap(angle: float) -> float:
+    return math.atan2(math.sin(angle), math.cos(angle))
 
 
 class ClosedLoop:
@@ -94,6 +117,9 @@ class ClosedLoop:
         self._last_frame_stamp: float | None = None
         self._people: list[tuple[str, str]] = []
         self._targets = {target.name: target.position for target in self.world.targets}
+        # The static map (walls, furniture, target posts; nobody in it): the way to each target.
+        grid = WalkableGrid(self.world, clearance=MAP_CLEARANCE)
+        self._routes = {name: RouteField(grid, xy) for name, xy in self._targets.items()}
         self.sim.robot.point_camera(0.0, math.radians(camera.tilt_deg))
 
     def close(self) -> None:
@@ -124,17 +150,28 @@ class ClosedLoop:
         return Pose(estimate.x, estimate.y, estimate.yaw)
 
     def _targets_seen(self, pose: Pose, laser_angles: np.ndarray, laser_ranges: np.ndarray):
+        """Per target: seen by the camera (inside its field of view, the laser beam toward it
+        not cut short), with its bearing; else, when the map has a way to it, "seen" through
+        that way: the bearing is the one of the farthest point down the planned route in a
+        straight free line (a door, a corridor's corner), so that `seek` leads out of rooms
+        and around walls instead of waiting for the target to come into view.  The distance
+        is always the straight one, which `near(t, d)` judges."""
         ptz = self.sim.robot.ptz()
         observations = {}
         for name, (x, y) in self._targets.items():
             dx, dy = x - pose.x, y - pose.y
             distance = math.hypot(dx, dy)
-            bearing = math.atan2(dy, dx) - pose.yaw
-            bearing = math.atan2(math.sin(bearing), math.cos(bearing))
+            bearing = _wrap(math.atan2(dy, dx) - pose.yaw)
             in_view = abs(bearing - ptz.pan) <= ptz.hfov / 2
             if in_view:
                 beam = int(np.argmin(np.abs(laser_angles - bearing)))
                 in_view = laser_ranges[beam] >= distance - VISIBILITY_MARGIN
+            if not in_view:
+                waypoint = self._routes[name].waypoint((pose.x, pose.y), ROUTE_LOOKAHEAD)
+                if waypoint is not None:
+                    in_view = True
+                    bearing = _wrap(math.atan2(waypoint[1] - pose.y, waypoint[0] - pose.x)
+                                    - pose.yaw)
             observations[name] = TargetObservation(in_view, distance, bearing)
         return observations
 
@@ -159,12 +196,17 @@ class ClosedLoop:
         frame = self.sim.robot.camera()
         if self.recognizer is None or frame is None or frame.stamp == self._last_frame_stamp:
             return []
+        if frame.height <= 0.0:  # the camera is not above the floor: nothing can be ranged
+            self._last_frame_stamp = frame.stamp
+            return []
         self._last_frame_stamp = frame.stamp
         self.recognizer.camera = self._ground_camera(frame)
         detections = self.recognizer.process(frame.rgb)
         events = []
         log = FrameLog(frame.stamp)
+        height, width = frame.rgb.shape[:2]
         for detection in detections:
+            whole = _whole_figure(detection.box, width, height)
             log.detections.append(
                 {
                     "user": detection.user,
@@ -177,9 +219,10 @@ class ClosedLoop:
                     if detection.distance is None
                     else round(detection.distance, 3),
                     "track": detection.track_id,
+                    **({} if whole else {"partial": True}),
                 }
             )
-            if detection.bearing is None:
+            if detection.bearing is None or not whole:
                 continue
             events.append(
                 PostureEvent(
@@ -191,7 +234,8 @@ class ClosedLoop:
                 )
             )
         self.frames.append(log)
-        self._people = [(d.user, d.posture) for d in detections]
+        self._people = [(d.user, d.posture) for d in detections
+                        if _whole_figure(d.box, width, height)]
         return events
 
     def _ground_camera(self, frame: CameraFrame) -> GroundCamera:

@@ -29,7 +29,7 @@ from bnet.robots.people import Posture
 from bnet.robots.simulation import Simulation
 
 # Bump when the studio, the moves or the trainer's settings change: old models are retrained.
-TRAINING_PROCEDURE = 3
+TRAINING_PROCEDURE = 4
 CAMERA_FPS = 10.0
 PTZ_SETTLE_SECONDS = 0.5
 BACKGROUND_SECONDS = 1.0
@@ -71,6 +71,9 @@ def model_key(user: ir.User, posture: str, camera: CameraSetup) -> str:
 
 
 HELD_OBJECT_COLOR = ir.Color(r=240, g=220, b=30)
+# The size of the parcels users hold out in tasks/office.bnet: at the 4-5 m the robot sees
+# people from, a smaller one is a few pixels and kneeling with it reads as kneeling.
+HELD_OBJECT_SIZE = 0.2
 
 
 def _studio(user: ir.User, posture: Posture) -> specs.WorldSpec:
@@ -81,7 +84,11 @@ def _studio(user: ir.User, posture: Posture) -> specs.WorldSpec:
         color = HELD_OBJECT_COLOR
         held = (
             specs.CarryObject(
-                "held", (5.0, 3.0), (color.r / 255, color.g / 255, color.b / 255), held_by=user.name
+                "held",
+                (5.0, 3.0),
+                (color.r / 255, color.g / 255, color.b / 255),
+                size=HELD_OBJECT_SIZE,
+                held_by=user.name,
             ),
         )
     return specs.WorldSpec(
@@ -109,8 +116,10 @@ def _studio(user: ir.User, posture: Posture) -> specs.WorldSpec:
 
 
 def _moves(posture: Posture) -> tuple[sim_scenario.Action, ...]:
-    """The user steps into view, then shows the posture at several places and headings."""
-    spots = [(5.4, 3.0), (5.9, 2.5), (4.9, 3.4), (6.2, 3.3), (5.6, 2.7), (5.1, 3.1)]
+    """The user steps into view, then shows the posture at several places and headings, 3.7
+    to 5.0 m from the camera: where users present themselves (nearer, the feet leave the
+    frame)."""
+    spots = [(4.9, 3.0), (5.4, 2.5), (4.4, 3.4), (5.6, 3.3), (5.1, 2.7), (4.6, 3.1)]
     actions: list[sim_scenario.Action] = []
     for index, (x, y) in enumerate(spots * 3):
         yaw = math.pi + (0.5 if index % 2 else -0.5) * (index % 3) / 2

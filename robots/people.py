@@ -106,7 +106,7 @@ _LAYOUTS = {posture: _layout(posture) for posture in Posture}
 HELD_OBJECT_AT = (0.36, 0.0, 1.13 - _KNEEL_DROP + 0.02)
 # Where it is carried when not held out: against the small of the back, hidden from a camera
 # the person faces (a parcel shown beside the knees reads as kneeling with an object).
-CARRIED_OBJECT_AT = (-0.19, 0.0, 1.0)
+CARRIED_OBJECT_AT = (-0.22, 0.0, 1.0)
 
 
 @dataclass
@@ -150,6 +150,7 @@ class Person:
         self._path: list[tuple[float, float]] = []
         self._speed = WALK_SPEED
         self._face: float | None = None
+        self.yielding = False  # waiting for the robot to pass (set by the scenario runner)
         self._dirty = True
         self.place()
 
@@ -179,6 +180,17 @@ class Person:
     def walking(self) -> bool:
         return bool(self._path)
 
+    def next_waypoint(self) -> tuple[float, float] | None:
+        return self._path[0] if self._path else None
+
+    @property
+    def destination(self) -> tuple[float, float] | None:
+        return self._path[-1] if self._path else None
+
+    @property
+    def speed(self) -> float:
+        return self._speed
+
     def set_posture(self, posture: Posture) -> None:
         if posture is not self.posture:
             self.posture = posture
@@ -194,8 +206,11 @@ class Person:
         self._dirty = True
 
     def update(self, dt: float) -> None:
-        """Advance walking or turning by `dt` seconds and re-pose the parts if anything moved."""
-        if self._path:
+        """Advance walking or turning by `dt` seconds and re-pose the parts if anything moved.
+        A person `yielding` to the robot stands where they are until it has passed."""
+        if self._path and self.yielding:
+            pass
+        elif self._path:
             tx, ty = self._path[0]
             dx, dy = tx - self.x, ty - self.y
             distance = math.hypot(dx, dy)

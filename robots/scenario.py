@@ -31,8 +31,10 @@ FRONT_OFFSETS = (0.0, math.radians(8.0), math.radians(-8.0), math.radians(15.0),
                  math.radians(-15.0))
 FRONT_HALF_ANGLE = max(abs(offset) for offset in FRONT_OFFSETS) + math.radians(4.0)
 REPLAN = 0.4  # m the spot in front may drift before the person re-plans the walk to it
-ROBOT_CLEARANCE = 0.9  # m a person keeps from the robot's centre when walking past it
-DETOUR = 1.4  # m beside the robot of the waypoint that walks a person around it
+ROBOT_CLEARANCE = 0.75  # m a person keeps from the robot's centre when walking past it
+YIELD_LOOKAHEAD = 0.4  # m ahead a walking person checks for the robot in their way
+YIELD_PATIENCE = 2.0  # s a person waits for the robot to pass before going around it
+DETOURS = (1.4, 1.1, 0.85)  # m beside the robot of the waypoint that walks a person around it
 
 
 @dataclass(frozen=True)
@@ -220,6 +222,8 @@ class ScenarioRunner:
         self._queues = {name: _PersonQueue() for name in people}
         self.events: list[tuple[float, Event]] = []
         self.finished_cues: list[int] = []
+        self._yield_since: dict[str, float] = {}
+        self._now = 0.0
 
     def notify(self, event: Event, now: float) -> None:
         event = tuple(event)
@@ -231,6 +235,7 @@ class ScenarioRunner:
                 self._due[index] = now + cue.trigger.delay
 
     def update(self, now: float) -> None:
+        self._now = now
         for index, cue in enumerate(self.scenario.cues):
             if self._fired[index]:
                 continue
@@ -242,6 +247,53 @@ class ScenarioRunner:
                              "trigger": _describe(cue.trigger)})
         for name, queue in self._queues.items():
             self._play(self.people[name], queue, now)
+        robot = self.robot_xy()
+        for name, person in self.people.items():
+            person.yielding = self._would_bump(person, robot)
+            if not person.yielding:
+                self._yield_since.pop(name, None)
+                continue
+            since = self._yield_since.setdefault(name, now)
+            if now - since >= YIELD_PATIENCE:
+                # The robot is not moving out of the way: go around it, or step back.
+                self._yield_since.pop(name, None)
+                self._go_around(person, robot)
+                person.yielding = self._would_bump(person, robot)
+
+    def _go_around(self, person: Person, robot: Point) -> None:
+        destination = person.destination
+        if destination is None:
+            return
+        route = self._way_around_robot(person, destination)
+        if route is None:
+            away = (person.x - robot[0], person.y - robot[1])
+            norm = max(math.hypot(*away), 1e-9)
+            back = (person.x + away[0] / norm * 0.8, person.y + away[1] / norm * 0.8)
+            if not self._inside(back) or (self.walkable is not None
+                                           and not self.walkable.is_free(back)):
+                return
+            route = [back, *self._route(back, (destination,))]
+        self.record({"t": self._now, "kind": "person_rerouted", "person": person.spec.name,
+                     "around": "robot"})
+        posture = person.posture
+        person.walk(route, person.speed)
+        person.set_posture(posture)
+
+    def _would_bump(self, person: Person, robot: Point) -> bool:
+        """Whether the person's next steps would take them into the robot (people are solid
+        and posed kinematically: walking into the robot shoves it).  They then wait."""
+        target = person.next_waypoint()
+        if target is None or not person.present:
+            return False
+        here = math.dist((person.x, person.y), robot)
+        dx, dy = target[0] - person.x, target[1] - person.y
+        length = math.hypot(dx, dy)
+        if length < 1e-9:
+            return False
+        step = min(length, YIELD_LOOKAHEAD)
+        ahead = (person.x + dx / length * step, person.y + dy / length * step)
+        return (_segment_distance(robot, (person.x, person.y), ahead) < ROBOT_CLEARANCE
+                and math.dist(ahead, robot) < here)
 
     def _play(self, person: Person, queue: _PersonQueue, now: float) -> None:
         for _ in range(16):  # instantaneous actions chain within one update
@@ -286,7 +338,7 @@ class ScenarioRunner:
             self.record({"t": now, "kind": "person_returned", "person": person.spec.name,
                          "x": round(person.x, 4), "y": round(person.y, 4)})
         if isinstance(action, WalkTo):
-            person.walk(self._route((person.x, person.y), action.points), action.speed)
+            person.walk(self._around_robot(person, action.points), action.speed)
         elif isinstance(action, Approach):
             playing.deadline = now + action.timeout
         elif isinstance(action, FaceRobot):
@@ -304,7 +356,7 @@ class ScenarioRunner:
             playing.deadline = now + action.duration
         elif isinstance(action, Leave):
             exit_point = action.exit or self._nearest_exit(person)
-            person.walk(self._route((person.x, person.y), (exit_point,)), action.speed)
+            person.walk(self._around_robot(person, (exit_point,)), action.speed)
         elif isinstance(action, Appear):
             x, y = action.position or (person.x, person.y)
             person.teleport(x, y, person.yaw if action.yaw is None else action.yaw)
@@ -365,26 +417,55 @@ class ScenarioRunner:
         return (abs(bearing) <= FRONT_HALF_ANGLE
                 and 0.85 * distance <= gap <= 1.2 * distance + 0.05 and self._sees(person, robot))
 
-    def _walk_around_robot(self, person: Person, spot: Point) -> list[Point]:
-        """The way to `spot`, with a detour beside the robot when the straight line would
-        pass through it (people are solid: walking through the robot would shove it)."""
+    def _around_robot(self, person: Person, points: tuple[Point, ...]) -> list[Point]:
+        """The route through `points`, its first leg around the robot when it can be (else
+        as planned: the person then waits for the robot to pass, see `_would_bump`)."""
+        start = (person.x, person.y)
+        route = self._route(start, points)
+        if self.robot_yaw is None or self._clear_of_robot(start, route):
+            return route
+        first = self._way_around_robot(person, points[0])
+        if first is None:
+            return route
+        return first + self._route(points[0], points[1:])
+
+    def _clear_of_robot(self, start: Point, route: list[Point]) -> bool:
+        """Whether walking `route` from `start` keeps `ROBOT_CLEARANCE` from the robot (or,
+        for someone already nearer, comes no nearer than they are)."""
+        robot = self.robot_xy()
+        limit = min(ROBOT_CLEARANCE, math.dist(robot, start) - 0.05)
+        here = start
+        for point in route:
+            if _segment_distance(robot, here, point) < limit:
+                return False
+            here = point
+        return True
+
+    def _way_around_robot(self, person: Person, spot: Point) -> list[Point] | None:
+        """The way to `spot` that keeps clear of the robot (people are solid: walking
+        through the robot would shove it): straight or routed, else with a detour beside
+        the robot; None when every way passes it (in a doorway, say): then wait."""
         rx, ry = self.robot_xy()
-        px, py = person.x, person.y
-        dx, dy = spot[0] - px, spot[1] - py
-        length_sq = dx * dx + dy * dy
-        t = 0.0 if length_sq < 1e-9 else max(0.0, min(1.0, ((rx - px) * dx + (ry - py) * dy)
-                                                     / length_sq))
-        if math.hypot(px + t * dx - rx, py + t * dy - ry) >= ROBOT_CLEARANCE or t in (0.0, 1.0):
-            return self._route((px, py), (spot,))
+        start = (person.x, person.y)
+        route = self._route(start, (spot,))
+        if self._clear_of_robot(start, route):
+            return route
+        dx, dy = spot[0] - start[0], spot[1] - start[1]
+        norm = math.hypot(dx, dy)
+        if norm < 1e-9:
+            return None
         # Pass the robot on the side the line to the spot passes it, or else the other.
-        side = math.copysign(1.0, (rx - px) * dy - (ry - py) * dx)
-        norm = math.sqrt(length_sq)
-        for sign in (side, -side):
-            detour = (rx - sign * dy / norm * DETOUR, ry + sign * dx / norm * DETOUR)
-            if self._inside(detour) and (self.walkable is None
-                                         or self.walkable.is_free(detour)):
-                return self._route((px, py), (detour, spot))
-        return self._route((px, py), (spot,))
+        side = math.copysign(1.0, (rx - start[0]) * dy - (ry - start[1]) * dx)
+        for reach in DETOURS:
+            for sign in (side, -side):
+                detour = (rx - sign * dy / norm * reach, ry + sign * dx / norm * reach)
+                if not self._inside(detour) or (self.walkable is not None
+                                                 and not self.walkable.is_free(detour)):
+                    continue
+                route = self._route(start, (detour, spot))
+                if self._clear_of_robot(start, route):
+                    return route
+        return None
 
     def _approach(self, person: Person, action: Approach, playing: _Playing) -> bool:
         """Walk to the spot in front of the robot (re-chosen as the robot moves), then face
@@ -403,37 +484,34 @@ class ScenarioRunner:
         if (playing.planned_for is None or math.dist(playing.planned_for, spot) > REPLAN
                 or not person.moving):
             playing.planned_for = spot
-            if math.dist((person.x, person.y), spot) < 0.05:
+            route = self._way_around_robot(person, spot)
+            if math.dist((person.x, person.y), spot) < 0.05 or route is None:
+                playing.planned_for = None  # try again at the next update
                 person.face(self._face_robot_yaw(person))
             else:
-                person.walk(self._walk_around_robot(person, spot), action.speed)
+                person.walk(route, action.speed)
         return False
 
     def _walk_toward_robot(self, person: Person, action: Approach, playing: _Playing,
                            robot: Point) -> bool:
-        """No free spot in front: walk toward the robot, stopping `distance` from it."""
+        """No free spot in front: walk toward the robot, stopping `distance` from it, and
+        wait there for it to turn toward open space (without `robot_yaw`, that is the end)."""
         distance = math.hypot(person.x - robot[0], person.y - robot[1])
         if distance <= action.distance + 0.05 and self._sees(person, robot):
             if person.walking:
                 person.stop()
-            if self.robot_yaw is None:
-                heading = self._face_robot_yaw(person)
-                if abs((heading - person.yaw + math.pi) % (2 * math.pi) - math.pi) > 0.03:
-                    person.face(heading)
-                    return False
-                return True
-            return False  # wait there for the robot to turn toward open space
+            heading = self._face_robot_yaw(person)
+            if abs((heading - person.yaw + math.pi) % (2 * math.pi) - math.pi) > 0.03:
+                person.face(heading)
+                return False
+            return self.robot_yaw is None
         moved = (playing.planned_for is None
                  or math.dist(playing.planned_for, robot) > 0.5 or not person.moving)
         if moved:
             playing.planned_for = robot
-            if self._sees(person, robot) or self.walkable is None:
-                # In plain view: walk straight to the point `distance` short of the robot.
-                scale = action.distance / max(distance, 1e-9)
-                person.walk([(robot[0] + (person.x - robot[0]) * scale,
-                              robot[1] + (person.y - robot[1]) * scale)], action.speed)
-            else:
-                person.walk(self._route((person.x, person.y), (robot,)), action.speed)
+            route = self._route((person.x, person.y), (robot,))
+            person.walk(_cut_short(route, (person.x, person.y), robot, action.distance),
+                        action.speed)
         return False
 
     def _done(self, person: Person, action: Action, playing: _Playing, now: float) -> bool:
@@ -459,6 +537,37 @@ class ScenarioRunner:
     def _nearest_exit(self, person: Person) -> Point:
         exits = self.world.exits or (person.spec.start,)
         return min(exits, key=lambda p: math.hypot(p[0] - person.x, p[1] - person.y))
+
+
+def _cut_short(route: list[Point], start: Point, goal: Point, distance: float) -> list[Point]:
+    """`route` from `start`, ended where it first comes within `distance` of `goal`."""
+    kept: list[Point] = []
+    here = start
+    for point in route:
+        if math.dist(point, goal) > distance:
+            kept.append(point)
+            here = point
+            continue
+        # Walk in along this leg to the point `distance` from the goal (0.1 m steps).
+        length = math.dist(here, point)
+        steps = max(1, math.ceil(length / 0.1))
+        for i in range(1, steps + 1):
+            t = i / steps
+            p = (here[0] + (point[0] - here[0]) * t, here[1] + (point[1] - here[1]) * t)
+            if math.dist(p, goal) <= distance:
+                kept.append(p)
+                break
+        break
+    return kept or [start]
+
+
+def _segment_distance(p: Point, a: Point, b: Point) -> float:
+    """Distance from `p` to the segment a-b."""
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    length_sq = dx * dx + dy * dy
+    t = 0.0 if length_sq < 1e-12 else max(0.0, min(1.0, ((p[0] - a[0]) * dx
+                                                        + (p[1] - a[1]) * dy) / length_sq))
+    return math.hypot(a[0] + t * dx - p[0], a[1] + t * dy - p[1])
 
 
 def _describe(item: object) -> str:

@@ -193,3 +193,69 @@ class WalkableGrid:
             here = points[j]
             i = j + 1
         return kept
+
+
+_NEIGHBOURS = ((-1, 0, 1.0), (1, 0, 1.0), (0, -1, 1.0), (0, 1, 1.0),
+               (-1, -1, math.sqrt(2.0)), (-1, 1, math.sqrt(2.0)), (1, -1, math.sqrt(2.0)),
+               (1, 1, math.sqrt(2.0)))
+
+
+class RouteField:
+    """The way to one goal from anywhere on a grid: geodesic distances to the goal, and the
+    farthest point down their slope that is in a straight line of free cells (a robot's map
+    navigation, the wavefront planner of Player/Stage in spirit)."""
+
+    def __init__(self, grid: WalkableGrid, goal: Point) -> None:
+        self.grid = grid
+        self.goal = goal
+        self.distance = self._wavefront(goal)
+
+    def _wavefront(self, goal: Point) -> np.ndarray:
+        grid = self.grid
+        distance = np.full((grid.rows, grid.cols), np.inf)
+        start = grid.nearest_free(grid.cell(goal))
+        if start is None:
+            return distance
+        distance[start] = 0.0
+        free = grid.free
+        padded = np.full((grid.rows + 2, grid.cols + 2), np.inf)
+        for _ in range(grid.rows * grid.cols):
+            padded[1:-1, 1:-1] = distance
+            best = distance.copy()
+            for dr, dc, cost in _NEIGHBOURS:
+                np.minimum(best, padded[1 + dr:grid.rows + 1 + dr, 1 + dc:grid.cols + 1 + dc]
+                           + cost * grid.resolution, out=best)
+            best[~free] = np.inf
+            best[start] = 0.0
+            if np.array_equal(best, distance):
+                break
+            distance = best
+        return distance
+
+    def waypoint(self, start: Point, lookahead: float = 3.0) -> Point | None:
+        """Where to head from `start`: the farthest point, at most `lookahead` metres down the
+        route, reachable in a straight line of free cells; the goal itself once it is in
+        reach; None where the goal cannot be reached."""
+        grid = self.grid
+        cell = grid.nearest_free(grid.cell(start), limit=8)
+        if cell is None or not math.isfinite(self.distance[cell]):
+            return None
+        chain = [cell]
+        for _ in range(round(lookahead / grid.resolution)):
+            row, col = chain[-1]
+            here = self.distance[row, col]
+            best, best_cell = here, None
+            for dr, dc, _cost in _NEIGHBOURS:
+                r, c = row + dr, col + dc
+                if 0 <= r < grid.rows and 0 <= c < grid.cols and self.distance[r, c] < best:
+                    best, best_cell = self.distance[r, c], (r, c)
+            if best_cell is None:
+                break  # at the goal's cell
+            chain.append(best_cell)
+        if self.distance[chain[-1]] == 0.0 and grid.line_is_free(start, self.goal):
+            return self.goal
+        for cell in reversed(chain[1:]):
+            point = grid.centre(cell)
+            if grid.line_is_free(start, point):
+                return point
+        return grid.centre(chain[1]) if len(chain) > 1 else self.goal
