@@ -23,7 +23,9 @@ Per frame:
    expects the person), spill = sum((1 - p_shape) * f) / sum(1 - p_shape) (model colors
    where the shape map expects background) and above = the mean f over the margin rows above
    the map, within its width (e.g. raised arms over a standing model: thin, so diluted in
-   spill, but plain here);
+   spill, but plain here).  A placement is rejected where any color region holding at
+   least `region_share` of the shape map's mass is covered less than `region_floor` (the
+   coverage over that region's bands alone): every large region must be seen;
 7. candidates are sorted by score; one that overlaps a better one (intersection over the
    smaller box above `overlap`) is the same person and dropped; the rest at or above
    `threshold` are detections: the best posture per person, or nobody.
@@ -125,6 +127,10 @@ class PostureDetector:
         spill_weight: weight of the spill term in the score.
         top_weight: weight of the term for model colors above the figure.
         overlap: intersection over the smaller box above which two boxes are one person.
+        region_floor: least coverage of every required region (0 disables): a placement where
+            any required region's coverage (its part of the coverage sum over its own shape
+            mass) is lower is rejected.
+        region_share: least share of the shape map's mass for a region to be required.
         refine: horizontal shifts, in whole blocks, at which each candidate is also scored; the
             best placement is kept (the column-sum peak can sit a few pixels off the body axis).
         floor, saturation: see `lut.compile_lut`.
@@ -150,6 +156,8 @@ class PostureDetector:
         top_weight: float = 1.0,
         overlap: float = 0.4,
         refine: tuple[int, ...] = (-1, 0, 1),
+        region_floor: float = 0.2,
+        region_share: float = 0.1,
         floor: float = 0.01,
         saturation: float = 0.5,
     ) -> None:
@@ -172,6 +180,8 @@ class PostureDetector:
         self.top_weight = top_weight
         self.overlap = overlap
         self.refine = tuple(refine)
+        self.region_floor = region_floor
+        self.region_share = region_share
         self.luts: list[ColorLUT] = [
             compile_lut(m, floor=floor, saturation=saturation) for m in self.models
         ]
@@ -227,6 +237,15 @@ class PostureDetector:
         self._background = background
         self._background_sum = np.maximum(background.sum(axis=(1, 2)), 1e-6)
         self._row_region = row_region
+        # Per model, which region each band belongs to (one-hot), each region's share of the
+        # shape map, and which regions are large enough to be required.
+        onehot = np.zeros((m, N_BANDS, MAX_REGIONS), np.float32)
+        for i, mod in enumerate(self.models):
+            onehot[i, np.arange(N_BANDS), mod.band_region] = 1.0
+        mass = np.einsum("mr,mrk->mk", shape.sum(axis=2), onehot)
+        self._band_onehot = onehot
+        self._region_mass = np.maximum(mass, 1e-6)
+        self._region_required = mass >= self.region_share * mass.sum(axis=1, keepdims=True)
         self._box_cols = box_cols
         self._extent = np.array([mod.column_extent for mod in self.models], np.float64)
 
@@ -391,8 +410,9 @@ class PostureDetector:
         e = e[:, self.margin_top :].astype(np.float32) * scale
         f = f.astype(np.float32) * scale
         shape, bg = self._shape[models], self._background[models]
-        cov = np.stack([np.einsum("nrc,nrc->n", shape, e[:, :, o - lo : o - lo + cols])
-                        for o in shifts]) / self._shape_sum[models]
+        rows_cov = np.stack([np.einsum("nrc,nrc->nr", shape, e[:, :, o - lo : o - lo + cols])
+                             for o in shifts])  # (shifts, N, bands)
+        cov = rows_cov.sum(axis=2) / self._shape_sum[models]
         spill = np.stack([np.einsum("nrc,nrc->n", bg, f[:, :, o - lo : o - lo + cols])
                           for o in shifts]) / self._background_sum[models]
         total = cov - self.spill_weight * spill  # (shifts, N)
@@ -401,6 +421,13 @@ class PostureDetector:
             above = np.stack([np.einsum("nrc,nrc->n", top_mask, f[:, :, o - lo : o - lo + cols])
                               for o in shifts]) / self._top_sum[models]
             total -= self.top_weight * above
+        if self.region_floor > 0:
+            # Every large region must be there: a stranger who shares a user's trousers and
+            # hair but not the shirt covers most of the map, yet none of the shirt's bands.
+            per_region = np.einsum("snr,nrk->snk", rows_cov, self._band_onehot[models])
+            per_region /= self._region_mass[models]
+            per_region = np.where(self._region_required[models], per_region, np.inf)
+            total = np.where(per_region.min(axis=2) < self.region_floor, -np.inf, total)
         best = np.argmax(total, axis=0)
         pick = (best, np.arange(n))
         score = np.where(run_len >= self.min_height, total[pick], -np.inf)

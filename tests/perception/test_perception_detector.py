@@ -98,3 +98,18 @@ def test_bad_input(detector):
         detector.detect(np.zeros((240, 320, 4), np.uint8))
     with pytest.raises(PerceptionError, match="at least one"):
         PostureDetector([])
+
+
+@pytest.mark.parametrize("posture", ["standing", "arms_up"])
+def test_a_shirt_in_the_users_hair_color_is_not_the_user(models, posture):
+    """user1's hair, skin, trousers and shoes with a shirt of the hair's color (eval's black-
+    shirted stranger): most of the shape map is covered, but not the shirt's region."""
+    s = USERS["user1"]
+    odd = ScenePerson(type(s)(s.hair, s.skin, s.hair, s.trousers, s.shoes), posture,
+                      160, 225, 110)
+    frame, _ = scene([odd], seed=4)
+    assert PostureDetector(models).detect(frame) == []
+    # At any threshold: without the per-region floor it passes for user1 at threshold 0.
+    assert PostureDetector(models, threshold=0.0).detect(frame) == []
+    loose = PostureDetector(models, region_floor=0.0, threshold=0.0).detect(frame)
+    assert [d.user for d in loose] == ["user1"]
