@@ -152,7 +152,7 @@ class PostureDetector:
         samples: int = 2,
         margin_top: int = 4,
         margin_side: int = 2,
-        spill_weight: float = 1.0,
+        spill_weight: float = 0.5,
         top_weight: float = 1.0,
         overlap: float = 0.4,
         refine: tuple[int, ...] = (-1, 0, 1),
