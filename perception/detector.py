@@ -140,7 +140,7 @@ class PostureDetector:
         self,
         models: Sequence[PostureModel],
         *,
-        threshold: float = 0.4,
+        threshold: float = 0.3,
         max_candidates: int = 3,
         min_pixels: float = 12.0,
         min_separation: int = 12,
@@ -157,7 +157,7 @@ class PostureDetector:
         overlap: float = 0.4,
         refine: tuple[int, ...] = (-1, 0, 1),
         region_floor: float = 0.2,
-        region_share: float = 0.1,
+        region_share: float = 0.05,
         floor: float = 0.01,
         saturation: float = 0.5,
     ) -> None:
