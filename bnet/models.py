@@ -29,7 +29,7 @@ from bnet.robots.people import Posture
 from bnet.robots.simulation import Simulation
 
 # Bump when the studio, the moves or the trainer's settings change: old models are retrained.
-TRAINING_PROCEDURE = 4
+TRAINING_PROCEDURE = 8
 CAMERA_FPS = 10.0
 PTZ_SETTLE_SECONDS = 0.5
 BACKGROUND_SECONDS = 1.0
@@ -118,13 +118,22 @@ def _studio(user: ir.User, posture: Posture) -> specs.WorldSpec:
 def _moves(posture: Posture) -> tuple[sim_scenario.Action, ...]:
     """The user steps into view, then shows the posture at several places and headings, 3.7
     to 5.0 m from the camera: where users present themselves (nearer, the feet leave the
-    frame)."""
+    frame).
+
+    Each posture is shown as it will be seen: kneeling and arms up are held toward the robot;
+    standing, which users also do while walking about, is held for 1 s and then walked
+    across the view (seen from the side, turned up to 90 degrees), as the paper trains while
+    the person moves freely."""
     spots = [(4.9, 3.0), (5.4, 2.5), (4.4, 3.4), (5.6, 3.3), (5.1, 2.7), (4.6, 3.1)]
     actions: list[sim_scenario.Action] = []
-    for index, (x, y) in enumerate(spots * 3):
+    walking = posture is Posture.STANDING
+    for index, (x, y) in enumerate(spots * (2 if walking else 3)):
         yaw = math.pi + (0.5 if index % 2 else -0.5) * (index % 3) / 2
         actions.append(sim_scenario.Appear(position=(x, y), yaw=yaw))
-        actions.append(sim_scenario.ShowPosture(posture, 2.0))
+        actions.append(sim_scenario.ShowPosture(posture, 1.0 if walking else 2.0))
+        if walking:
+            across = (x + (0.4 if index % 2 else -0.4), 2.0 if y < 3.0 else 4.0)
+            actions.append(sim_scenario.WalkTo(points=(across,)))
     return tuple(actions)
 
 
