@@ -5,10 +5,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from bnet.perception.detector import Detection
 from bnet.perception.geometry import GroundCamera
-from bnet.perception.recognizer import PostureRecognizer
+from bnet.perception.recognizer import FOOT_OFFSET, PostureRecognizer, locate
 from bnet.perception.synthetic import USERS, ScenePerson, make_background, place_on_floor, render
 from bnet.perception.tracking import Tracker
 
@@ -98,3 +99,15 @@ def test_recognizer_without_camera_gives_no_range(models):
     assert d.track_id == 1
     rec.reset()
     assert rec.tracker.tracks == []
+
+
+def test_locate_puts_the_person_half_a_foot_behind_the_toes():
+    cam = GroundCamera.from_fov(width=320, height_px=240, hfov=math.radians(60), height=1.0,
+                                tilt=math.radians(12))
+    u, v = cam.project(4.0, 0.5)
+    d = Detection("u", "standing", 1.0, (0, 0, 1, 1), column=u, feet_row=v)
+    (toes,) = locate([d], cam, foot_offset=0.0)
+    (person,) = locate([d], cam)
+    assert toes.distance == pytest.approx(math.hypot(4.0, 0.5))
+    assert person.distance == pytest.approx(toes.distance + FOOT_OFFSET)
+    assert FOOT_OFFSET > 0 and person.bearing == toes.bearing
