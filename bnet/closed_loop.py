@@ -33,6 +33,13 @@ from bnet.runtime.status import GripperCommand
 from bnet.runtime.trace import EventKind, Trace, TraceEvent
 
 CONTROL_HZ = 10.0
+# Physics at 120 Hz: docs/robots.md measured drive accuracy as good as at 240 Hz.
+PHYSICS_HZ = 120.0
+# The camera runs at CAMERA_HZ while it sees anyone and IDLE_CAMERA_HZ after IDLE_AFTER
+# seconds of empty frames (a rendered frame is most of a tick's cost).
+CAMERA_HZ = 10.0
+IDLE_CAMERA_HZ = 5.0
+IDLE_AFTER = 2.0
 # A target counts as seen when it is inside the camera's field of view and the laser beam
 # toward it is not cut short by something nearer (people, furniture, walls).
 VISIBILITY_MARGIN = 0.4
@@ -101,6 +108,8 @@ class ClosedLoop:
             camera_height=camera.height,
             camera_hfov_deg=camera.hfov_deg,
             camera_enabled=camera_enabled,
+            physics_hz=PHYSICS_HZ,
+            camera_hz=CAMERA_HZ,
         )
         self.sim = Simulation(
             self.world,
@@ -110,16 +119,21 @@ class ClosedLoop:
             gui=gui,
             truth_path=truth_path,
         )
-        self.runtime = Runtime(program, trace=trace)
+        # The scenario's queue policy (Table IV is LIFO among equals, Table V FIFO).
+        self.runtime = Runtime(program.model_copy(update={"queue": scenario.queue}),
+                               trace=trace, navigator=self._way_to)
         self.runtime.trace.subscribe(self._forward_event)
         self.recognizer = PostureRecognizer.from_models(models) if models else None
         self.frames: list[FrameLog] = []
         self._last_frame_stamp: float | None = None
+        self._last_seen_anyone = 0.0
+        self._camera_hz = CAMERA_HZ
         self._people: list[tuple[str, str]] = []
         self._targets = {target.name: target.position for target in self.world.targets}
         # The static map (walls, furniture, target posts; nobody in it): the way to each target.
-        grid = WalkableGrid(self.world, clearance=MAP_CLEARANCE)
-        self._routes = {name: RouteField(grid, xy) for name, xy in self._targets.items()}
+        self._grid = WalkableGrid(self.world, clearance=MAP_CLEARANCE)
+        self._routes = {name: RouteField(self._grid, xy) for name, xy in self._targets.items()}
+        self._people_routes: dict[tuple[int, int], RouteField] = {}
         self.sim.robot.point_camera(0.0, math.radians(camera.tilt_deg))
 
     def close(self) -> None:
@@ -174,6 +188,17 @@ class ClosedLoop:
                                     - pose.yaw)
             observations[name] = TargetObservation(in_view, distance, bearing)
         return observations
+
+    def _way_to(self, pose: Pose, goal: tuple[float, float]) -> tuple[float, float] | None:
+        """The runtime's navigator: a point on the map's way to a remembered position (a
+        requester out of sight), planned once per goal cell."""
+        cell = self._grid.cell(goal)
+        field = self._people_routes.get(cell)
+        if field is None:
+            if len(self._people_routes) > 16:
+                self._people_routes.clear()
+            field = self._people_routes[cell] = RouteField(self._grid, goal)
+        return field.waypoint((pose.x, pose.y), ROUTE_LOOKAHEAD)
 
     def _snapshot(self) -> SensorSnapshot:
         robot = self.sim.robot
@@ -234,9 +259,21 @@ class ClosedLoop:
                 )
             )
         self.frames.append(log)
+        self._pace_camera(frame.stamp, bool(detections))
         self._people = [(d.user, d.posture) for d in detections
                         if _whole_figure(d.box, width, height)]
         return events
+
+    def _pace_camera(self, stamp: float, someone: bool) -> None:
+        """Full frame rate while the detector finds anyone, a lower one once it has found
+        nobody for a while; the first detection brings the full rate back."""
+        if someone:
+            self._last_seen_anyone = stamp
+        wanted = CAMERA_HZ if someone or stamp - self._last_seen_anyone < IDLE_AFTER else (
+            IDLE_CAMERA_HZ)
+        if wanted != self._camera_hz:
+            self._camera_hz = wanted
+            self.sim.robot.set_camera_rate(wanted)
 
     def _ground_camera(self, frame: CameraFrame) -> GroundCamera:
         intrinsics = frame.intrinsics

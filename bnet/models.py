@@ -60,34 +60,54 @@ def trained_postures(program: ir.Program) -> list[str]:
     return sorted(postures)
 
 
-def model_key(user: ir.User, posture: str, camera: CameraSetup) -> str:
+def model_key(
+    user: ir.User, posture: str, camera: CameraSetup, held: HeldObject | None = None
+) -> str:
     document = {
         "procedure": TRAINING_PROCEDURE,
         "clothing": user.clothing.model_dump(),
         "posture": posture,
         "camera": [camera.width, camera.height, camera.hfov_deg, camera.tilt_deg],
     }
+    if posture == Posture.KNEELING_WITH_OBJECT.value:
+        held = held or HeldObject()
+        document["held"] = [held.color.model_dump(), held.size]
     return hashlib.sha256(json.dumps(document, sort_keys=True).encode()).hexdigest()[:16]
 
 
 HELD_OBJECT_COLOR = ir.Color(r=240, g=220, b=30)
-# The size of the parcels users hold out in tasks/office.bnet: at the 4-5 m the robot sees
-# people from, a smaller one is a few pixels and kneeling with it reads as kneeling.
-HELD_OBJECT_SIZE = 0.2
+HELD_OBJECT_SIZE = 0.3
 
 
-def _studio(user: ir.User, posture: Posture) -> specs.WorldSpec:
+@dataclass(frozen=True)
+class HeldObject:
+    """What a user holds out when kneeling with an object: trained as it will be seen."""
+
+    color: ir.Color = HELD_OBJECT_COLOR
+    size: float = HELD_OBJECT_SIZE
+
+
+def held_object(program: ir.Program, user: ir.User) -> HeldObject:
+    """The object the program's worlds give `user` to hold (the first), else the default."""
+    for world in program.worlds:
+        for obj in world.objects:
+            if obj.held_by == user.name:
+                return HeldObject(obj.color, obj.size)
+    return HeldObject()
+
+
+def _studio(user: ir.User, posture: Posture, held_spec: HeldObject) -> specs.WorldSpec:
     """A plain room: the robot at one end looking along +x, the user out of view, holding
     an object if the posture is shown with one."""
     held = ()
     if posture is Posture.KNEELING_WITH_OBJECT:
-        color = HELD_OBJECT_COLOR
+        color = held_spec.color
         held = (
             specs.CarryObject(
                 "held",
                 (5.0, 3.0),
                 (color.r / 255, color.g / 255, color.b / 255),
-                size=HELD_OBJECT_SIZE,
+                size=held_spec.size,
                 held_by=user.name,
             ),
         )
@@ -138,7 +158,12 @@ def _moves(posture: Posture) -> tuple[sim_scenario.Action, ...]:
 
 
 def train_model(
-    user: ir.User, posture_name: str, camera: CameraSetup, *, progress: Progress | None = None
+    user: ir.User,
+    posture_name: str,
+    camera: CameraSetup,
+    *,
+    progress: Progress | None = None,
+    held: HeldObject | None = None,
 ) -> PostureModel:
     posture = {p.value: p for p in Posture}.get(posture_name)
     if posture is None:
@@ -163,7 +188,8 @@ def train_model(
         fps=CAMERA_FPS,
         warmup_frames=round(BACKGROUND_SECONDS * CAMERA_FPS),
     )
-    with Simulation(_studio(user, posture), config, scenario=scenario, seed=7) as sim:
+    studio = _studio(user, posture, held or HeldObject())
+    with Simulation(studio, config, scenario=scenario, seed=7) as sim:
         sim.robot.point_camera(0.0, math.radians(camera.tilt_deg))
         # The background is learned from a still camera: let the head finish tilting first.
         sim.advance(PTZ_SETTLE_SECONDS)
@@ -193,12 +219,13 @@ def ensure_models(
     """Load every model the program needs from the cache, training the missing ones."""
     models = []
     for user in program.users:
+        held = held_object(program, user)
         for posture in trained_postures(program):
-            path = cache_dir / model_key(user, posture, camera) / f"{user.name}-{posture}.npz"
+            path = cache_dir / model_key(user, posture, camera, held) / f"{user.name}-{posture}.npz"
             if path.exists() and not retrain:
                 models.append(load_model(path))
                 continue
-            model = train_model(user, posture, camera, progress=progress)
+            model = train_model(user, posture, camera, progress=progress, held=held)
             path.parent.mkdir(parents=True, exist_ok=True)
             save_model(model, path, overwrite=retrain)
             models.append(model)
@@ -211,6 +238,8 @@ def missing_models(program: ir.Program, cache_dir: Path, camera: CameraSetup) ->
         for user in program.users
         for posture in trained_postures(program)
         if not (
-            cache_dir / model_key(user, posture, camera) / f"{user.name}-{posture}.npz"
+            cache_dir
+            / model_key(user, posture, camera, held_object(program, user))
+            / f"{user.name}-{posture}.npz"
         ).exists()
     ]

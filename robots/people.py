@@ -18,6 +18,7 @@ from .colors import rgba
 from .specs import PersonSpec
 
 WALK_SPEED = 1.0  # m/s, an unhurried indoor walk
+BRISK_SPEED = 1.4  # m/s, someone catching up with the robot to ask it something
 TURN_RATE = math.radians(180.0)  # rad/s
 HIDDEN_AT = (1000.0, 1000.0, -20.0)
 
@@ -104,9 +105,9 @@ def _layout(posture: Posture) -> dict[str, tuple[float, float, float, float]]:
 _LAYOUTS = {posture: _layout(posture) for posture in Posture}
 # Where a held object sits in the person frame (between the hands), at 1.75 m.
 HELD_OBJECT_AT = (0.36, 0.0, 1.13 - _KNEEL_DROP + 0.02)
-# Where it is carried when not held out: against the small of the back, hidden from a camera
-# the person faces (a parcel shown beside the knees reads as kneeling with an object).
-CARRIED_OBJECT_AT = (-0.22, 0.0, 1.0)
+# Where it is when not held out: put away (in a bag, say), out of every camera's sight; a
+# parcel carried in view beside the knees read as kneeling with an object.
+PUT_AWAY_AT = (HIDDEN_AT[0] - 10.0, HIDDEN_AT[1], HIDDEN_AT[2])
 
 
 @dataclass
@@ -272,13 +273,10 @@ class Person:
 
     def held_object_pose(self) -> tuple[tuple[float, float, float], tuple[float, ...]]:
         """Where the object this person holds is: held out in front when kneeling with it,
-        else carried behind the back (lower when kneeling)."""
-        if self.posture is Posture.KNEELING_WITH_OBJECT:
+        else put away out of sight."""
+        if self.posture is Posture.KNEELING_WITH_OBJECT and self.present:
             return self.to_world(HELD_OBJECT_AT), self.yaw_quaternion()
-        x, y, z = CARRIED_OBJECT_AT
-        if self.posture is Posture.KNEELING:
-            z -= _KNEEL_DROP
-        return self.to_world((x, y, z)), self.yaw_quaternion()
+        return PUT_AWAY_AT, (0.0, 0.0, 0.0, 1.0)
 
     def truth(self) -> PersonTruth:
         return PersonTruth(self.spec.name, self.spec.known, self.present, self.x, self.y,

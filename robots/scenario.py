@@ -18,7 +18,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from .errors import ScenarioError
-from .people import WALK_SPEED, Person, Posture
+from .people import BRISK_SPEED, WALK_SPEED, Person, Posture
 from .specs import Point, WorldSpec
 from .walkable import WalkableGrid
 
@@ -30,6 +30,11 @@ Event = tuple[object, ...]
 FRONT_OFFSETS = (0.0, math.radians(8.0), math.radians(-8.0), math.radians(15.0),
                  math.radians(-15.0))
 FRONT_HALF_ANGLE = max(abs(offset) for offset in FRONT_OFFSETS) + math.radians(4.0)
+NOTICE_MARGIN = 1.2  # m farther than `distance` where an approaching person first stands
+NOTICED_SPEED = 0.15  # m/s: a robot this slow has noticed the person waiting for it
+NOTICED_TURN = 0.3  # rad/s, nor turning faster than this
+NOTICE_WAIT = 4.0  # s a person waits to be noticed before stepping up anyway
+REPLAN_PERIOD = 0.5  # s between two plans of one approaching person's walk
 REPLAN = 0.4  # m the spot in front may drift before the person re-plans the walk to it
 ROBOT_CLEARANCE = 0.75  # m a person keeps from the robot's centre when walking past it
 YIELD_LOOKAHEAD = 0.4  # m ahead a walking person checks for the robot in their way
@@ -75,7 +80,7 @@ class Approach:
     facing the robot, or after `timeout` seconds."""
 
     distance: float = 1.2
-    speed: float = WALK_SPEED
+    speed: float = BRISK_SPEED
     timeout: float = 60.0
 
 
@@ -186,6 +191,9 @@ class _Playing:
     deadline: float = math.inf
     planned_for: Point | None = None  # the spot (or robot position) an approach aims at
     holding: str | None = None  # what the person held when a posture started
+    next_plan: float = 0.0  # an approach plans its walk again no sooner than this
+    phase: str = "walk"  # an approach: "walk" into view, "noticed" (waiting), "step_in"
+    since: float = 0.0  # when the approach's current phase began
 
 
 @dataclass
@@ -224,6 +232,10 @@ class ScenarioRunner:
         self.finished_cues: list[int] = []
         self._yield_since: dict[str, float] = {}
         self._now = 0.0
+        self._last_robot = robot_xy()
+        self._robot_speed = 0.0  # smoothed, m/s: people see whether the robot slows for them
+        self._robot_turn = 0.0  # smoothed, rad/s
+        self._last_yaw = robot_yaw() if robot_yaw is not None else 0.0
 
     def notify(self, event: Event, now: float) -> None:
         event = tuple(event)
@@ -235,6 +247,15 @@ class ScenarioRunner:
                 self._due[index] = now + cue.trigger.delay
 
     def update(self, now: float) -> None:
+        robot = self.robot_xy()
+        yaw = self.robot_yaw() if self.robot_yaw is not None else 0.0
+        if now > self._now:
+            speed = math.dist(robot, self._last_robot) / (now - self._now)
+            turn = abs(math.remainder(yaw - self._last_yaw, math.tau)) / (now - self._now)
+            self._robot_speed += 0.3 * (speed - self._robot_speed)
+            self._robot_turn += 0.3 * (turn - self._robot_turn)
+        self._last_robot = robot
+        self._last_yaw = yaw
         self._now = now
         for index, cue in enumerate(self.scenario.cues):
             if self._fired[index]:
@@ -386,7 +407,7 @@ class ScenarioRunner:
         assert self.robot_yaw is not None
         rx, ry = self.robot_xy()
         yaw = self.robot_yaw()
-        for scale in (1.0, 0.9, 1.12):
+        for scale in (1.0, 1.1, 0.95):
             for offset in FRONT_OFFSETS:
                 heading = yaw + offset
                 spot = (rx + distance * scale * math.cos(heading),
@@ -404,7 +425,8 @@ class ScenarioRunner:
         xmin, ymin, xmax, ymax = self.world.bounds
         return xmin + 0.3 <= point[0] <= xmax - 0.3 and ymin + 0.3 <= point[1] <= ymax - 0.3
 
-    def _in_front(self, person: Person, distance: float) -> bool:
+    def _in_front(self, person: Person, distance: float,
+                  tolerance: tuple[float, float] = (0.9, 1.2)) -> bool:
         """Whether the person stands where the robot's camera sees them whole."""
         robot = self.robot_xy()
         if self.robot_yaw is None:
@@ -415,7 +437,8 @@ class ScenarioRunner:
         bearing = (bearing + math.pi) % (2 * math.pi) - math.pi
         gap = math.hypot(person.x - rx, person.y - ry)
         return (abs(bearing) <= FRONT_HALF_ANGLE
-                and 0.85 * distance <= gap <= 1.2 * distance + 0.05 and self._sees(person, robot))
+                and tolerance[0] * distance <= gap <= tolerance[1] * distance + 0.05
+                and self._sees(person, robot))
 
     def _around_robot(self, person: Person, points: tuple[Point, ...]) -> list[Point]:
         """The route through `points`, its first leg around the robot when it can be (else
@@ -468,22 +491,41 @@ class ScenarioRunner:
         return None
 
     def _approach(self, person: Person, action: Approach, playing: _Playing) -> bool:
-        """Walk to the spot in front of the robot (re-chosen as the robot moves), then face
-        the robot.  True once there and facing it."""
+        """Present oneself as the paper's users did: walk to a spot in front of the robot a
+        little farther than `distance` (re-chosen as the robot moves), face it and wait to
+        be noticed (the robot slows down, or `NOTICE_WAIT` passes), then step up to
+        `distance` and face it.  True once there."""
         robot = self.robot_xy()
-        if not person.walking and self._in_front(person, action.distance):
+        if self.robot_yaw is None:
+            return self._walk_toward_robot(person, action, playing, robot)
+        far = action.distance + NOTICE_MARGIN
+        if playing.phase == "step_in":
+            if self._in_front(person, far, tolerance=(0.0, 1.3)):
+                return self._step_in(person, action, robot)
+            person.stop()  # the robot turned away meanwhile: into its view again
+            playing.phase = "walk"
+        if not person.walking and self._in_front(person, far):
             heading = self._face_robot_yaw(person)
             if abs((heading - person.yaw + math.pi) % (2 * math.pi) - math.pi) > 0.03:
                 person.face(heading)
                 return False
             person.stop()
-            return True
-        spot = None if self.robot_yaw is None else self._front_spot(action.distance)
+            if playing.phase != "noticed":
+                playing.phase, playing.since = "noticed", self._now
+            noticed = self._robot_speed < NOTICED_SPEED and self._robot_turn < NOTICED_TURN
+            if noticed or self._now - playing.since >= NOTICE_WAIT:
+                playing.phase = "step_in"
+            return False
+        spot = self._front_spot(far)
         if spot is None:
             return self._walk_toward_robot(person, action, playing, robot)
+        playing.phase = "walk"
+        if self._now < playing.next_plan:
+            return False
         if (playing.planned_for is None or math.dist(playing.planned_for, spot) > REPLAN
                 or not person.moving):
             playing.planned_for = spot
+            playing.next_plan = self._now + REPLAN_PERIOD
             route = self._way_around_robot(person, spot)
             if math.dist((person.x, person.y), spot) < 0.05 or route is None:
                 playing.planned_for = None  # try again at the next update
@@ -491,6 +533,24 @@ class ScenarioRunner:
             else:
                 person.walk(route, action.speed)
         return False
+
+    def _step_in(self, person: Person, action: Approach, robot: Point) -> bool:
+        """Walk straight toward the robot until `distance` from it, then face it."""
+        gap = math.dist((person.x, person.y), robot)
+        if gap > action.distance + 0.05 and not person.walking:
+            scale = action.distance / max(gap, 1e-9)
+            goal = (robot[0] + (person.x - robot[0]) * scale,
+                    robot[1] + (person.y - robot[1]) * scale)
+            if self.walkable is None or self.walkable.line_is_free((person.x, person.y), goal):
+                person.walk([goal], WALK_SPEED)
+                return False
+        if person.walking:
+            return False
+        heading = self._face_robot_yaw(person)
+        if abs((heading - person.yaw + math.pi) % (2 * math.pi) - math.pi) > 0.03:
+            person.face(heading)
+            return False
+        return True
 
     def _walk_toward_robot(self, person: Person, action: Approach, playing: _Playing,
                            robot: Point) -> bool:
@@ -504,11 +564,15 @@ class ScenarioRunner:
             if abs((heading - person.yaw + math.pi) % (2 * math.pi) - math.pi) > 0.03:
                 person.face(heading)
                 return False
-            return self.robot_yaw is None
+            if playing.phase != "cornered":
+                playing.phase, playing.since = "cornered", self._now
+            # Nowhere in front is free: after a while, this is as good as it gets.
+            return self.robot_yaw is None or self._now - playing.since >= NOTICE_WAIT
         moved = (playing.planned_for is None
                  or math.dist(playing.planned_for, robot) > 0.5 or not person.moving)
-        if moved:
+        if moved and self._now >= playing.next_plan:
             playing.planned_for = robot
+            playing.next_plan = self._now + REPLAN_PERIOD
             route = self._route((person.x, person.y), (robot,))
             person.walk(_cut_short(route, (person.x, person.y), robot, action.distance),
                         action.speed)

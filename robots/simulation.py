@@ -105,6 +105,10 @@ class RobotHandle:
         """Move the PTZ head toward `pan`, `tilt` (rad) at its speed limits."""
         self._sim._ptz.point(pan, tilt)
 
+    def set_camera_rate(self, hz: float) -> None:
+        """Expose camera frames at `hz` from now on (at most the physics rate)."""
+        self._sim._set_camera_rate(hz)
+
     def zoom_camera(self, hfov: float) -> None:
         """Change the horizontal field of view (rad) at the zoom speed limit."""
         self._sim._ptz.zoom(hfov)
@@ -330,6 +334,12 @@ class Simulation:
             self._deliver(self._exposures.pop(0))
 
     # ------------------------------------------------------------------ camera
+
+    def _set_camera_rate(self, hz: float) -> None:
+        if not 0.0 < hz <= self.config.physics_hz:
+            raise BnetError(f"the camera rate must lie in (0, {self.config.physics_hz:g}] Hz, "
+                            f"got {hz}")
+        self._rates["camera"] = _Rate(hz, self.config.physics_hz)
 
     def _intrinsics(self) -> CameraIntrinsics:
         return intrinsics_for(self.config.camera_width, self.config.camera_height,

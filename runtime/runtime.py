@@ -39,6 +39,8 @@ REQUESTER = "requester"
 SOUND_REQUEST_RECEIVED = "request_received"
 
 Hook = Callable[["Runtime", float], None]
+Navigator = Callable[[Pose, tuple[float, float]], "tuple[float, float] | None"]
+"""Where to head for a map position out of sight: a point on the way to it (None: straight)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -66,8 +68,12 @@ class Runtime:
         config: RuntimeConfig | None = None,
         trace: Trace | None = None,
         schemas: Sequence[type[MotorSchema]] = (),
+        navigator: Navigator | None = None,
     ) -> None:
+        """`navigator` (optional) plans the way to a remembered person on the robot's map;
+        without it the requester out of sight is sought in a straight line."""
         self.program = program
+        self.navigator = navigator
         self.config = config or RuntimeConfig()
         self.trace = trace if trace is not None else Trace()
         self.registry = SchemaRegistry(load_plugins=self.config.load_plugins)
@@ -326,10 +332,16 @@ class Runtime:
         track = self.postures.tracks.get(user)
         if track is not None and track.last_frame >= time - 1e-9:
             return TargetObservation(True, track.distance, track.bearing)
-        # Not seen this tick: the runtime keeps the requester placed where last seen.
+        # Not seen this tick: the runtime keeps the requester placed where last seen, and
+        # heads there along the way the navigator finds (around walls, through doors).
         x, y = self.people[user]
         dx, dy = x - pose.x, y - pose.y
-        return TargetObservation(True, math.hypot(dx, dy), _wrap(math.atan2(dy, dx) - pose.yaw))
+        distance = math.hypot(dx, dy)
+        if self.navigator is not None:
+            waypoint = self.navigator(pose, (x, y))
+            if waypoint is not None:
+                dx, dy = waypoint[0] - pose.x, waypoint[1] - pose.y
+        return TargetObservation(True, distance, _wrap(math.atan2(dy, dx) - pose.yaw))
 
     # -- tasks
 

@@ -8,6 +8,7 @@ import math
 import pytest
 from robots_helpers import person, quiet_config, room
 
+from bnet.errors import BnetError
 from bnet.robots import (
     Appear,
     Approach,
@@ -208,7 +209,7 @@ def test_a_person_who_left_comes_back_for_a_later_cue(make_sim):
     assert alice.present and math.hypot(alice.x - 5.5, alice.y - 3.5) < 0.2
     returned = records(sim, "person_returned")
     assert [(r["person"], r["x"], r["y"]) for r in returned] == [("Alice", 5.5, 3.5)]
-    sim.advance(5.0)
+    sim.advance(3.8)  # 3.3 m at a brisk 1.4 m/s, a turn, then arms up for 2 s
     alice = sim.truth.person("Alice")
     robot = sim.truth.robot_pose()
     assert math.hypot(alice.x - robot.x, alice.y - robot.y) <= 1.55
@@ -245,7 +246,7 @@ def test_an_approaching_person_walks_around_the_robot_to_stand_in_front(make_sim
 
 
 def test_the_spot_in_front_follows_a_turning_robot(make_sim):
-    scenario = Scenario((Cue("Alice", At(0.0), (Approach(2.0),)),))
+    scenario = Scenario((Cue("Alice", At(0.0), (Approach(1.5),)),))
     world = room(people=(person(at=(5.5, 0.5)),), start=Pose2D(3.0, 1.0, 0.0))
     sim = make_sim(world, quiet_config(), scenario=scenario)
     sim.robot.set_velocity(0.0, 0.8)  # the robot turns to face +y while she walks
@@ -254,7 +255,7 @@ def test_the_spot_in_front_follows_a_turning_robot(make_sim):
     sim.advance(6.0)
     assert [r["action"] for r in records(sim, "action_done")] == ["Approach"]
     distance, bearing = _bearing_from_robot(sim, "Alice")
-    assert abs(bearing) < math.radians(20) and distance == pytest.approx(2.0, abs=0.25)
+    assert abs(bearing) < math.radians(20) and distance == pytest.approx(1.5, abs=0.1)
 
 
 def test_a_person_holding_an_object_out_stops_once_it_is_taken(make_sim):
@@ -272,3 +273,52 @@ def test_a_person_holding_an_object_out_stops_once_it_is_taken(make_sim):
     assert sim.truth.object_holder("cup") == "robot"
     alice = sim.truth.person("Alice")
     assert alice.posture is Posture.STANDING and alice.activity == "Leave"
+
+
+def test_a_person_walking_into_the_robot_waits_then_goes_around_it(make_sim):
+    # Alice walks straight through where the robot stands; she must never shove it.
+    scenario = Scenario((Cue("Alice", At(0.0), (WalkTo(((5.5, 2.0),)),)),))
+    world = room(people=(person(at=(0.4, 2.0), yaw=0.0),), start=Pose2D(2.5, 2.0, 0.0))
+    sim = make_sim(world, quiet_config(), scenario=scenario)
+    closest = math.inf
+    for _ in range(100):
+        sim.advance(0.1)
+        closest = min(closest, _bearing_from_robot(sim, "Alice")[0])
+    robot = sim.truth.robot_pose()
+    assert (robot.x, robot.y) == pytest.approx((2.5, 2.0), abs=0.02)  # not pushed
+    assert closest > 0.6
+    alice = sim.truth.person("Alice")
+    assert (alice.x, alice.y) == pytest.approx((5.5, 2.0), abs=0.05)
+
+
+def test_a_person_the_robot_drives_toward_yields_and_goes_around(make_sim):
+    # The robot drives into Alice's way after she has set off: she stops, then goes round.
+    scenario = Scenario((Cue("Alice", At(0.0), (WalkTo(((1.0, 3.2),)),)),))
+    world = room(people=(person(at=(5.0, 1.0), yaw=math.pi),), start=Pose2D(1.5, 1.2, 0.5))
+    sim = make_sim(world, quiet_config(), scenario=scenario)
+    sim.robot.set_velocity(0.4, 0.0)
+    closest = math.inf
+    for _ in range(120):
+        sim.advance(0.1)
+        if sim.time > 3.0:
+            sim.robot.set_velocity(0.0, 0.0)
+        closest = min(closest, _bearing_from_robot(sim, "Alice")[0])
+    assert closest > 0.55
+    alice = sim.truth.person("Alice")
+    assert (alice.x, alice.y) == pytest.approx((1.0, 3.2), abs=0.05)
+
+
+def test_the_camera_rate_can_be_lowered_and_raised(make_sim):
+    sim = make_sim(room(), quiet_config(camera_enabled=True))
+    stamps = []
+    for rate in (10.0, 5.0):
+        sim.robot.set_camera_rate(rate)
+        start = sim.time
+        while sim.time < start + 2.0 - 1e-9:
+            sim.advance(0.05)
+            frame = sim.robot.camera()
+            if frame is not None and (not stamps or frame.stamp != stamps[-1]):
+                stamps.append(frame.stamp)
+        assert len([s for s in stamps if s >= start + 0.3]) == pytest.approx(rate * 1.7, abs=1)
+    with pytest.raises(BnetError):
+        sim.robot.set_camera_rate(0.0)

@@ -72,3 +72,29 @@ def test_approach_goes_round_a_wall_and_stops_in_sight(make_sim):
     assert math.hypot(alice.x - robot.x, alice.y - robot.y) <= 1.25
     assert alice.x > 3.0  # on the robot's side of the wall
     assert sim.scenario_finished
+
+
+def test_a_route_field_leads_through_the_doors_to_its_goal():
+    from bnet.robots.walkable import RouteField
+
+    world = office_world()
+    grid = WalkableGrid(world, clearance=0.3)
+    goal = (15.0, 2.0)  # room S3, behind its door
+    field = RouteField(grid, goal)
+    here = (3.0, 9.0)  # room N1
+    track = [here]
+    for _ in range(60):
+        waypoint = field.waypoint(here)
+        assert waypoint is not None
+        step = min(1.0, math.dist(here, waypoint))
+        if step < 1e-6:
+            break
+        here = (here[0] + (waypoint[0] - here[0]) / math.dist(here, waypoint) * step,
+                here[1] + (waypoint[1] - here[1]) / math.dist(here, waypoint) * step)
+        assert grid.is_free(here) or math.dist(here, goal) < 0.8
+        track.append(here)
+        if math.dist(here, goal) < 0.5:
+            break
+    assert math.dist(here, goal) < 0.5
+    # Geodesic, not straight: the way out of N1 and into S3 is longer than the crow flies.
+    assert field.distance[grid.cell((3.0, 9.0))] > math.dist((3.0, 9.0), goal) + 1.0

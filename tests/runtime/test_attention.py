@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import pytest
 from runtime_builders import office_program, snapshot
 
 from bnet.runtime import AttentionMode, EventKind, PostureEvent, Runtime
@@ -124,3 +125,23 @@ def test_the_requester_is_placed_from_the_posture_events() -> None:
     assert observation.visible and observation.distance == 2.0
     later = rt._requester_observation(10.0, snapshot().pose)  # not seen now: remembered
     assert later.distance == 2.0 and abs(later.bearing - math.pi / 2) < 1e-9
+
+
+def test_a_requester_out_of_sight_is_sought_along_the_navigators_way() -> None:
+    asked = []
+
+    def navigator(pose, goal):
+        asked.append(goal)
+        return (pose.x + 1.0, pose.y)  # "the door is straight ahead"
+
+    frames = script(("user1", "kneeling", 1.0, 4.0, 2.0, math.pi / 2))
+    rt, _ = run(frames, until=3.5, runtime=Runtime(office_program(), navigator=navigator))
+    assert rt.requester == "user1"
+    seen = rt._requester_observation(3.4, snapshot().pose)
+    assert abs(seen.bearing - math.pi / 2) < 1e-9 and not asked  # in view: straight at them
+    later = rt._requester_observation(10.0, snapshot().pose)
+    pose = snapshot().pose
+    assert asked and asked[-1] == (pytest.approx(pose.x + 2.0 * math.cos(pose.yaw + math.pi / 2)),
+                                   pytest.approx(pose.y + 2.0 * math.sin(pose.yaw + math.pi / 2)))
+    assert later.distance == 2.0  # still the straight distance, for near(requester, d)
+    assert abs(later.bearing - (-pose.yaw)) < 1e-9  # the way's bearing, not the person's
