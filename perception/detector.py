@@ -131,6 +131,8 @@ class PostureDetector:
             any required region's coverage (its part of the coverage sum over its own shape
             mass) is lower is rejected.
         region_share: least share of the shape map's mass for a region to be required.
+        spill_expected: beside the shape map, count as spill only the probability of the
+            region expected in that band (False: of any region, as above the map).
         refine: horizontal shifts, in whole blocks, at which each candidate is also scored; the
             best placement is kept (the column-sum peak can sit a few pixels off the body axis).
         floor, saturation: see `lut.compile_lut`.
@@ -158,6 +160,7 @@ class PostureDetector:
         refine: tuple[int, ...] = (-1, 0, 1),
         region_floor: float = 0.2,
         region_share: float = 0.05,
+        spill_expected: bool = True,
         floor: float = 0.01,
         saturation: float = 0.5,
     ) -> None:
@@ -181,6 +184,7 @@ class PostureDetector:
         self.overlap = overlap
         self.refine = tuple(refine)
         self.region_floor = region_floor
+        self.spill_expected = spill_expected
         self.region_share = region_share
         self.luts: list[ColorLUT] = [
             compile_lut(m, floor=floor, saturation=saturation) for m in self.models
@@ -413,8 +417,18 @@ class PostureDetector:
         rows_cov = np.stack([np.einsum("nrc,nrc->nr", shape, e[:, :, o - lo : o - lo + cols])
                              for o in shifts])  # (shifts, N, bands)
         cov = rows_cov.sum(axis=2) / self._shape_sum[models]
-        spill = np.stack([np.einsum("nrc,nrc->n", bg, f[:, :, o - lo : o - lo + cols])
-                          for o in shifts]) / self._background_sum[models]
+        if self.spill_expected:
+            # Beside the map only the colors of the band's own region count as spill (a brown
+            # shelf beside the shirt is no sign of a wrong fit); above it, any region's.
+            mt = self.margin_top
+            bg_top, bg_bands = bg[:, :mt], bg[:, mt:]
+            spill = np.stack([
+                np.einsum("nrc,nrc->n", bg_top, f[:, :mt, o - lo : o - lo + cols])
+                + np.einsum("nrc,nrc->n", bg_bands, e[:, :, o - lo : o - lo + cols])
+                for o in shifts]) / self._background_sum[models]
+        else:
+            spill = np.stack([np.einsum("nrc,nrc->n", bg, f[:, :, o - lo : o - lo + cols])
+                              for o in shifts]) / self._background_sum[models]
         total = cov - self.spill_weight * spill  # (shifts, N)
         if self.top_weight:
             top_mask = self._top[models]
