@@ -20,12 +20,13 @@ Per frame:
    largest region probability of any region;
 6. score = coverage - `spill_weight` * spill - `top_weight` * above, where
    coverage = sum(p_shape * e) / sum(p_shape) (the expected colors are where the shape map
-   expects the person), spill = sum((1 - p_shape) * f) / sum(1 - p_shape) (model colors
-   where the shape map expects background) and above = the mean f over the margin rows above
-   the map, within its width (e.g. raised arms over a standing model: thin, so diluted in
-   spill, but plain here).  A placement is rejected where any color region holding at
-   least `region_share` of the shape map's mass is covered less than `region_floor` (the
-   coverage over that region's bands alone): every large region must be seen;
+   expects the person), spill = sum((1 - p_shape) * e) / sum(1 - p_shape) (the band's own
+   colors where the shape map expects background; f with `spill_expected=False`) and
+   above = the mean f over the margin rows above the map, within its width (e.g. raised
+   arms over a standing model: thin, so diluted in spill, but plain here).  A placement is
+   rejected where any color region holding at least `region_share` of the shape map's mass
+   is covered less than `region_floor` (the coverage over that region's bands alone):
+   every large region must be seen;
 7. candidates are sorted by score; one that overlaps a better one (intersection over the
    smaller box above `overlap`) is the same person and dropped; the rest at or above
    `threshold` are detections: the best posture per person, or nobody.
