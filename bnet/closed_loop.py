@@ -40,6 +40,7 @@ PHYSICS_HZ = 120.0
 CAMERA_HZ = 10.0
 IDLE_CAMERA_HZ = 5.0
 IDLE_AFTER = 2.0
+MAX_PAN = math.radians(90.0)  # the PTZ head follows an attended person this far aside
 # A target counts as seen when it is inside the camera's field of view and the laser beam
 # toward it is not cut short by something nearer (people, furniture, walls).
 VISIBILITY_MARGIN = 0.4
@@ -127,6 +128,7 @@ class ClosedLoop:
         self.frames: list[FrameLog] = []
         self._last_frame_stamp: float | None = None
         self._last_seen_anyone = 0.0
+        self._pan = 0.0
         self._camera_hz = CAMERA_HZ
         self._people: list[tuple[str, str]] = []
         self._targets = {target.name: target.position for target in self.world.targets}
@@ -294,11 +296,23 @@ class ClosedLoop:
         now = self.sim.time
         command = self.runtime.tick(now, self._snapshot(), self._postures(now))
         robot = self.sim.robot
+        self._point_camera()
         robot.set_velocity(command.forward, command.turn)
         if command.gripper is GripperCommand.CLOSE:
             robot.pick_up()
         elif command.gripper is GripperCommand.OPEN:
             robot.drop()
+
+    def _point_camera(self) -> None:
+        """Keep the person the runtime attends to in the frame: the PTZ head pans to their
+        last bearing (robot frame) while the robot turns with its task, and back ahead
+        when nobody is attended.  Only the runtime's own belief is used."""
+        attention = self.runtime.attention.state
+        track = self.runtime.postures.tracks.get(attention.user) if attention.user else None
+        pan = 0.0 if track is None else max(-MAX_PAN, min(MAX_PAN, track.bearing))
+        if abs(pan - self._pan) > 0.02:
+            self._pan = pan
+            self.sim.robot.point_camera(pan, math.radians(self.camera_setup.tilt_deg))
 
     def status(self) -> LoopStatus:
         runtime = self.runtime

@@ -407,7 +407,7 @@ class ScenarioRunner:
         assert self.robot_yaw is not None
         rx, ry = self.robot_xy()
         yaw = self.robot_yaw()
-        for scale in (1.0, 1.1, 0.95):
+        for scale in (1.0, 1.1, 0.95, 0.85, 0.76):
             for offset in FRONT_OFFSETS:
                 heading = yaw + offset
                 spot = (rx + distance * scale * math.cos(heading),
@@ -566,8 +566,11 @@ class ScenarioRunner:
                 return False
             if playing.phase != "cornered":
                 playing.phase, playing.since = "cornered", self._now
-            # Nowhere in front is free: after a while, this is as good as it gets.
-            return self.robot_yaw is None or self._now - playing.since >= NOTICE_WAIT
+            # Nowhere in front is free: once in the robot's view, after a while, this is as
+            # good as it gets; out of its view, wait for it to turn.
+            return self.robot_yaw is None or (self._in_front(person, distance,
+                                                             tolerance=(0.0, 1.0))
+                                              and self._now - playing.since >= NOTICE_WAIT)
         moved = (playing.planned_for is None
                  or math.dist(playing.planned_for, robot) > 0.5 or not person.moving)
         if moved and self._now >= playing.next_plan:

@@ -71,7 +71,8 @@ def test_approach_goes_round_a_wall_and_stops_in_sight(make_sim):
     assert not crossed_the_wall(track)
     assert math.hypot(alice.x - robot.x, alice.y - robot.y) <= 1.25
     assert alice.x > 3.0  # on the robot's side of the wall
-    assert sim.scenario_finished
+    # Facing the wall, the robot has no free spot in view: she waits beside it for it to turn.
+    assert sim.truth.person("Alice").activity == "Approach"
 
 
 def test_a_route_field_leads_through_the_doors_to_its_goal():
