@@ -61,6 +61,7 @@ class PostureTrainer:
         min_height: least blob height in pixels (the figure is cut into 32 bands).
         border: blobs touching this many pixels from the image edge are not used.
         max_components: Gaussians per band.
+        min_sigma: floor on each Gaussian's standard deviation, in intensity levels.
         merge_distance: see `color.merge_bands`.
         background: the background model; by default a `GaussianBackground` that learns only
             pixels classified as background, so that a person who lingers in one place is not
@@ -84,6 +85,7 @@ class PostureTrainer:
     min_height: int = 32
     border: int = 1
     max_components: int = 3
+    min_sigma: float = 5.0
     merge_distance: float = 0.35
     background: BackgroundSubtractor = field(
         default_factory=lambda: GaussianBackground(selective=True)
@@ -211,7 +213,7 @@ class PostureTrainer:
         means = np.zeros((N_BANDS, k, 3))
         sigmas = np.full((N_BANDS, k, 3), 5.0)
         for b in range(N_BANDS):
-            mix = fit_mixture(counts[b], max_components=k)
+            mix = fit_mixture(counts[b], max_components=k, min_sigma=self.min_sigma)
             weights[b], means[b], sigmas[b] = mix.weights, mix.means, mix.sigmas
         region = merge_bands(counts, max_regions=MAX_REGIONS, merge_distance=self.merge_distance)
         model = PostureModel(
