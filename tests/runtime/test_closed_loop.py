@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from kinematic_world import Cue, Scenario, World, cues_from_ir, run_scenario
 from runtime_builders import office_program
-from test_scheduler_tables import fin, req, start
+from test_scheduler_tables import TABLE_V_ROWS
 
 from bnet.compiler.ir import ExpectedRow
 from bnet.runtime import DriveConfig, EventKind, Runtime, RuntimeConfig, StateError, Trace
@@ -49,22 +49,7 @@ def table_v_run() -> Runtime:
 
 
 def test_table_v_closed_loop(table_v_run: Runtime) -> None:
-    expected = [
-        start("T0"),
-        req("user1", "kneeling_with_object", "T3", "switch", "T3", ["T0"]),
-        req("user2", "arms_up", "T5", "continue", "T3", ["T5", "T0"]),
-        req("user1", "kneeling", "T1", "continue", "T3", ["T5", "T1", "T0"]),
-        req("user2", "kneeling", "T4", "switch", "T4", ["T3", "T5", "T1", "T0"]),
-        req("user2", "kneeling_with_object", "T6", "continue", "T4",
-            ["T6", "T3", "T5", "T1", "T0"]),
-        req("user1", "arms_up", "T2", "continue", "T4", ["T6", "T2", "T3", "T5", "T1", "T0"]),
-        fin("T4", "T6", ["T2", "T3", "T5", "T1", "T0"]),
-        fin("T6", "T2", ["T3", "T5", "T1", "T0"]),
-        fin("T2", "T3", ["T5", "T1", "T0"]),
-        fin("T3", "T5", ["T1", "T0"]),
-        fin("T5", "T1", ["T0"]),
-        fin("T1", "T0", []),
-    ]  # fmt: skip
+    expected = TABLE_V_ROWS
     got = [ExpectedRow(**row.as_expected_row_fields()) for row in rows_of(table_v_run.trace)]
     assert got == expected
 

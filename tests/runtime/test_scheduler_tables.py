@@ -47,6 +47,26 @@ def fin(task, current, queue) -> ExpectedRow:
     return ExpectedRow(event="finish", task=task, current=current, queue=tuple(queue))
 
 
+TABLE_V_ROWS = [
+    start("T0"),
+    req("user1", "kneeling_with_object", "T3", "switch", "T3", ["T0"]),
+    req("user2", "arms_up", "T5", "continue", "T3", ["T5", "T0"]),
+    req("user1", "kneeling", "T1", "continue", "T3", ["T5", "T1", "T0"]),
+    # T3, interrupted, keeps its request time: it waits ahead of T5 and T1.
+    req("user2", "kneeling", "T4", "switch", "T4", ["T3", "T5", "T1", "T0"]),
+    req("user2", "kneeling_with_object", "T6", "continue", "T4",
+        ["T6", "T3", "T5", "T1", "T0"]),
+    req("user1", "arms_up", "T2", "continue", "T4", ["T6", "T2", "T3", "T5", "T1", "T0"]),
+    fin("T4", "T6", ["T2", "T3", "T5", "T1", "T0"]),
+    fin("T6", "T2", ["T3", "T5", "T1", "T0"]),
+    fin("T2", "T3", ["T5", "T1", "T0"]),
+    fin("T3", "T5", ["T1", "T0"]),
+    fin("T5", "T1", ["T0"]),
+    fin("T1", "T0", []),
+]  # fmt: skip
+"""Table V of the paper: the rows scenario 2 must give (FIFO among equal priorities)."""
+
+
 def test_table_iv_priority_then_lifo() -> None:
     script = [
         ("request", "user1", "kneeling"), ("finish", "T1"),
@@ -84,23 +104,7 @@ def test_table_v_priority_then_fifo() -> None:
         ("finish", "T4"), ("finish", "T6"), ("finish", "T2"), ("finish", "T3"),
         ("finish", "T5"), ("finish", "T1"),
     ]  # fmt: skip
-    expected = [
-        start("T0"),
-        req("user1", "kneeling_with_object", "T3", "switch", "T3", ["T0"]),
-        req("user2", "arms_up", "T5", "continue", "T3", ["T5", "T0"]),
-        req("user1", "kneeling", "T1", "continue", "T3", ["T5", "T1", "T0"]),
-        # T3, interrupted, keeps its request time: it waits ahead of T5 and T1.
-        req("user2", "kneeling", "T4", "switch", "T4", ["T3", "T5", "T1", "T0"]),
-        req("user2", "kneeling_with_object", "T6", "continue", "T4",
-            ["T6", "T3", "T5", "T1", "T0"]),
-        req("user1", "arms_up", "T2", "continue", "T4", ["T6", "T2", "T3", "T5", "T1", "T0"]),
-        fin("T4", "T6", ["T2", "T3", "T5", "T1", "T0"]),
-        fin("T6", "T2", ["T3", "T5", "T1", "T0"]),
-        fin("T2", "T3", ["T5", "T1", "T0"]),
-        fin("T3", "T5", ["T1", "T0"]),
-        fin("T5", "T1", ["T0"]),
-        fin("T1", "T0", []),
-    ]  # fmt: skip
+    expected = TABLE_V_ROWS
     assert run(("priority", "fifo"), script) == expected
 
 
