@@ -114,32 +114,39 @@ def _repulsion(ranges: np.ndarray, cos: np.ndarray, sin: np.ndarray, safe: float
     return _clip_length(-float(depth @ cos[inside]), -float(depth @ sin[inside]), 1.0)
 
 
-class LaserAvoid(MotorSchema):
+class _RangeRepulsion(MotorSchema):
+    """Repulsion from the returns of one range sensor within `safe_distance`, scaled by
+    `gain`; subclasses say which sensor."""
+
+    parameters: ClassVar[Mapping[str, type]] = {"safe_distance": float, "gain": float}
+
+    @abstractmethod
+    def returns(self, view: SensorView) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(ranges, cos of bearings, sin of bearings) of the sensor this schema avoids with."""
+
+    def vector(self, view: SensorView) -> Vector:
+        x, y = _repulsion(*self.returns(view), self.number("safe_distance"))
+        return self.number("gain") * x, self.number("gain") * y
+
+
+class LaserAvoid(_RangeRepulsion):
     """Laser obstacle avoidance: repulsion from laser returns within `safe_distance`."""
 
     name = "laser_avoid"
-    parameters: ClassVar[Mapping[str, type]] = {"safe_distance": float, "gain": float}
     defaults: ClassVar[Mapping[str, ParamValue]] = {"safe_distance": 0.8, "gain": 1.0}
 
-    def vector(self, view: SensorView) -> Vector:
-        x, y = _repulsion(
-            view.snapshot.laser_ranges, view.laser.cos, view.laser.sin, self.number("safe_distance")
-        )
-        return self.number("gain") * x, self.number("gain") * y
+    def returns(self, view: SensorView) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return view.snapshot.laser_ranges, view.laser.cos, view.laser.sin
 
 
-class RearSonarAvoid(MotorSchema):
+class RearSonarAvoid(_RangeRepulsion):
     """Rear sonar obstacle avoidance: repulsion from rear-ring echoes within `safe_distance`."""
 
     name = "rear_sonar_avoid"
-    parameters: ClassVar[Mapping[str, type]] = {"safe_distance": float, "gain": float}
     defaults: ClassVar[Mapping[str, ParamValue]] = {"safe_distance": 0.5, "gain": 1.0}
 
-    def vector(self, view: SensorView) -> Vector:
-        x, y = _repulsion(
-            view.snapshot.sonar_ranges, view.sonar.cos, view.sonar.sin, self.number("safe_distance")
-        )
-        return self.number("gain") * x, self.number("gain") * y
+    def returns(self, view: SensorView) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return view.snapshot.sonar_ranges, view.sonar.cos, view.sonar.sin
 
 
 class GoalAttraction(MotorSchema):
