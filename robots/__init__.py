@@ -6,6 +6,7 @@ through `Simulation.robot` (a `RobotHandle`); ground truth lives apart in `Simul
 """
 
 from .errors import ScenarioError, WorldError
+from .lighting import LIGHTING_PRESETS, Lighting, lighting_named
 from .people import Posture
 from .readings import (
     CameraFrame,
@@ -54,6 +55,7 @@ from .worlds import BUILTIN_WORLDS, builtin_world, classroom_world, office_world
 
 __all__ = [
     "BUILTIN_WORLDS",
+    "LIGHTING_PRESETS",
     "Appear",
     "Approach",
     "At",
@@ -70,6 +72,7 @@ __all__ = [
     "GroundTruth",
     "LaserScan",
     "Leave",
+    "Lighting",
     "NoiseConfig",
     "Odometry",
     "On",
@@ -94,6 +97,7 @@ __all__ = [
     "WorldSpec",
     "builtin_world",
     "classroom_world",
+    "lighting_named",
     "office_world",
     "validate_scenario",
     "validate_world",

@@ -21,7 +21,7 @@ import dataclasses
 import functools
 import math
 import multiprocessing as mp
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from multiprocessing.connection import Connection
 from typing import Protocol
 
@@ -29,6 +29,7 @@ import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
+from .lighting import DEFAULT_LIGHT, Lighting
 from .people import Person
 from .pioneer import Pioneer3DX
 from .readings import CameraIntrinsics
@@ -74,6 +75,9 @@ class RenderRequest:
     far: float
     poses: np.ndarray  # N x 7: position, quaternion of `Bodies.movable()`
     wheels: tuple[float, float]
+    # Carried by every frame, so a change reaches the renderer processes in order with the
+    # frames (no separate message to race them) and in-process and async frames agree.
+    lighting: Lighting = field(default_factory=Lighting)
 
     @property
     def width(self) -> int:
@@ -84,10 +88,11 @@ class RenderRequest:
         return self.intrinsics.height
 
 
-@functools.lru_cache(maxsize=16)
-def floor_shade(rgb: tuple[float, float, float]) -> tuple[int, int, int]:
-    """The color TinyRenderer gives an upward-facing surface of `rgb`: its lighting is a fixed
-    world direction and has no visible specular term on a plane, so one sample fits the whole
+@functools.lru_cache(maxsize=32)
+def floor_shade(rgb: tuple[float, float, float], lighting: Lighting) -> tuple[int, int, int]:
+    """The color TinyRenderer gives an upward-facing surface of `rgb` under `lighting`: the
+    light turns with the camera (`light_direction`), so its elevation over the floor never
+    changes, and it has no visible specular term on a plane, so one sample fits the whole
     floor from any viewpoint."""
     client = BulletClient(connection_mode=pybullet.DIRECT)
     try:
@@ -98,7 +103,8 @@ def floor_shade(rgb: tuple[float, float, float]) -> tuple[int, int, int]:
         projection = client.computeProjectionMatrixFOV(40.0, 1.0, 0.05, 30.0)
         _, _, pixels, _, _ = client.getCameraImage(
             16, 16, view, projection, renderer=pybullet.ER_TINY_RENDERER, shadow=0,
-            flags=pybullet.ER_NO_SEGMENTATION_MASK)
+            flags=pybullet.ER_NO_SEGMENTATION_MASK,
+            **light_options(lighting, np.array([1.0, 0.0, 0.0])))
         r, g, b = np.asarray(pixels, dtype=np.uint8).reshape(16, 16, 4)[12, 8, :3]
         return int(r), int(g), int(b)
     finally:
@@ -113,8 +119,11 @@ class FloorPainter:
     def __init__(self, rect: tuple[float, float, float, float],
                  rgb: tuple[float, float, float]) -> None:
         self.rect = rect
-        self.color = np.array(floor_shade(rgb), dtype=np.uint8)
+        self.rgb = rgb
         self._grid: tuple[CameraIntrinsics, np.ndarray, np.ndarray] | None = None
+
+    def color(self, lighting: Lighting) -> np.ndarray:
+        return np.array(floor_shade(self.rgb, lighting), dtype=np.uint8)
 
     def _rays(self, k: CameraIntrinsics) -> tuple[np.ndarray, np.ndarray]:
         """Per pixel (flattened), the ray's right and up components for a unit forward."""
@@ -144,7 +153,7 @@ class FloorPainter:
         y = eye[1] + t * (right[1] * ru + up[1] * uv + forward[1])
         xmin, ymin, xmax, ymax = self.rect
         hit = (t < request.far) & (x >= xmin) & (x <= xmax) & (y >= ymin) & (y <= ymax)
-        rgb.reshape(-1, 3)[empty[hit]] = self.color
+        rgb.reshape(-1, 3)[empty[hit]] = self.color(request.lighting)
 
 
 def snapshot(client: BulletClient, bodies: Bodies) -> tuple[np.ndarray, tuple[float, float]]:
@@ -159,30 +168,39 @@ def snapshot(client: BulletClient, bodies: Bodies) -> tuple[np.ndarray, tuple[fl
     return poses, (left, right)
 
 
-# TinyRenderer's own light direction with z up (measured: passing it changes no pixel).
-DEFAULT_LIGHT = (-50.0, 30.0, 100.0)
-
-
-def light_direction(forward: np.ndarray) -> tuple[float, float, float]:
-    """The light turned with the camera's heading: `DEFAULT_LIGHT` when the camera looks
-    along +x.  With the world's fixed light, a person's shirt had other colors seen from the
-    west than from the east, and models trained looking one way found nobody looking the
-    other; turned with the camera, a surface's shade depends only on how it faces the camera.
-    The floor (normal up) keeps one shade, so `floor_shade` holds for every heading."""
+def light_direction(forward: np.ndarray,
+                    direction: tuple[float, float, float] = DEFAULT_LIGHT
+                    ) -> tuple[float, float, float]:
+    """The light turned with the camera's heading: `direction` when the camera looks along
+    +x.  With the world's fixed light, a person's shirt had other colors seen from the west
+    than from the east, and models trained looking one way found nobody looking the other;
+    turned with the camera, a surface's shade depends only on how it faces the camera.  The
+    floor (normal up) keeps one shade, so `floor_shade` holds for every heading."""
     yaw = math.atan2(float(forward[1]), float(forward[0]))
     c, s = math.cos(yaw), math.sin(yaw)
-    x, y, z = DEFAULT_LIGHT
+    x, y, z = direction
     return (c * x - s * y, s * x + c * y, z)
+
+
+def light_options(lighting: Lighting, forward: np.ndarray) -> dict[str, object]:
+    """`getCameraImage`'s light arguments for `lighting` and a camera looking along
+    `forward`.  All are always passed: TinyRenderer's built-in values give the same pixels
+    as passing them (measured), and one code path keeps the default byte for byte."""
+    ambient, diffuse, specular = lighting.coefficients()
+    return {"lightDirection": light_direction(forward, lighting.direction),
+            "lightColor": lighting.color, "lightAmbientCoeff": ambient,
+            "lightDiffuseCoeff": diffuse, "lightSpecularCoeff": specular}
 
 
 def render_rgb(client: BulletClient, request: RenderRequest,
                floor: FloorPainter | None = None) -> np.ndarray:
-    """TinyRenderer, no shadows, no segmentation mask, lit from the camera's side (see
-    `light_direction`), the floor painted by `floor`; returns H x W x 3 uint8."""
+    """TinyRenderer, no shadows, no segmentation mask, lit by `request.lighting` turned with
+    the camera (see `light_direction`), the floor painted by `floor`; returns H x W x 3
+    uint8."""
     _, _, pixels, depth, _ = client.getCameraImage(
         request.width, request.height, request.view, request.projection,
         renderer=pybullet.ER_TINY_RENDERER, shadow=0, flags=pybullet.ER_NO_SEGMENTATION_MASK,
-        lightDirection=light_direction(request.forward))
+        **light_options(request.lighting, request.forward))
     rgba = np.asarray(pixels, dtype=np.uint8).reshape(request.height, request.width, 4)
     rgb = np.ascontiguousarray(rgba[:, :, :3])
     if floor is not None:

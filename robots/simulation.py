@@ -9,6 +9,7 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import math
 import os
 import sys
@@ -21,6 +22,7 @@ from pybullet_utils.bullet_client import BulletClient
 
 from bnet.errors import BnetError
 
+from .lighting import LIGHTING_PRESETS, Lighting, resolve_lighting
 from .noise import generator
 from .people import HIDDEN_AT
 from .pioneer import PoseEstimator, WheelOdometry
@@ -158,17 +160,25 @@ class Simulation:
     of (a fresh DIRECT one by default, disconnected by `close`; `gui=True` opens the pybullet
     GUI instead).  `reset(seed=...)` rebuilds everything; one seed fixes every noise
     source.  With `config.async_render` the camera is rendered in a second process.
+
+    `lighting` (a `Lighting`, or a preset's name from `LIGHTING_PRESETS`) lights the camera's
+    scene from time 0; `set_lighting` changes it mid-run.  It is the world's, not the
+    robot's: nothing on `RobotHandle` reveals it.
     """
 
     def __init__(self, world: WorldSpec, config: RobotConfig | None = None, *,
                  scenario: Scenario | None = None, seed: int = 0,
                  client: BulletClient | None = None, gui: bool = False,
-                 truth_path: str | Path | None = None, truth_hz: float = 10.0) -> None:
+                 truth_path: str | Path | None = None, truth_hz: float = 10.0,
+                 lighting: Lighting | str = "default") -> None:
         self.world = world
         self._owns_client = False
         self.config = config or RobotConfig()
         validate_world(world)
         self.config.validate()
+        # `reset` comes back to this, so that a reset run replays the same frames.
+        self._initial_lighting = resolve_lighting(lighting)
+        self._lighting = self._initial_lighting
         self.scenario = scenario or Scenario()
         validate_scenario(self.scenario, world)
         if client is None:
@@ -214,6 +224,7 @@ class Simulation:
         c.setPhysicsEngineParameter(numSolverIterations=50)
         self.dt = 1.0 / cfg.physics_hz
         self.steps = 0
+        self._lighting = self._initial_lighting
         self._bodies: Bodies = build_bodies(c, self.world, cfg.drive, floor_visual=self._gui)
         # Bound once: BulletClient builds a new partial on every attribute access.
         self._step_physics = c.stepSimulation
@@ -256,6 +267,21 @@ class Simulation:
         self._gripper_state = self._gripper.state(
             0.0, self._gripper.candidate(self._free_objects()) is not None)
         self._sample_sensors()
+
+    @property
+    def lighting(self) -> Lighting:
+        """The lighting of the frames exposed from now on."""
+        return self._lighting
+
+    def set_lighting(self, lighting: Lighting | str) -> None:
+        """Light the scene with `lighting` (or the preset of that name) from the next
+        exposure on; frames already exposed keep the light they were taken in.  The change is
+        written to the ground truth, so an evaluation can split its results by lighting."""
+        self._lighting = resolve_lighting(lighting)
+        name = next((key for key, value in LIGHTING_PRESETS.items() if value == self._lighting),
+                    None)
+        self.truth.record({"t": self.time, "kind": "lighting", "preset": name,
+                           **dataclasses.asdict(self._lighting)})
 
     def close(self) -> None:
         """Stop renderer processes, close the truth file, and disconnect the physics client
@@ -356,7 +382,7 @@ class Simulation:
                                            far=CAMERA_FAR)
         poses, wheels = snapshot(self.client, self._bodies)
         self._renderer.submit(RenderRequest(intrinsics, eye, forward, up, view, projection,
-                                            CAMERA_FAR, poses, wheels))
+                                            CAMERA_FAR, poses, wheels, self._lighting))
         self._exposures.append(_Exposure(self.steps + self._latency_steps, now, self._ptz.pan,
                                          self._ptz.tilt, float(eye[2]), intrinsics))
 

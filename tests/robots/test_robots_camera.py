@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from robots_helpers import person, quiet_config, room
 
-from bnet.robots import Pose2D, Posture, Target, WorldSpec, office_world
+from bnet.robots import LIGHTING_PRESETS, Pose2D, Posture, Target, WorldSpec, office_world
 from bnet.robots.colors import PALETTE
 
 
@@ -208,7 +208,8 @@ def test_draw_order_does_not_change_the_pixels(make_sim):
         elsewhere.close()
 
 
-def test_painted_floor_matches_a_rasterised_one(make_sim):
+@pytest.mark.parametrize("lighting", ["default", "dim", "bright", "warm_side"])
+def test_painted_floor_matches_a_rasterised_one(make_sim, lighting):
     import pybullet
     from pybullet_utils.bullet_client import BulletClient
 
@@ -230,7 +231,8 @@ def test_painted_floor_matches_a_rasterised_one(make_sim):
     k = sim._intrinsics()
     view, projection = camera_matrices(sim.client, eye, forward, up, k, far=30.0)
     poses, wheels = snapshot(sim.client, sim._bodies)
-    request = RenderRequest(k, eye, forward, up, view, projection, 30.0, poses, wheels)
+    request = RenderRequest(k, eye, forward, up, view, projection, 30.0, poses, wheels,
+                            LIGHTING_PRESETS[lighting])
     frames = []
     for floor_visual in (False, True):
         client = BulletClient(connection_mode=pybullet.DIRECT)
