@@ -32,6 +32,7 @@ from pybullet_utils.bullet_client import BulletClient
 from .lighting import DEFAULT_LIGHT, Lighting
 from .people import Person
 from .pioneer import Pioneer3DX
+from .quiet import descriptors_silenced, restore_stderr, send_stderr
 from .readings import CameraIntrinsics
 from .scene import Scene, build_scene
 from .specs import DriveLimits, WorldSpec
@@ -337,6 +338,7 @@ def band_request(client: BulletClient, request: RenderRequest, rows: tuple[int, 
 
 
 def _worker(conn: Connection) -> None:
+    restore_stderr(conn)  # pybullet is imported by now: its build time went to /dev/null
     mirror: SceneMirror | None = None
     while True:
         message = conn.recv()
@@ -371,14 +373,20 @@ class ProcessRenderer:
         context = mp.get_context("spawn")
         self._conns: list[Connection] = []
         self._processes = []
-        for index in range(max(1, workers)):
-            conn, child = context.Pipe()
-            process = context.Process(target=_worker, args=(child,), daemon=True,
-                                      name=f"bnet-renderer-{index}")
-            process.start()
-            child.close()
-            self._conns.append(conn)
-            self._processes.append(process)
+        # Started with standard output and error on /dev/null: pybullet prints its build time
+        # and "argv[0]=" as a child starts, into the middle of the user's output.  Each child
+        # then gets this process's standard error back for its own tracebacks (`_worker`).
+        with descriptors_silenced(1, 2):
+            for index in range(max(1, workers)):
+                conn, child = context.Pipe()
+                process = context.Process(target=_worker, args=(child,), daemon=True,
+                                          name=f"bnet-renderer-{index}")
+                process.start()
+                child.close()
+                self._conns.append(conn)
+                self._processes.append(process)
+        for conn, process in zip(self._conns, self._processes, strict=True):
+            send_stderr(conn, process.pid)
         self._mirror = SceneMirror(spec, limits) if share_main else None
         self._pending: list[tuple[int, int, list[list[tuple[int, int]]],
                                   list[np.ndarray]]] = []
