@@ -1,0 +1,397 @@
+"""bnet's own LALR driver over tables that lark computed from the grammar, without lark.
+
+Lark analyses `bnet.lark` once, when the tables are generated (`python -m bnet.dsl.lalr`
+writes `lalr_tables.json`); parsing then needs neither lark's import (a fifth of a whole
+`bnet lint` process) nor its per-token machinery.  The driver does what lark's contextual
+lexer, its LALR loop and its tree-shaping wrappers do (`maybe_placeholders`, `_inlined`
+rules, `?expand` rules), fused into one loop; the parse table, the per-state token
+patterns and the shaping of each rule's children are lark's own, read from its objects.
+
+Only well-formed text goes this way: at the first token the tables cannot take, `parse`
+raises `Rejected` and the caller parses again with lark itself, whose error is the
+diagnostic.  A test checks that the stored tables are what lark makes of the grammar now
+and that both ways build the same syntax tree.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import re
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, NamedTuple
+
+from bnet.dsl.syntax import Span
+
+GRAMMAR = Path(__file__).with_name("bnet.lark")
+TABLES_FILE = Path(__file__).with_name("lalr_tables.json")
+
+_tuple_new = tuple.__new__
+
+
+class Token(NamedTuple):
+    """A token as the syntax-tree builder sees it: terminal name, text and span."""
+
+    type: str
+    text: str
+    span: Span
+
+
+class Rejected(Exception):
+    """The text is not in the language (or needs lark's error handling to say why)."""
+
+
+def grammar_digest(text: str) -> str:
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+# ---------------------------------------------------------------------------- generating
+
+
+def build_tables(lark_parser: Any, grammar_sha256: str) -> dict:
+    """Everything the driver needs, as plain data, from a `Lark(parser="lalr",
+    maybe_placeholders=True)` instance built without a transformer or a cache."""
+    from functools import partial
+
+    from lark.lexer import PatternStr, UnlessCallback
+    from lark.parse_tree_builder import (
+        ChildFilterLALR,
+        ChildFilterLALR_NoPlaceholders,
+        ExpandSingleChild,
+    )
+    from lark.parsers.lalr_analysis import Shift
+
+    frontend = lark_parser.parser
+    table = frontend.parser.parser.parse_table
+    contextual = frontend.lexer
+    assert lark_parser.options.maybe_placeholders and not lark_parser.options.transformer
+    assert lark_parser.lexer_conf.g_regex_flags == 0 and not lark_parser.lexer_conf.use_bytes
+
+    rule_index = {rule: index for index, rule in enumerate(lark_parser.rules)}
+    rules = []
+    for rule, chain in lark_parser._parse_tree_builder.rule_builders:
+        include, append_none, expand1 = None, 0, False
+        for wrapper in chain:
+            if wrapper is ExpandSingleChild:
+                expand1 = True
+            elif isinstance(wrapper, partial) and wrapper.func is ChildFilterLALR:
+                include = [tuple(item) for item in wrapper.args[0]]
+                append_none = wrapper.args[1]
+            elif isinstance(wrapper, partial) and wrapper.func is ChildFilterLALR_NoPlaceholders:
+                include = [(index, expand, 0) for index, expand in wrapper.args[0]]
+            else:
+                raise AssertionError(f"a tree-shaping step the driver does not do: {wrapper}")
+        name = str(rule.alias or rule.options.template_source or rule.origin.name)
+        origin = str(rule.origin.name)
+        rules.append((origin, len(rule.expansion), name, expand1, include, append_none))
+    assert [rule for rule, _ in lark_parser._parse_tree_builder.rule_builders] == lark_parser.rules
+
+    # Lark numbers its states differently in every process: number them in the order a walk
+    # from the start state meets them, so that the stored tables compare equal to fresh ones.
+    start = table.start_states["start"]
+    order, number = [start], {start: 0}
+    for state in order:
+        for symbol in sorted(table.states[state]):
+            action, argument = table.states[state][symbol]
+            if action is Shift and argument not in number:
+                number[argument] = len(order)
+                order.append(argument)
+    assert len(order) == len(table.states)
+    actions = []
+    for state in order:
+        row = {}
+        for symbol, (action, argument) in sorted(table.states[state].items()):
+            row[str(symbol)] = number[argument] if action is Shift else ~rule_index[argument]
+        actions.append(row)
+
+    regexps: dict[str, str] = {}
+    lexers: list = []
+    lexer_ids: dict[int, int] = {}
+    lexer_of_state = []
+    for state in order:
+        basic = contextual.lexers[state]
+        if id(basic) not in lexer_ids:
+            scanner = basic.scanner  # builds the alternation and the keyword callbacks
+            groups, first = [], 0
+            # Python's `re` limits the groups in one pattern, so lark may split a long one.
+            for compiled in scanner._mres:
+                terminals = scanner.terminals[first : first + len(compiled.groupindex)]
+                first += len(terminals)
+                for terminal in terminals:
+                    regexps[str(terminal.name)] = terminal.pattern.to_regexp()
+                names = [str(terminal.name) for terminal in terminals]
+                assert _alternation(names, regexps) == compiled.pattern
+                groups.append(names)
+            assert first == len(scanner.terminals)
+            keywords = {}
+            for terminal_name, callback in sorted(basic.callback.items()):
+                assert isinstance(callback, UnlessCallback), callback
+                words = {}
+                for terminal in callback.scanner.terminals:
+                    assert isinstance(terminal.pattern, PatternStr) and not terminal.pattern.flags
+                    words[str(terminal.pattern.value)] = str(terminal.name)
+                keywords[str(terminal_name)] = dict(sorted(words.items()))
+            lexer_ids[id(basic)] = len(lexers)
+            lexers.append((groups, keywords))
+        lexer_of_state.append(lexer_ids[id(basic)])
+
+    keyword_types = sorted(
+        str(terminal.name)
+        for terminal in lark_parser.terminals
+        if isinstance(terminal.pattern, PatternStr)
+        and re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", terminal.pattern.value)
+    )
+    root = contextual.root_lexer
+    return {
+        "grammar_sha256": grammar_sha256,
+        "start": number[start],
+        "end": number[table.end_states["start"]],
+        "rules": rules,
+        "actions": actions,
+        "regexps": dict(sorted(regexps.items())),
+        "lexers": lexers,
+        "lexer_of_state": lexer_of_state,
+        "newline_types": sorted(map(str, root.newline_types)),
+        "ignore_types": sorted(map(str, root.ignore_types)),
+        "keyword_types": keyword_types,
+    }
+
+
+def _alternation(names: list[str], regexps: dict[str, str]) -> str:
+    """One pattern for several terminals, built as lark builds it."""
+    return "|".join(f"(?P<{name}>{regexps[name]})" for name in names)
+
+
+def tables_from_grammar() -> dict:
+    """The tables, computed now with lark from the grammar file."""
+    from lark import Lark
+
+    text = GRAMMAR.read_text(encoding="utf-8")
+    parser = Lark(text, parser="lalr", maybe_placeholders=True)
+    return build_tables(parser, grammar_digest(text))
+
+
+def tables_json(tables: dict) -> str:
+    """The tables as stored: JSON, one state or rule a line, so that a diff is readable."""
+    import json
+
+    def lines(key: str) -> str:
+        return ",\n".join(json.dumps(item) for item in tables[key])
+
+    head = {key: value for key, value in tables.items() if not isinstance(value, list)}
+    lists = [key for key, value in tables.items() if isinstance(value, list)]
+    body = ",\n".join(
+        [json.dumps(head, indent=1)[1:-2]] + [f'"{key}": [\n{lines(key)}\n]' for key in lists]
+    )
+    return "{" + body + "\n}\n"
+
+
+def stored_tables() -> dict:
+    """The generated tables if they were made from the grammar as it is now, else fresh ones
+    (a grammar edited without regenerating still parses, only slower to start)."""
+    import json
+
+    try:
+        tables = json.loads(TABLES_FILE.read_text(encoding="utf-8"))
+    except OSError:
+        return tables_from_grammar()
+    if tables.get("grammar_sha256") != grammar_digest(GRAMMAR.read_text(encoding="utf-8")):
+        return tables_from_grammar()
+    return tables
+
+
+# ---------------------------------------------------------------------------- parsing
+
+
+class _Lexer:
+    """One parser state's token pattern, compiled on first use like lark's own."""
+
+    __slots__ = ("_groups", "_regexps", "keywords", "regexes")
+
+    def __init__(
+        self, groups: list[list[str]], keywords: dict[str, dict[str, str]], regexps: dict
+    ) -> None:
+        self._groups = groups
+        self._regexps = regexps
+        self.keywords = keywords
+        self.regexes: list[re.Pattern] | None = None
+
+    def compile(self) -> list[re.Pattern]:
+        self.regexes = [re.compile(_alternation(names, self._regexps)) for names in self._groups]
+        return self.regexes
+
+
+class Parser:
+    """The driver for one set of tables and one set of rule callbacks.
+
+    `callbacks` maps a rule's name to a function of its shaped children (a list), as lark's
+    transformer callbacks would be called; a rule without one is either inlined into its
+    parent (names starting with `_`) or always has a single child to pass on."""
+
+    def __init__(self, tables: dict, callbacks: dict[str, Callable[[list], Any]]) -> None:
+        self.start: int = tables["start"]
+        self.end: int = tables["end"]
+        self.actions: list[dict[str, int]] = tables["actions"]
+        regexps = tables["regexps"]
+        lexers = [_Lexer(groups, keywords, regexps) for groups, keywords in tables["lexers"]]
+        self.lexers: list[_Lexer] = [lexers[index] for index in tables["lexer_of_state"]]
+        self.newline_types = frozenset(tables["newline_types"])
+        self.ignore_types = frozenset(tables["ignore_types"])
+        self.keyword_types = frozenset(tables["keyword_types"])
+        # Per rule: (origin, size, reduce), reduce None where the rule passes its one child on.
+        self.rules: list[tuple[str, int, Callable[[list], Any] | None]] = [
+            (origin, size, _reducer(name, expand1, include, append_none, callbacks, size))
+            for origin, size, name, expand1, include, append_none in tables["rules"]
+        ]
+
+    def parse(self, text: str) -> Any:
+        """The start rule's value for `text`; raises Rejected where lark would raise."""
+        actions = self.actions
+        lexers = self.lexers
+        rules = self.rules
+        newline_types = self.newline_types
+        ignore_types = self.ignore_types
+        keyword_types = self.keyword_types
+        state_stack = [self.start]
+        value_stack: list = []
+        pos, line, line_start, end = 0, 1, 0, len(text)
+        at_end = False
+        while True:
+            if pos < end:
+                lexer = lexers[state_stack[-1]]
+                regexes = lexer.regexes or lexer.compile()
+                for regex in regexes:
+                    match = regex.match(text, pos)
+                    if match is not None:
+                        break
+                else:
+                    raise Rejected
+                token_type = match.lastgroup
+                value = match.group()
+                start_line, start_column = line, pos - line_start + 1
+                if token_type in newline_types:
+                    newlines = value.count("\n")
+                    if newlines:
+                        line += newlines
+                        line_start = pos + value.rindex("\n") + 1
+                pos += len(value)
+                if token_type in ignore_types:
+                    continue
+                words = lexer.keywords.get(token_type)
+                if words is not None:
+                    token_type = words.get(value, token_type)
+                if (
+                    token_type in keyword_types
+                    and not self._can_shift(state_stack, token_type)
+                    and self._can_shift(state_stack, "NAME")
+                ):
+                    token_type = "NAME"  # a keyword where only a name fits, see parser.py
+                token = _tuple_new(
+                    Token,
+                    (
+                        token_type,
+                        value,
+                        _tuple_new(Span, (start_line, start_column, line, pos - line_start + 1)),
+                    ),
+                )
+            else:
+                token_type, token, at_end = "$END", None, True
+            while True:
+                action = actions[state_stack[-1]].get(token_type)
+                if action is None:
+                    raise Rejected
+                if action >= 0:
+                    if at_end:  # lark asserts that the end is never shifted
+                        raise Rejected
+                    state_stack.append(action)
+                    value_stack.append(token)
+                    break
+                origin, size, reduce = rules[~action]
+                if reduce is None:
+                    # The rule passes its one child on: only the state changes.
+                    state_stack[-1] = actions[state_stack[-2]][origin]
+                else:
+                    if size:
+                        children = value_stack[-size:]
+                        del state_stack[-size:]
+                        del value_stack[-size:]
+                    else:
+                        children = []
+                    state_stack.append(actions[state_stack[-1]][origin])
+                    value_stack.append(reduce(children))
+                if at_end and state_stack[-1] == self.end:
+                    return value_stack[-1]
+
+    def _can_shift(self, state_stack: list[int], token_type: str) -> bool:
+        """Whether the parser, after the reductions `token_type` calls for, would shift it."""
+        actions = self.actions
+        stack = list(state_stack)
+        while True:
+            action = actions[stack[-1]].get(token_type)
+            if action is None:
+                return False
+            if action >= 0:
+                return True
+            origin, size, _ = self.rules[~action]
+            if size:
+                del stack[-size:]
+            stack.append(actions[stack[-1]][origin])
+
+
+def _reducer(
+    name: str,
+    expand1: bool,
+    include: list[tuple[int, bool, int]] | None,
+    append_none: int,
+    callbacks: dict[str, Callable[[list], Any]],
+    size: int,
+) -> Callable[[list], Any] | None:
+    """A rule's children in, its value out, shaped as lark's wrappers shape them."""
+    callback = callbacks.get(name)
+    if callback is None and not name.startswith("_") and not expand1:
+        raise ValueError(f"no callback for rule {name!r}")
+    if include is None:
+        if expand1 and size == 1:
+            return None
+        if callback is None:
+            return _identity  # an inlined rule's children, for its parent to take in
+        if not expand1:
+            return callback
+        return lambda children: children[0] if len(children) == 1 else callback(children)
+
+    def reduce(children: list) -> Any:
+        shaped: list = []
+        for index, expand, nones in include:
+            if nones:
+                shaped += [None] * nones
+            if expand:
+                if shaped:
+                    shaped += children[index]
+                else:  # a left-recursive list grows in place, as in lark
+                    shaped = children[index]
+            else:
+                shaped.append(children[index])
+        if append_none:
+            shaped += [None] * append_none
+        if expand1 and len(shaped) == 1:
+            return shaped[0]
+        if callback is None:
+            if not name.startswith("_"):
+                raise ValueError(f"rule {name!r} has {len(shaped)} children and no callback")
+            return shaped
+        return callback(shaped)
+
+    return reduce
+
+
+def _identity(children: list) -> list:
+    return children
+
+
+def main() -> None:
+    TABLES_FILE.write_text(tables_json(tables_from_grammar()), encoding="utf-8")
+    print(f"wrote {TABLES_FILE}")
+
+
+if __name__ == "__main__":
+    main()

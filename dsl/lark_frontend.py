@@ -1,0 +1,259 @@
+"""The parse through lark itself: for text the LALR driver rejects, where lark's errors become
+friendly diagnostics, and as the reference that the driver is tested against.
+
+Imported only when needed: lark's import and its parser's construction cost more than a
+whole `bnet lint` of a small, correct file.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterator
+from functools import cache
+from types import SimpleNamespace
+
+from lark import Lark, Token
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+from lark.lexer import PatternStr
+from lark.parsers.lalr_analysis import Shift
+
+from bnet.dsl import lalr
+from bnet.dsl import syntax as s
+from bnet.dsl.parser import ParseError, builder_callbacks
+
+_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+
+# ---------------------------------------------------------------------------- keywords
+
+
+class _ContextualKeywords:
+    """Lets a keyword be used as a name wherever the grammar cannot take the keyword.
+
+    LALR merges the lookahead sets of states with the same core, so after, say, a property
+    value the lexer may accept both `target` the keyword (a top-level declaration could
+    follow some other use of that state) and a NAME.  Lark then always picks the keyword,
+    and `target t1 (5 m, 2 m)` inside a world fails.  Simulating the parser's reductions on
+    the state stack alone tells whether the keyword can really be shifted; if not and a NAME
+    can, the token is a name.
+    """
+
+    def __init__(self, inner, keyword_types: frozenset[str]) -> None:
+        self._inner = inner
+        self._keyword_types = keyword_types
+
+    def lex(self, lexer_state, parser_state) -> Iterator[Token]:
+        for token in self._inner.lex(lexer_state, parser_state):
+            if (
+                token.type in self._keyword_types
+                and not _can_shift(parser_state, token.type)
+                and _can_shift(parser_state, "NAME")
+            ):
+                token = Token.new_borrow_pos("NAME", str(token), token)
+            yield token
+
+
+def _can_shift(parser_state, token_type: str) -> bool:
+    states = parser_state.parse_conf.parse_table.states
+    stack = list(parser_state.state_stack)
+    while True:
+        action = states[stack[-1]].get(token_type)
+        if action is None:
+            return False
+        kind, target = action
+        if kind is Shift:
+            return True
+        rule = target
+        if rule.expansion:
+            del stack[-len(rule.expansion) :]
+        stack.append(states[stack[-1]][rule.origin.name][1])
+
+
+@cache
+def _lark() -> Lark:
+    parser = Lark.open(
+        "bnet.lark",
+        rel_to=__file__,
+        parser="lalr",
+        maybe_placeholders=True,
+        transformer=_with_lark_tokens(builder_callbacks()),
+        # Building the LALR tables costs more than a whole lint of a small file; lark keeps
+        # them in the temp folder, keyed by the grammar's hash.
+        cache=True,
+    )
+    keyword_types = frozenset(
+        terminal.name
+        for terminal in parser.terminals
+        if isinstance(terminal.pattern, PatternStr) and _IDENTIFIER.match(terminal.pattern.value)
+    )
+    frontend = parser.parser
+    frontend.lexer = _ContextualKeywords(frontend.lexer, keyword_types)
+    return parser
+
+
+def bare_parser() -> Lark:
+    """The grammar alone, for benchmarks that compare against lark's own parse."""
+    return Lark.open("bnet.lark", rel_to=__file__, parser="lalr", maybe_placeholders=True)
+
+
+def _with_lark_tokens(callbacks: dict) -> SimpleNamespace:
+    """The builder's callbacks, for lark: its tokens become the driver's."""
+
+    def adapt(callback):
+        def adapted(children):
+            return callback(
+                [
+                    lalr.Token(child.type, str(child), _tspan(child))
+                    if isinstance(child, Token)
+                    else child
+                    for child in children
+                ]
+            )
+
+        return adapted
+
+    return SimpleNamespace(**{name: adapt(callback) for name, callback in callbacks.items()})
+
+
+def _tspan(token: Token) -> s.Span:
+    return s.Span(token.line, token.column, token.end_line, token.end_column)
+
+
+def parse_with_lark(text: str) -> tuple:
+    """The module's items as lark parses them; raises ParseError at a syntax error."""
+    parser = _lark()
+    try:
+        return parser.parse(text)
+    except UnexpectedInput as error:
+        raise _to_parse_error(error, text, parser) from None
+
+
+# ---------------------------------------------------------------------------- errors
+
+_TOKEN_WORDS = {
+    "NAME": "a name",
+    "QUANTITY": "a number with a unit (like 0.8 m)",
+    "NUMBER": "a number",
+    "SIGNED_NUMBER": "a number",
+    "INT": "a whole number",
+    "STRING": 'a quoted string ("...")',
+    "BAC_PATTERN": "an applicability pattern of 0, 1 and x (like 1x0)",
+    "LINK": "a link arrow (->, => or ==>)",
+    "COMPARE": "a comparison (<, <=, >, >=, ==, !=)",
+    "PLUS": "'+'",
+    "MINUS": "'-'",
+    "MUL_OP": "'*' or '/'",
+    "$END": "the end of the file",
+}
+
+_UNITS = "m, cm, mm, s, ms, min, deg, rad and m/s"
+
+
+def _describe(token_type: str, parser: Lark) -> str:
+    if token_type in _TOKEN_WORDS:
+        return _TOKEN_WORDS[token_type]
+    for terminal in parser.terminals:
+        if terminal.name == token_type and isinstance(terminal.pattern, PatternStr):
+            return f"'{terminal.pattern.value}'"
+    return token_type.lower()
+
+
+def _expected_words(expected: set[str], parser: Lark) -> str:
+    words = sorted({_describe(token_type, parser) for token_type in expected})
+    # Punctuation first: a missing '}' or ')' is the likeliest mistake, never cut off.
+    literals = [word for word in words if word.startswith("'")]
+    keywords = [word for word in literals if not word[1].isalpha()]
+    keywords += [word for word in literals if word[1].isalpha()]
+    others = [word for word in words if not word.startswith("'")]
+    if len(keywords) > 6:
+        keywords = [*keywords[:6], "another keyword"]
+    choices = others + keywords
+    if len(choices) == 1:
+        return choices[0]
+    return ", ".join(choices[:-1]) + " or " + choices[-1]
+
+
+def _found(token: Token) -> str:
+    if token.type == "$END":
+        return "the end of the file"
+    return f"'{token}'"
+
+
+def _token_span(token: Token, text: str) -> s.Span:
+    if token.type == "$END" or token.line is None:
+        lines = text.split("\n")
+        return s.Span(len(lines), len(lines[-1]) + 1, len(lines), len(lines[-1]) + 1)
+    return _tspan(token)
+
+
+def _to_parse_error(error: UnexpectedInput, text: str, parser: Lark) -> ParseError:
+    if isinstance(error, UnexpectedCharacters):
+        character = text[error.pos_in_stream] if error.pos_in_stream < len(text) else ""
+        span = s.Span(error.line, error.column, error.line, error.column + 1)
+        hint = None
+        if character == "'":
+            hint = 'strings use double quotes: "like this"'
+        elif character == ";":
+            hint = "statements need no separator; start each on its own line"
+        return ParseError(f"unexpected character {character!r}", span, hint)
+    if isinstance(error, UnexpectedEOF):
+        span = _token_span(Token("$END", ""), text)
+        expected = _expected_words(set(error.expected), parser)
+        return ParseError(f"the file ends here, but {expected} was expected", span)
+    assert isinstance(error, UnexpectedToken)
+    token = error.token
+    span = _token_span(token, text)
+    expected = set(error.expected) - {"COMMENT"}
+    if error.state is not None:
+        # LALR merges states, so lark's set names tokens this parse could never take.
+        expected = {kind for kind in expected if _can_shift(error.state, kind)} or expected
+    previous = error.state.value_stack[-1] if error.state and error.state.value_stack else None
+    previous_type = getattr(previous, "type", None)
+
+    if token.type == "NAME" and previous_type in ("NUMBER", "SIGNED_NUMBER"):
+        return ParseError(
+            f"unknown unit '{token}'",
+            span,
+            f"units are {_UNITS}; write the unit after the number, like 0.8 m",
+        )
+    if previous_type == "SIGNED_NUMBER" and token.type == "SIGNED_NUMBER":
+        return ParseError(
+            f"expected ',' between weights, found {_found(token)}",
+            span,
+            "write a row's weights separated by commas, like 1x0: 0.5, 0.5, 0",
+        )
+    opened = _unclosed_brace(error.state.value_stack if error.state else [])
+    starts_declaration = token.type == "$END" or str(token) in _DECLARATION_WORDS
+    if "RBRACE" in expected and opened is not None and starts_declaration:
+        return ParseError(
+            f"expected '}}' to close the block opened at line {opened.line}, column "
+            f"{opened.column}, found {_found(token)}",
+            span,
+            "every { needs a matching }",
+        )
+    message = f"expected {_expected_words(expected, parser)}, found {_found(token)}"
+    hint = None
+    before = text[: token.start_pos] if token.start_pos is not None else ""
+    if token.type in ("NUMBER", "QUANTITY", "SIGNED_NUMBER") and re.search(r"\d,[ \t]*$", before):
+        hint = "write decimals with a dot: 1.5 m, not 1,5 m"
+    if token.type == "NAME" and "LINK" in expected:
+        hint = "steps of a network are joined by ->, => or ==>"
+    return ParseError(message, span, hint)
+
+
+# The words that begin a top-level declaration: finding one inside a block means the block
+# was not closed.
+_DECLARATION_WORDS = frozenset(
+    ("import", "from", "schema", "sensor", "predicate", "posture", "target", "behavior",
+     "fusion", "network", "task", "user", "interaction", "queue", "world", "scenario")
+)  # fmt: skip
+
+
+def _unclosed_brace(value_stack) -> Token | None:
+    """The innermost '{' still open: blocks that were closed are reduced to nodes."""
+    for value in reversed(value_stack):
+        if isinstance(value, Token) and value.type == "LBRACE":
+            return value
+    return None
+
+
