@@ -226,7 +226,11 @@ def ensure_models(
                 models.append(load_model(path))
                 continue
             model = train_model(user, posture, camera, progress=progress, held=held)
-            path.parent.mkdir(parents=True, exist_ok=True)
+            if path.exists() and not retrain:
+                # Another run trained the same key meanwhile: its model is this one's equal
+                # (same inputs, same seed), and it may already be in use.
+                models.append(load_model(path))
+                continue
             save_model(model, path, overwrite=retrain)
             models.append(model)
     return models
