@@ -32,6 +32,9 @@ def _ramp(current: float, target: float, up: float, down: float, dt: float) -> f
     return current + max(-limit, min(limit, target - current))
 
 
+DROP_HEIGHT = 0.002  # m above the floor the robot is placed at, to settle onto its wheels
+
+
 class Pioneer3DX:
     """The robot body in one physics client.  It owns its URDF and joints; the `World` owns
     time and calls `apply_drive` once per physics step."""
@@ -40,7 +43,7 @@ class Pioneer3DX:
         self.client = client
         self.limits = limits
         orientation = client.getQuaternionFromEuler((0.0, 0.0, start.yaw))
-        self.body = client.loadURDF(urdf_path(), (start.x, start.y, 0.002), orientation,
+        self.body = client.loadURDF(urdf_path(), (start.x, start.y, DROP_HEIGHT), orientation,
                                     flags=client.URDF_USE_INERTIA_FROM_FILE)
         self.links: dict[str, int] = {"base_link": -1}
         self.joints: dict[str, int] = {}
@@ -60,6 +63,10 @@ class Pioneer3DX:
         self._target = (0.0, 0.0)
         self._command = (0.0, 0.0)
         self._wheel_targets = (math.nan, math.nan)
+        # The optical centre's height with the wheels on a flat floor and the body level: the
+        # calibrated mount height a real robot's camera model carries (0.477 m), not the
+        # physics' reading, which rocks by a millimetre or so as the body pitches.
+        self.camera_mount_height = self.link_pose("camera_frame")[0][2] - DROP_HEIGHT
 
     # ------------------------------------------------------------------ commands
 

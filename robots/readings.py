@@ -54,8 +54,10 @@ class CameraIntrinsics:
 
 @dataclass(frozen=True)
 class CameraFrame:
-    """One PTZ frame: `rgb` is H x W x 3 uint8; `pan`/`tilt` (rad) are the head angles when
-    the frame was exposed at `stamp`; `height` is the optical centre above the floor (m)."""
+    """One PTZ frame: `rgb` is H x W x 3 uint8; `pan`/`tilt` (rad) are the PTZ head's angle
+    readings, relative to the robot's body, when the frame was exposed at `stamp`; `height` is
+    the optical centre's calibrated mount height above the floor (m).  What the robot knows,
+    not the camera's true pose: the body's pitch is not in `tilt` (docs/robots.md)."""
 
     stamp: float
     rgb: np.ndarray

@@ -383,8 +383,13 @@ class Simulation:
         poses, wheels = snapshot(self.client, self._bodies)
         self._renderer.submit(RenderRequest(intrinsics, eye, forward, up, view, projection,
                                             CAMERA_FAR, poses, wheels, self._lighting))
+        # What the robot knows of its camera's pose: the PTZ head's readings (relative to the
+        # body) and the calibrated mount height.  Not the body's pitch: the P3DX has no tilt
+        # sensor, so the 0.1-0.3 deg it rocks nose-up is an error of the readings, as on the
+        # real robot (docs/robots.md, "Camera pose").
         self._exposures.append(_Exposure(self.steps + self._latency_steps, now, self._ptz.pan,
-                                         self._ptz.tilt, float(eye[2]), intrinsics))
+                                         self._ptz.tilt, self._bodies.robot.camera_mount_height,
+                                         intrinsics))
 
     def _deliver(self, exposure: _Exposure) -> None:
         assert self._renderer is not None

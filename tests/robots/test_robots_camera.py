@@ -53,7 +53,7 @@ def test_frame_shape_intrinsics_and_stamps(make_sim):
     assert (k.cx, k.cy) == (159.5, 119.5)
     assert k.hfov == pytest.approx(math.radians(48.0))
     assert k.fx == pytest.approx(160.0 / math.tan(math.radians(24.0)))
-    assert frame.height == pytest.approx(0.477, abs=0.01)
+    assert frame.height == pytest.approx(0.477, abs=1e-6)
     sim.advance(0.5)
     assert sim.robot.camera().stamp == pytest.approx(round(sim.time - latency, 1))
 
@@ -143,6 +143,25 @@ def test_marker_on_the_optical_axis_lands_at_the_principal_point(make_sim):
     assert centre == pytest.approx(k.cx + k.fx * (2.0 - eye[1]) / (4.0 - eye[0]), abs=1.5)
     width = columns.max() - columns.min() + 1
     assert width == pytest.approx(k.fx * 0.2 / (4.0 - 0.1 - eye[0]), abs=3)
+
+
+def test_a_frame_reports_the_ptz_readings_not_the_bodys_pitch(make_sim):
+    """The P3DX has no tilt sensor: a frame's tilt and height are what the robot knows (head
+    reading, calibrated mount), while the body pitches under the view (docs/robots.md)."""
+    sim = make_sim(room(start=Pose2D(0.6, 2.0, 0.0)), camera_config())
+    sim.robot.point_camera(0.0, 0.1)
+    pitches = []
+    for forward in (0.5, 0.0):  # speed up, then brake
+        sim.robot.set_velocity(forward, 0.0)
+        for _ in range(15):
+            sim.advance(0.1)
+            frame = sim.robot.camera()
+            assert frame.height == pytest.approx(0.477, abs=1e-6)
+            # the head's reading at the exposure, 0.1 s ago
+            assert frame.tilt == pytest.approx(min(0.1, math.radians(70.0) * frame.stamp))
+            _, forward_axis, _ = sim._camera_pose()
+            pitches.append(math.asin(forward_axis[2]) - sim.robot.ptz().tilt)
+    assert max(abs(p) for p in pitches) > math.radians(0.05)  # the body did pitch
 
 
 def test_pan_and_tilt_respect_their_speed_limits(make_sim):
