@@ -18,6 +18,7 @@ from __future__ import annotations
 import hashlib
 import re
 from collections.abc import Callable
+from operator import itemgetter
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -204,21 +205,34 @@ def stored_tables() -> dict:
 
 
 class _Lexer:
-    """One parser state's token pattern, compiled on first use like lark's own."""
+    """One parser state's token pattern, compiled on first use like lark's own: most states
+    are never reached by a given file, and compiling them all costs more than a parse."""
 
-    __slots__ = ("_groups", "_regexps", "keywords", "regexes")
+    __slots__ = ("_groups", "_regexps", "keywords", "match")
 
     def __init__(
         self, groups: list[list[str]], keywords: dict[str, dict[str, str]], regexps: dict
     ) -> None:
         self._groups = groups
         self._regexps = regexps
-        self.keywords = keywords
-        self.regexes: list[re.Pattern] | None = None
+        self.keywords = keywords or None
+        self.match: Callable[[str, int], re.Match | None] = self._compile_and_match
 
-    def compile(self) -> list[re.Pattern]:
-        self.regexes = [re.compile(_alternation(names, self._regexps)) for names in self._groups]
-        return self.regexes
+    def _compile_and_match(self, text: str, pos: int) -> re.Match | None:
+        regexes = [re.compile(_alternation(names, self._regexps)) for names in self._groups]
+        if len(regexes) == 1:
+            self.match = regexes[0].match
+        else:
+
+            def match(text: str, pos: int) -> re.Match | None:
+                for regex in regexes:
+                    found = regex.match(text, pos)
+                    if found is not None:
+                        return found
+                return None
+
+            self.match = match
+        return self.match(text, pos)
 
 
 class Parser:
@@ -226,9 +240,16 @@ class Parser:
 
     `callbacks` maps a rule's name to a function of its shaped children (a list), as lark's
     transformer callbacks would be called; a rule without one is either inlined into its
-    parent (names starting with `_`) or always has a single child to pass on."""
+    parent (names starting with `_`) or always has a single child to pass on.  `terminals`
+    maps a terminal's name to a function that makes the value pushed for its tokens (lark's
+    terminal callbacks); other tokens are pushed as `Token`s."""
 
-    def __init__(self, tables: dict, callbacks: dict[str, Callable[[list], Any]]) -> None:
+    def __init__(
+        self,
+        tables: dict,
+        callbacks: dict[str, Callable[[list], Any]],
+        terminals: dict[str, Callable[[Token], Any]] | None = None,
+    ) -> None:
         self.start: int = tables["start"]
         self.end: int = tables["end"]
         self.actions: list[dict[str, int]] = tables["actions"]
@@ -238,6 +259,7 @@ class Parser:
         self.newline_types = frozenset(tables["newline_types"])
         self.ignore_types = frozenset(tables["ignore_types"])
         self.keyword_types = frozenset(tables["keyword_types"])
+        self.terminals = dict(terminals or {})
         # Per rule: (origin, size, reduce), reduce None where the rule passes its one child on.
         self.rules: list[tuple[str, int, Callable[[list], Any] | None]] = [
             (origin, size, _reducer(name, expand1, include, append_none, callbacks, size))
@@ -252,6 +274,8 @@ class Parser:
         newline_types = self.newline_types
         ignore_types = self.ignore_types
         keyword_types = self.keyword_types
+        terminals = self.terminals
+        can_shift = self._can_shift
         state_stack = [self.start]
         value_stack: list = []
         pos, line, line_start, end = 0, 1, 0, len(text)
@@ -259,12 +283,8 @@ class Parser:
         while True:
             if pos < end:
                 lexer = lexers[state_stack[-1]]
-                regexes = lexer.regexes or lexer.compile()
-                for regex in regexes:
-                    match = regex.match(text, pos)
-                    if match is not None:
-                        break
-                else:
+                match = lexer.match(text, pos)
+                if match is None:
                     raise Rejected
                 token_type = match.lastgroup
                 value = match.group()
@@ -277,13 +297,14 @@ class Parser:
                 pos += len(value)
                 if token_type in ignore_types:
                     continue
-                words = lexer.keywords.get(token_type)
-                if words is not None:
-                    token_type = words.get(value, token_type)
+                if lexer.keywords is not None:
+                    words = lexer.keywords.get(token_type)
+                    if words is not None:
+                        token_type = words.get(value, token_type)
                 if (
                     token_type in keyword_types
-                    and not self._can_shift(state_stack, token_type)
-                    and self._can_shift(state_stack, "NAME")
+                    and not can_shift(state_stack, token_type)
+                    and can_shift(state_stack, "NAME")
                 ):
                     token_type = "NAME"  # a keyword where only a name fits, see parser.py
                 token = _tuple_new(
@@ -304,7 +325,8 @@ class Parser:
                     if at_end:  # lark asserts that the end is never shifted
                         raise Rejected
                     state_stack.append(action)
-                    value_stack.append(token)
+                    convert = terminals.get(token_type)
+                    value_stack.append(token if convert is None else convert(token))
                     break
                 origin, size, reduce = rules[~action]
                 if reduce is None:
@@ -325,6 +347,9 @@ class Parser:
     def _can_shift(self, state_stack: list[int], token_type: str) -> bool:
         """Whether the parser, after the reductions `token_type` calls for, would shift it."""
         actions = self.actions
+        action = actions[state_stack[-1]].get(token_type)
+        if action is None or action >= 0:  # the usual case, decided without a copy
+            return action is not None
         stack = list(state_stack)
         while True:
             action = actions[stack[-1]].get(token_type)
@@ -358,6 +383,8 @@ def _reducer(
         if not expand1:
             return callback
         return lambda children: children[0] if len(children) == 1 else callback(children)
+    if not append_none and not any(expand or nones for _, expand, nones in include):
+        return _picking(name, expand1, [index for index, _, _ in include], callback)
 
     def reduce(children: list) -> Any:
         shaped: list = []
@@ -382,6 +409,26 @@ def _reducer(
         return callback(shaped)
 
     return reduce
+
+
+def _picking(
+    name: str, expand1: bool, indices: list[int], callback: Callable[[list], Any] | None
+) -> Callable[[list], Any]:
+    """The common shape, some children dropped (punctuation) and nothing spliced in, with the
+    index arithmetic done once here rather than for every reduction."""
+    if len(indices) == 1:
+        (index,) = indices
+        if expand1:
+            return lambda children: children[index]
+        if callback is None:
+            return lambda children: [children[index]]
+        return lambda children: callback([children[index]])
+    pick = itemgetter(*indices)
+    if callback is None:
+        if not name.startswith("_"):
+            raise ValueError(f"rule {name!r} has {len(indices)} children and no callback")
+        return lambda children: list(pick(children))
+    return lambda children: callback(list(pick(children)))
 
 
 def _identity(children: list) -> list:

@@ -96,23 +96,25 @@ def bare_parser() -> Lark:
     return Lark.open("bnet.lark", rel_to=__file__, parser="lalr", maybe_placeholders=True)
 
 
-def _with_lark_tokens(callbacks: dict) -> SimpleNamespace:
-    """The builder's callbacks, for lark: its tokens become the driver's."""
+def _with_lark_tokens(callbacks: tuple[dict, dict]) -> SimpleNamespace:
+    """The builder's callbacks, for lark: its tokens become the driver's, and literals
+    become nodes, as the driver pushes them."""
+    rules, terminals = callbacks
+
+    def token(child: Token):
+        token = lalr.Token(child.type, str(child), _tspan(child))
+        convert = terminals.get(child.type)
+        return token if convert is None else convert(token)
 
     def adapt(callback):
         def adapted(children):
             return callback(
-                [
-                    lalr.Token(child.type, str(child), _tspan(child))
-                    if isinstance(child, Token)
-                    else child
-                    for child in children
-                ]
+                [token(child) if isinstance(child, Token) else child for child in children]
             )
 
         return adapted
 
-    return SimpleNamespace(**{name: adapt(callback) for name, callback in callbacks.items()})
+    return SimpleNamespace(**{name: adapt(callback) for name, callback in rules.items()})
 
 
 def _tspan(token: Token) -> s.Span:

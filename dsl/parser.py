@@ -55,28 +55,27 @@ def _nested(span: s.Span, *operands) -> int:
 
 
 def _span_of_children(children: list | tuple) -> s.Span | None:
-    """From the first to the last child that has a position (tokens and syntax nodes)."""
+    """From the first to the last child that has a position: tokens and syntax nodes have a
+    span, tuples (name lists, parameter lists, expect-row parts) those of their items, and
+    placeholders for what was left out none.  Called for every reduction, hence inlined."""
     for child in children:
-        first = _position(child)
+        first = _span_of_children(child) if type(child) is tuple else getattr(child, "span", None)
         if first is not None:
             break
     else:
         return None
     for child in reversed(children):
-        last = _position(child)
+        last = _span_of_children(child) if type(child) is tuple else getattr(child, "span", None)
         if last is not None:
-            return s.Span(first.line, first.column, last.end_line, last.end_column)
+            return _tuple_new(s.Span, (first.line, first.column, last.end_line, last.end_column))
     return first
 
 
-def _position(child) -> s.Span | None:
-    if type(child) is tuple:  # name lists, parameter lists, expect-row parts
-        return _span_of_children(child)
-    return getattr(child, "span", None)  # tokens and syntax nodes; None for a placeholder
-
-
 def _name(token: Token) -> s.Name:
-    return s.Name(token.text, token.span)
+    return _tuple_new(s.Name, (token.text, token.span))  # what Name() does, without its frame
+
+
+_tuple_new = tuple.__new__
 
 
 def _string_value(token: Token) -> str:
@@ -84,6 +83,7 @@ def _string_value(token: Token) -> str:
     return re.sub(r"\\(.)", lambda match: {"n": "\n", "t": "\t"}.get(match[1], match[1]), body)
 
 
+_NOT_RULES = ("callbacks", "terminals")
 _QUANTITY = re.compile(r"([0-9.eE+-]+)[ \t]*(.+)")
 
 
@@ -99,26 +99,22 @@ class _Builder:
 
     def callbacks(self) -> dict:
         """One callback per rule name: its shaped children in, syntax node out."""
-        terminals = {name: getattr(self, name) for name in self._TERMINALS}
 
         def wrap(method):
             def callback(children):
-                children = [
-                    terminals[child.type](child)
-                    if type(child) is Token and child.type in terminals
-                    else child
-                    for child in children
-                ]
                 return method(_span_of_children(children) or s.NO_SPAN, children)
 
             return callback
 
-        rules = {
+        return {
             name: wrap(getattr(self, name))
             for name in dir(self)
-            if name.islower() and not name.startswith("_") and name != "callbacks"
+            if name.islower() and not name.startswith("_") and name not in _NOT_RULES
         }
-        return rules
+
+    def terminals(self) -> dict:
+        """The tokens that become syntax nodes as soon as they are read: literals."""
+        return {name: getattr(self, name) for name in self._TERMINALS}
 
     # ---- expressions
     def qualified(self, span, names):
@@ -382,12 +378,14 @@ class _Builder:
 
 @cache
 def _driver() -> Parser:
-    return Parser(stored_tables(), _Builder().callbacks())
+    builder = _Builder()
+    return Parser(stored_tables(), builder.callbacks(), builder.terminals())
 
 
-def builder_callbacks() -> dict:
-    """The tree-building callbacks, for lark's own parse of the same grammar."""
-    return _Builder().callbacks()
+def builder_callbacks() -> tuple[dict, dict]:
+    """The tree-building callbacks for rules and for terminals, for lark's own parse."""
+    builder = _Builder()
+    return builder.callbacks(), builder.terminals()
 
 
 def parse(text: str, path: str = "<input>") -> s.Module:
