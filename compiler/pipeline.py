@@ -3,7 +3,8 @@
     compile_source(text, path) -> CompileResult(program | None, diagnostics)
 
 Every error in every loaded module is reported in one run; lowering happens only when there
-are none.  Warnings are computed only when asked for (`bnet lint`).
+are none, and only when the IR is wanted (`bnet lint` reports diagnostics alone).  Warnings
+are computed only when asked for.
 """
 
 from __future__ import annotations
@@ -18,7 +19,6 @@ from bnet.compiler.context import Context
 from bnet.compiler.diagnostics import Diagnostic, Diagnostics, Location, Related
 from bnet.compiler.expressions import Expressions
 from bnet.compiler.fusions import FusionShape, check_behavior, check_fusion, lint_fusion
-from bnet.compiler.lower import Lowering, source_digest
 from bnet.compiler.networks import (
     NetworkShape,
     TaskShape,
@@ -62,9 +62,14 @@ class _Checked:
     queue: ir.QueuePolicy = field(default_factory=ir.QueuePolicy)
 
 
-def compile_source(text: str, path: str = "<input>", *, lint: bool = False) -> CompileResult:
+def compile_source(
+    text: str, path: str = "<input>", *, lint: bool = False, lower: bool = True
+) -> CompileResult:
+    """`lower=False` skips building the IR (the result's program is then always None): the
+    checks alone decide every diagnostic, and an editor's on-save lint need not wait for
+    lowering."""
     with _collector_paused():
-        return _compile(text, path, lint=lint)
+        return _compile(text, path, lint=lint, lower=lower)
 
 
 @contextmanager
@@ -80,7 +85,7 @@ def _collector_paused():
             gc.enable()
 
 
-def _compile(text: str, path: str, *, lint: bool) -> CompileResult:
+def _compile(text: str, path: str, *, lint: bool, lower: bool) -> CompileResult:
     diagnostics = Diagnostics()
     program = Program(diagnostics)
     main = program.load_main(text, path)
@@ -91,14 +96,14 @@ def _compile(text: str, path: str, *, lint: bool) -> CompileResult:
     if lint:
         _lint(ctx, main, checked)
     result_program = None
-    if not diagnostics.has_errors:
+    if lower and not diagnostics.has_errors:
         result_program = _lower(ctx, main, checked)
     return CompileResult(
         result_program, diagnostics.sorted(include_warnings=lint), dict(program.sources)
     )
 
 
-def compile_file(path: str | Path, *, lint: bool = False) -> CompileResult:
+def compile_file(path: str | Path, *, lint: bool = False, lower: bool = True) -> CompileResult:
     """Compile a file; an unreadable file is a diagnostic like any other."""
     name = str(path)
     try:
@@ -108,7 +113,7 @@ def compile_file(path: str | Path, *, lint: bool = False) -> CompileResult:
         diagnostics = Diagnostics()
         diagnostics.report(codes.UNREADABLE_FILE, f"cannot read {name}: {reason}", name, s.NO_SPAN)
         return CompileResult(None, diagnostics.sorted())
-    return compile_source(text, name, lint=lint)
+    return compile_source(text, name, lint=lint, lower=lower)
 
 
 # ---------------------------------------------------------------------------- checks
@@ -388,6 +393,8 @@ def _lint_shadowing(ctx: Context, main: ModuleScope) -> None:
 
 
 def _lower(ctx: Context, main: ModuleScope, checked: _Checked) -> ir.Program:
+    from bnet.compiler.lower import Lowering, source_digest  # not needed by `bnet lint`
+
     lowering = Lowering(ctx, checked.fusions, checked.networks)
     tasks = []
     for decl in _first(main, s.TaskDecl):

@@ -27,7 +27,7 @@ def run(args: argparse.Namespace) -> int:
     from bnet.compiler.pipeline import compile_file
     from bnet.compiler.render import render_text, summary
 
-    results = [compile_file(path, lint=True) for path in args.files]
+    results = [compile_file(path, lint=True, lower=False) for path in args.files]
     diagnostics = [item for result in results for item in result.diagnostics]
     if args.format == "json":
         from bnet.compiler.render import render_json
