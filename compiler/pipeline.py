@@ -88,6 +88,15 @@ def _collector_paused():
 def _compile(text: str, path: str, *, lint: bool, lower: bool) -> CompileResult:
     diagnostics = Diagnostics()
     program = Program(diagnostics)
+    try:
+        return _run(program, diagnostics, text, path, lint=lint, lower=lower)
+    finally:
+        program.release()
+
+
+def _run(
+    program: Program, diagnostics: Diagnostics, text: str, path: str, *, lint: bool, lower: bool
+) -> CompileResult:
     main = program.load_main(text, path)
     if main is None:
         return CompileResult(None, diagnostics.sorted(), dict(program.sources))

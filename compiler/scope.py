@@ -93,6 +93,16 @@ class Program:
     def source_of(self, path: str) -> str | None:
         return self.sources.get(path)
 
+    def release(self) -> None:
+        """Empty the scopes once the compile is done with them.  Symbols and their scopes
+        refer to each other, so without this every syntax tree they hold waits for the
+        cycle collector, whose one pass over a large program costs a tenth of its compile;
+        emptied, it is freed as soon as the compile returns."""
+        for scope in self.modules.values():
+            scope.declared.clear()
+            scope.imported.clear()
+            scope.aliases.clear()
+
     # ------------------------------------------------------------------ loading
 
     def load_main(self, text: str, path: str) -> ModuleScope | None:
