@@ -27,9 +27,21 @@ Per frame:
    rejected where any color region holding at least `region_share` of the shape map's mass
    is covered less than `region_floor` (the coverage over that region's bands alone):
    every large region must be seen;
-7. candidates are sorted by score; one that overlaps a better one (intersection over the
-   smaller box above `overlap`) is the same person and dropped; the rest at or above
-   `threshold` are detections: the best posture per person, or nobody.
+7. the candidates at or above `threshold` are checked for the proportions of their colors:
+   in every band of the shape map, the figure's pixels (blocks where p_shape >= 0.5, each
+   weighted by p_shape) that some component of the band's mixture explains (squared
+   Mahalanobis distance within `composition_cutoff`) are shared among the components by
+   their posterior responsibilities; the Bhattacharyya coefficient between those shares and
+   the band's mixture weights, BC = sum_k sqrt(w_k q_k), averaged over the bands by explained
+   mass, ranks them by score - `composition_weight` * (1 - BC).  Coverage asks only
+   whether each pixel has one of the expected colors, so a model whose bands mix two colors
+   (a shirt and a parcel held in front of it) covers a figure showing just one of them (the
+   shirt alone) as well as the figure's own model does; the proportions tell them apart.
+   The threshold stays on the score alone: a figure seen from another side than in
+   training (walking across the view) shows other proportions, yet is its posture;
+8. in that order, a candidate that overlaps a better one (intersection over the smaller box
+   above `overlap`) is the same person and dropped; the rest are detections: the best
+   posture per person, or nobody.
 
 Steps 4-6 are batched over all candidates of all models; steps 5-6 are repeated at `refine`
 horizontal shifts of each candidate and the best placement kept.
@@ -43,7 +55,7 @@ from dataclasses import dataclass, replace
 import cv2
 import numpy as np
 
-from .color import MAX_REGIONS, N_BANDS
+from .color import MAX_REGIONS, N_BANDS, centres
 from .errors import PerceptionError
 from .images import N_COLORS, check_frame, color_index
 from .lut import COLOR_MAX, REGION_MAX, ColorLUT, compile_lut
@@ -57,7 +69,9 @@ class Detection:
     Attributes:
         user: the user's name.
         posture: the posture's name.
-        score: similarity score of the best model (coverage - spill_weight * spill).
+        score: similarity score of the best model (coverage - spill_weight * spill - ...).
+        composition: how well the figure's color proportions agree with the model's (the
+            Bhattacharyya coefficient of step 7; 1 when they agree or when not checked).
         box: (x0, y0, x1, y1) image box in pixels, x1 and y1 exclusive (may reach outside).
         column: image column of the body axis.
         feet_row: image row of the bottom of the figure (the feet on the floor).
@@ -75,6 +89,7 @@ class Detection:
     column: float
     feet_row: float
     regions: tuple[tuple[int, int] | None, ...] = ()
+    composition: float = 1.0
     bearing: float | None = None
     distance: float | None = None
     track_id: int | None = None
@@ -136,6 +151,10 @@ class PostureDetector:
             region expected in that band (False: of any region, as above the map).
         refine: horizontal shifts, in whole blocks, at which each candidate is also scored; the
             best placement is kept (the column-sum peak can sit a few pixels off the body axis).
+        composition_weight: weight of the color-proportion term in the ranking (0 disables
+            it).
+        composition_cutoff: squared Mahalanobis distance beyond which a pixel is explained by
+            none of a band's components (16.3: 99.9 % of a 3-D Gaussian).
         floor, saturation: see `lut.compile_lut`.
     """
 
@@ -162,6 +181,8 @@ class PostureDetector:
         region_floor: float = 0.2,
         region_share: float = 0.05,
         spill_expected: bool = True,
+        composition_weight: float = 2.0,
+        composition_cutoff: float = 16.3,
         floor: float = 0.01,
         saturation: float = 0.5,
     ) -> None:
@@ -187,6 +208,8 @@ class PostureDetector:
         self.region_floor = region_floor
         self.spill_expected = spill_expected
         self.region_share = region_share
+        self.composition_weight = composition_weight
+        self.composition_cutoff = composition_cutoff
         self.luts: list[ColorLUT] = [
             compile_lut(m, floor=floor, saturation=saturation) for m in self.models
         ]
@@ -253,6 +276,7 @@ class PostureDetector:
         self._region_required = mass >= self.region_share * mass.sum(axis=1, keepdims=True)
         self._box_cols = box_cols
         self._extent = np.array([mod.column_extent for mod in self.models], np.float64)
+        self._mixtures = [_BandBlocks.of(mod, cols, self.samples) for mod in self.models]
 
     # -- steps 2-3 -----------------------------------------------------------------------
     def column_profiles(self, idx: np.ndarray) -> np.ndarray:
@@ -479,7 +503,12 @@ class PostureDetector:
         # A candidate is only ever suppressed by a better one, so the ones below the threshold
         # can be dropped before the suppression without changing the result.
         good = np.flatnonzero(cands.score >= self.threshold)
-        order = good[np.argsort(-cands.score[good], kind="stable")]
+        composition = np.ones(len(cands.score))
+        if self.composition_weight > 0:
+            for i in good.tolist():
+                composition[i] = self.composition(idx, cands, i)
+        rank = cands.score - self.composition_weight * (1.0 - composition)
+        order = good[np.argsort(-rank[good], kind="stable")]
         kept: list[tuple[int, tuple[float, float, float, float]]] = []
         for i in order.tolist():
             box = self._box(cands, i)
@@ -496,6 +525,7 @@ class PostureDetector:
                     user=mod.user,
                     posture=mod.posture,
                     score=float(cands.score[i]),
+                    composition=float(composition[i]),
                     box=tuple(round(v) for v in box),  # type: ignore[arg-type]
                     column=float(cands.column[i]),
                     feet_row=float(cands.top[i] + cands.height[i]),
@@ -503,6 +533,44 @@ class PostureDetector:
                 )
             )
         return sorted(out, key=lambda d: d.column)
+
+    def composition(self, idx: np.ndarray, cands: Candidates, i: int) -> float:
+        """Bhattacharyya coefficient between the color proportions of candidate `i`'s figure
+        and its model's mixture weights, band by band (step 7); 1 when they agree."""
+        blocks = self._mixtures[int(cands.model[i])]
+        if blocks.band.size == 0:
+            return 1.0
+        s = float(cands.height[i]) / N_BANDS
+        h, w = idx.shape
+        ys = np.floor(float(cands.top[i]) + blocks.row * s).astype(np.intp)
+        xs = np.floor(float(cands.column[i]) + blocks.col * s).astype(np.intp)
+        inside = (ys >= 0) & (ys < h) & (xs >= 0) & (xs < w)
+        if not inside.any():
+            return 0.0
+        band, weight = blocks.band[inside], blocks.weight[inside]
+        rgb = centres()[idx[ys[inside], xs[inside]]]  # (S, 3)
+        z = (rgb[:, None, :] - blocks.means[band]) * blocks.inv_sigma[band]
+        d2 = np.einsum("skc,skc->sk", z, z)
+        d2 = np.where(blocks.used[band], d2, np.inf)
+        # Posterior responsibilities: components of one color fitted twice share its pixels as
+        # they shared the training pixels.
+        log_p = blocks.log_weight_norm[band] - 0.5 * d2
+        log_p -= log_p.max(axis=1, keepdims=True)
+        resp = np.exp(log_p)
+        resp /= resp.sum(axis=1, keepdims=True)
+        # Only the pixels some component explains: a pixel of another color (the background
+        # where the figure is narrower than the map) is coverage's business, not proportion's.
+        explained = weight * (d2.min(axis=1) <= self.composition_cutoff)
+        resp *= explained[:, None]
+        n_bands, k = blocks.means.shape[:2]
+        shares = np.zeros((n_bands, k))
+        np.add.at(shares, band, resp)
+        mass = np.bincount(band, weights=explained, minlength=n_bands)
+        seen = mass > 0
+        if not seen.any():
+            return 0.0
+        bc = np.sqrt(blocks.weights[seen] * shares[seen] / mass[seen, None]).sum(axis=1)
+        return float(np.sum(bc * mass[seen]) / np.sum(mass[seen]))
 
     def _box(self, cands: Candidates, i: int) -> tuple[float, float, float, float]:
         s = cands.height[i] / N_BANDS
@@ -518,6 +586,58 @@ class PostureDetector:
             rows = np.flatnonzero(prof[lo:hi, r] > self.fill)
             out.append((lo + int(rows[0]), lo + int(rows[-1]) + 1) if rows.size else None)
         return tuple(out)
+
+
+@dataclass(frozen=True)
+class _BandBlocks:
+    """One model's figure blocks (p_shape >= 0.5) as sample points, with its band mixtures,
+    for the composition check.
+
+    Attributes:
+        band: (S,) band of each sample point.
+        row, col: (S,) position in block units from the figure's top and its body axis.
+        weight: (S,) p_shape of the sample's block.
+        weights, means, inv_sigma, used, log_weight_norm: the band mixtures, (32, K[, 3]).
+    """
+
+    band: np.ndarray
+    row: np.ndarray
+    col: np.ndarray
+    weight: np.ndarray
+    weights: np.ndarray
+    means: np.ndarray
+    inv_sigma: np.ndarray
+    used: np.ndarray
+    log_weight_norm: np.ndarray
+
+    @classmethod
+    def of(cls, model: PostureModel, grid_cols: int, samples: int) -> _BandBlocks:
+        shape = model.shape_map
+        w = shape.shape[1]
+        # The same placement as the scoring grid: the map centred in `grid_cols` columns.
+        c0 = (grid_cols - w) // 2 - grid_cols / 2.0
+        bands, cols = np.nonzero(shape >= 0.5)
+        bands = np.asarray(bands, np.intp)
+        off = (np.arange(samples) + 0.5) / samples
+        dr, dc = (a.ravel() for a in np.meshgrid(off, off, indexing="ij"))
+        weights = model.band_weights
+        used = weights > 0
+        sigmas = np.where(used[:, :, None], model.band_sigmas, 1.0)
+        with np.errstate(divide="ignore"):
+            log_weight_norm = np.where(
+                used, np.log(np.where(used, weights, 1.0)) - np.log(sigmas).sum(axis=2), -np.inf
+            )
+        return cls(
+            band=np.repeat(bands, dr.size),
+            row=(bands[:, None] + dr[None]).ravel(),
+            col=(cols[:, None] + c0 + dc[None]).ravel(),
+            weight=np.repeat(shape[bands, cols].astype(np.float64), dr.size),
+            weights=weights,
+            means=model.band_means,
+            inv_sigma=1.0 / sigmas,
+            used=used,
+            log_weight_norm=log_weight_norm,
+        )
 
 
 def _block_sums(a: np.ndarray, k: int) -> np.ndarray:

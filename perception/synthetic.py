@@ -32,6 +32,9 @@ class PersonStyle:
     trousers: RGB
     shoes: RGB
     carried: RGB = (230, 200, 40)
+    # Half the width of the carried object, in units of the person's height: wider than the
+    # torso (0.13) by default; narrower, the object changes the figure's colors only.
+    carried_half_width: float = 0.17
 
 
 #: Five users with distinct shirts (as in Table II) and two unknown people.
@@ -130,7 +133,8 @@ def draw_person(img: np.ndarray, p: ScenePerson) -> tuple[int, int, int, int]:
         for side in (-1, 1):
             a0, a1 = sorted((side * 0.13, side * 0.2))
             _rect(img, x_t, f, h, a0, a1, sh - 0.2, sh, s.shirt)
-        _rect(img, x_t, f, h, -0.17, 0.17, sh - 0.42, sh - 0.2, s.carried)
+        half = s.carried_half_width
+        _rect(img, x_t, f, h, -half, half, sh - 0.42, sh - 0.2, s.carried)
     else:
         for side in (-1, 1):
             a0, a1 = sorted((side * 0.13, side * 0.19))

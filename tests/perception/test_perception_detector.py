@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -14,7 +16,9 @@ from bnet.perception.synthetic import (
     ScenePerson,
     make_background,
     render,
+    training_stream,
 )
+from bnet.perception.training import train_posture
 
 
 @pytest.fixture(scope="module")
@@ -113,3 +117,41 @@ def test_a_shirt_in_the_users_hair_color_is_not_the_user(models, posture):
     assert PostureDetector(models, threshold=0.0).detect(frame) == []
     loose = PostureDetector(models, region_floor=0.0, threshold=0.0).detect(frame)
     assert [d.user for d in loose] == ["user1"]
+
+
+@pytest.fixture(scope="module")
+def parcel_models():
+    """user1 kneeling, and kneeling with a parcel narrower than the torso held in front of
+    it: the two figures have one silhouette and differ only in the torso's colors."""
+    style = dataclasses.replace(USERS["user1"], carried=(30, 150, 160), carried_half_width=0.09)
+    frames = {
+        posture: training_stream(style, posture, n_frames=300, fps=10.0, empty_frames=5,
+                                 seed=seed)
+        for seed, posture in enumerate(("kneeling", "kneeling_with_object"))
+    }
+    models = [train_posture(f, user="user1", posture=p, fps=10.0) for p, f in frames.items()]
+    return style, models
+
+
+@pytest.mark.parametrize("x", [90, 160, 230])
+def test_a_parcel_the_size_of_the_torso_is_told_by_its_colors(parcel_models, x):
+    style, models = parcel_models
+    detector = PostureDetector(models)
+    for posture in ("kneeling", "kneeling_with_object"):
+        figure = ScenePerson(style, posture, x, 225, 110, phase=0.5, label="user1")
+        frame, _ = scene([figure], seed=x)
+        assert [d.posture for d in detector.detect(frame)] == [posture]
+
+
+def test_color_proportions_are_scored_against_the_mixture_weights(parcel_models):
+    style, models = parcel_models
+    detector = PostureDetector(models, threshold=0.0)
+    frame, _ = scene([ScenePerson(style, "kneeling", 160, 225, 110, label="user1")], seed=3)
+    cands, idx = detector.candidates(frame)
+    best = {}
+    for i in np.argsort(cands.score).tolist():
+        best[models[int(cands.model[i])].posture] = detector.composition(idx, cands, i)
+    # The shirt alone is all of the kneeling model's torso colors and about half of the
+    # parcel model's, whose coverage alone would not tell them apart.
+    assert best["kneeling"] > 0.95
+    assert best["kneeling_with_object"] < 0.9
