@@ -1,9 +1,11 @@
 """Attention to people (section VI.B): passers-by, approaching users, ignore timers.
 
 - A standing user in view (not ignored) makes the robot slow down and wait for them to
-  come within `approach_distance`.  If no request follows within `attention_timeout`, the
-  robot resumes its task and ignores that passer-by for `ignore_passerby` seconds — unless
-  they later show a non-standing posture.
+  come within `approach_distance` ("slows down until the user approaches it at a given
+  distance"); there it stops and faces them.  If no request follows within
+  `attention_timeout` — counted from the user's arrival, or from first sight for one who
+  never comes near — the robot resumes its task and ignores that passer-by for
+  `ignore_passerby` seconds, unless they later show a non-standing posture.
 - A non-standing posture makes the robot turn to the person and approach while it persists.
 - A user who just made a request is not attended to (nor heard) for `ignore_requester`.
 """
@@ -24,6 +26,7 @@ class AttentionState:
     mode: AttentionMode = AttentionMode.NONE
     user: str | None = None
     since: float = 0.0  # when the current waiting period started
+    arrived: bool = False  # the waited-for user has come within approach_distance
     passerby_until: dict[str, float] = field(default_factory=dict)
     requester_until: dict[str, float] = field(default_factory=dict)
 
@@ -55,6 +58,7 @@ class Attention:
         state = self.state
         if mode is AttentionMode.WAITING or state.mode is AttentionMode.NONE:
             state.since = now
+            state.arrived = False
         state.mode = mode
         state.user = track.user
         self.trace.emit(
@@ -72,6 +76,7 @@ class Attention:
         )
         state.mode = AttentionMode.NONE
         state.user = None
+        state.arrived = False
 
     def update(self, now: float, tracks: dict[str, PostureTrack]) -> PostureTrack | None:
         """Advance the attention state; returns the track of the person attended to."""
@@ -88,6 +93,10 @@ class Attention:
                 return track
             elif state.mode is AttentionMode.APPROACHING:
                 self._start(now, track, AttentionMode.WAITING)  # back to standing: wait anew
+                return track
+            elif not state.arrived and track.distance <= self.rules.approach_distance:
+                # The user took the time to walk up: the "several seconds" start now.
+                state.arrived, state.since = True, now
                 return track
             elif now - state.since >= self.rules.attention_timeout:
                 state.passerby_until[track.user] = now + self.rules.ignore_passerby

@@ -446,11 +446,15 @@ class Runtime:
             if attended.distance <= rules.approach_distance:
                 forward = 0.0
         elif mode is AttentionMode.WAITING and attended is not None:
-            scale = 0.0 if attended.distance <= rules.approach_distance else None
-            forward, turn = drive(
-                heading, self.config.drive,
-                speed_scale=self.config.drive.attention_speed if scale is None else scale,
-            )  # fmt: skip
+            if attended.distance <= rules.approach_distance:
+                # Near enough: stop and face them, so that they can see they were noticed
+                # (and the camera sees their posture whole).
+                heading = (math.cos(attended.bearing), math.sin(attended.bearing))
+                _, turn = drive(heading, self.config.drive)
+                forward = 0.0
+            else:
+                forward, turn = drive(heading, self.config.drive,
+                                      speed_scale=self.config.drive.attention_speed)
         else:
             forward, turn = drive(heading, self.config.drive, about=self.coming_about)
         return MotionCommand(forward, turn, gripper, heading, mode)

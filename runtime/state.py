@@ -21,7 +21,7 @@ from .scheduler import TaskRequest
 from .status import AttentionMode, TaskStatus
 
 STATE_FORMAT = "bnet.runtime.state"
-STATE_VERSION = 2
+STATE_VERSION = 3
 
 
 def _request(request: TaskRequest | None) -> dict[str, Any] | None:
@@ -62,6 +62,7 @@ def to_state(runtime: Runtime) -> dict[str, Any]:
             "mode": attention.mode.value,
             "user": attention.user,
             "since": attention.since,
+            "arrived": attention.arrived,
             "passerby_until": dict(sorted(attention.passerby_until.items())),
             "requester_until": dict(sorted(attention.requester_until.items())),
         },
@@ -151,6 +152,9 @@ def _apply(runtime: Runtime, document: dict[str, Any]) -> None:
     outcomes = {str(t): TaskStatus(s) for t, s in document["outcomes"].items()}
     if not set(outcomes) <= tasks:
         raise ValueError("outcomes name tasks this program does not have")
+    arrived = attention["arrived"]
+    if not isinstance(arrived, bool):
+        raise ValueError("attention.arrived is not true or false")
     about = document["coming_about"]
     if not isinstance(about, bool):
         raise ValueError("coming_about is not true or false")
@@ -168,6 +172,7 @@ def _apply(runtime: Runtime, document: dict[str, Any]) -> None:
     state.mode = mode
     state.user = attention["user"]
     state.since = float(attention["since"])
+    state.arrived = arrived
     state.passerby_until = {str(u): float(t) for u, t in attention["passerby_until"].items()}
     state.requester_until = {str(u): float(t) for u, t in attention["requester_until"].items()}
     runtime.postures.tracks = tracks

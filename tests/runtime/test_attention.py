@@ -89,6 +89,21 @@ def test_a_standing_user_who_comes_close_makes_the_robot_wait() -> None:
     assert commands[20].forward == 0.0 and commands[20].attention is AttentionMode.WAITING
 
 
+def test_the_wait_for_a_user_who_walks_up_counts_from_their_arrival() -> None:
+    # Seen 3 m away at 1 s, within approach_distance (1.2 m here) from 3 s: the robot stops,
+    # faces them and waits attention_timeout (5 s) from then, not from first sight.
+    frames = script(("user2", "standing", 1.0, 3.0, 3.0, 0.5),
+                    ("user2", "standing", 3.0, 20.0, 1.0, 0.5))  # fmt: skip
+    rt, commands = run(frames, until=12.0)
+    ended = of(rt, EventKind.ATTENTION_ENDED)
+    assert [(e.user, e.reason, e.t) for e in ended] == [("user2", "timeout", 8.0)]
+    slowed, waiting = commands[round(2.0 / DT)], commands[round(4.0 / DT)]
+    assert slowed.forward > 0 and slowed.attention is AttentionMode.WAITING
+    assert waiting.forward == 0.0 and waiting.attention is AttentionMode.WAITING
+    assert math.atan2(waiting.heading[1], waiting.heading[0]) == pytest.approx(0.5)
+    assert waiting.turn > 0  # toward them, on the left
+
+
 def test_an_ignored_passer_by_is_attended_again_when_they_ask() -> None:
     frames = script(("user2", "standing", 1.0, 10.0, 4.0, 0.5),
                     ("user2", "arms_up", 10.0, 13.0, 4.0, -0.8))  # fmt: skip
