@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import ModuleType
 
 from bnet.compiler import codes
 from bnet.compiler.diagnostics import Diagnostics, Related, did_you_mean
@@ -15,6 +16,9 @@ from bnet.dsl import syntax as s
 class Context:
     program: Program
     expressions: Expressions
+    # The module whose classes the checks build IR values from: `ir` when the program is
+    # lowered, `ir_plain` (same names and fields, no pydantic) when only diagnostics are.
+    ir: ModuleType
 
     @property
     def diagnostics(self) -> Diagnostics:

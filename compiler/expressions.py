@@ -9,12 +9,17 @@ from __future__ import annotations
 import math
 import sys
 from dataclasses import dataclass, field
+from types import ModuleType
+from typing import TYPE_CHECKING
 
-from bnet.compiler import codes, ir
+from bnet.compiler import codes
 from bnet.compiler.diagnostics import Related, did_you_mean
 from bnet.compiler.scope import ModuleScope, Program, Symbol
 from bnet.compiler.types import NUMERIC_TYPES, PHYSICAL_TYPES, UNITS, VALUE_TYPES, describe
 from bnet.dsl import syntax as s
+
+if TYPE_CHECKING:  # built from the models given: pydantic's, or their plain twins for lint
+    from bnet.compiler import ir
 
 ARITHMETIC = ("+", "-", "*", "/")
 COMPARISONS = ("<", "<=", ">", ">=", "==", "!=")
@@ -38,16 +43,24 @@ class Bindings:
     values: dict[str, ir.Const | ir.Entity] = field(default_factory=dict)
 
 
+# IR expressions are told apart by their `kind`, which the pydantic models and their plain
+# twins (ir_plain.py) share, so that these work on either.
+BOOL_KINDS = ("compare", "all", "any", "not")
+
+
 def ir_type(expr: ir.Expr) -> str:
-    if isinstance(expr, (ir.Compare, ir.AllOf, ir.AnyOf, ir.Not)):
+    if expr.kind in BOOL_KINDS:
         return "bool"
     return expr.type
 
 
 class Expressions:
-    def __init__(self, program: Program) -> None:
+    def __init__(self, program: Program, models: ModuleType) -> None:
+        """`models` is the module whose IR classes `lower` builds: `ir`, or `ir_plain` when
+        only diagnostics are wanted."""
         self.program = program
         self.diagnostics = program.diagnostics
+        self.ir = models
 
     # ------------------------------------------------------------------ helpers
 
@@ -467,49 +480,52 @@ class Expressions:
     # ------------------------------------------------------------------ lowering
 
     def lower(self, expr: s.Expr, bindings: Bindings) -> ir.Expr:
+        models = self.ir
         if isinstance(expr, s.Number):
-            return ir.Const(type="number", value=expr.value)
+            return models.Const(type="number", value=expr.value)
         if isinstance(expr, s.Quantity):
             type_name, factor = UNITS[expr.unit]
-            return ir.Const(type=type_name, value=expr.value * factor)
+            return models.Const(type=type_name, value=expr.value * factor)
         if isinstance(expr, s.Bool):
-            return ir.Const(type="bool", value=expr.value)
+            return models.Const(type="bool", value=expr.value)
         if isinstance(expr, s.Ref):
             if len(expr.parts) == 1 and expr.parts[0].text in bindings.values:
                 return bindings.values[expr.parts[0].text]
             symbol = self.program.resolve(bindings.scope, expr)
             assert symbol is not None
             if symbol.kind == "sensor":
-                return ir.SensorRead(type=symbol.decl.result_type.text, name=symbol.name)
+                return models.SensorRead(type=symbol.decl.result_type.text, name=symbol.name)
             if symbol.kind == "predicate":
                 return self.lower(symbol.decl.body, Bindings(symbol.module))
-            return ir.Entity(type=symbol.kind, name=symbol.name)
+            return models.Entity(type=symbol.kind, name=symbol.name)
         if isinstance(expr, s.Call):
             symbol = self.program.resolve(bindings.scope, expr.callee)
             assert symbol is not None
             args = self.argument_values(expr, symbol.decl.params, bindings)
             if symbol.kind == "sensor":
-                return ir.SensorRead(
+                return models.SensorRead(
                     type=symbol.decl.result_type.text, name=symbol.name, args=tuple(args.values())
                 )
             return self.lower(symbol.decl.body, Bindings(symbol.module, args))
         if isinstance(expr, s.Unary):
             operand = self.lower(expr.operand, bindings)
             if expr.op == "not":
-                return ir.Not(operand=operand)
-            return ir.Negate(type=ir_type(operand), operand=operand)
+                return models.Not(operand=operand)
+            return models.Negate(type=ir_type(operand), operand=operand)
         assert isinstance(expr, s.Binary)
         left = self.lower(expr.left, bindings)
         right = self.lower(expr.right, bindings)
         if expr.op in ("and", "or"):
             flat = []
-            group = ir.AllOf if expr.op == "and" else ir.AnyOf
+            group, kind = (models.AllOf, "all") if expr.op == "and" else (models.AnyOf, "any")
             for side in (left, right):
-                flat.extend(side.operands if isinstance(side, group) else (side,))
+                flat.extend(side.operands if side.kind == kind else (side,))
             return group(operands=tuple(flat))
         if expr.op in COMPARISONS:
-            return ir.Compare(op=expr.op, left=left, right=right)
-        return ir.Arith(type=_arith_type(expr.op, left, right), op=expr.op, left=left, right=right)
+            return models.Compare(op=expr.op, left=left, right=right)
+        return models.Arith(
+            type=_arith_type(expr.op, left, right), op=expr.op, left=left, right=right
+        )
 
     def argument_values(
         self, call: s.Call, params: tuple[s.Param, ...], bindings: Bindings
@@ -547,15 +563,16 @@ class NotConstant(Exception):
 
 
 def fold(expr: ir.Expr) -> float | bool | str:
-    if isinstance(expr, ir.Const):
+    kind = expr.kind
+    if kind == "const":
         return expr.value
-    if isinstance(expr, ir.Entity):
+    if kind == "entity":
         return expr.name
-    if isinstance(expr, ir.Negate):
+    if kind == "neg":
         return -fold(expr.operand)
-    if isinstance(expr, ir.Not):
+    if kind == "not":
         return not fold(expr.operand)
-    if isinstance(expr, ir.Arith):
+    if kind == "arith":
         left, right = fold(expr.left), fold(expr.right)
         if expr.op == "+":
             return left + right
@@ -564,7 +581,7 @@ def fold(expr: ir.Expr) -> float | bool | str:
         if expr.op == "*":
             return left * right
         return math.inf if right == 0 else left / right
-    if isinstance(expr, ir.Compare):
+    if kind == "compare":
         left, right = fold(expr.left), fold(expr.right)
         return {
             "<": left < right,
@@ -574,9 +591,9 @@ def fold(expr: ir.Expr) -> float | bool | str:
             "==": left == right,
             "!=": left != right,
         }[expr.op]
-    if isinstance(expr, ir.AllOf):
+    if kind == "all":
         return all(fold(operand) for operand in expr.operands)
-    if isinstance(expr, ir.AnyOf):
+    if kind == "any":
         return any(fold(operand) for operand in expr.operands)
     raise NotConstant
 

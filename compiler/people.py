@@ -3,14 +3,18 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-from bnet.compiler import codes, ir
+from bnet.compiler import codes
 from bnet.compiler.context import Context
 from bnet.compiler.diagnostics import Location, Related, did_you_mean
 from bnet.compiler.expressions import Bindings
 from bnet.compiler.scope import ModuleScope, Symbol
 from bnet.compiler.types import COLORS, describe
 from bnet.dsl import syntax as s
+
+if TYPE_CHECKING:  # built from ctx.ir: the pydantic models, or their plain twins for lint
+    from bnet.compiler import ir
 
 CLOTHING_PARTS = ("hair", "skin", "shirt", "trousers", "shoes")
 
@@ -40,7 +44,7 @@ def color_of(ctx: Context, scope: ModuleScope, value: s.Value) -> ir.Color | Non
     if isinstance(value, s.Ref) and len(value.parts) == 1:
         rgb = COLORS.get(value.text)
         if rgb is not None:
-            return ir.Color(r=rgb[0], g=rgb[1], b=rgb[2])
+            return ctx.ir.Color(r=rgb[0], g=rgb[1], b=rgb[2])
         ctx.error(
             scope,
             codes.BAD_COLOR,
@@ -55,7 +59,7 @@ def color_of(ctx: Context, scope: ModuleScope, value: s.Value) -> ir.Color | Non
             isinstance(part, s.Number) and part.value.is_integer() and 0 <= part.value <= 255
             for part in components
         ):
-            return ir.Color(
+            return ctx.ir.Color(
                 r=int(components[0].value), g=int(components[1].value), b=int(components[2].value)
             )
         ctx.error(
@@ -122,7 +126,7 @@ def clothing_of(
     colors = {part: color_of(ctx, scope, prop.value) for part, prop in found.items()}
     if missing or any(color is None for color in colors.values()):
         return None
-    return ir.Clothing(**colors)
+    return ctx.ir.Clothing(**colors)
 
 
 # ---------------------------------------------------------------------------- users
@@ -243,7 +247,7 @@ def check_interaction(
             ok = False
             continue
         values[name] = value
-    return ir.Interaction(**values) if ok else None
+    return ctx.ir.Interaction(**values) if ok else None
 
 
 def check_queue(
@@ -270,4 +274,4 @@ def check_queue(
             hint="for example `queue priority fifo`: highest priority first, then first come",
         )
         return None
-    return ir.QueuePolicy(keys=tuple(words))
+    return ctx.ir.QueuePolicy(keys=tuple(words))

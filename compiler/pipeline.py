@@ -13,8 +13,10 @@ import gc
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import ModuleType
+from typing import TYPE_CHECKING
 
-from bnet.compiler import codes, ir
+from bnet.compiler import codes
 from bnet.compiler.context import Context
 from bnet.compiler.diagnostics import Diagnostic, Diagnostics, Location, Related
 from bnet.compiler.expressions import Expressions
@@ -32,6 +34,9 @@ from bnet.compiler.scenarios import ProgramFacts, check_scenario
 from bnet.compiler.scope import ModuleScope, Program, Symbol
 from bnet.compiler.worlds import WorldShape, check_targets_placed, check_world
 from bnet.dsl import syntax as s
+
+if TYPE_CHECKING:
+    from bnet.compiler import ir
 
 
 @dataclass
@@ -52,14 +57,14 @@ class CompileResult:
 class _Checked:
     """What the checks learned, for lint and lowering."""
 
+    interaction: ir.Interaction
+    queue: ir.QueuePolicy
     fusions: dict[Symbol, FusionShape] = field(default_factory=dict)
     networks: dict[Symbol, NetworkShape] = field(default_factory=dict)
     tasks: dict[Symbol, TaskShape] = field(default_factory=dict)
     users: dict[Symbol, UserShape] = field(default_factory=dict)
     worlds: dict[str, WorldShape] = field(default_factory=dict)
     scenarios: list[ir.Scenario] = field(default_factory=list)
-    interaction: ir.Interaction = field(default_factory=ir.Interaction)
-    queue: ir.QueuePolicy = field(default_factory=ir.QueuePolicy)
 
 
 def compile_source(
@@ -100,7 +105,8 @@ def _run(
     main = program.load_main(text, path)
     if main is None:
         return CompileResult(None, diagnostics.sorted(), dict(program.sources))
-    ctx = Context(program, Expressions(program))
+    models = _models(lower)
+    ctx = Context(program, Expressions(program, models), models)
     checked = _check(ctx, main)
     if lint:
         _lint(ctx, main, checked)
@@ -110,6 +116,19 @@ def _run(
     return CompileResult(
         result_program, diagnostics.sorted(include_warnings=lint), dict(program.sources)
     )
+
+
+def _models(lower: bool) -> ModuleType:
+    """The IR classes the checks build their values from.  Only a lowered program needs
+    pydantic's; the plain twins spare a diagnostics-only run pydantic's import and model
+    definitions, a third of a whole `bnet lint` (see gen_ir_plain.py)."""
+    if lower:
+        from bnet.compiler import ir
+
+        return ir
+    from bnet.compiler import ir_plain
+
+    return ir_plain
 
 
 def compile_file(path: str | Path, *, lint: bool = False, lower: bool = True) -> CompileResult:
@@ -129,7 +148,7 @@ def compile_file(path: str | Path, *, lint: bool = False, lower: bool = True) ->
 
 
 def _check(ctx: Context, main: ModuleScope) -> _Checked:
-    checked = _Checked()
+    checked = _Checked(interaction=ctx.ir.Interaction(), queue=ctx.ir.QueuePolicy())
     for scope in ctx.program.modules.values():
         _check_module(ctx, scope, checked, is_main=scope is main)
     _check_runtime_names(ctx)
@@ -402,6 +421,7 @@ def _lint_shadowing(ctx: Context, main: ModuleScope) -> None:
 
 
 def _lower(ctx: Context, main: ModuleScope, checked: _Checked) -> ir.Program:
+    from bnet.compiler import ir
     from bnet.compiler.lower import Lowering, source_digest  # not needed by `bnet lint`
 
     lowering = Lowering(ctx, checked.fusions, checked.networks)

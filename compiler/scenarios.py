@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-from bnet.compiler import codes, ir
+from bnet.compiler import codes
 from bnet.compiler.context import Context
 from bnet.compiler.diagnostics import Location, Related, did_you_mean
 from bnet.compiler.expressions import Bindings
@@ -13,6 +14,9 @@ from bnet.compiler.people import check_queue
 from bnet.compiler.scope import ModuleScope, Symbol
 from bnet.compiler.worlds import WorldShape
 from bnet.dsl import syntax as s
+
+if TYPE_CHECKING:  # built from ctx.ir: the pydantic models, or their plain twins for lint
+    from bnet.compiler import ir
 
 EVENTS = {"started": "task_started", "completed": "task_completed", "step": "step_achieved"}
 VERBS = ("walk", "approach", "face", "show", "stand", "wait", "leave", "enter")
@@ -34,6 +38,7 @@ class ProgramFacts:
 class _ScenarioChecker:
     def __init__(self, ctx: Context, scope: ModuleScope, decl: s.ScenarioDecl, facts: ProgramFacts):
         self.ctx = ctx
+        self.ir = ctx.ir
         self.scope = scope
         self.decl = decl
         self.facts = facts
@@ -113,7 +118,7 @@ class _ScenarioChecker:
         ]
         if not self.ok:
             return None
-        return ir.Scenario(
+        return self.ir.Scenario(
             name=self.decl.name.text,
             title=self.decl.title.value if self.decl.title else self.decl.name.text,
             world=world_symbol.name,
@@ -138,12 +143,12 @@ class _ScenarioChecker:
         actions = [self.action(action, world) for action in cue.actions]
         if trigger is None or any(action is None for action in actions):
             return None
-        return ir.Cue(trigger=trigger, person=cue.person.text, actions=tuple(actions))
+        return self.ir.Cue(trigger=trigger, person=cue.person.text, actions=tuple(actions))
 
     def trigger(self, trigger: s.AtTime | s.OnEvent):
         if isinstance(trigger, s.AtTime):
             time = self.constant(trigger.time, "time", "the time of a cue")
-            return None if time is None else ir.AtTime(time=time)
+            return None if time is None else self.ir.AtTime(time=time)
         task = self.task(trigger.task)
         event = EVENTS.get(trigger.event.text)
         if event is None:
@@ -184,7 +189,7 @@ class _ScenarioChecker:
             delay = self.constant(trigger.delay, "time", "the delay")
         if task is None or delay is None:
             return None
-        return ir.OnEvent(event=event, task=task.name, step=step, delay=delay)
+        return self.ir.OnEvent(event=event, task=task.name, step=step, delay=delay)
 
     def place(self, value: s.Value, world: WorldShape) -> tuple[ir.Point, str | None] | None:
         if isinstance(value, s.Point):
@@ -213,7 +218,7 @@ class _ScenarioChecker:
                     ],
                 )
                 return None
-            return ir.Point(x=x, y=y), None
+            return self.ir.Point(x=x, y=y), None
         if isinstance(value, s.Ref) and len(value.parts) == 1:
             position = world.positions.get(value.text)
             if position is not None:
@@ -284,18 +289,18 @@ class _ScenarioChecker:
                 )
                 return None
             place = self.place(args["to"].value, world)
-            return None if place is None else ir.WalkTo(to=place[0], place=place[1])
+            return None if place is None else self.ir.WalkTo(to=place[0], place=place[1])
         if verb == "approach":
             if "within" in args:
                 distance = self.constant(args["within"].value, "length", "the approach distance")
             else:
                 distance = self.facts.interaction.approach_distance
-            return None if distance is None else ir.Approach(distance=distance)
+            return None if distance is None else self.ir.Approach(distance=distance)
         if verb == "face":
             if not (isinstance(action.object, s.Ref) and action.object.text == "robot"):
                 self.error(codes.BAD_ACTION, "write `face robot`", action.span)
                 return None
-            return ir.FaceRobot()
+            return self.ir.FaceRobot()
         if verb in ("show", "stand"):
             if verb == "stand":
                 posture = self.facts.interaction.attention_posture
@@ -311,20 +316,20 @@ class _ScenarioChecker:
                     return None
                 posture = symbol.name
             time = duration()
-            return None if time is None else ir.Show(posture=posture, duration=time)
+            return None if time is None else self.ir.Show(posture=posture, duration=time)
         if verb == "wait":
             time = duration()
-            return None if time is None else ir.Wait(duration=time)
+            return None if time is None else self.ir.Wait(duration=time)
         if verb == "leave":
             if "to" not in args:
-                return ir.Leave()
+                return self.ir.Leave()
             place = self.place(args["to"].value, world)
-            return None if place is None else ir.Leave(to=place[0])
+            return None if place is None else self.ir.Leave(to=place[0])
         if "from" not in args:
             self.error(codes.BAD_ACTION, "say where from: enter from (x, y)", action.span)
             return None
         place = self.place(args["from"].value, world)
-        return None if place is None else ir.Enter(at=place[0])
+        return None if place is None else self.ir.Enter(at=place[0])
 
     # ------------------------------------------------------------------ expected rows
 
@@ -363,7 +368,7 @@ class _ScenarioChecker:
                     ],
                 )
                 return None
-            return ir.ExpectedRow(
+            return self.ir.ExpectedRow(
                 event="request",
                 user=user.name,
                 posture=posture.name,
@@ -382,14 +387,14 @@ class _ScenarioChecker:
             if len(row.words) > 1:
                 self.error(codes.EXPECTATION_MISMATCH, "`start` names no task", row.words[1].span)
                 return None
-            return ir.ExpectedRow(event="start", **common)
+            return self.ir.ExpectedRow(event="start", **common)
         if len(row.words) < 2:
             self.error(codes.EXPECTATION_MISMATCH, f"say which task: {word.text} T1", word.span)
             return None
         task = self.task(row.words[1])
         if task is None:
             return None
-        return ir.ExpectedRow(event=word.text, task=task.name, **common)
+        return self.ir.ExpectedRow(event=word.text, task=task.name, **common)
 
 
 def check_scenario(

@@ -7,14 +7,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-from bnet.compiler import codes, ir
+from bnet.compiler import codes
 from bnet.compiler.context import Context
 from bnet.compiler.diagnostics import Location, Related, did_you_mean
 from bnet.compiler.expressions import Bindings
 from bnet.compiler.people import clothing_of, color_of
 from bnet.compiler.scope import ModuleScope
 from bnet.dsl import syntax as s
+
+if TYPE_CHECKING:  # built from ctx.ir: the pydantic models, or their plain twins for lint
+    from bnet.compiler import ir
 
 DEFAULT_WALL_THICKNESS = 0.15
 DEFAULT_WALL_HEIGHT = 1.2
@@ -67,6 +71,7 @@ class WorldShape:
 class _WorldChecker:
     def __init__(self, ctx: Context, scope: ModuleScope, decl: s.WorldDecl) -> None:
         self.ctx = ctx
+        self.ir = ctx.ir
         self.scope = scope
         self.decl = decl
         self.ok = True
@@ -105,7 +110,7 @@ class _WorldChecker:
             return None
         x = self.length(value.x, f"the x of {what}")
         y = self.length(value.y, f"the y of {what}")
-        return None if x is None or y is None else ir.Point(x=x, y=y)
+        return None if x is None or y is None else self.ir.Point(x=x, y=y)
 
     def check(self, users: dict[str, ir.Clothing | None]) -> WorldShape | None:
         bounds: list[tuple[s.WorldElement, ir.Rect]] = []
@@ -158,16 +163,18 @@ class _WorldChecker:
             name = element.name.text if element.name else ""
             what = element.kind.text
             if what == "bounds":
-                bounds.append((element, ir.Rect(min=_min(at, to), max=_max(at, to))))
+                bounds.append(
+                    (element, self.ir.Rect(min=_min(self.ir, at, to), max=_max(self.ir, at, to)))
+                )
             elif what == "robot":
                 heading = props.get("heading", 0.0)
-                robots.append((element, ir.RobotStart(position=at, heading=heading)))
+                robots.append((element, self.ir.RobotStart(position=at, heading=heading)))
             elif what == "wall":
                 if math.dist((at.x, at.y), (to.x, to.y)) < 1e-6:
                     self.error(codes.BAD_ELEMENT, "this wall has no length", element.span)
                     continue
                 walls.append(
-                    ir.Wall(
+                    self.ir.Wall(
                         start=at,
                         end=to,
                         thickness=props.get("thickness", DEFAULT_WALL_THICKNESS),
@@ -176,30 +183,30 @@ class _WorldChecker:
                 )
             elif what == "room":
                 walls.extend(self.room_walls(element, at, to, props))
-                shape.positions[name] = ir.Point(x=(at.x + to.x) / 2, y=(at.y + to.y) / 2)
+                shape.positions[name] = self.ir.Point(x=(at.x + to.x) / 2, y=(at.y + to.y) / 2)
             elif what == "box":
                 size = props["size"]
                 if size.x <= 0 or size.y <= 0:
                     self.error(codes.BAD_ELEMENT, "a box's size must be positive", element.span)
                     continue
                 boxes.append(
-                    ir.Box(
+                    self.ir.Box(
                         name=name,
                         center=at,
                         size=size,
                         height=props.get("height", 0.75),
                         yaw=props.get("yaw", 0.0),
-                        color=props.get("color", ir.Color(r=150, g=120, b=90)),
+                        color=props.get("color", self.ir.Color(r=150, g=120, b=90)),
                     )
                 )
             elif what == "cylinder":
                 cylinders.append(
-                    ir.Cylinder(
+                    self.ir.Cylinder(
                         name=name,
                         center=at,
                         radius=props["radius"],
                         height=props.get("height", 1.0),
-                        color=props.get("color", ir.Color(r=128, g=128, b=128)),
+                        color=props.get("color", self.ir.Color(r=128, g=128, b=128)),
                     )
                 )
             elif what == "target":
@@ -210,12 +217,12 @@ class _WorldChecker:
                     self.ok = False
                     continue
                 targets.append(
-                    ir.TargetPlacement(name=symbol.name, position=at, color=props["color"])
+                    self.ir.TargetPlacement(name=symbol.name, position=at, color=props["color"])
                 )
                 shape.positions[name] = at
             elif what == "object":
                 objects.append(
-                    ir.ObjectPlacement(
+                    self.ir.ObjectPlacement(
                         name=name,
                         position=at,
                         color=props["color"],
@@ -228,7 +235,7 @@ class _WorldChecker:
             elif what == "exit":
                 exits.append(at)
             elif what == "place":
-                places.append(ir.Place(name=name, position=at))
+                places.append(self.ir.Place(name=name, position=at))
                 shape.positions[name] = at
             elif what == "person":
                 clothing = props.get("clothing")
@@ -253,7 +260,7 @@ class _WorldChecker:
                     self.ok = False  # the user's own declaration has the error
                     continue
                 people.append(
-                    ir.PersonPlacement(
+                    self.ir.PersonPlacement(
                         name=name,
                         position=at,
                         heading=props.get("heading", 0.0),
@@ -313,7 +320,7 @@ class _WorldChecker:
                 )
         if not self.ok:
             return None
-        shape.world = ir.World(
+        shape.world = self.ir.World(
             name=self.decl.name.text,
             bounds=rect,
             walls=tuple(walls),
@@ -443,7 +450,7 @@ class _WorldChecker:
     def room_walls(
         self, element: s.WorldElement, at: ir.Point, to: ir.Point, props: dict
     ) -> list[ir.Wall]:
-        low, high = _min(at, to), _max(at, to)
+        low, high = _min(self.ir, at, to), _max(self.ir, at, to)
         thickness = props.get("thickness", DEFAULT_WALL_THICKNESS)
         height = props.get("height", DEFAULT_WALL_HEIGHT)
         door_width = props.get("door_width", DEFAULT_DOOR_WIDTH)
@@ -475,9 +482,9 @@ class _WorldChecker:
             for gap_start, gap_end in [*sorted(gaps[side]), (length, length)]:
                 if gap_start - start > 1e-6:
                     walls.append(
-                        ir.Wall(
-                            start=_along(x0, y0, x1, y1, start / length),
-                            end=_along(x0, y0, x1, y1, gap_start / length),
+                        self.ir.Wall(
+                            start=_along(self.ir, x0, y0, x1, y1, start / length),
+                            end=_along(self.ir, x0, y0, x1, y1, gap_start / length),
                             thickness=thickness,
                             height=height,
                         )
@@ -503,16 +510,18 @@ def _side_of(corners, door: ir.Point, tolerance: float) -> int | None:
     return None
 
 
-def _along(x0: float, y0: float, x1: float, y1: float, fraction: float) -> ir.Point:
-    return ir.Point(x=round(x0 + (x1 - x0) * fraction, 9), y=round(y0 + (y1 - y0) * fraction, 9))
+def _along(models, x0: float, y0: float, x1: float, y1: float, fraction: float) -> ir.Point:
+    return models.Point(
+        x=round(x0 + (x1 - x0) * fraction, 9), y=round(y0 + (y1 - y0) * fraction, 9)
+    )
 
 
-def _min(a: ir.Point, b: ir.Point) -> ir.Point:
-    return ir.Point(x=min(a.x, b.x), y=min(a.y, b.y))
+def _min(models, a: ir.Point, b: ir.Point) -> ir.Point:
+    return models.Point(x=min(a.x, b.x), y=min(a.y, b.y))
 
 
-def _max(a: ir.Point, b: ir.Point) -> ir.Point:
-    return ir.Point(x=max(a.x, b.x), y=max(a.y, b.y))
+def _max(models, a: ir.Point, b: ir.Point) -> ir.Point:
+    return models.Point(x=max(a.x, b.x), y=max(a.y, b.y))
 
 
 def check_world(
