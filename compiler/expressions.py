@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from types import ModuleType
 from typing import TYPE_CHECKING
 
-from bnet.compiler import codes
+from bnet.compiler import codes, ir_plain
 from bnet.compiler.diagnostics import Related, did_you_mean
 from bnet.compiler.scope import ModuleScope, Program, Symbol
 from bnet.compiler.types import NUMERIC_TYPES, PHYSICAL_TYPES, UNITS, VALUE_TYPES, describe
@@ -418,8 +418,9 @@ class Expressions:
 
         Assumes the expression type-checked.  Raises NotConstant for sensor readings;
         `require_constant` reports those first."""
-        lowered = self.lower(expr, bindings)
-        return fold(lowered)
+        # Folded at once, so built from the plain classes: validating IR that is thrown away
+        # costs a compile more than the folding does.
+        return fold(self.lower(expr, bindings, ir_plain))
 
     def sensor_reading(self, expr: s.Value, env: Env) -> s.Ref | s.Call | None:
         """The first use of a sensor or predicate in `expr`: values known only while the
@@ -479,8 +480,9 @@ class Expressions:
 
     # ------------------------------------------------------------------ lowering
 
-    def lower(self, expr: s.Expr, bindings: Bindings) -> ir.Expr:
-        models = self.ir
+    def lower(self, expr: s.Expr, bindings: Bindings, models: ModuleType | None = None) -> ir.Expr:
+        """`expr` as IR, built from `models` (by default this compile's)."""
+        models = models or self.ir
         if isinstance(expr, s.Number):
             return models.Const(type="number", value=expr.value)
         if isinstance(expr, s.Quantity):
@@ -496,25 +498,25 @@ class Expressions:
             if symbol.kind == "sensor":
                 return models.SensorRead(type=symbol.decl.result_type.text, name=symbol.name)
             if symbol.kind == "predicate":
-                return self.lower(symbol.decl.body, Bindings(symbol.module))
+                return self.lower(symbol.decl.body, Bindings(symbol.module), models)
             return models.Entity(type=symbol.kind, name=symbol.name)
         if isinstance(expr, s.Call):
             symbol = self.program.resolve(bindings.scope, expr.callee)
             assert symbol is not None
-            args = self.argument_values(expr, symbol.decl.params, bindings)
+            args = self.argument_values(expr, symbol.decl.params, bindings, models)
             if symbol.kind == "sensor":
                 return models.SensorRead(
                     type=symbol.decl.result_type.text, name=symbol.name, args=tuple(args.values())
                 )
-            return self.lower(symbol.decl.body, Bindings(symbol.module, args))
+            return self.lower(symbol.decl.body, Bindings(symbol.module, args), models)
         if isinstance(expr, s.Unary):
-            operand = self.lower(expr.operand, bindings)
+            operand = self.lower(expr.operand, bindings, models)
             if expr.op == "not":
                 return models.Not(operand=operand)
             return models.Negate(type=ir_type(operand), operand=operand)
         assert isinstance(expr, s.Binary)
-        left = self.lower(expr.left, bindings)
-        right = self.lower(expr.right, bindings)
+        left = self.lower(expr.left, bindings, models)
+        right = self.lower(expr.right, bindings, models)
         if expr.op in ("and", "or"):
             flat = []
             group, kind = (models.AllOf, "all") if expr.op == "and" else (models.AnyOf, "any")
@@ -528,7 +530,11 @@ class Expressions:
         )
 
     def argument_values(
-        self, call: s.Call, params: tuple[s.Param, ...], bindings: Bindings
+        self,
+        call: s.Call,
+        params: tuple[s.Param, ...],
+        bindings: Bindings,
+        models: ModuleType | None = None,
     ) -> dict[str, ir.Expr]:
         """Each parameter's lowered argument, defaults filled in, in declaration order."""
         given: dict[str, s.Expr] = {}
@@ -538,10 +544,12 @@ class Expressions:
         values: dict[str, ir.Expr] = {}
         for param in params:
             if param.name.text in given:
-                values[param.name.text] = self.lower(given[param.name.text], bindings)
+                values[param.name.text] = self.lower(given[param.name.text], bindings, models)
             else:
                 assert param.default is not None
-                values[param.name.text] = self.lower(param.default, Bindings(bindings.scope))
+                values[param.name.text] = self.lower(
+                    param.default, Bindings(bindings.scope), models
+                )
         return values
 
 
