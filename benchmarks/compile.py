@@ -3,10 +3,13 @@
     python benchmarks/compile.py [--sizes 1000 10000 100000] [--repeat 3]
 
 Generates programs of about N lines (behaviors, fusion primitives with BAC tables, nested
-networks, tasks, users), then times (a) lark parsing the text with the bnet grammar and no
-tree building of ours, and (b) the whole compile: parse, syntax tree, every check, lowering
-to IR and the JSON dump.  Prints lines per second and the ratio (b)/(a) speed; the target
-is a ratio of at least 0.7 and a 10k-line program in under a second.  Also times
+networks, tasks, users), then times (a) lark parsing the text with the bnet grammar in its
+standard LALR configuration (building lark's own tree), and (b) the whole compile: parse
+(bnet's LALR driver over the tables lark makes of the same grammar, dsl/lalr.py), syntax
+tree, every check, lowering to IR and the JSON dump.  Prints lines per second and the
+ratio (b)/(a) speed: of the best times, and the median of each round's ratio (the two run
+in turns, so a burst of load on this shared machine hits both alike).  The target is a
+ratio of at least 0.7 and a 10k-line program in under a second.  Also times
 `bnet lint tasks/office.bnet` as a whole process, as an editor's on-save hook runs it.
 """
 
@@ -76,16 +79,16 @@ def generate(lines: int) -> str:
     return HEADER + "".join(BLOCK.format(i=i) for i in range(blocks)) + FOOTER
 
 
-def best_of_interleaved(repeat: int, *works) -> list[float]:
-    """The best time of each piece of work, run in turns so that a burst of load from
+def interleaved(repeat: int, *works) -> list[list[float]]:
+    """Each round's time of each piece of work, run in turns so that a burst of load from
     another process on this shared machine hits them alike."""
-    best = [float("inf")] * len(works)
+    times: list[list[float]] = [[] for _ in works]
     for _ in range(repeat):
         for index, work in enumerate(works):
             start = time.perf_counter()
             work()
-            best[index] = min(best[index], time.perf_counter() - start)
-    return best
+            times[index].append(time.perf_counter() - start)
+    return times
 
 
 def full_compile(text: str) -> None:
@@ -98,7 +101,7 @@ def full_compile(text: str) -> None:
 def lint_process_seconds(repeat: int) -> float:
     office = Path(__file__).resolve().parent.parent / "tasks" / "office.bnet"
     command = [sys.executable, "-m", "bnet", "lint", str(office)]
-    subprocess.run(command, check=True, capture_output=True)  # warm the lark cache
+    subprocess.run(command, check=True, capture_output=True)  # warm the file system cache
     times = []
     for _ in range(repeat):
         start = time.perf_counter()
@@ -114,16 +117,21 @@ def main() -> None:
     args = parser.parse_args()
     lark = bare_parser()
     full_compile(generate(200))  # warm caches and lazy model builds
-    print(f"{'lines':>8} {'bare lark':>14} {'bnet compile':>14} {'ratio':>6} {'compile s':>10}")
+    print(
+        f"{'lines':>8} {'bare lark':>14} {'bnet compile':>14} {'ratio':>6} {'median':>7} "
+        f"{'compile s':>10}"
+    )
     for size in args.sizes:
         text = generate(size)
         count = text.count("\n")
-        bare, whole = best_of_interleaved(
+        bares, wholes = interleaved(
             args.repeat, lambda text=text: lark.parse(text), lambda text=text: full_compile(text)
         )
+        bare, whole = min(bares), min(wholes)
+        median = statistics.median(b / w for b, w in zip(bares, wholes, strict=True))
         print(
             f"{count:>8} {count / bare:>10.0f} l/s {count / whole:>10.0f} l/s "
-            f"{bare / whole:>6.2f} {whole:>10.3f}"
+            f"{bare / whole:>6.2f} {median:>7.2f} {whole:>10.3f}"
         )
     print(
         f"bnet lint tasks/office.bnet as a process: {lint_process_seconds(5):.3f} s (median of 5)"
