@@ -7,7 +7,9 @@ whole `bnet lint` of a small, correct file.
 
 from __future__ import annotations
 
+import os
 import re
+import sys
 from collections.abc import Iterator
 from functools import cache
 from types import SimpleNamespace
@@ -77,9 +79,10 @@ def _lark() -> Lark:
         parser="lalr",
         maybe_placeholders=True,
         transformer=_with_lark_tokens(builder_callbacks()),
-        # Building the LALR tables costs more than a whole lint of a small file; lark keeps
-        # them in the temp folder, keyed by the grammar's hash.
-        cache=True,
+        # Building lark's tables costs as much as a whole lint of a small file, and a file
+        # with a syntax error is what an editor saves most; lark checks the grammar's hash
+        # in the file and rebuilds (and ignores any failure to read or write) on its own.
+        cache=_cache_file() or False,
     )
     keyword_types = frozenset(
         terminal.name
@@ -89,6 +92,18 @@ def _lark() -> Lark:
     frontend = parser.parser
     frontend.lexer = _ContextualKeywords(frontend.lexer, keyword_types)
     return parser
+
+
+def _cache_file() -> str | None:
+    """Where lark keeps its tables for us: the user's own cache folder, never the shared
+    temp folder, where another user could leave a pickle for lark to load."""
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    folder = os.path.join(base, "bnet")
+    try:
+        os.makedirs(folder, mode=0o700, exist_ok=True)
+    except OSError:
+        return None
+    return os.path.join(folder, f"lark-tables-py{sys.version_info[0]}{sys.version_info[1]}")
 
 
 def bare_parser() -> Lark:
