@@ -1,11 +1,12 @@
 """bnet's own LALR driver over tables that lark computed from the grammar, without lark.
 
 Lark analyses `bnet.lark` once, when the tables are generated (`python -m bnet.dsl.lalr`
-writes `lalr_tables.json`); parsing then needs neither lark's import (a fifth of a whole
-`bnet lint` process) nor its per-token machinery.  The driver does what lark's contextual
-lexer, its LALR loop and its tree-shaping wrappers do (`maybe_placeholders`, `_inlined`
-rules, `?expand` rules), fused into one loop; the parse table, the per-state token
-patterns and the shaping of each rule's children are lark's own, read from its objects.
+writes `lalr_tables.json`); parsing then needs neither lark's import (longer than the
+checks of a whole `bnet lint` of tasks/office.bnet) nor its per-token machinery.  The
+driver does what lark's contextual lexer, its LALR loop and its tree-shaping wrappers do
+(`maybe_placeholders`, `_inlined` rules, `?expand` rules), fused into one loop; the parse
+table, the per-state token patterns and the shaping of each rule's children are lark's
+own, read from its objects.
 
 Only well-formed text goes this way: at the first token the tables cannot take, `parse`
 raises `Rejected` and the caller parses again with lark itself, whose error is the
@@ -306,7 +307,8 @@ class Parser:
                     and not can_shift(state_stack, token_type)
                     and can_shift(state_stack, "NAME")
                 ):
-                    token_type = "NAME"  # a keyword where only a name fits, see parser.py
+                    # A keyword where only a name fits: see lark_frontend._ContextualKeywords.
+                    token_type = "NAME"
                 token = _tuple_new(
                     Token,
                     (

@@ -33,6 +33,9 @@ class ParseError(Exception):
 
 # ---------------------------------------------------------------------------- tree building
 
+# A named tuple's own constructor is a Python function; building through tuple.__new__ is
+# the same tuple without that call, for the nodes made once per token or reduction.
+_tuple_new = tuple.__new__
 
 MAX_EXPRESSION_DEPTH = 100
 
@@ -73,9 +76,6 @@ def _span_of_children(children: list | tuple) -> s.Span | None:
 
 def _name(token: Token) -> s.Name:
     return _tuple_new(s.Name, (token.text, token.span))  # what Name() does, without its frame
-
-
-_tuple_new = tuple.__new__
 
 
 def _string_value(token: Token) -> str:
