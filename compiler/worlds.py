@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from types import ModuleType
 from typing import TYPE_CHECKING
 
 from bnet.compiler import codes
@@ -510,17 +511,19 @@ def _side_of(corners, door: ir.Point, tolerance: float) -> int | None:
     return None
 
 
-def _along(models, x0: float, y0: float, x1: float, y1: float, fraction: float) -> ir.Point:
+def _along(
+    models: ModuleType, x0: float, y0: float, x1: float, y1: float, fraction: float
+) -> ir.Point:
     return models.Point(
         x=round(x0 + (x1 - x0) * fraction, 9), y=round(y0 + (y1 - y0) * fraction, 9)
     )
 
 
-def _min(models, a: ir.Point, b: ir.Point) -> ir.Point:
+def _min(models: ModuleType, a: ir.Point, b: ir.Point) -> ir.Point:
     return models.Point(x=min(a.x, b.x), y=min(a.y, b.y))
 
 
-def _max(models, a: ir.Point, b: ir.Point) -> ir.Point:
+def _max(models: ModuleType, a: ir.Point, b: ir.Point) -> ir.Point:
     return models.Point(x=max(a.x, b.x), y=max(a.y, b.y))
 
 
