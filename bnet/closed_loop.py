@@ -17,14 +17,13 @@ from pathlib import Path
 
 import numpy as np
 
+from bnet.camera import ground_camera
 from bnet.compiler import ir
 from bnet.mapping import scenario_spec, world_spec
 from bnet.models import CameraSetup
-from bnet.perception.geometry import GroundCamera
 from bnet.perception.model import PostureModel
 from bnet.perception.recognizer import PostureRecognizer
 from bnet.robots import specs
-from bnet.robots.readings import CameraFrame
 from bnet.robots.simulation import Simulation
 from bnet.robots.walkable import RouteField, WalkableGrid
 from bnet.runtime.runtime import Runtime
@@ -227,7 +226,7 @@ class ClosedLoop:
             self._last_frame_stamp = frame.stamp
             return []
         self._last_frame_stamp = frame.stamp
-        self.recognizer.camera = self._ground_camera(frame)
+        self.recognizer.camera = ground_camera(frame)
         detections = self.recognizer.process(frame.rgb)
         events = []
         log = FrameLog(frame.stamp)
@@ -276,18 +275,6 @@ class ClosedLoop:
         if wanted != self._camera_hz:
             self._camera_hz = wanted
             self.sim.robot.set_camera_rate(wanted)
-
-    def _ground_camera(self, frame: CameraFrame) -> GroundCamera:
-        intrinsics = frame.intrinsics
-        return GroundCamera(
-            width=intrinsics.width,
-            height_px=intrinsics.height,
-            focal=intrinsics.fx,
-            height=frame.height,
-            tilt=-frame.tilt,  # the simulator's tilt is positive up; the ground model's down
-            cx=intrinsics.cx,
-            cy=intrinsics.cy,
-        )
 
     # ------------------------------------------------------------------ acting
 

@@ -17,6 +17,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from bnet.camera import ground_camera
 from bnet.compiler import ir
 from bnet.errors import BnetError
 from bnet.mapping import _clothing
@@ -29,7 +30,7 @@ from bnet.robots.people import Posture
 from bnet.robots.simulation import Simulation
 
 # Bump when the studio, the moves or the trainer's settings change: old models are retrained.
-TRAINING_PROCEDURE = 8
+TRAINING_PROCEDURE = 9
 CAMERA_FPS = 10.0
 PTZ_SETTLE_SECONDS = 0.5
 BACKGROUND_SECONDS = 1.0
@@ -200,7 +201,7 @@ def train_model(
             if frame is None or frame.stamp == last_stamp:
                 continue
             last_stamp = frame.stamp
-            trainer.feed(frame.rgb)
+            trainer.feed(frame.rgb, ground_camera(frame))
             if progress is not None:
                 progress(f"{user.name} {posture_name}", min(1.0, sim.time / MAX_TRAINING_SECONDS))
             if trainer.converged:

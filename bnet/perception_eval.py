@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from bnet.camera import ground_camera
 from bnet.compiler import ir
 from bnet.errors import BnetError
 from bnet.eval_results import DistanceStats, Footage, Plan, Result
@@ -44,7 +45,6 @@ from bnet.mapping import world_spec
 from bnet.models import CameraSetup
 from bnet.perception.detector import Detection
 from bnet.perception.evaluation import Evaluation, LabelledFrame, TruthPerson, evaluate, match
-from bnet.perception.geometry import GroundCamera
 from bnet.perception.model import PostureModel
 from bnet.perception.recognizer import PostureRecognizer
 from bnet.robots import scenario as sim_scenario
@@ -61,20 +61,6 @@ TURN_RATE = 0.04  # rad/s at most, over a 14 s period: about 5 deg either way
 TURN_PERIOD = 14.0
 
 # ---------------------------------------------------------------------------- the footage
-
-
-def ground_camera(frame: CameraFrame) -> GroundCamera:
-    """The floor geometry of a frame (the simulator's tilt is positive up, the model's down)."""
-    intrinsics = frame.intrinsics
-    return GroundCamera(
-        width=intrinsics.width,
-        height_px=intrinsics.height,
-        focal=intrinsics.fx,
-        height=frame.height,
-        tilt=-frame.tilt,
-        cx=intrinsics.cx,
-        cy=intrinsics.cy,
-    )
 
 
 def laser_range(scan: LaserScan, bearing: float, distance: float) -> float | None:

@@ -57,6 +57,7 @@ import numpy as np
 
 from .color import MAX_REGIONS, N_BANDS, centres
 from .errors import PerceptionError
+from .geometry import GroundCamera
 from .images import N_COLORS, check_frame, color_index
 from .lut import COLOR_MAX, REGION_MAX, ColorLUT, compile_lut
 from .model import PostureModel
@@ -155,6 +156,10 @@ class PostureDetector:
             it).
         composition_cutoff: squared Mahalanobis distance beyond which a pixel is explained by
             none of a band's components (16.3: 99.9 % of a 3-D Gaussian).
+        height_tolerance: with a camera, the largest relative difference between a
+            placement's figure height in metres and its model's `figure_height` (None: no
+            check).  Scoring is blind to scale, so without it a standing figure whose gray
+            trousers run into a gray cabinet behind can fit a kneeling model, 1.25 m tall.
         floor, saturation: see `lut.compile_lut`.
     """
 
@@ -183,6 +188,7 @@ class PostureDetector:
         spill_expected: bool = True,
         composition_weight: float = 2.0,
         composition_cutoff: float = 16.3,
+        height_tolerance: float | None = 0.15,
         floor: float = 0.01,
         saturation: float = 0.5,
     ) -> None:
@@ -210,6 +216,7 @@ class PostureDetector:
         self.region_share = region_share
         self.composition_weight = composition_weight
         self.composition_cutoff = composition_cutoff
+        self.height_tolerance = height_tolerance
         self.luts: list[ColorLUT] = [
             compile_lut(m, floor=floor, saturation=saturation) for m in self.models
         ]
@@ -487,22 +494,49 @@ class PostureDetector:
         runs = self.figure_runs(self.figure_profiles(idx, models, columns))
         return self.score(idx, models, columns, runs), idx
 
-    def detect(self, frame: np.ndarray) -> list[Detection]:
+    def detect(self, frame: np.ndarray, camera: GroundCamera | None = None) -> list[Detection]:
         """The best posture of every trained person in `frame`.
 
         Args:
             frame: (H, W, 3) uint8 RGB.
+            camera: the frame's floor geometry; with it, a placement whose figure is not as
+                tall in metres as its model's (`height_tolerance`) is rejected.
         Returns:
             Detections sorted by column, left to right; no bearing, distance or track id.
         """
         cands, idx = self.candidates(frame)
-        return self.select(cands, idx)
+        return self.select(cands, idx, camera)
 
-    def select(self, cands: Candidates, idx: np.ndarray) -> list[Detection]:
-        """Suppress overlapping candidates, keep those above the threshold (step 7)."""
+    def figure_height(self, cands: Candidates, i: int, camera: GroundCamera) -> float | None:
+        """Height in metres of candidate `i`'s figure, its feet on the floor; None when the
+        feet row is above the horizon."""
+        column = float(cands.column[i])
+        feet = camera.range_bearing(column, float(cands.top[i] + cands.height[i]))
+        if feet is None:
+            return None
+        return camera.height_at(column, float(cands.top[i]), feet[0])
+
+    def _tall_enough(self, cands: Candidates, good: np.ndarray, camera: GroundCamera | None):
+        """The candidates of `good` whose figure height agrees with their model's."""
+        if camera is None or self.height_tolerance is None:
+            return good
+        keep = []
+        for i in good.tolist():
+            expected = self.models[int(cands.model[i])].figure_height
+            height = self.figure_height(cands, i, camera) if expected else None
+            if height is None or abs(height / expected - 1.0) <= self.height_tolerance:
+                keep.append(i)
+        return np.array(keep, np.intp)
+
+    def select(
+        self, cands: Candidates, idx: np.ndarray, camera: GroundCamera | None = None
+    ) -> list[Detection]:
+        """Check figure heights and color proportions, suppress overlapping candidates and
+        keep those above the threshold (steps 7-8)."""
         # A candidate is only ever suppressed by a better one, so the ones below the threshold
         # can be dropped before the suppression without changing the result.
         good = np.flatnonzero(cands.score >= self.threshold)
+        good = self._tall_enough(cands, good, camera)
         composition = np.ones(len(cands.score))
         if self.composition_weight > 0:
             for i in good.tolist():

@@ -85,6 +85,17 @@ class GroundCamera:
         forward, left = p
         return math.hypot(forward, left), math.atan2(left, forward)
 
+    def height_at(self, u: float, v: float, distance: float) -> float | None:
+        """Height in metres above the floor of the point seen at pixel (u, v) that lies
+        `distance` metres away along the floor; None for a ray that does not go out."""
+        cx, cy = self.principal
+        dx, dy = (u - cx) / self.focal, (v - cy) / self.fy
+        c, s = math.cos(self.tilt), math.sin(self.tilt)
+        out = math.hypot(c - dy * s, dx)  # horizontal run of the ray per unit of depth
+        if out <= 1e-9:
+            return None
+        return self.height + (-s - dy * c) * distance / out
+
     def bearing(self, u: float, v: float | None = None) -> float:
         """Bearing in radians of the ray through column `u` (and row `v`, default centre)."""
         cx, cy = self.principal

@@ -29,6 +29,8 @@ class PostureModel:
         region_reference: (6,) float64 median p_region over each region's own training pixels
             (0 for regions that do not exist).
         metadata: JSON-compatible facts about training (frames, fps, image size, ...).
+        figure_height: the figure's height above the floor in metres (median over training
+            frames, from the camera's floor geometry), or None when trained without one.
     """
 
     user: str
@@ -42,6 +44,7 @@ class PostureModel:
     color_reference: float
     region_reference: np.ndarray
     metadata: dict[str, Any] = field(default_factory=dict)
+    figure_height: float | None = None
 
     @property
     def name(self) -> str:
@@ -104,6 +107,7 @@ class PostureModel:
             and tuple(self.column_extent) == tuple(other.column_extent)
             and self.color_reference == other.color_reference
             and self.metadata == other.metadata
+            and self.figure_height == other.figure_height
             and all(
                 getattr(self, a).dtype == getattr(other, a).dtype
                 and np.array_equal(getattr(self, a), getattr(other, a))

@@ -68,6 +68,7 @@ def save_model(model: PostureModel, path: str | Path, *, overwrite: bool = False
         "column_extent": [float(v) for v in model.column_extent],
         "color_reference": float(model.color_reference),
         "metadata": model.metadata,
+        "figure_height": model.figure_height,
     }
     try:
         text = json.dumps(header, sort_keys=True, allow_nan=False)
@@ -137,6 +138,9 @@ def load_model(path: str | Path) -> PostureModel:
         extent = tuple(float(v) for v in header["column_extent"])
         reference = float(header["color_reference"])
         metadata = header["metadata"]
+        # Absent in files written before it was measured: those models skip the check.
+        figure_height = header.get("figure_height")
+        figure_height = None if figure_height is None else float(figure_height)
     except (KeyError, TypeError, ValueError, UnicodeDecodeError, AttributeError) as err:
         raise ModelFileError(f"the model header is damaged: {err}", path=p) from None
     if not (isinstance(user, str) and isinstance(posture, str) and isinstance(metadata, dict)):
@@ -172,6 +176,7 @@ def load_model(path: str | Path) -> PostureModel:
         color_reference=reference,
         region_reference=data["region_reference"],
         metadata=metadata,
+        figure_height=figure_height,
     )
     _check_values(model, p)
     return model
@@ -189,6 +194,8 @@ def _check_values(model: PostureModel, path: Path) -> None:
         for a in (model.shape_map, model.band_weights, model.band_means, model.band_sigmas,
                   model.region_reference)
     )
+    if model.figure_height is not None and not (0 < model.figure_height < 10):
+        raise ModelFileError("the model's figure height is not a height in metres", path=path)
     if not finite or not np.isfinite(model.color_reference):
         raise ModelFileError("the model holds non-finite numbers", path=path)
     if region.min() != 0 or np.any(np.diff(region) < 0) or np.any(np.diff(region) > 1):

@@ -70,7 +70,7 @@ class PostureRecognizer:
 
     def process(self, frame: np.ndarray) -> list[Detection]:
         """Detections of one (H, W, 3) uint8 RGB frame, with bearing, distance and track id."""
-        found = self.detector.detect(frame)
+        found = self.detector.detect(frame, self.camera)
         if self.camera is not None:
             found = locate(found, self.camera, foot_offset=self.foot_offset)
         return self.tracker.update(found)

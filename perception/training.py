@@ -33,6 +33,7 @@ from .color import (
     merge_bands,
 )
 from .errors import PerceptionError
+from .geometry import GroundCamera
 from .images import check_frame, color_index
 from .model import PostureModel
 from .shape import ShapeAccumulator
@@ -99,6 +100,7 @@ class PostureTrainer:
     _snapshot: tuple[np.ndarray, np.ndarray] | None = field(default=None, init=False, repr=False)
     _image_size: tuple[int, int] | None = field(default=None, init=False, repr=False)
     _heights: list[int] = field(default_factory=list, init=False, repr=False)
+    _metres: list[float] = field(default_factory=list, init=False, repr=False)
 
     def __post_init__(self) -> None:
         if not self.user or not self.posture:
@@ -127,11 +129,13 @@ class PostureTrainer:
             and self.color_change <= self.color_epsilon
         )
 
-    def feed(self, frame: np.ndarray) -> Blob | None:
+    def feed(self, frame: np.ndarray, camera: GroundCamera | None = None) -> Blob | None:
         """Learn from one frame.
 
         Args:
             frame: (H, W, 3) uint8 RGB, from the same stationary camera as the others.
+            camera: the camera's floor geometry; with it, the figure's height in metres is
+                measured too (the model's `figure_height`).
         Returns:
             The person blob used from this frame, or None if the frame was not used.
         """
@@ -155,7 +159,18 @@ class PostureTrainer:
         if blob is None or not self._whole(blob, w, h):
             return None
         self._add(blob, frame)
+        if camera is not None:
+            self._measure_height(blob, camera)
         return blob
+
+    def _measure_height(self, blob: Blob, camera: GroundCamera) -> None:
+        column = blob.x + blob.width / 2.0
+        feet = camera.range_bearing(column, blob.y + blob.height)
+        if feet is None:
+            return
+        top = camera.height_at(column, blob.y, feet[0])
+        if top is not None and top > 0:
+            self._metres.append(top)
 
     def _whole(self, blob: Blob, width: int, height: int) -> bool:
         b = self.border
@@ -227,6 +242,7 @@ class PostureTrainer:
             band_region=region,
             color_reference=0.0,
             region_reference=np.zeros(MAX_REGIONS),
+            figure_height=float(np.median(self._metres)) if self._metres else None,
         )
         total = counts.sum(axis=0)
         nz = np.flatnonzero(total)

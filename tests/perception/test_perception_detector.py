@@ -9,12 +9,14 @@ import pytest
 
 from bnet.perception.detector import PostureDetector
 from bnet.perception.errors import PerceptionError
+from bnet.perception.geometry import GroundCamera
 from bnet.perception.synthetic import (
     POSTURES,
     UNKNOWN,
     USERS,
     ScenePerson,
     make_background,
+    place_on_floor,
     render,
     training_stream,
 )
@@ -155,3 +157,19 @@ def test_color_proportions_are_scored_against_the_mixture_weights(parcel_models)
     # parcel model's, whose coverage alone would not tell them apart.
     assert best["kneeling"] > 0.95
     assert best["kneeling_with_object"] < 0.9
+
+
+def test_a_figure_not_as_tall_as_its_model_is_rejected(models):
+    """Scoring is blind to scale; with the camera's floor geometry the figure's height in
+    metres must agree with the model's."""
+    camera = GroundCamera.from_fov(width=320, height_px=240, hfov=np.radians(60), height=1.0,
+                                   tilt=np.radians(5))
+    u, feet, h = place_on_floor(camera, forward=4.0, left=0.0, stature=1.75)
+    frame, _ = scene([ScenePerson(USERS["user1"], "standing", u, feet, h, label="user1")], seed=2)
+    standing = next(m for m in models if (m.user, m.posture) == ("user1", "standing"))
+    as_tall = dataclasses.replace(standing, figure_height=1.72)
+    shorter = dataclasses.replace(standing, figure_height=1.3)
+    assert [d.posture for d in PostureDetector([as_tall]).detect(frame, camera)] == ["standing"]
+    assert PostureDetector([shorter]).detect(frame, camera) == []
+    assert len(PostureDetector([shorter]).detect(frame)) == 1  # no camera, no check
+    assert len(PostureDetector([shorter], height_tolerance=None).detect(frame, camera)) == 1

@@ -132,3 +132,11 @@ def test_metadata_that_is_not_json_is_refused(model, tmp_path):
     with pytest.raises(ModelFileError, match="JSON"):
         save_model(m, tmp_path / "x.npz")
     assert not (tmp_path / "x.npz").exists()
+
+
+def test_the_figure_height_round_trips_and_is_checked(model, tmp_path):
+    tall = dataclasses.replace(model, figure_height=1.72)
+    assert load_model(save_model(tall, tmp_path / "tall")).figure_height == 1.72
+    assert load_model(save_model(model, tmp_path / "unmeasured")).figure_height is None
+    with pytest.raises(ModelFileError, match="figure height"):
+        load_model(save_model(dataclasses.replace(model, figure_height=-1.0), tmp_path / "bad"))

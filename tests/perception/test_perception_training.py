@@ -7,11 +7,13 @@ import numpy as np
 import pytest
 
 from bnet.perception.errors import PerceptionError
+from bnet.perception.geometry import GroundCamera
 from bnet.perception.synthetic import (
     USERS,
     ScenePerson,
     add_noise,
     make_background,
+    place_on_floor,
     render,
     training_stream,
 )
@@ -106,3 +108,25 @@ def test_a_person_who_lingers_is_not_absorbed_into_the_background():
     assert min(heights) >= 100  # the whole figure, every frame, even after 6 s standing still
     model = trainer.finish()
     assert np.abs(model.band_means[12, 0] - style.shirt).max() < 15
+
+
+def test_with_the_camera_the_figure_is_measured_in_metres():
+    """A 1.6 m person walking across the view 4-5 m away: the model is as tall as the figure
+    (the drawn head's top is at 98 % of the stature)."""
+    camera = GroundCamera.from_fov(width=320, height_px=240, hfov=np.radians(60), height=1.0,
+                                   tilt=np.radians(5))
+    background = make_background(320, 240, seed=3)
+    rng = np.random.default_rng(3)
+    measured = PostureTrainer("user1", "standing", fps=10.0, warmup_frames=5)
+    blind = PostureTrainer("user1", "standing", fps=10.0, warmup_frames=5)
+    for i in range(120):
+        people = []
+        if i >= 5:
+            forward, left = 4.5 + 0.5 * np.sin(0.05 * i), 1.2 * np.sin(0.07 * i)
+            u, feet, h = place_on_floor(camera, forward=forward, left=left, stature=1.6)
+            people = [ScenePerson(USERS["user1"], "standing", u, feet, h, phase=0.4 * i)]
+        frame, _ = render(background, people, rng=rng)
+        measured.feed(frame, camera)
+        blind.feed(frame)
+    assert measured.finish().figure_height == pytest.approx(0.98 * 1.6, rel=0.03)
+    assert blind.finish().figure_height is None
