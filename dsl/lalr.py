@@ -288,16 +288,16 @@ class Parser:
                 if match is None:
                     raise Rejected
                 token_type = match.lastgroup
-                value = match.group()
-                start_line, start_column = line, pos - line_start + 1
+                start, pos = pos, match.end()
+                start_line, start_column = line, start - line_start + 1
                 if token_type in newline_types:
-                    newlines = value.count("\n")
+                    newlines = text.count("\n", start, pos)
                     if newlines:
                         line += newlines
-                        line_start = pos + value.rindex("\n") + 1
-                pos += len(value)
+                        line_start = text.rindex("\n", start, pos) + 1
                 if token_type in ignore_types:
-                    continue
+                    continue  # whitespace and comments, two in five matches: no string made
+                value = match.group()
                 if lexer.keywords is not None:
                     words = lexer.keywords.get(token_type)
                     if words is not None:
