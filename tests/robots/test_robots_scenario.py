@@ -27,6 +27,7 @@ from bnet.robots import (
     Wait,
     WalkTo,
 )
+from bnet.robots.scenario import PRESENTED_FRACTION
 
 
 def records(sim, kind: str) -> list[dict]:
@@ -237,7 +238,8 @@ def test_an_approaching_person_walks_around_the_robot_to_stand_in_front(make_sim
     assert closest > 0.7  # kept clear of the robot's body (0.45 m long, 0.38 m wide)
     assert [r["action"] for r in records(sim, "action_done")] == ["Approach"]
     distance, bearing = _bearing_from_robot(sim, "Alice")
-    assert distance == pytest.approx(2.5, abs=0.3)
+    # Coming round into the view of the stopped robot, she stops once near enough.
+    assert PRESENTED_FRACTION * 2.5 - 0.05 <= distance <= 2.8
     assert abs(bearing) < math.radians(20)
     alice = sim.truth.person("Alice")
     robot = sim.truth.robot_pose()
@@ -322,3 +324,16 @@ def test_the_camera_rate_can_be_lowered_and_raised(make_sim):
         assert len([s for s in stamps if s >= start + 0.3]) == pytest.approx(rate * 1.7, abs=1)
     with pytest.raises(BnetError):
         sim.robot.set_camera_rate(0.0)
+
+
+def test_someone_already_in_front_of_the_stopped_robot_only_turns_to_face_it(make_sim):
+    # Within Approach(2.5)'s reach (0.85 to 1 times it) of a robot standing still: no walk
+    # out to the noticing spot and back, just a turn to face it.
+    scenario = Scenario((Cue("Alice", At(0.0), (Approach(2.5),)),))
+    world = room(people=(person(at=(3.3, 2.0), yaw=0.0),))  # 2.3 m ahead, her back to it
+    sim = make_sim(world, quiet_config(), scenario=scenario)
+    sim.advance(1.5)
+    assert [r["action"] for r in records(sim, "action_done")] == ["Approach"]
+    alice = sim.truth.person("Alice")
+    assert (alice.x, alice.y) == pytest.approx((3.3, 2.0), abs=0.01)
+    assert abs(math.remainder(alice.yaw - math.pi, math.tau)) < 0.05
