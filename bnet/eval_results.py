@@ -35,6 +35,8 @@ class Plan:
         postures: the postures each shows, in order (standing is walked, others posed).
         seconds: sim time per posture.
         moving: the robot drives slowly back and forth while people pose.
+        lighting: the light the users are filmed in (a preset of `bnet.robots.lighting`);
+            the models are trained in the default light.
         seed: fixes the spots, headings, timings and every noise source.
         settle_frames, measure_frames: the paper's protocol (10 and 200).
     """
@@ -43,6 +45,7 @@ class Plan:
     postures: tuple[str, ...]
     seconds: float = 30.0
     moving: bool = False
+    lighting: str = "default"
     seed: int = 0
     settle_frames: int = 10
     measure_frames: int = 200
@@ -195,7 +198,9 @@ def markdown(result: Result) -> str:
         "# Posture recognition in the simulator (Table II)",
         "",
         f"World `{result.world}`, seed {plan.seed}, robot "
-        f"{'moving back and forth' if plan.moving else 'stationary'}; each user shows each "
+        f"{'moving back and forth' if plan.moving else 'stationary'}"
+        + ("" if plan.lighting == "default" else f", `{plan.lighting}` lighting")
+        + "; each user shows each "
         f"posture for {plan.seconds:g} s; measured from {plan.settle_frames} frames after "
         f"each change of posture for {plan.measure_frames} frames; {result.footage.frames} "
         "frames at 10 frames/s.",

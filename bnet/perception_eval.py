@@ -261,7 +261,8 @@ def film_and_measure(
     context = _Context()
     distances = DistanceStats()
     footage = Footage()
-    with Simulation(spec, config, scenario=scenario, seed=plan.seed) as sim:
+    with Simulation(spec, config, scenario=scenario, seed=plan.seed,
+                    lighting=plan.lighting) as sim:
         sim.robot.point_camera(0.0, math.radians(camera.tilt_deg))
         stream = _frames(sim, plan, until, context, footage, progress)
         evaluation = evaluate(

@@ -53,6 +53,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--models", type=Path, help="posture model cache folder")
     parser.add_argument("--moving", action="store_true",
                         help="the robot drives slowly back and forth while people pose")
+    parser.add_argument("--lighting", default="default",
+                        help="film under this light: default, dim, bright or warm_side (the "
+                        "models are trained in the default one)")
     parser.add_argument("--out", type=Path, help="new folder for the results "
                         "(default: runs/eval-perception-...)")
     parser.add_argument("--users", help="comma-separated users to film (default: all)")
@@ -111,6 +114,13 @@ def _run(args: argparse.Namespace) -> int:
 
     if args.settle < 0:
         raise UsageError("--settle cannot be negative")
+    from bnet.robots.errors import WorldError
+    from bnet.robots.lighting import resolve_lighting
+
+    try:
+        resolve_lighting(args.lighting)
+    except WorldError as error:
+        raise UsageError(f"--lighting: {error}") from None
     console = Console(stderr=True)
     if not console.is_terminal:  # a log file: wide enough for the 15-model confusion matrix
         console = Console(stderr=True, width=160)
@@ -137,13 +147,15 @@ def _run(args: argparse.Namespace) -> int:
     camera = CameraSetup()
     cache = args.models or default_cache_dir()
     models = models_for(console, filmed, cache, camera)
-    label = f"eval-perception-seed{args.seed}" + ("-moving" if args.moving else "")
+    label = (f"eval-perception-seed{args.seed}" + ("-moving" if args.moving else "")
+             + ("" if args.lighting == "default" else f"-{args.lighting}"))
     folder = results_folder(args.out, label)
     plan = Plan(
         users=tuple(users),
         postures=tuple(order),
         seconds=args.seconds,
         moving=args.moving,
+        lighting=args.lighting,
         seed=args.seed,
         settle_frames=args.settle,
         measure_frames=args.frames,
