@@ -34,10 +34,11 @@ NOTICE_MARGIN = 1.2  # m farther than `distance` where an approaching person fir
 NOTICED_SPEED = 0.15  # m/s: a robot this slow has noticed the person waiting for it
 NOTICED_TURN = 0.3  # rad/s, nor turning faster than this
 NOTICE_WAIT = 4.0  # s a person waits to be noticed before stepping up anyway
-# A person in front of a robot that has stopped for them, between this fraction of the
-# distance and the distance, has presented themselves: they do not walk back out to the
-# noticing spot (a robot that drove up to them has noticed them already).
-PRESENTED_FRACTION = 0.85
+# A person in front of a robot that has stopped for them, between these fractions of the
+# distance, has presented themselves: they do not walk out to the noticing spot and back
+# (a robot that drove up to them has noticed them already), nor look for a last step in
+# where walls leave none.
+PRESENTED_BAND = (0.85, 1.15)
 REPLAN_PERIOD = 0.5  # s between two plans of one approaching person's walk
 REPLAN = 0.4  # m the spot in front may drift before the person re-plans the walk to it
 ROBOT_CLEARANCE = 0.75  # m a person keeps from the robot's centre when walking past it
@@ -498,8 +499,8 @@ class ScenarioRunner:
         """Present oneself as the paper's users did: walk to a spot in front of the robot a
         little farther than `distance` (re-chosen as the robot moves), face it and wait to
         be noticed (the robot slows down, or `NOTICE_WAIT` passes), then step up to
-        `distance` and face it.  Someone already in front, `PRESENTED_FRACTION` to 1 times
-        `distance` away, of a robot that has stopped for them only turns to face it.  True
+        `distance` and face it.  Someone already in front of a robot that has stopped for
+        them, within `PRESENTED_BAND` times `distance`, only turns to face it.  True
         once there."""
         robot = self.robot_xy()
         if self.robot_yaw is None:
@@ -507,7 +508,7 @@ class ScenarioRunner:
         far = action.distance + NOTICE_MARGIN
         noticed = self._robot_speed < NOTICED_SPEED and self._robot_turn < NOTICED_TURN
         if (playing.phase != "step_in" and noticed
-                and self._in_front(person, action.distance, tolerance=(PRESENTED_FRACTION, 1.0))):
+                and self._in_front(person, action.distance, tolerance=PRESENTED_BAND)):
             person.stop()
             playing.phase = "step_in"  # there already: only turn to face the robot
         if playing.phase == "step_in":

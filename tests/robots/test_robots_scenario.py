@@ -27,7 +27,7 @@ from bnet.robots import (
     Wait,
     WalkTo,
 )
-from bnet.robots.scenario import PRESENTED_FRACTION
+from bnet.robots.scenario import PRESENTED_BAND
 
 
 def records(sim, kind: str) -> list[dict]:
@@ -239,7 +239,7 @@ def test_an_approaching_person_walks_around_the_robot_to_stand_in_front(make_sim
     assert [r["action"] for r in records(sim, "action_done")] == ["Approach"]
     distance, bearing = _bearing_from_robot(sim, "Alice")
     # Coming round into the view of the stopped robot, she stops once near enough.
-    assert PRESENTED_FRACTION * 2.5 - 0.05 <= distance <= 2.8
+    assert PRESENTED_BAND[0] * 2.5 - 0.05 <= distance <= PRESENTED_BAND[1] * 2.5 + 0.05
     assert abs(bearing) < math.radians(20)
     alice = sim.truth.person("Alice")
     robot = sim.truth.robot_pose()
@@ -327,7 +327,7 @@ def test_the_camera_rate_can_be_lowered_and_raised(make_sim):
 
 
 def test_someone_already_in_front_of_the_stopped_robot_only_turns_to_face_it(make_sim):
-    # Within Approach(2.5)'s reach (0.85 to 1 times it) of a robot standing still: no walk
+    # Within Approach(2.5)'s reach (0.85 to 1.15 times it) of a robot standing still: no walk
     # out to the noticing spot and back, just a turn to face it.
     scenario = Scenario((Cue("Alice", At(0.0), (Approach(2.5),)),))
     world = room(people=(person(at=(3.3, 2.0), yaw=0.0),))  # 2.3 m ahead, her back to it
