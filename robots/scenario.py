@@ -500,7 +500,8 @@ class ScenarioRunner:
         little farther than `distance` (re-chosen as the robot moves), face it and wait to
         be noticed (the robot slows down, or `NOTICE_WAIT` passes), then step up to
         `distance` and face it.  Someone already in front of a robot that has stopped for
-        them, within `PRESENTED_BAND` times `distance`, only turns to face it.  True
+        them, within `PRESENTED_BAND` times `distance`, only turns to face it; one nearer
+        steps straight back first.  True
         once there."""
         robot = self.robot_xy()
         if self.robot_yaw is None:
@@ -508,9 +509,11 @@ class ScenarioRunner:
         far = action.distance + NOTICE_MARGIN
         noticed = self._robot_speed < NOTICED_SPEED and self._robot_turn < NOTICED_TURN
         if (playing.phase != "step_in" and noticed
-                and self._in_front(person, action.distance, tolerance=PRESENTED_BAND)):
+                and self._in_front(person, action.distance, tolerance=(0.0, PRESENTED_BAND[1]))):
+            # In front of a robot that stopped for them: there already, or a straight step
+            # back away, not a walk out to the noticing spot.
             person.stop()
-            playing.phase = "step_in"  # there already: only turn to face the robot
+            playing.phase = "step_in"
         if playing.phase == "step_in":
             if self._in_front(person, far, tolerance=(0.0, 1.3)):
                 return self._step_in(person, action, robot)
@@ -546,9 +549,11 @@ class ScenarioRunner:
         return False
 
     def _step_in(self, person: Person, action: Approach, robot: Point) -> bool:
-        """Walk straight toward the robot until `distance` from it, then face it."""
+        """Walk straight toward the robot until `distance` from it (or away from it, when
+        nearer than `PRESENTED_BAND` allows), then face it."""
         gap = math.dist((person.x, person.y), robot)
-        if gap > action.distance + 0.05 and not person.walking:
+        too_near = gap < PRESENTED_BAND[0] * action.distance
+        if (gap > action.distance + 0.05 or too_near) and not person.walking and gap > 1e-6:
             scale = action.distance / max(gap, 1e-9)
             goal = (robot[0] + (person.x - robot[0]) * scale,
                     robot[1] + (person.y - robot[1]) * scale)

@@ -337,3 +337,13 @@ def test_someone_already_in_front_of_the_stopped_robot_only_turns_to_face_it(mak
     alice = sim.truth.person("Alice")
     assert (alice.x, alice.y) == pytest.approx((3.3, 2.0), abs=0.01)
     assert abs(math.remainder(alice.yaw - math.pi, math.tau)) < 0.05
+
+
+def test_someone_too_near_in_front_of_the_stopped_robot_steps_straight_back(make_sim):
+    scenario = Scenario((Cue("Alice", At(0.0), (Approach(2.5),)),))
+    world = room(people=(person(at=(2.5, 2.1), yaw=math.pi),))  # 1.5 m ahead, facing it
+    sim = make_sim(world, quiet_config(), scenario=scenario)
+    sim.advance(3.0)  # 1 m back at walking speed, and a turn
+    assert [r["action"] for r in records(sim, "action_done")] == ["Approach"]
+    distance, bearing = _bearing_from_robot(sim, "Alice")
+    assert distance == pytest.approx(2.5, abs=0.06) and abs(bearing) < math.radians(8)
