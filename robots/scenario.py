@@ -30,6 +30,9 @@ Event = tuple[object, ...]
 FRONT_OFFSETS = (0.0, math.radians(8.0), math.radians(-8.0), math.radians(15.0),
                  math.radians(-15.0))
 FRONT_HALF_ANGLE = max(abs(offset) for offset in FRONT_OFFSETS) + math.radians(4.0)
+# m kept between two people presenting themselves to the robot (at 4 m, the 15-degree spot
+# beside one taken is 1 m away: two separate figures in the image).
+PERSONAL_SPACE = 1.0
 NOTICE_MARGIN = 1.2  # m farther than `distance` where an approaching person first stands
 NOTICED_SPEED = 0.15  # m/s: a robot this slow has noticed the person waiting for it
 NOTICED_TURN = 0.3  # rad/s, nor turning faster than this
@@ -406,9 +409,10 @@ class ScenarioRunner:
         return (action.posture is Posture.KNEELING_WITH_OBJECT and playing.holding is not None
                 and person.holding is None)
 
-    def _front_spot(self, distance: float) -> Point | None:
+    def _front_spot(self, distance: float, person: Person | None = None) -> Point | None:
         """A free spot about `distance` in front of the robot, in plain view of it, or None.
-        Straight ahead first, then a little to either side, a little nearer or farther."""
+        Straight ahead first, then a little to either side, a little nearer or farther; not
+        where someone other than `person` stands, nor behind them."""
         assert self.robot_yaw is not None
         rx, ry = self.robot_xy()
         yaw = self.robot_yaw()
@@ -423,8 +427,28 @@ class ScenarioRunner:
                     continue
                 if self.sight is not None and not self.sight.line_is_free((rx, ry), spot):
                     continue
+                if self._taken(spot, person):
+                    continue
                 return spot
         return None
+
+    def _taken(self, spot: Point, person: Person | None) -> bool:
+        """Whether someone else stands (or is walking to stand) within `PERSONAL_SPACE` of
+        `spot` or in the camera's way to it: two people side by side before the robot are one
+        figure to it."""
+        robot = self.robot_xy()
+        for name, other in self.people.items():
+            if other is person or not other.present:
+                continue
+            playing = self._queues[name].playing
+            bound = playing.planned_for if playing is not None else None
+            if bound is not None and math.dist(bound, robot) < 0.5:
+                bound = None  # walking up to the robot itself, not to a spot before it
+            for at in ((other.x, other.y), *((bound,) if bound is not None else ())):
+                if (math.dist(at, spot) < PERSONAL_SPACE
+                        or _segment_distance(at, robot, spot) < PERSONAL_SPACE / 2):
+                    return True
+        return False
 
     def _inside(self, point: Point) -> bool:
         xmin, ymin, xmax, ymax = self.world.bounds
@@ -530,7 +554,7 @@ class ScenarioRunner:
             if noticed or self._now - playing.since >= NOTICE_WAIT:
                 playing.phase = "step_in"
             return False
-        spot = self._front_spot(far)
+        spot = self._front_spot(far, person)
         if spot is None:
             return self._walk_toward_robot(person, action, playing, robot)
         playing.phase = "walk"

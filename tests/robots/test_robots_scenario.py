@@ -347,3 +347,19 @@ def test_someone_too_near_in_front_of_the_stopped_robot_steps_straight_back(make
     assert [r["action"] for r in records(sim, "action_done")] == ["Approach"]
     distance, bearing = _bearing_from_robot(sim, "Alice")
     assert distance == pytest.approx(2.5, abs=0.06) and abs(bearing) < math.radians(8)
+
+
+def test_two_people_presenting_themselves_keep_apart(make_sim):
+    # Side by side they would be one figure to the camera: the second takes a spot beside.
+    scenario = Scenario((Cue("Alice", At(0.0), (Approach(3.0),)),
+                         Cue("Bob", At(0.0), (Approach(3.0),))))
+    world = room(people=(person(at=(5.5, 1.0)), person("Bob", "blue", at=(5.5, 3.0))),
+                 start=Pose2D(0.5, 2.0, 0.0))
+    sim = make_sim(world, quiet_config(), scenario=scenario)
+    sim.advance(15.0)
+    assert sorted(r["person"] for r in records(sim, "action_done")) == ["Alice", "Bob"]
+    seen = [_bearing_from_robot(sim, name) for name in ("Alice", "Bob")]
+    for distance, bearing in seen:
+        assert distance <= PRESENTED_BAND[1] * 3.0 + 0.05 and abs(bearing) < math.radians(20)
+    # Apart in the camera's view (a figure 3 m away is about 9 degrees wide).
+    assert abs(seen[0][1] - seen[1][1]) >= math.radians(12)
