@@ -27,7 +27,10 @@ Per frame:
    rejected where any color region holding at least `region_share` of the shape map's mass
    is covered less than `region_floor` (the coverage over that region's bands alone):
    every large region must be seen;
-7. the candidates at or above `threshold` are checked for the proportions of their colors:
+7. with the frame's floor geometry, a candidate whose figure is not within `height_tolerance`
+   of its model's height in metres is dropped (scoring is blind to scale);
+8. one user's postures competing for one person, within `composition_margin` of the best of
+   them, are checked for the proportions of their colors:
    in every band of the shape map, the figure's pixels (blocks where p_shape >= 0.5, each
    weighted by p_shape) that some component of the band's mixture explains (squared
    Mahalanobis distance within `composition_cutoff`) are shared among the components by
@@ -39,7 +42,7 @@ Per frame:
    shirt alone) as well as the figure's own model does; the proportions tell them apart.
    The threshold stays on the score alone: a figure seen from another side than in
    training (walking across the view) shows other proportions, yet is its posture;
-8. in that order, a candidate that overlaps a better one (intersection over the smaller box
+9. in that order, a candidate that overlaps a better one (intersection over the smaller box
    above `overlap`) is the same person and dropped; the rest are detections: the best
    posture per person, or nobody.
 
@@ -72,7 +75,7 @@ class Detection:
         posture: the posture's name.
         score: similarity score of the best model (coverage - spill_weight * spill - ...).
         composition: how well the figure's color proportions agree with the model's (the
-            Bhattacharyya coefficient of step 7; 1 when they agree or when not checked).
+            Bhattacharyya coefficient of step 8; 1 when they agree or when not checked).
         box: (x0, y0, x1, y1) image box in pixels, x1 and y1 exclusive (may reach outside).
         column: image column of the body axis.
         feet_row: image row of the bottom of the figure (the feet on the floor).
@@ -156,6 +159,9 @@ class PostureDetector:
             it).
         composition_cutoff: squared Mahalanobis distance beyond which a pixel is explained by
             none of a band's components (16.3: 99.9 % of a 3-D Gaussian).
+        composition_margin: the proportions are checked for one user's postures competing
+            for one person whose scores are within this of the group's best; a rival further
+            below loses to them.
         height_tolerance: with a camera, the largest relative difference between a
             placement's figure height in metres and its model's `figure_height` (None: no
             check).  Scoring is blind to scale, so without it a standing figure whose gray
@@ -188,6 +194,7 @@ class PostureDetector:
         spill_expected: bool = True,
         composition_weight: float = 2.0,
         composition_cutoff: float = 16.3,
+        composition_margin: float = 0.15,
         height_tolerance: float | None = 0.15,
         floor: float = 0.01,
         saturation: float = 0.5,
@@ -217,6 +224,7 @@ class PostureDetector:
         self.composition_weight = composition_weight
         self.composition_cutoff = composition_cutoff
         self.height_tolerance = height_tolerance
+        self.composition_margin = composition_margin
         self.luts: list[ColorLUT] = [
             compile_lut(m, floor=floor, saturation=saturation) for m in self.models
         ]
@@ -283,7 +291,9 @@ class PostureDetector:
         self._region_required = mass >= self.region_share * mass.sum(axis=1, keepdims=True)
         self._box_cols = box_cols
         self._extent = np.array([mod.column_extent for mod in self.models], np.float64)
-        self._mixtures = [_BandBlocks.of(mod, cols, self.samples) for mod in self.models]
+        self._mix = _Mixtures.of(self.models, cols)
+        users = sorted({mod.user for mod in self.models})
+        self._user_of_model = np.array([users.index(mod.user) for mod in self.models])
 
     # -- steps 2-3 -----------------------------------------------------------------------
     def column_profiles(self, idx: np.ndarray) -> np.ndarray:
@@ -351,14 +361,17 @@ class PostureDetector:
             1.0 / (REGION_MAX * cols.shape[1])
         )
 
-    def region_profiles(self, idx: np.ndarray, model: int, column: int) -> np.ndarray:
-        """Row sums of each region's probability in the 16-pixel column at one candidate.
+    def region_profiles(
+        self, idx: np.ndarray, model: int, column: int, rows: slice = slice(None)
+    ) -> np.ndarray:
+        """Row sums of each region's probability in the 16-pixel column at one candidate,
+        over `rows` of the image (default all).
 
         Returns:
-            (H, 6) float32, the fraction of the column's pixels in each region.
+            (rows, 6) float32, the fraction of the column's pixels in each region.
         """
         cols = self._column(idx.shape[1], np.array([column]))[0]
-        cell = np.take(idx, cols, axis=1).astype(np.intp)  # (H, 16)
+        cell = np.take(idx[rows], cols, axis=1).astype(np.intp)  # (rows, 16)
         cell *= len(self.models)
         cell += model
         cell *= MAX_REGIONS
@@ -532,28 +545,48 @@ class PostureDetector:
         self, cands: Candidates, idx: np.ndarray, camera: GroundCamera | None = None
     ) -> list[Detection]:
         """Check figure heights and color proportions, suppress overlapping candidates and
-        keep those above the threshold (steps 7-8)."""
+        keep those above the threshold (steps 7-9)."""
         # A candidate is only ever suppressed by a better one, so the ones below the threshold
         # can be dropped before the suppression without changing the result.
         good = np.flatnonzero(cands.score >= self.threshold)
         good = self._tall_enough(cands, good, camera)
+        good = good[np.argsort(-cands.score[good], kind="stable")]
+        boxes = np.array([self._box(cands, i) for i in good.tolist()]).reshape(-1, 4)
+        overlapping = _overlaps(boxes) > self.overlap
+        model = cands.model[good]
+        # A placement overlapping a better one of its own model is that one's worse fit.
+        same = overlapping & (model[:, None] == model[None, :])
+        first = ~np.tril(same, k=-1).any(axis=1)
+        good, boxes, model = good[first], boxes[first], model[first]
+        overlapping = overlapping[np.ix_(first, first)]
         composition = np.ones(len(cands.score))
-        if self.composition_weight > 0:
-            for i in good.tolist():
-                composition[i] = self.composition(idx, cands, i)
-        rank = cands.score - self.composition_weight * (1.0 - composition)
-        order = good[np.argsort(-rank[good], kind="stable")]
-        kept: list[tuple[int, tuple[float, float, float, float]]] = []
-        for i in order.tolist():
-            box = self._box(cands, i)
-            if any(_overlap(box, other) > self.overlap for _, other in kept):
-                continue
-            kept.append((i, box))
+        if self.composition_weight > 0 and good.size > 1:
+            # Proportions only rank one user's postures competing for one person (what the
+            # score cannot tell apart); elsewhere the rank changes nothing worth the cost.
+            user = self._user_of_model[model]
+            rivals = overlapping & (user[:, None] == user[None, :])
+            np.fill_diagonal(rivals, False)
+            # Only near ties are worth the check: `good` is sorted by score, so a rival more
+            # than `composition_margin` below the best of its group loses as it would anyway
+            # (its rank is set as if its colors agreed not at all).
+            score = cands.score[good]
+            best = np.where(rivals, score[None, :], -np.inf).max(axis=1)
+            near = rivals.any(axis=1) & (score >= np.maximum(best, score) - self.composition_margin)
+            far = rivals.any(axis=1) & ~near
+            composition[good[near]] = self.compositions(idx, cands, good[near])
+            composition[good[far]] = 0.0
+        rank = cands.score[good] - self.composition_weight * (1.0 - composition[good])
+        kept: list[int] = []  # positions in `good`
+        for pos in np.argsort(-rank, kind="stable").tolist():
+            if not any(overlapping[pos, other] for other in kept):
+                kept.append(pos)
+        kept_boxes = [(int(good[pos]), tuple(boxes[pos])) for pos in kept]
         out = []
-        for i, box in kept:
+        for i, box in kept_boxes:
             m = int(cands.model[i])
             mod = self.models[m]
-            prof = self.region_profiles(idx, m, round(float(cands.column[i])))
+            lo, hi = int(cands.run[i][0]), int(cands.run[i][1])
+            prof = self.region_profiles(idx, m, round(float(cands.column[i])), slice(lo, hi))
             out.append(
                 Detection(
                     user=mod.user,
@@ -570,25 +603,36 @@ class PostureDetector:
 
     def composition(self, idx: np.ndarray, cands: Candidates, i: int) -> float:
         """Bhattacharyya coefficient between the color proportions of candidate `i`'s figure
-        and its model's mixture weights, band by band (step 7); 1 when they agree."""
-        blocks = self._mixtures[int(cands.model[i])]
-        if blocks.band.size == 0:
-            return 1.0
-        s = float(cands.height[i]) / N_BANDS
+        and its model's mixture weights, band by band (step 8); 1 when they agree."""
+        return float(self.compositions(idx, cands, np.array([i], np.intp))[0])
+
+    def compositions(self, idx: np.ndarray, cands: Candidates, which: np.ndarray) -> np.ndarray:
+        """`composition` of the candidates `which`, batched: (len(which),) float64."""
+        n = len(which)
+        if n == 0:
+            return np.zeros(0)
+        mix = self._mix
+        parts = [mix.blocks[int(cands.model[i])] for i in which]
+        sizes = np.array([len(p[0]) for p in parts])
+        owner = np.repeat(np.arange(n), sizes)
+        band = np.concatenate([p[0] for p in parts])
+        row = np.concatenate([p[1] for p in parts])
+        col = np.concatenate([p[2] for p in parts])
+        weight = np.concatenate([p[3] for p in parts])
+        scale = (cands.height[which] / N_BANDS)[owner]
+        ys = np.floor(cands.top[which][owner] + row * scale).astype(np.intp)
+        xs = np.floor(cands.column[which][owner] + col * scale).astype(np.intp)
         h, w = idx.shape
-        ys = np.floor(float(cands.top[i]) + blocks.row * s).astype(np.intp)
-        xs = np.floor(float(cands.column[i]) + blocks.col * s).astype(np.intp)
         inside = (ys >= 0) & (ys < h) & (xs >= 0) & (xs < w)
-        if not inside.any():
-            return 0.0
-        band, weight = blocks.band[inside], blocks.weight[inside]
+        owner, band, weight = owner[inside], band[inside], weight[inside]
+        mixture = cands.model[which][owner] * N_BANDS + band  # row of the stacked mixtures
         rgb = centres()[idx[ys[inside], xs[inside]]]  # (S, 3)
-        z = (rgb[:, None, :] - blocks.means[band]) * blocks.inv_sigma[band]
+        z = (rgb[:, None, :] - mix.means[mixture]) * mix.inv_sigma[mixture]
         d2 = np.einsum("skc,skc->sk", z, z)
-        d2 = np.where(blocks.used[band], d2, np.inf)
+        d2 = np.where(mix.used[mixture], d2, np.inf)
         # Posterior responsibilities: components of one color fitted twice share its pixels as
         # they shared the training pixels.
-        log_p = blocks.log_weight_norm[band] - 0.5 * d2
+        log_p = mix.log_weight_norm[mixture] - 0.5 * d2
         log_p -= log_p.max(axis=1, keepdims=True)
         resp = np.exp(log_p)
         resp /= resp.sum(axis=1, keepdims=True)
@@ -596,15 +640,18 @@ class PostureDetector:
         # where the figure is narrower than the map) is coverage's business, not proportion's.
         explained = weight * (d2.min(axis=1) <= self.composition_cutoff)
         resp *= explained[:, None]
-        n_bands, k = blocks.means.shape[:2]
-        shares = np.zeros((n_bands, k))
-        np.add.at(shares, band, resp)
-        mass = np.bincount(band, weights=explained, minlength=n_bands)
-        seen = mass > 0
-        if not seen.any():
-            return 0.0
-        bc = np.sqrt(blocks.weights[seen] * shares[seen] / mass[seen, None]).sum(axis=1)
-        return float(np.sum(bc * mass[seen]) / np.sum(mass[seen]))
+        k = mix.weights.shape[1]
+        cell = owner * N_BANDS + band  # (candidate, band)
+        shares = np.bincount((cell[:, None] * k + np.arange(k)).ravel(), weights=resp.ravel(),
+                             minlength=n * N_BANDS * k).reshape(n * N_BANDS, k)
+        mass = np.bincount(cell, weights=explained, minlength=n * N_BANDS)
+        rows = (cands.model[which][:, None] * N_BANDS + np.arange(N_BANDS)).ravel()
+        with np.errstate(invalid="ignore", divide="ignore"):
+            bc = np.sqrt(mix.weights[rows] * shares / mass[:, None]).sum(axis=1)
+        bc = np.where(mass > 0, bc, 0.0).reshape(n, N_BANDS)
+        mass = mass.reshape(n, N_BANDS)
+        total = mass.sum(axis=1)
+        return np.where(total > 0, (bc * mass).sum(axis=1) / np.maximum(total, 1e-12), 0.0)
 
     def _box(self, cands: Candidates, i: int) -> tuple[float, float, float, float]:
         s = cands.height[i] / N_BANDS
@@ -614,30 +661,28 @@ class PostureDetector:
         return x + lo * s, top, x + hi * s, top + float(cands.height[i])
 
     def _region_extents(self, prof: np.ndarray, n: int, run: np.ndarray):
+        """Each region's rows inside the run, from the run's own region profiles."""
         out: list[tuple[int, int] | None] = []
-        lo, hi = int(run[0]), int(run[1])
+        lo = int(run[0])
         for r in range(n):
-            rows = np.flatnonzero(prof[lo:hi, r] > self.fill)
+            rows = np.flatnonzero(prof[:, r] > self.fill)
             out.append((lo + int(rows[0]), lo + int(rows[-1]) + 1) if rows.size else None)
         return tuple(out)
 
 
 @dataclass(frozen=True)
-class _BandBlocks:
-    """One model's figure blocks (p_shape >= 0.5) as sample points, with its band mixtures,
-    for the composition check.
+class _Mixtures:
+    """All models' band mixtures stacked (row m * 32 + band), and each model's figure blocks
+    (p_shape >= 0.5) as sample points, for the composition check (step 8).
 
     Attributes:
-        band: (S,) band of each sample point.
-        row, col: (S,) position in block units from the figure's top and its body axis.
-        weight: (S,) p_shape of the sample's block.
-        weights, means, inv_sigma, used, log_weight_norm: the band mixtures, (32, K[, 3]).
+        blocks: per model, (band, row, col, weight) arrays: each sampled block's band, its
+            centre in block units from the figure's top and body axis, and its p_shape.  One
+            sample per block, every other block.
+        weights, means, inv_sigma, used, log_weight_norm: (M * 32, K[, 3]).
     """
 
-    band: np.ndarray
-    row: np.ndarray
-    col: np.ndarray
-    weight: np.ndarray
+    blocks: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]
     weights: np.ndarray
     means: np.ndarray
     inv_sigma: np.ndarray
@@ -645,33 +690,34 @@ class _BandBlocks:
     log_weight_norm: np.ndarray
 
     @classmethod
-    def of(cls, model: PostureModel, grid_cols: int, samples: int) -> _BandBlocks:
-        shape = model.shape_map
-        w = shape.shape[1]
-        # The same placement as the scoring grid: the map centred in `grid_cols` columns.
-        c0 = (grid_cols - w) // 2 - grid_cols / 2.0
-        bands, cols = np.nonzero(shape >= 0.5)
-        bands = np.asarray(bands, np.intp)
-        off = (np.arange(samples) + 0.5) / samples
-        dr, dc = (a.ravel() for a in np.meshgrid(off, off, indexing="ij"))
-        weights = model.band_weights
+    def of(cls, models: Sequence[PostureModel], grid_cols: int) -> _Mixtures:
+        k = max(mod.band_weights.shape[1] for mod in models)
+        rows = len(models) * N_BANDS
+        weights = np.zeros((rows, k))
+        means = np.zeros((rows, k, 3))
+        sigmas = np.ones((rows, k, 3))
+        blocks = []
+        for m, mod in enumerate(models):
+            kk = mod.band_weights.shape[1]
+            weights[m * N_BANDS : (m + 1) * N_BANDS, :kk] = mod.band_weights
+            means[m * N_BANDS : (m + 1) * N_BANDS, :kk] = mod.band_means
+            sigmas[m * N_BANDS : (m + 1) * N_BANDS, :kk] = mod.band_sigmas
+            shape = mod.shape_map
+            # The same placement as the scoring grid: the map centred in `grid_cols` columns.
+            c0 = (grid_cols - shape.shape[1]) // 2 - grid_cols / 2.0
+            # Every other block, as on a checkerboard: proportions need no more, and the
+            # check costs in proportion to its samples.
+            checker = np.indices(shape.shape).sum(axis=0) % 2 == 0
+            band, col = np.nonzero((shape >= 0.5) & checker)
+            blocks.append((band.astype(np.intp), band + 0.5, col + c0 + 0.5,
+                           shape[band, col].astype(np.float64)))
         used = weights > 0
-        sigmas = np.where(used[:, :, None], model.band_sigmas, 1.0)
+        sigmas = np.where(used[:, :, None], sigmas, 1.0)
         with np.errstate(divide="ignore"):
             log_weight_norm = np.where(
                 used, np.log(np.where(used, weights, 1.0)) - np.log(sigmas).sum(axis=2), -np.inf
             )
-        return cls(
-            band=np.repeat(bands, dr.size),
-            row=(bands[:, None] + dr[None]).ravel(),
-            col=(cols[:, None] + c0 + dc[None]).ravel(),
-            weight=np.repeat(shape[bands, cols].astype(np.float64), dr.size),
-            weights=weights,
-            means=model.band_means,
-            inv_sigma=1.0 / sigmas,
-            used=used,
-            log_weight_norm=log_weight_norm,
-        )
+        return cls(blocks, weights, means, 1.0 / sigmas, used, log_weight_norm)
 
 
 def _block_sums(a: np.ndarray, k: int) -> np.ndarray:
@@ -685,6 +731,16 @@ def _block_sums(a: np.ndarray, k: int) -> np.ndarray:
     for j in range(1, k):
         acc += out[:, :, j::k]
     return acc
+
+
+def _overlaps(boxes: np.ndarray) -> np.ndarray:
+    """`_overlap` of every pair of (N, 4) boxes: (N, N)."""
+    x0, y0, x1, y1 = (boxes[:, i] for i in range(4))
+    iw = np.minimum(x1[:, None], x1[None, :]) - np.maximum(x0[:, None], x0[None, :])
+    ih = np.minimum(y1[:, None], y1[None, :]) - np.maximum(y0[:, None], y0[None, :])
+    area = (x1 - x0) * (y1 - y0)
+    smaller = np.maximum(np.minimum(area[:, None], area[None, :]), 1e-9)
+    return np.where((iw > 0) & (ih > 0), iw * ih / smaller, 0.0)
 
 
 def _overlap(a: tuple[float, ...], b: tuple[float, ...]) -> float:
