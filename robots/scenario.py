@@ -597,6 +597,14 @@ class ScenarioRunner:
         """No free spot in front: walk toward the robot, stopping `distance` from it, and
         wait there for it to turn toward open space (without `robot_yaw`, that is the end)."""
         distance = math.hypot(person.x - robot[0], person.y - robot[1])
+        if (self.robot_yaw is not None and distance < PRESENTED_BAND[0] * action.distance
+                and self._in_front(person, action.distance, tolerance=(0.0, 1.0))):
+            # In front but too near to be seen whole (the robot drove up to them): straight
+            # back, where the way is free, then face it.
+            if person.walking and playing.phase != "backing":
+                person.stop()
+            playing.phase = "backing"
+            return self._step_in(person, action, robot)
         if distance <= action.distance + 0.05 and self._sees(person, robot):
             if person.walking:
                 person.stop()
