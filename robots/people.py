@@ -271,6 +271,12 @@ class Person:
             reset(body, (px + k * (c * x - s * y), py + k * (s * x + c * y), k * z),
                   upright if pitch == 0.0 else pitched)
 
+    @property
+    def holding_out(self) -> bool:
+        """Whether they hold their object out (kneeling with it, in the scene)."""
+        return (self.holding is not None and self.present
+                and self.posture is Posture.KNEELING_WITH_OBJECT)
+
     def held_object_pose(self) -> tuple[tuple[float, float, float], tuple[float, ...]]:
         """Where the object this person holds is: held out in front when kneeling with it,
         else put away out of sight."""

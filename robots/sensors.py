@@ -188,6 +188,10 @@ class Gripper:
 
     LATERAL_TOLERANCE = 0.15
     MAX_HEIGHT = 1.0
+    # A user holding something out for the robot puts it between the paddles when they come
+    # this near (m): people hand things over; they do not wait for a robot to line its
+    # 0.3 m-wide gripper up with their hands by itself.
+    HANDOVER_REACH = 0.6
 
     def __init__(self, client: BulletClient, robot: Pioneer3DX, reach: float,
                  actuation_time: float) -> None:
@@ -251,6 +255,24 @@ class Gripper:
         offset = self.held_offset
         return ((position[0] + math.cos(yaw) * offset, position[1] + math.sin(yaw) * offset,
                  position[2]), orientation)
+
+    def offer_pose(self, held_at: tuple[float, float, float]
+                   ) -> tuple[tuple[float, float, float], tuple[float, ...]] | None:
+        """Where a person holding something out at `held_at` puts it when this open, empty
+        gripper comes within `HANDOVER_REACH` of it: between the paddles, at the height it
+        is held; None when the gripper is not there to take it."""
+        if self.held is not None or self.closed or self.moving:
+            return None
+        position, orientation = self.robot.link_pose("gripper_frame")
+        if math.dist(position[:2], held_at[:2]) > self.HANDOVER_REACH:
+            return None
+        yaw = _yaw_of(self.client, orientation)
+        dx, dy = held_at[0] - position[0], held_at[1] - position[1]
+        if dx * math.cos(yaw) + dy * math.sin(yaw) < 0:
+            return None  # the gripper's opening faces away: nothing to put it in
+        ahead = self.reach / 2
+        return ((position[0] + math.cos(yaw) * ahead, position[1] + math.sin(yaw) * ahead,
+                 min(held_at[2], self.MAX_HEIGHT - 0.05)), orientation)
 
     def release(self) -> str | None:
         name, self.held = self.held, None

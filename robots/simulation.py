@@ -474,5 +474,8 @@ class Simulation:
             body = self._bodies.scene.objects[person.holding]
             if not person.present:
                 reset(body, (HIDDEN_AT[0] - 5.0, HIDDEN_AT[1], HIDDEN_AT[2]), (0, 0, 0, 1))
-            else:
-                reset(body, *person.held_object_pose())
+                continue
+            pose = person.held_object_pose()
+            if person.holding_out:
+                pose = self._gripper.offer_pose(pose[0]) or pose
+            reset(body, *pose)

@@ -71,8 +71,11 @@ def test_take_an_object_from_a_kneeling_person(make_sim):
     figure = sim._bodies.people["Alice"]
     figure.set_posture(Posture.KNEELING_WITH_OBJECT)
     sim.advance(0.2)
+    # Held out at 0.79 m, 0.36 m before her: within HANDOVER_REACH of the open gripper, so
+    # she puts it between the paddles.
     x, _, z = sim.truth.object_position("cup")
-    assert z == pytest.approx(0.79, abs=0.05) and x == pytest.approx(1.59, abs=0.02)
+    assert z == pytest.approx(0.79, abs=0.05) and x < 1.59
+    assert sim.robot.gripper().in_reach
     assert sim.truth.person("Alice").holding == "cup"
     sim.robot.pick_up()
     sim.advance(1.0)
@@ -98,3 +101,15 @@ def test_in_reach_break_beam(make_sim):
     sim.advance(0.6)
     state = sim.robot.gripper()
     assert state.holding and not state.in_reach
+
+
+def test_an_object_held_out_beyond_the_handover_reach_stays_in_the_hands(make_sim):
+    alice = person(at=(2.5, 2.0), yaw=math.pi)  # hands 0.36 m before her: 0.9 m from the paddles
+    world = room(start=Pose2D(1.0, 2.0, 0.0), people=(alice,),
+                 objects=(cup((2.5, 2.0), held_by="Alice"),))
+    sim = make_sim(world)
+    sim._bodies.people["Alice"].set_posture(Posture.KNEELING_WITH_OBJECT)
+    sim.advance(0.2)
+    x, _, z = sim.truth.object_position("cup")
+    assert x == pytest.approx(2.14, abs=0.02) and z == pytest.approx(0.79, abs=0.05)
+    assert not sim.robot.gripper().in_reach
