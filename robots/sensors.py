@@ -256,18 +256,21 @@ class Gripper:
         return ((position[0] + math.cos(yaw) * offset, position[1] + math.sin(yaw) * offset,
                  position[2]), orientation)
 
-    def offer_pose(self, held_at: tuple[float, float, float]
+    def offer_pose(self, held_at: tuple[float, float, float], holder_at: tuple[float, float]
                    ) -> tuple[tuple[float, float, float], tuple[float, ...]] | None:
-        """Where a person holding something out at `held_at` puts it when this open, empty
-        gripper comes within `HANDOVER_REACH` of it: between the paddles, at the height it
-        is held; None when the gripper is not there to take it."""
+        """Where a person at `holder_at` holding something out at `held_at` puts it when
+        this open, empty gripper comes within `HANDOVER_REACH` of it, the person before it:
+        between the paddles, at the height it is held; None when the gripper is not there to
+        take it."""
         if self.held is not None or self.closed or self.moving:
             return None
         position, orientation = self.robot.link_pose("gripper_frame")
         if math.dist(position[:2], held_at[:2]) > self.HANDOVER_REACH:
             return None
         yaw = _yaw_of(self.client, orientation)
-        dx, dy = held_at[0] - position[0], held_at[1] - position[1]
+        # The person must stand before the paddles (the hands may be above the robot's
+        # body: it drove up under the parcel).
+        dx, dy = holder_at[0] - position[0], holder_at[1] - position[1]
         if dx * math.cos(yaw) + dy * math.sin(yaw) < 0:
             return None  # the gripper's opening faces away: nothing to put it in
         ahead = self.reach / 2

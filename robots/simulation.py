@@ -477,5 +477,5 @@ class Simulation:
                 continue
             pose = person.held_object_pose()
             if person.holding_out:
-                pose = self._gripper.offer_pose(pose[0]) or pose
+                pose = self._gripper.offer_pose(pose[0], (person.x, person.y)) or pose
             reset(body, *pose)
