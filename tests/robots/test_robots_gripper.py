@@ -116,10 +116,10 @@ def test_an_object_held_out_beyond_the_handover_reach_stays_in_the_hands(make_si
 
 
 def test_a_robot_that_drove_up_under_the_parcel_is_handed_it(make_sim):
-    # Her hands, 0.36 m before her, are over the robot's body behind its paddles.
-    alice = person(at=(1.6, 2.0), yaw=math.pi)
+    # Her hands, 0.36 m before her, are over the robot's body behind its paddles (at 1.29).
+    alice = person(at=(1.55, 2.0), yaw=math.pi)
     world = room(start=Pose2D(1.0, 2.0, 0.0), people=(alice,),
-                 objects=(cup((1.6, 2.0), held_by="Alice"),))
+                 objects=(cup((1.55, 2.0), held_by="Alice"),))
     sim = make_sim(world)
     sim._bodies.people["Alice"].set_posture(Posture.KNEELING_WITH_OBJECT)
     sim.advance(0.2)
