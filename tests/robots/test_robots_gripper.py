@@ -63,14 +63,18 @@ def test_object_behind_the_robot_is_out_of_reach(make_sim):
     assert not sim.robot.gripper().holding
 
 
-def test_take_an_object_from_a_kneeling_person(make_sim):
-    alice = person(at=(1.95, 2.0), yaw=math.pi)
-    world = room(start=Pose2D(1.0, 2.0, 0.0), people=(alice,),
-                 objects=(cup((1.9, 2.0), held_by="Alice"),))
+def holding_out_a_cup(make_sim, x: float):
+    """Alice kneeling at (x, 2) with a cup held out toward the robot at (1, 2), 0.2 s on."""
+    world = room(start=Pose2D(1.0, 2.0, 0.0), people=(person(at=(x, 2.0), yaw=math.pi),),
+                 objects=(cup((x, 2.0), held_by="Alice"),))
     sim = make_sim(world)
-    figure = sim._bodies.people["Alice"]
-    figure.set_posture(Posture.KNEELING_WITH_OBJECT)
+    sim._bodies.people["Alice"].set_posture(Posture.KNEELING_WITH_OBJECT)
     sim.advance(0.2)
+    return sim
+
+
+def test_take_an_object_from_a_kneeling_person(make_sim):
+    sim = holding_out_a_cup(make_sim, 1.95)
     # Held out at 0.79 m, 0.36 m before her: within HANDOVER_REACH of the open gripper, so
     # she puts it between the paddles.
     x, _, z = sim.truth.object_position("cup")
@@ -104,12 +108,7 @@ def test_in_reach_break_beam(make_sim):
 
 
 def test_an_object_held_out_beyond_the_handover_reach_stays_in_the_hands(make_sim):
-    alice = person(at=(2.5, 2.0), yaw=math.pi)  # hands 0.36 m before her: 0.9 m from the paddles
-    world = room(start=Pose2D(1.0, 2.0, 0.0), people=(alice,),
-                 objects=(cup((2.5, 2.0), held_by="Alice"),))
-    sim = make_sim(world)
-    sim._bodies.people["Alice"].set_posture(Posture.KNEELING_WITH_OBJECT)
-    sim.advance(0.2)
+    sim = holding_out_a_cup(make_sim, 2.5)  # hands 0.36 m before her: 0.85 m from the paddles
     x, _, z = sim.truth.object_position("cup")
     assert x == pytest.approx(2.14, abs=0.02) and z == pytest.approx(0.79, abs=0.05)
     assert not sim.robot.gripper().in_reach
@@ -117,10 +116,5 @@ def test_an_object_held_out_beyond_the_handover_reach_stays_in_the_hands(make_si
 
 def test_a_robot_that_drove_up_under_the_parcel_is_handed_it(make_sim):
     # Her hands, 0.36 m before her, are over the robot's body behind its paddles (at 1.29).
-    alice = person(at=(1.55, 2.0), yaw=math.pi)
-    world = room(start=Pose2D(1.0, 2.0, 0.0), people=(alice,),
-                 objects=(cup((1.55, 2.0), held_by="Alice"),))
-    sim = make_sim(world)
-    sim._bodies.people["Alice"].set_posture(Posture.KNEELING_WITH_OBJECT)
-    sim.advance(0.2)
+    sim = holding_out_a_cup(make_sim, 1.55)
     assert sim.robot.gripper().in_reach
