@@ -259,10 +259,12 @@ class Gripper:
     def offer_pose(self, held_at: tuple[float, float, float], holder_at: tuple[float, float]
                    ) -> tuple[tuple[float, float, float], tuple[float, ...]] | None:
         """Where a person at `holder_at` holding something out at `held_at` puts it when
-        this open, empty gripper comes within `HANDOVER_REACH` of it, the person before it:
+        this empty gripper comes within `HANDOVER_REACH` of it, the person before it:
         between the paddles, at the height it is held; None when the gripper is not there to
         take it."""
-        if self.held is not None or self.closed or self.moving:
+        # Closed on nothing is no refusal (`pick_up` opens and closes the paddles again), and
+        # while the paddles move the person keeps it there.
+        if self.held is not None:
             return None
         position, orientation = self.robot.link_pose("gripper_frame")
         if math.dist(position[:2], held_at[:2]) > self.HANDOVER_REACH:

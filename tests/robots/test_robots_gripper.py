@@ -118,3 +118,19 @@ def test_a_robot_that_drove_up_under_the_parcel_is_handed_it(make_sim):
     # Her hands, 0.36 m before her, are over the robot's body behind its paddles (at 1.29).
     sim = holding_out_a_cup(make_sim, 1.55)
     assert sim.robot.gripper().in_reach
+
+
+def test_a_gripper_closed_on_nothing_is_still_handed_the_object(make_sim):
+    # Her hands 0.55 m before the paddles: past their reach, within HANDOVER_REACH.
+    world = room(start=Pose2D(1.0, 2.0, 0.0), people=(person(at=(2.2, 2.0), yaw=math.pi),),
+                 objects=(cup((2.2, 2.0), held_by="Alice"),))
+    sim = make_sim(world)
+    sim.robot.pick_up()  # nothing between the paddles yet: they close on air
+    sim.advance(1.0)
+    assert sim.robot.gripper().closed and not sim.robot.gripper().holding
+    sim._bodies.people["Alice"].set_posture(Posture.KNEELING_WITH_OBJECT)
+    sim.advance(0.2)
+    assert sim.robot.gripper().in_reach
+    sim.robot.pick_up()
+    sim.advance(1.0)
+    assert sim.robot.gripper().holding
