@@ -560,22 +560,23 @@ class PostureDetector:
         good, boxes, model = good[first], boxes[first], model[first]
         overlapping = overlapping[np.ix_(first, first)]
         composition = np.ones(len(cands.score))
+        unchecked_rival = np.zeros(len(good), bool)
         if self.composition_weight > 0 and good.size > 1:
             # Proportions only rank one user's postures competing for one person (what the
             # score cannot tell apart); elsewhere the rank changes nothing worth the cost.
             user = self._user_of_model[model]
             rivals = overlapping & (user[:, None] == user[None, :])
             np.fill_diagonal(rivals, False)
-            # Only near ties are worth the check: `good` is sorted by score, so a rival more
-            # than `composition_margin` below the best of its group loses as it would anyway
-            # (its rank is set as if its colors agreed not at all).
+            # Only near ties are worth the check: a rival more than `composition_margin` below
+            # the best of its group loses as it would anyway (it is ranked as if its colors
+            # agreed not at all, and reported unchecked).
             score = cands.score[good]
             best = np.where(rivals, score[None, :], -np.inf).max(axis=1)
             near = rivals.any(axis=1) & (score >= np.maximum(best, score) - self.composition_margin)
-            far = rivals.any(axis=1) & ~near
+            unchecked_rival = rivals.any(axis=1) & ~near
             composition[good[near]] = self.compositions(idx, cands, good[near])
-            composition[good[far]] = 0.0
         rank = cands.score[good] - self.composition_weight * (1.0 - composition[good])
+        rank[unchecked_rival] -= self.composition_weight  # ranked as if no color agreed
         kept: list[int] = []  # positions in `good`
         for pos in np.argsort(-rank, kind="stable").tolist():
             if not any(overlapping[pos, other] for other in kept):
@@ -734,20 +735,10 @@ def _block_sums(a: np.ndarray, k: int) -> np.ndarray:
 
 
 def _overlaps(boxes: np.ndarray) -> np.ndarray:
-    """`_overlap` of every pair of (N, 4) boxes: (N, N)."""
+    """Intersection over the smaller box's area of every pair of (N, 4) boxes: (N, N)."""
     x0, y0, x1, y1 = (boxes[:, i] for i in range(4))
     iw = np.minimum(x1[:, None], x1[None, :]) - np.maximum(x0[:, None], x0[None, :])
     ih = np.minimum(y1[:, None], y1[None, :]) - np.maximum(y0[:, None], y0[None, :])
     area = (x1 - x0) * (y1 - y0)
     smaller = np.maximum(np.minimum(area[:, None], area[None, :]), 1e-9)
     return np.where((iw > 0) & (ih > 0), iw * ih / smaller, 0.0)
-
-
-def _overlap(a: tuple[float, ...], b: tuple[float, ...]) -> float:
-    """Intersection of two boxes over the area of the smaller."""
-    iw = min(a[2], b[2]) - max(a[0], b[0])
-    ih = min(a[3], b[3]) - max(a[1], b[1])
-    if iw <= 0 or ih <= 0:
-        return 0.0
-    area = min((a[2] - a[0]) * (a[3] - a[1]), (b[2] - b[0]) * (b[3] - b[1]))
-    return float(iw * ih / max(area, 1e-9))

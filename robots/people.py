@@ -280,7 +280,7 @@ class Person:
     def held_object_pose(self) -> tuple[tuple[float, float, float], tuple[float, ...]]:
         """Where the object this person holds is: held out in front when kneeling with it,
         else put away out of sight."""
-        if self.posture is Posture.KNEELING_WITH_OBJECT and self.present:
+        if self.holding_out:
             return self.to_world(HELD_OBJECT_AT), self.yaw_quaternion()
         return PUT_AWAY_AT, (0.0, 0.0, 0.0, 1.0)
 

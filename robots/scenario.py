@@ -358,6 +358,14 @@ class ScenarioRunner:
         rx, ry = self.robot_xy()
         return math.atan2(ry - person.y, rx - person.x)
 
+    def _facing_robot(self, person: Person) -> bool:
+        """Whether the person faces the robot; if not, they start turning toward it."""
+        heading = self._face_robot_yaw(person)
+        if abs((heading - person.yaw + math.pi) % (2 * math.pi) - math.pi) > 0.03:
+            person.face(heading)
+            return False
+        return True
+
     def _start(self, person: Person, action: Action, playing: _Playing, now: float) -> None:
         person.activity = type(action).__name__
         if not person.present and isinstance(action, WalkTo | Approach | FaceRobot
@@ -525,8 +533,7 @@ class ScenarioRunner:
         be noticed (the robot slows down, or `NOTICE_WAIT` passes), then step up to
         `distance` and face it.  Someone already in front of a robot that has stopped for
         them, within `PRESENTED_BAND` times `distance`, only turns to face it; one nearer
-        steps straight back first.  True
-        once there."""
+        steps straight back first.  True once there."""
         robot = self.robot_xy()
         if self.robot_yaw is None:
             return self._walk_toward_robot(person, action, playing, robot)
@@ -544,9 +551,7 @@ class ScenarioRunner:
             person.stop()  # the robot turned away meanwhile: into its view again
             playing.phase = "walk"
         if not person.walking and self._in_front(person, far):
-            heading = self._face_robot_yaw(person)
-            if abs((heading - person.yaw + math.pi) % (2 * math.pi) - math.pi) > 0.03:
-                person.face(heading)
+            if not self._facing_robot(person):
                 return False
             person.stop()
             if playing.phase != "noticed":
@@ -586,11 +591,7 @@ class ScenarioRunner:
                 return False
         if person.walking:
             return False
-        heading = self._face_robot_yaw(person)
-        if abs((heading - person.yaw + math.pi) % (2 * math.pi) - math.pi) > 0.03:
-            person.face(heading)
-            return False
-        return True
+        return self._facing_robot(person)
 
     def _walk_toward_robot(self, person: Person, action: Approach, playing: _Playing,
                            robot: Point) -> bool:
@@ -608,9 +609,7 @@ class ScenarioRunner:
         if distance <= action.distance + 0.05 and self._sees(person, robot):
             if person.walking:
                 person.stop()
-            heading = self._face_robot_yaw(person)
-            if abs((heading - person.yaw + math.pi) % (2 * math.pi) - math.pi) > 0.03:
-                person.face(heading)
+            if not self._facing_robot(person):
                 return False
             if playing.phase != "cornered":
                 playing.phase, playing.since = "cornered", self._now

@@ -124,7 +124,7 @@ def test_a_shirt_in_the_users_hair_color_is_not_the_user(models, posture):
 @pytest.fixture(scope="module")
 def parcel_models():
     """user1 kneeling, and kneeling with a parcel narrower than the torso held in front of
-    it: the two figures have one silhouette and differ only in the torso's colors."""
+    it (the drawn arms differ too: forward to hold it, down without it)."""
     style = dataclasses.replace(USERS["user1"], carried=(30, 150, 160), carried_half_width=0.09)
     frames = {
         posture: training_stream(style, posture, n_frames=300, fps=10.0, empty_frames=5,
@@ -136,7 +136,7 @@ def parcel_models():
 
 
 @pytest.mark.parametrize("x", [90, 160, 230])
-def test_a_parcel_the_size_of_the_torso_is_told_by_its_colors(parcel_models, x):
+def test_kneeling_with_and_without_a_parcel_narrower_than_the_torso(parcel_models, x):
     style, models = parcel_models
     detector = PostureDetector(models)
     for posture in ("kneeling", "kneeling_with_object"):
@@ -153,8 +153,9 @@ def test_color_proportions_are_scored_against_the_mixture_weights(parcel_models)
     best = {}
     for i in np.argsort(cands.score).tolist():
         best[models[int(cands.model[i])].posture] = detector.composition(idx, cands, i)
-    # The shirt alone is all of the kneeling model's torso colors and about half of the
-    # parcel model's, whose coverage alone would not tell them apart.
+    # The shirt alone is all of the kneeling model's torso colors and only part of the
+    # parcel model's. (Where the silhouettes are one, in the simulator, coverage alone did
+    # not tell them apart: tests/e2e/test_held_object.py.)
     assert best["kneeling"] > 0.95
     assert best["kneeling_with_object"] < 0.9
 
