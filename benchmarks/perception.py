@@ -112,6 +112,11 @@ def stages(det: PostureDetector, frames, repeat: int) -> dict[str, float]:
     cand = [det.candidate_columns(p) for p in prof]
     runs = [det.figure_runs(det.figure_profiles(i, m, c)) if len(m) else None
             for i, (m, c) in zip(idx, cand, strict=True)]
+    # Each run's candidate: a candidate may be scored with a second, joined run.
+    found = cand
+    cand = [(m[r[1]], c[r[1]]) if r is not None else (m, c)
+            for (m, c), r in zip(found, runs, strict=True)]
+    runs = [r[0] if r is not None else None for r in runs]
     scored = [det.score(i, m, c, r) if r is not None else None
               for i, (m, c), r in zip(idx, cand, runs, strict=True)]
     items = list(range(len(frames)))
@@ -125,7 +130,7 @@ def stages(det: PostureDetector, frames, repeat: int) -> dict[str, float]:
         "column candidates": each(lambda k: det.candidate_columns(prof[k])),
         "region rows in 16-px columns": each(
             lambda k: runs[k] is not None
-            and det.figure_runs(det.figure_profiles(idx[k], *cand[k]))
+            and det.figure_runs(det.figure_profiles(idx[k], *found[k]))
         ),
         "shape-weighted scoring": each(
             lambda k: runs[k] is not None and det.score(idx[k], *cand[k], runs[k])

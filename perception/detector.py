@@ -10,14 +10,19 @@ Per frame:
 4. in a 16-pixel column at each candidate, each row's pixels are looked up in the model's
    regions; rows where more than `fill` of the column is in any region (the largest of the
    six region probabilities, precomputed per color) form the figure's run (gaps up to
-   `max_gap` rows closed, the longest run kept); its top and bottom, with the model's
-   `column_extent`, give the figure's top, height and block size.  For the detections
+   `max_gap` rows closed, the longest run kept).  Rows at the run's top in none of the colors
+   of the upper half of the figure (regions of bands 0-15), and rows at its bottom in none
+   of the lower half's, are trimmed: a light wall above the head in the color of the shoes
+   is not the figure.  The run's top and bottom, with the model's `column_extent`, give the
+   figure's top, height and block size.  For the detections
    finally reported, the per-region row sums in that column give the vertical extent of each
    color region;
 5. the model's shape map is laid over the image there, with `margin_top` / `margin_side` extra
    blocks of expected background.  In every block the evidence e is the mean probability of the
-   region that the block's band belongs to (`samples` x `samples` pixels per block), and f the
-   largest region probability of any region;
+   region that the block's band belongs to (`samples` x `samples` pixels per block), and f, in
+   the margin rows above the map, the largest probability of a region of the figure's upper
+   half (what is above a head can pass for the figure only in the colors of its upper part;
+   with `spill_expected=False`, f is of any region and in every block);
 6. score = coverage - `spill_weight` * spill - `top_weight` * above, where
    coverage = sum(p_shape * e) / sum(p_shape) (the expected colors are where the shape map
    expects the person), spill = sum((1 - p_shape) * e) / sum(1 - p_shape) (the band's own
@@ -140,6 +145,8 @@ class PostureDetector:
         fill: fraction of the column that must be in the model's colors (any region) for a
             row to be part of the figure; also the per-region level for region extents.
         max_gap: longest gap in rows closed inside the figure's run.
+        gap_share: longest gap, as a share of the joined run, between a candidate's run and
+            the run above it for the two joined to be scored as well.
         min_height: shortest run, in rows, considered a figure.
         samples: pixels sampled per block side when scoring.
         margin_top: blocks of expected background above the shape map.
@@ -181,6 +188,7 @@ class PostureDetector:
         column_px: int = 16,
         fill: float = 0.3,
         max_gap: int = 3,
+        gap_share: float = 0.15,
         min_height: int = 20,
         samples: int = 2,
         margin_top: int = 4,
@@ -210,6 +218,7 @@ class PostureDetector:
         self.column_px = column_px
         self.fill = fill
         self.max_gap = max_gap
+        self.gap_share = gap_share
         self.min_height = min_height
         self.samples = samples
         self.margin_top = margin_top
@@ -249,6 +258,15 @@ class PostureDetector:
         self._regions = np.ascontiguousarray(np.concatenate([regions, pad]))
         self._regions_flat = self._regions.reshape(-1)
         self._any_flat = np.ascontiguousarray(self._regions.max(axis=2)).reshape(-1)
+        # Per color and model, the largest probability of a region of the figure's upper half
+        # and of its lower half, packed as two bytes for one gather (see `figure_runs`).
+        halves = np.zeros((len(self._regions), m, 2), np.uint8)
+        for i, mod in enumerate(self.models):
+            for half, bands in enumerate((slice(0, N_BANDS // 2), slice(N_BANDS // 2, None))):
+                used = np.unique(mod.band_region[bands])
+                halves[:, i, half] = self._regions[:, i, used].max(axis=1)
+        self._halves_flat = halves.reshape(-1).view(np.uint16)
+        self._upper_flat = np.ascontiguousarray(halves[:, :, 0]).reshape(-1)
         widths = np.array([mod.shape_map.shape[1] for mod in self.models])
         cols = int(widths.max()) + 2 * self.margin_side
         cols += cols % 2
@@ -347,19 +365,24 @@ class PostureDetector:
         return c0[:, None] + np.arange(n)[None, :]
 
     def figure_profiles(self, idx: np.ndarray, models: np.ndarray, columns: np.ndarray):
-        """Per row, the fraction of the 16-pixel column in any of the model's regions.
+        """Per row, the fraction of the 16-pixel column in any of the model's regions, in a
+        region of the figure's upper half, and in one of its lower half.
 
         Returns:
-            (H, N) float32 in [0, 1].
+            (H, N, 3) float32 in [0, 1]: any, upper half, lower half.
         """
         cols = self._column(idx.shape[1], columns)
         flat = np.take(idx, cols, axis=1).astype(np.intp)  # (H, N, 16)
         flat *= len(self.models)
         flat += models[None, :, None]
-        vals = np.take(self._any_flat, flat)
-        return vals.sum(axis=2, dtype=np.uint16).astype(np.float32) * (
-            1.0 / (REGION_MAX * cols.shape[1])
-        )
+        halves = np.take(self._halves_flat, flat).view(np.uint8)  # (H, N, 32): upper, lower
+        h, n, k = flat.shape
+        halves = halves.reshape(h, n, k, 2)
+        out = np.empty((h, n, 3), np.float32)
+        out[:, :, 0] = halves.max(axis=3).sum(axis=2, dtype=np.uint16)
+        out[:, :, 1:] = halves.sum(axis=2, dtype=np.uint16)
+        out *= 1.0 / (REGION_MAX * k)
+        return out
 
     def region_profiles(
         self, idx: np.ndarray, model: int, column: int, rows: slice = slice(None)
@@ -380,17 +403,26 @@ class PostureDetector:
             1.0 / (REGION_MAX * len(cols))
         )
 
-    def figure_runs(self, presence: np.ndarray) -> np.ndarray:
-        """Top and bottom (exclusive) of the longest run of figure rows per candidate.
+    def figure_runs(self, presence: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The figure's run of rows in each candidate's column, and another where it may have
+        been cut in two.
+
+        Each candidate's longest run of figure rows is its run.  Where the nearest run above it
+        is separated by a gap of at most `gap_share` of the two together (a face paler than
+        the model's skin leaves the column between hair and shirt), the two joined are scored
+        as a second hypothesis of the same candidate.  The ends of every run are trimmed to
+        the rows in the colors of the figure's upper and lower half.
 
         Args:
-            presence: (H, N) figure profiles; a row belongs when above `fill`.
+            presence: (H, N, 3) figure profiles (`figure_profiles`); a row belongs when its
+                any-region fraction is above `fill`.
         Returns:
-            (N, 2) intp; (0, 0) where there is no run.
+            runs: (K, 2) intp top and bottom (exclusive) rows; (0, 0) where there is no run.
+            owner: (K,) intp, the candidate of each run (the first N are 0..N-1 in order).
         """
-        h, n = presence.shape
+        h, n, _ = presence.shape
         img = np.zeros((h, 2 * n), np.uint8)
-        img[:, 0::2] = presence > self.fill
+        img[:, 0::2] = presence[:, :, 0] > self.fill
         if self.max_gap > 0:
             kernel = np.ones((self.max_gap + 1, 1), np.uint8)
             img = cv2.morphologyEx(img, cv2.MORPH_CLOSE, kernel, borderType=cv2.BORDER_CONSTANT,
@@ -398,17 +430,48 @@ class PostureDetector:
             img[:, 1::2] = 0
         count, _, stats, _ = cv2.connectedComponentsWithStats(img, connectivity=4)
         runs = np.zeros((n, 2), np.intp)
+        owner = np.arange(n)
         if count <= 1:
-            return runs
+            return runs, owner
         st = stats[1:]
         cand = st[:, cv2.CC_STAT_LEFT] // 2
-        length = st[:, cv2.CC_STAT_HEIGHT]
-        order = np.lexsort((length, cand))  # per candidate, longest last
+        top = st[:, cv2.CC_STAT_TOP]
+        bottom = top + st[:, cv2.CC_STAT_HEIGHT]
+        order = np.lexsort((bottom - top, cand))  # per candidate, longest last
         last = np.r_[cand[order][1:] != cand[order][:-1], True]
-        best = order[last]
-        runs[cand[best], 0] = st[best, cv2.CC_STAT_TOP]
-        runs[cand[best], 1] = st[best, cv2.CC_STAT_TOP] + length[best]
-        return runs
+        runs[cand[order[last]]] = np.stack([top[order[last]], bottom[order[last]]], axis=1)
+        # The nearest run above each candidate's best one.
+        above = bottom <= runs[cand, 0]
+        order = np.lexsort((bottom, cand))
+        order = order[above[order]]
+        if order.size == 0:
+            return self._trimmed(presence, runs, owner), owner
+        last = np.r_[cand[order][1:] != cand[order][:-1], True]
+        upper = order[last]
+        who = cand[upper]
+        joined = np.stack([top[upper], runs[who, 1]], axis=1)
+        gap = runs[who, 0] - bottom[upper]
+        close = gap <= self.gap_share * (joined[:, 1] - joined[:, 0])
+        runs = np.concatenate([runs, joined[close]])
+        owner = np.concatenate([owner, who[close]])
+        return self._trimmed(presence, runs, owner), owner
+
+    def _trimmed(self, presence: np.ndarray, runs: np.ndarray, owner: np.ndarray) -> np.ndarray:
+        """`runs` with rows at the top in none of the upper half's colors, and rows at the
+        bottom in none of the lower half's, cut off."""
+        h = presence.shape[0]
+        rows = np.arange(h)[:, None]
+        inside = (rows >= runs[:, 0]) & (rows < runs[:, 1])
+        upper = inside & (presence[:, owner, 1] > self.fill)
+        lower = inside & (presence[:, owner, 2] > self.fill)
+        # Where a half's colors are not in the column at all (raised arms beside it), the run
+        # keeps that end.
+        top = np.where(upper.any(axis=0), upper.argmax(axis=0), runs[:, 0])
+        bottom = np.where(lower.any(axis=0), h - lower[::-1].argmax(axis=0), runs[:, 1])
+        ok = bottom > top
+        out = runs.copy()
+        out[ok, 0], out[ok, 1] = top[ok], bottom[ok]
+        return out
 
     # -- steps 5-6 -----------------------------------------------------------------------
     def score(
@@ -447,7 +510,12 @@ class PostureDetector:
         cell = np.take(padded.reshape(-1), lin).astype(np.intp)
         cell *= n_models
         cell += models[:, None, None]
-        anyr = np.take(self._any_flat, cell)
+        mt = self.margin_top
+        if self.spill_expected:
+            # f is only needed above the map, and there only the upper half's colors count.
+            anyr = np.take(self._upper_flat, cell[:, : mt * k])
+        else:
+            anyr = np.take(self._any_flat, cell)
         region = np.repeat(self._row_region[models], k, axis=1)  # (N, rows*k)
         cell *= MAX_REGIONS
         cell += region[:, :, None]
@@ -465,7 +533,6 @@ class PostureDetector:
         if self.spill_expected:
             # Beside the map only the colors of the band's own region count as spill (a brown
             # shelf beside the shirt is no sign of a wrong fit); above it, any region's.
-            mt = self.margin_top
             bg_top, bg_bands = bg[:, :mt], bg[:, mt:]
             spill = np.stack([
                 np.einsum("nrc,nrc->n", bg_top, f[:, :mt, o - lo : o - lo + cols])
@@ -476,8 +543,8 @@ class PostureDetector:
                               for o in shifts]) / self._background_sum[models]
         total = cov - self.spill_weight * spill  # (shifts, N)
         if self.top_weight:
-            top_mask = self._top[models]
-            above = np.stack([np.einsum("nrc,nrc->n", top_mask, f[:, :, o - lo : o - lo + cols])
+            top_mask = self._top[models, :mt]
+            above = np.stack([np.einsum("nrc,nrc->n", top_mask, f[:, :mt, o - lo : o - lo + cols])
                               for o in shifts]) / self._top_sum[models]
             total -= self.top_weight * above
         if self.region_floor > 0:
@@ -504,8 +571,8 @@ class PostureDetector:
             empty = Candidates(models, none, none, none, none, none, none,
                                np.zeros((0, 2), np.intp))
             return empty, idx
-        runs = self.figure_runs(self.figure_profiles(idx, models, columns))
-        return self.score(idx, models, columns, runs), idx
+        runs, owner = self.figure_runs(self.figure_profiles(idx, models, columns))
+        return self.score(idx, models[owner], columns[owner], runs), idx
 
     def detect(self, frame: np.ndarray, camera: GroundCamera | None = None) -> list[Detection]:
         """The best posture of every trained person in `frame`.

@@ -174,3 +174,34 @@ def test_a_figure_not_as_tall_as_its_model_is_rejected(models):
     assert PostureDetector([shorter]).detect(frame, camera) == []
     assert len(PostureDetector([shorter]).detect(frame)) == 1  # no camera, no check
     assert len(PostureDetector([shorter], height_tolerance=None).detect(frame, camera)) == 1
+
+
+def test_a_wall_above_the_head_in_a_lower_color_is_not_the_figure(models):
+    """A light wall in the color of the shoes, right above the head, continues the figure's
+    run up the column (the simulator's user2 before the office wall); the figure starts
+    where the colors of its upper half do."""
+    target = person("user1", "standing", 160)
+    frame, boxes = scene([target], seed=6)
+    _, y0, _, y1 = boxes[0]
+    trousers = USERS["user1"].trousers
+    frame[max(0, y0 - 25) : y0, 140:181] = trousers  # touching the top of the head
+    standing = [m for m in models if (m.user, m.posture) == ("user1", "standing")]
+    found = PostureDetector(standing).detect(frame)
+    assert [d.posture for d in found] == ["standing"]
+    assert abs(found[0].box[1] - y0) <= 0.1 * (y1 - y0)
+    assert abs(found[0].feet_row - y1) <= 6
+
+
+def test_a_face_in_no_trained_color_does_not_cut_the_figure_in_two(models):
+    """A face whose skin the model does not know leaves the column empty between hair and
+    shirt; the run below alone is too short for the figure.  Joined to the hair above, the
+    figure is whole again."""
+    pale = dataclasses.replace(USERS["user1"], skin=(90, 160, 90))
+    frame, boxes = scene([ScenePerson(pale, "arms_up", 160, 225, 110, label="user1")], seed=7)
+    arms_up = [m for m in models if (m.user, m.posture) == ("user1", "arms_up")]
+    _, y0, _, y1 = boxes[0]
+    found = PostureDetector(arms_up).detect(frame)
+    assert [d.posture for d in found] == ["arms_up"]
+    assert abs(found[0].box[1] - y0) <= 0.1 * (y1 - y0)
+    assert abs(found[0].feet_row - y1) <= 6
+    assert PostureDetector(arms_up, gap_share=0.0).detect(frame) == []
