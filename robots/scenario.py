@@ -42,6 +42,10 @@ NOTICE_WAIT = 4.0  # s a person waits to be noticed before stepping up anyway
 # (a robot that drove up to them has noticed them already), nor look for a last step in
 # where walls leave none.
 PRESENTED_BAND = (0.85, 1.15)
+# Distances, as fractions of the noticing distance, at which a spot in front is looked for in
+# turn; then, for a person too near with no step back free, fractions of `distance` itself.
+FAR_SCALES = (1.0, 1.1, 0.95, 0.85, 0.76)
+NEAR_SCALES = (1.1, 1.0, 0.9)
 REPLAN_PERIOD = 0.5  # s between two plans of one approaching person's walk
 REPLAN = 0.4  # m the spot in front may drift before the person re-plans the walk to it
 ROBOT_CLEARANCE = 0.75  # m a person keeps from the robot's centre when walking past it
@@ -417,14 +421,15 @@ class ScenarioRunner:
         return (action.posture is Posture.KNEELING_WITH_OBJECT and playing.holding is not None
                 and person.holding is None)
 
-    def _front_spot(self, distance: float, person: Person | None = None) -> Point | None:
+    def _front_spot(self, distance: float, person: Person | None = None,
+                    scales: tuple[float, ...] = FAR_SCALES) -> Point | None:
         """A free spot about `distance` in front of the robot, in plain view of it, or None.
-        Straight ahead first, then a little to either side, a little nearer or farther; not
-        where someone other than `person` stands, nor behind them."""
+        Straight ahead first, then a little to either side, at each of `scales` times the
+        distance in turn; not where someone other than `person` stands, nor behind them."""
         assert self.robot_yaw is not None
         rx, ry = self.robot_xy()
         yaw = self.robot_yaw()
-        for scale in (1.0, 1.1, 0.95, 0.85, 0.76):
+        for scale in scales:
             for offset in FRONT_OFFSETS:
                 heading = yaw + offset
                 spot = (rx + distance * scale * math.cos(heading),
@@ -561,7 +566,19 @@ class ScenarioRunner:
             return False
         spot = self._front_spot(far, person)
         if spot is None:
-            return self._walk_toward_robot(person, action, playing, robot)
+            # No room to wait farther off (the robot faces a wall or a door): present oneself
+            # at `distance` straight away.
+            spot = self._front_spot(action.distance, person, scales=NEAR_SCALES)
+            if spot is None:
+                return self._walk_toward_robot(person, action, playing, robot)
+            if not person.walking and self._in_front(person, action.distance,
+                                                     tolerance=PRESENTED_BAND):
+                if not self._facing_robot(person):
+                    return False
+                person.stop()
+                if playing.phase != "near":
+                    playing.phase, playing.since = "near", self._now
+                return noticed or self._now - playing.since >= NOTICE_WAIT
         playing.phase = "walk"
         if self._now < playing.next_plan:
             return False
@@ -589,9 +606,23 @@ class ScenarioRunner:
             if self.walkable is None or self.walkable.line_is_free((person.x, person.y), goal):
                 person.walk([goal], WALK_SPEED)
                 return False
+            if too_near and self._walk_to_near_spot(person, action):
+                return False
         if person.walking:
             return False
-        return self._facing_robot(person)
+        # Too near to be seen whole, with no way back: not presented yet; wait, facing the
+        # robot, for it to move (or for a spot to come free).
+        return self._facing_robot(person) and not too_near
+
+    def _walk_to_near_spot(self, person: Person, action: Approach) -> bool:
+        """Walk to a free spot about `distance` in front of the robot, reached around it;
+        False when there is none."""
+        spot = self._front_spot(action.distance, person, scales=NEAR_SCALES)
+        route = None if spot is None else self._way_around_robot(person, spot)
+        if route is None:
+            return False
+        person.walk(route, WALK_SPEED)
+        return True
 
     def _walk_toward_robot(self, person: Person, action: Approach, playing: _Playing,
                            robot: Point) -> bool:
@@ -613,11 +644,12 @@ class ScenarioRunner:
                 return False
             if playing.phase != "cornered":
                 playing.phase, playing.since = "cornered", self._now
-            # Nowhere in front is free: once in the robot's view, after a while, this is as
-            # good as it gets; out of its view, wait for it to turn.
-            return self.robot_yaw is None or (self._in_front(person, distance,
-                                                             tolerance=(0.0, 1.0))
-                                              and self._now - playing.since >= NOTICE_WAIT)
+            # Nowhere in front is free: once in the robot's view and far enough to be seen
+            # whole, after a while, this is as good as it gets; out of its view, wait for it
+            # to turn.
+            return self.robot_yaw is None or (
+                self._in_front(person, action.distance, tolerance=(PRESENTED_BAND[0], 1.0))
+                and self._now - playing.since >= NOTICE_WAIT)
         moved = (playing.planned_for is None
                  or math.dist(playing.planned_for, robot) > 0.5 or not person.moving)
         if moved and self._now >= playing.next_plan:

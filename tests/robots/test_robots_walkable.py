@@ -56,8 +56,9 @@ def test_walk_to_goes_round_a_wall(make_sim):
     assert max(y for _, y in track) > 3.0  # went round the end of the wall
 
 
-def test_approach_goes_round_a_wall_and_stops_in_sight(make_sim):
-    world = room(people=(person(at=(1.5, 1.0)),), start=Pose2D(4.5, 1.0, math.pi),
+def approach_track(make_sim, robot_x: float):
+    """Alice, behind the divider, presents herself to a robot at `robot_x` facing the wall."""
+    world = room(people=(person(at=(1.5, 1.0)),), start=Pose2D(robot_x, 1.0, math.pi),
                  **DIVIDED)
     scenario = Scenario((Cue("Alice", At(0.0), (Approach(1.2),)),))
     sim = make_sim(world, scenario=scenario)
@@ -66,13 +67,34 @@ def test_approach_goes_round_a_wall_and_stops_in_sight(make_sim):
         sim.advance(0.1)
         alice = sim.truth.person("Alice")
         track.append((alice.x, alice.y))
+    return sim, track
+
+
+def test_approach_goes_round_a_wall_and_stops_in_sight(make_sim):
+    sim, track = approach_track(make_sim, robot_x=4.0)
     robot = sim.truth.robot_pose()
     alice = sim.truth.person("Alice")
     assert not crossed_the_wall(track)
     assert math.hypot(alice.x - robot.x, alice.y - robot.y) <= 1.25
     assert alice.x > 3.0  # on the robot's side of the wall
-    # Facing the wall, the robot has no free spot in view: she waits beside it for it to turn.
-    assert sim.truth.person("Alice").activity == "Approach"
+    # Facing the wall 1 m off, the robot has no free spot in view: she waits beside it for it
+    # to turn.
+    assert alice.activity == "Approach"
+
+
+def test_approach_with_room_only_near_the_robot_presents_there(make_sim):
+    # 1.5 m from the wall there is no room to wait farther off (2.4 m), but there is at the
+    # distance itself: she stands there, in front, and is done.
+    sim, track = approach_track(make_sim, robot_x=4.5)
+    robot = sim.truth.robot_pose()
+    alice = sim.truth.person("Alice")
+    assert not crossed_the_wall(track)
+    gap = math.hypot(alice.x - robot.x, alice.y - robot.y)
+    bearing = math.remainder(math.atan2(alice.y - robot.y, alice.x - robot.x) - robot.yaw,
+                             math.tau)
+    assert 0.85 * 1.2 <= gap <= 1.15 * 1.2
+    assert abs(bearing) < math.radians(20)
+    assert alice.activity == "idle"
 
 
 def test_a_route_field_leads_through_the_doors_to_its_goal():
