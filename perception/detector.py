@@ -141,7 +141,8 @@ class PostureDetector:
         min_pixels: least smoothed column sum, in fully model-colored pixels, of a candidate.
         min_separation: least distance in pixels between two candidates of one model.
         smooth: width in pixels of the box filter applied to the column sums.
-        column_px: width of the column examined at each candidate (16 in the paper).
+        column_px: width of the column examined at each candidate (16 in the paper, and at
+            most 16).
         fill: fraction of the column that must be in the model's colors (any region) for a
             row to be part of the figure; also the per-region level for region extents.
         max_gap: longest gap in rows closed inside the figure's run.
@@ -209,6 +210,8 @@ class PostureDetector:
     ) -> None:
         if not models:
             raise PerceptionError("the detector needs at least one posture model")
+        if not 1 <= column_px <= 16:
+            raise PerceptionError(f"column_px must be 1 to 16 pixels, got {column_px}")
         self.models = list(models)
         self.threshold = threshold
         self.max_candidates = max_candidates
@@ -259,14 +262,22 @@ class PostureDetector:
         self._regions_flat = self._regions.reshape(-1)
         self._any_flat = np.ascontiguousarray(self._regions.max(axis=2)).reshape(-1)
         # Per color and model, the largest probability of a region of the figure's upper half
-        # and of its lower half, packed as two bytes for one gather (see `figure_runs`).
+        # and of its lower half (see `figure_runs`); for the run's ends, 4 bits of each are
+        # enough, packed in one byte (upper high) so that one gather serves both.
         halves = np.zeros((len(self._regions), m, 2), np.uint8)
         for i, mod in enumerate(self.models):
             for half, bands in enumerate((slice(0, N_BANDS // 2), slice(N_BANDS // 2, None))):
                 used = np.unique(mod.band_region[bands])
                 halves[:, i, half] = self._regions[:, i, used].max(axis=1)
-        self._halves_flat = halves.reshape(-1).view(np.uint16)
         self._upper_flat = np.ascontiguousarray(halves[:, :, 0]).reshape(-1)
+        # For the figure's rows, one 32-bit word per color and model holds the any-region
+        # probability (bits 0-11) and 4 bits of each half's (bits 12-19 lower, 20-27 upper),
+        # each in a field wide enough for the sum over a 16-pixel column: one gather and one
+        # sum give all three row profiles.
+        nibbles = np.rint(halves.astype(np.float32) * (_NIBBLE / REGION_MAX)).astype(np.uint32)
+        any_region = self._regions.max(axis=2).astype(np.uint32)
+        self._rows_flat = (any_region | (nibbles[:, :, 1] << _LOWER_SHIFT)
+                           | (nibbles[:, :, 0] << _UPPER_SHIFT)).reshape(-1)
         widths = np.array([mod.shape_map.shape[1] for mod in self.models])
         cols = int(widths.max()) + 2 * self.margin_side
         cols += cols % 2
@@ -375,13 +386,12 @@ class PostureDetector:
         flat = np.take(idx, cols, axis=1).astype(np.intp)  # (H, N, 16)
         flat *= len(self.models)
         flat += models[None, :, None]
-        halves = np.take(self._halves_flat, flat).view(np.uint8)  # (H, N, 32): upper, lower
-        h, n, k = flat.shape
-        halves = halves.reshape(h, n, k, 2)
-        out = np.empty((h, n, 3), np.float32)
-        out[:, :, 0] = halves.max(axis=3).sum(axis=2, dtype=np.uint16)
-        out[:, :, 1:] = halves.sum(axis=2, dtype=np.uint16)
-        out *= 1.0 / (REGION_MAX * k)
+        k = flat.shape[2]  # at most 16: the packed fields hold sums over 16 pixels
+        sums = np.take(self._rows_flat, flat).sum(axis=2, dtype=np.uint32)
+        out = np.empty((*flat.shape[:2], 3), np.float32)
+        out[:, :, 0] = (sums & 0xFFF) * (1.0 / (REGION_MAX * k))
+        out[:, :, 1] = (sums >> _UPPER_SHIFT) * (1.0 / (_NIBBLE * k))
+        out[:, :, 2] = ((sums >> _LOWER_SHIFT) & 0xFF) * (1.0 / (_NIBBLE * k))
         return out
 
     def region_profiles(
@@ -424,9 +434,16 @@ class PostureDetector:
         img = np.zeros((h, 2 * n), np.uint8)
         img[:, 0::2] = presence[:, :, 0] > self.fill
         if self.max_gap > 0:
-            kernel = np.ones((self.max_gap + 1, 1), np.uint8)
-            img = cv2.morphologyEx(img, cv2.MORPH_CLOSE, kernel, borderType=cv2.BORDER_CONSTANT,
-                                   borderValue=0)
+            # A closing by a (gap + 1)-row kernel; OpenCV's MORPH_CLOSE erodes with the kernel
+            # unreflected, which for an even height moves the run's bottom a row down, so the
+            # two steps are done with mirrored anchors.
+            g = self.max_gap
+            kernel = np.ones((g + 1, 1), np.uint8)
+            anchor = (g + 1) // 2
+            img = cv2.dilate(img, kernel, anchor=(0, anchor), borderType=cv2.BORDER_CONSTANT,
+                             borderValue=0)
+            img = cv2.erode(img, kernel, anchor=(0, g - anchor), borderType=cv2.BORDER_CONSTANT,
+                            borderValue=0)
             img[:, 1::2] = 0
         count, _, stats, _ = cv2.connectedComponentsWithStats(img, connectivity=4)
         runs = np.zeros((n, 2), np.intp)
@@ -438,7 +455,7 @@ class PostureDetector:
         top = st[:, cv2.CC_STAT_TOP]
         bottom = top + st[:, cv2.CC_STAT_HEIGHT]
         order = np.lexsort((bottom - top, cand))  # per candidate, longest last
-        last = np.r_[cand[order][1:] != cand[order][:-1], True]
+        last = np.append(cand[order][1:] != cand[order][:-1], True)
         runs[cand[order[last]]] = np.stack([top[order[last]], bottom[order[last]]], axis=1)
         # The nearest run above each candidate's best one.
         above = bottom <= runs[cand, 0]
@@ -446,7 +463,7 @@ class PostureDetector:
         order = order[above[order]]
         if order.size == 0:
             return self._trimmed(presence, runs, owner), owner
-        last = np.r_[cand[order][1:] != cand[order][:-1], True]
+        last = np.append(cand[order][1:] != cand[order][:-1], True)
         upper = order[last]
         who = cand[upper]
         joined = np.stack([top[upper], runs[who, 1]], axis=1)
@@ -460,17 +477,25 @@ class PostureDetector:
         """`runs` with rows at the top in none of the upper half's colors, and rows at the
         bottom in none of the lower half's, cut off."""
         h = presence.shape[0]
+        upper = presence[:, :, 1] > self.fill
+        lower = presence[:, :, 2] > self.fill
+        top, bottom = runs[:, 0], np.maximum(runs[:, 1] - 1, 0)
+        # Most runs already start and end in their halves' colors (or have no run).
+        cut = (runs[:, 1] > runs[:, 0]) & ~(upper[top, owner] & lower[bottom, owner])
+        if not cut.any():
+            return runs
+        which = np.flatnonzero(cut)
         rows = np.arange(h)[:, None]
-        inside = (rows >= runs[:, 0]) & (rows < runs[:, 1])
-        upper = inside & (presence[:, owner, 1] > self.fill)
-        lower = inside & (presence[:, owner, 2] > self.fill)
+        inside = (rows >= runs[which, 0]) & (rows < runs[which, 1])
+        up = inside & upper[:, owner[which]]
+        low = inside & lower[:, owner[which]]
         # Where a half's colors are not in the column at all (raised arms beside it), the run
         # keeps that end.
-        top = np.where(upper.any(axis=0), upper.argmax(axis=0), runs[:, 0])
-        bottom = np.where(lower.any(axis=0), h - lower[::-1].argmax(axis=0), runs[:, 1])
-        ok = bottom > top
+        new_top = np.where(up.any(axis=0), up.argmax(axis=0), runs[which, 0])
+        new_bottom = np.where(low.any(axis=0), h - low[::-1].argmax(axis=0), runs[which, 1])
+        ok = new_bottom > new_top
         out = runs.copy()
-        out[ok, 0], out[ok, 1] = top[ok], bottom[ok]
+        out[which[ok], 0], out[which[ok], 1] = new_top[ok], new_bottom[ok]
         return out
 
     # -- steps 5-6 -----------------------------------------------------------------------
@@ -648,13 +673,11 @@ class PostureDetector:
         for pos in np.argsort(-rank, kind="stable").tolist():
             if not any(overlapping[pos, other] for other in kept):
                 kept.append(pos)
-        kept_boxes = [(int(good[pos]), tuple(boxes[pos])) for pos in kept]
+        chosen = good[kept] if kept else np.zeros(0, np.intp)
+        extents = self.region_extents(idx, cands, chosen)
         out = []
-        for i, box in kept_boxes:
-            m = int(cands.model[i])
-            mod = self.models[m]
-            lo, hi = int(cands.run[i][0]), int(cands.run[i][1])
-            prof = self.region_profiles(idx, m, round(float(cands.column[i])), slice(lo, hi))
+        for i, box, regions in zip(chosen.tolist(), boxes[kept], extents, strict=True):
+            mod = self.models[int(cands.model[i])]
             out.append(
                 Detection(
                     user=mod.user,
@@ -664,7 +687,7 @@ class PostureDetector:
                     box=tuple(round(v) for v in box),  # type: ignore[arg-type]
                     column=float(cands.column[i]),
                     feet_row=float(cands.top[i] + cands.height[i]),
-                    regions=self._region_extents(prof, mod.n_regions, cands.run[i]),
+                    regions=regions,
                 )
             )
         return sorted(out, key=lambda d: d.column)
@@ -728,14 +751,33 @@ class PostureDetector:
         top = float(cands.top[i])
         return x + lo * s, top, x + hi * s, top + float(cands.height[i])
 
-    def _region_extents(self, prof: np.ndarray, n: int, run: np.ndarray):
-        """Each region's rows inside the run, from the run's own region profiles."""
-        out: list[tuple[int, int] | None] = []
-        lo = int(run[0])
-        for r in range(n):
-            rows = np.flatnonzero(prof[:, r] > self.fill)
-            out.append((lo + int(rows[0]), lo + int(rows[-1]) + 1) if rows.size else None)
-        return tuple(out)
+    def region_extents(self, idx: np.ndarray, cands: Candidates, which: np.ndarray):
+        """Each region's rows (top, bottom exclusive) inside the run of each candidate of
+        `which`, from the per-region row sums in its 16-pixel column (None where a region is
+        not seen); batched over the candidates."""
+        if which.size == 0:
+            return []
+        runs = cands.run[which]
+        lo, hi = int(runs[:, 0].min()), int(runs[:, 1].max())  # the rows of any run
+        columns = np.rint(cands.column[which]).astype(np.intp)
+        cols = self._column(idx.shape[1], columns)
+        cell = np.take(idx[lo:hi], cols, axis=1).astype(np.intp)  # (R, K, 16)
+        cell *= len(self.models)
+        cell += cands.model[which][None, :, None]
+        vals = np.take(self._regions.reshape(-1, MAX_REGIONS), cell, axis=0)  # (R, K, 16, 6)
+        prof = vals.sum(axis=2, dtype=np.uint16) * (1.0 / (REGION_MAX * cols.shape[1]))
+        rows = np.arange(lo, hi)[:, None]
+        inside = (rows >= runs[:, 0]) & (rows < runs[:, 1])  # (R, K)
+        seen = (prof > self.fill) & inside[:, :, None]  # (R, K, 6)
+        any_row = seen.any(axis=0)
+        first = lo + seen.argmax(axis=0)
+        last = hi - seen[::-1].argmax(axis=0)
+        out = []
+        for k, i in enumerate(which.tolist()):
+            n = self.models[int(cands.model[i])].n_regions
+            out.append(tuple((int(first[k, r]), int(last[k, r])) if any_row[k, r] else None
+                             for r in range(n)))
+        return out
 
 
 @dataclass(frozen=True)
@@ -786,6 +828,11 @@ class _Mixtures:
                 used, np.log(np.where(used, weights, 1.0)) - np.log(sigmas).sum(axis=2), -np.inf
             )
         return cls(blocks, weights, means, 1.0 / sigmas, used, log_weight_norm)
+
+
+_NIBBLE = 15  # the largest 4-bit value: a probability of 1 in the halves' fields
+_LOWER_SHIFT = 12  # bit of `_rows_flat` where the lower half's field starts
+_UPPER_SHIFT = 20
 
 
 def _block_sums(a: np.ndarray, k: int) -> np.ndarray:

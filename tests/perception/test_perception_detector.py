@@ -104,6 +104,8 @@ def test_bad_input(detector):
         detector.detect(np.zeros((240, 320, 4), np.uint8))
     with pytest.raises(PerceptionError, match="at least one"):
         PostureDetector([])
+    with pytest.raises(PerceptionError, match="column_px"):
+        PostureDetector(detector.models, column_px=17)
 
 
 @pytest.mark.parametrize("posture", ["standing", "arms_up"])
@@ -205,3 +207,16 @@ def test_a_face_in_no_trained_color_does_not_cut_the_figure_in_two(models):
     assert abs(found[0].box[1] - y0) <= 0.1 * (y1 - y0)
     assert abs(found[0].feet_row - y1) <= 6
     assert PostureDetector(arms_up, gap_share=0.0).detect(frame) == []
+
+
+def test_figure_runs_close_short_gaps_and_keep_their_ends(detector):
+    """Rows 5-9 and 13-19 in the figure's colors: a 3-row gap is closed (max_gap), and the
+    run ends where the figure does, not a row lower."""
+    presence = np.zeros((40, 2, 3), np.float32)
+    presence[5:10, 0] = 1.0
+    presence[13:20, 0] = 1.0
+    presence[5:10, 1] = 1.0
+    presence[14:20, 1] = 1.0  # a 4-row gap stays open: the longer run is kept
+    runs, owner = detector.figure_runs(presence)
+    assert runs[:2].tolist() == [[5, 20], [14, 20]]
+    assert owner[:2].tolist() == [0, 1]
