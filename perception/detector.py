@@ -537,19 +537,23 @@ class PostureDetector:
         cell += models[:, None, None]
         mt = self.margin_top
         if self.spill_expected:
-            # f is only needed above the map, and there only the upper half's colors count.
+            # f is only needed above the map, and there only the upper half's colors count;
+            # e only on the map's bands.
             anyr = np.take(self._upper_flat, cell[:, : mt * k])
+            first = mt  # the first grid row where e is gathered
         else:
             anyr = np.take(self._any_flat, cell)
-        region = np.repeat(self._row_region[models], k, axis=1)  # (N, rows*k)
-        cell *= MAX_REGIONS
-        cell += region[:, :, None]
-        expected = np.take(self._regions_flat, cell)
+            first = 0
+        body = cell[:, first * k :]
+        region = np.repeat(self._row_region[models, first:], k, axis=1)
+        body *= MAX_REGIONS
+        body += region[:, :, None]
+        expected = np.take(self._regions_flat, body)
         n = len(models)
         scale = 1.0 / (REGION_MAX * k * k)
-        e = _block_sums(expected, k)  # (N, rows, wide)
+        e = _block_sums(expected, k)  # (N, rows - first, wide)
         f = _block_sums(anyr, k)
-        e = e[:, self.margin_top :].astype(np.float32) * scale
+        e = e[:, mt - first :].astype(np.float32) * scale
         f = f.astype(np.float32) * scale
         shape, bg = self._shape[models], self._background[models]
         rows_cov = np.stack([np.einsum("nrc,nrc->nr", shape, e[:, :, o - lo : o - lo + cols])
