@@ -271,10 +271,12 @@ class PostureDetector:
                 halves[:, i, half] = self._regions[:, i, used].max(axis=1)
         self._upper_flat = np.ascontiguousarray(halves[:, :, 0]).reshape(-1)
         # For the figure's rows, one 32-bit word per color and model holds the any-region
-        # probability (bits 0-11) and 4 bits of each half's (bits 12-19 lower, 20-27 upper),
+        # probability (bits 0-11) and 5 bits of each half's (bits 12-20 lower, 21-29 upper),
         # each in a field wide enough for the sum over a 16-pixel column: one gather and one
-        # sum give all three row profiles.
-        nibbles = np.rint(halves.astype(np.float32) * (_NIBBLE / REGION_MAX)).astype(np.uint32)
+        # sum give all three row profiles.  The halves are rounded up, so that a row the
+        # any-region profile keeps is not trimmed for the rounding (white shoes at 0.16 fell
+        # from 0.32 of the column to 0.26 when rounded to 4 bits).
+        nibbles = np.ceil(halves.astype(np.float32) * (_NIBBLE / REGION_MAX)).astype(np.uint32)
         any_region = self._regions.max(axis=2).astype(np.uint32)
         self._rows_flat = (any_region | (nibbles[:, :, 1] << _LOWER_SHIFT)
                            | (nibbles[:, :, 0] << _UPPER_SHIFT)).reshape(-1)
@@ -391,7 +393,7 @@ class PostureDetector:
         out = np.empty((*flat.shape[:2], 3), np.float32)
         out[:, :, 0] = (sums & 0xFFF) * (1.0 / (REGION_MAX * k))
         out[:, :, 1] = (sums >> _UPPER_SHIFT) * (1.0 / (_NIBBLE * k))
-        out[:, :, 2] = ((sums >> _LOWER_SHIFT) & 0xFF) * (1.0 / (_NIBBLE * k))
+        out[:, :, 2] = ((sums >> _LOWER_SHIFT) & 0x1FF) * (1.0 / (_NIBBLE * k))
         return out
 
     def region_profiles(
@@ -834,9 +836,9 @@ class _Mixtures:
         return cls(blocks, weights, means, 1.0 / sigmas, used, log_weight_norm)
 
 
-_NIBBLE = 15  # the largest 4-bit value: a probability of 1 in the halves' fields
+_NIBBLE = 31  # the largest 5-bit value: a probability of 1 in the halves' fields
 _LOWER_SHIFT = 12  # bit of `_rows_flat` where the lower half's field starts
-_UPPER_SHIFT = 20
+_UPPER_SHIFT = 21
 
 
 def _block_sums(a: np.ndarray, k: int) -> np.ndarray:
