@@ -156,6 +156,9 @@ class ClosedLoop:
             and event.step is not None
         ):
             self.sim.notify(("step_achieved", event.task, event.step))
+        elif event.event is EventKind.SOUND_CUE and event.cue and event.user:
+            # The robot turns to whoever it heard asking: they know the sound is theirs.
+            self.sim.notify(("sound", event.cue, event.user))
 
     # ------------------------------------------------------------------ sensing
 

@@ -120,6 +120,8 @@ def _trigger(trigger: ir.AtTime | ir.OnEvent) -> sim_scenario.Trigger:
 
 
 def scenario_spec(scenario: ir.Scenario) -> sim_scenario.Scenario:
+    """The simulator's scenario; its users listen for the robot's request sound (the runtime
+    makes it) and ask again when they do not hear it."""
     return sim_scenario.Scenario(
         cues=tuple(
             sim_scenario.Cue(
@@ -130,4 +132,5 @@ def scenario_spec(scenario: ir.Scenario) -> sim_scenario.Scenario:
             for cue in scenario.cues
         ),
         name=scenario.name,
+        listening=True,
     )

@@ -46,6 +46,11 @@ PRESENTED_BAND = (0.85, 1.15)
 # turn; then, for a person too near with no step back free, fractions of `distance` itself.
 FAR_SCALES = (1.0, 1.1, 0.95, 0.85, 0.76)
 NEAR_SCALES = (1.1, 1.0, 0.9)
+# A user who asked for something (a task posture shown) listens for the robot's sound that it
+# got the request (the paper's robot "produces various motor sounds" for it): unheard this
+# long after the posture, they present themselves and ask again, at most this many times.
+ACKNOWLEDGE_WAIT = 3.0  # s
+ASK_AGAIN = 2
 REPLAN_PERIOD = 0.5  # s between two plans of one approaching person's walk
 REPLAN = 0.4  # m the spot in front may drift before the person re-plans the walk to it
 ROBOT_CLEARANCE = 0.75  # m a person keeps from the robot's centre when walking past it
@@ -142,6 +147,17 @@ Action = WalkTo | Approach | FaceRobot | ShowPosture | Stand | Wait | Leave | Ap
 
 
 @dataclass(frozen=True)
+class _AwaitSound:
+    """Not a scenario action: after showing a task posture, stand facing the robot until its
+    request sound (heard since `since`) or `ACKNOWLEDGE_WAIT` seconds."""
+
+    since: float
+
+
+Step = Action | _AwaitSound  # what a person plays: the cue's actions and the runner's own
+
+
+@dataclass(frozen=True)
 class Cue:
     person: str
     trigger: Trigger
@@ -150,8 +166,18 @@ class Cue:
 
 @dataclass(frozen=True)
 class Scenario:
+    """Cues for the people of a world.
+
+    `listening`: users who showed a task posture listen for the robot's request sound for
+    them (reported as ``("sound", "request_received", user)``: the robot turns to whoever it
+    heard asking); unheard `ACKNOWLEDGE_WAIT` s after the
+    posture, they present themselves and show it again, at most `ASK_AGAIN` times.  For runs
+    with a runtime that makes the sound; filming and unit scripts play their cues as written.
+    """
+
     cues: tuple[Cue, ...] = ()
     name: str = "scenario"
+    listening: bool = False
 
 
 def walk_through(person: str, trigger: Trigger, entry: Point, points: tuple[Point, ...],
@@ -198,7 +224,7 @@ def validate_scenario(scenario: Scenario, world: WorldSpec) -> None:
 @dataclass
 class _Playing:
     cue_index: int
-    actions: list[Action]
+    actions: list[Step]
     started: float = math.nan
     deadline: float = math.inf
     planned_for: Point | None = None  # the spot (or robot position) an approach aims at
@@ -206,6 +232,8 @@ class _Playing:
     next_plan: float = 0.0  # an approach plans its walk again no sooner than this
     phase: str = "walk"  # an approach: "walk" into view, "noticed" (waiting), "step_in"
     since: float = 0.0  # when the approach's current phase began
+    approach: Approach | None = None  # the cue's last approach, to present oneself again
+    asked_again: int = 0  # times this cue's request was repeated, unheard
 
 
 @dataclass
@@ -248,9 +276,12 @@ class ScenarioRunner:
         self._robot_speed = 0.0  # smoothed, m/s: people see whether the robot slows for them
         self._robot_turn = 0.0  # smoothed, rad/s
         self._last_yaw = robot_yaw() if robot_yaw is not None else 0.0
+        self._heard: dict[str, float] = {}  # when each person last heard the request sound
 
     def notify(self, event: Event, now: float) -> None:
         event = tuple(event)
+        if event[:2] == ("sound", "request_received") and len(event) == 3:
+            self._heard[str(event[2])] = now
         self.events.append((now, event))
         self.record({"t": now, "kind": "robot_event", "event": list(event)})
         for index, cue in enumerate(self.scenario.cues):
@@ -355,8 +386,37 @@ class ScenarioRunner:
             self.record({"t": now, "kind": "action_done", "person": person.spec.name,
                          "cue": playing.cue_index, "action": type(action).__name__})
             playing.actions.pop(0)
+            playing.actions[0:0] = self._follow_up(person, action, playing)
             playing.started = math.nan
             playing.deadline = math.inf
+
+    def _follow_up(self, person: Person, action: Step, playing: _Playing) -> list[Step]:
+        """What a finished action leads to before the cue goes on: after a task posture the
+        robot did not acknowledge, listening for its sound; unheard, asking again."""
+        heard_at = self._heard.get(person.spec.name, -math.inf)
+        heard = heard_at >= playing.started
+        if not self.scenario.listening:
+            return []
+        if isinstance(action, Approach):
+            playing.approach = action
+        elif (isinstance(action, ShowPosture) and action.posture is not Posture.STANDING
+              and action.duration is not None and not self._handed_over(person, action, playing)
+              and not heard):
+            return [_AwaitSound(playing.started)]
+        elif (isinstance(action, _AwaitSound) and heard_at < action.since
+              and playing.asked_again < ASK_AGAIN):
+            playing.asked_again += 1
+            show = self._show_of(playing)
+            self.record({"t": self._now, "kind": "asking_again", "person": person.spec.name,
+                         "cue": playing.cue_index})
+            return [playing.approach or FaceRobot(), show] if show else []
+        return []
+
+    def _show_of(self, playing: _Playing) -> ShowPosture | None:
+        """The task posture of the cue being played (the one to show again)."""
+        cue = self.scenario.cues[playing.cue_index]
+        return next((a for a in cue.actions if isinstance(a, ShowPosture)
+                     and a.posture is not Posture.STANDING), None)
 
     def _face_robot_yaw(self, person: Person) -> float:
         rx, ry = self.robot_xy()
@@ -370,7 +430,7 @@ class ScenarioRunner:
             return False
         return True
 
-    def _start(self, person: Person, action: Action, playing: _Playing, now: float) -> None:
+    def _start(self, person: Person, action: Step, playing: _Playing, now: float) -> None:
         person.activity = type(action).__name__
         if not person.present and isinstance(action, WalkTo | Approach | FaceRobot
                                              | ShowPosture | Stand):
@@ -395,6 +455,10 @@ class ScenarioRunner:
             person.set_posture(Posture.STANDING)
         elif isinstance(action, Wait):
             playing.deadline = now + action.duration
+        elif isinstance(action, _AwaitSound):
+            person.activity = "listening for the robot"
+            person.face(self._face_robot_yaw(person))
+            playing.deadline = now + ACKNOWLEDGE_WAIT
         elif isinstance(action, Leave):
             exit_point = action.exit or self._nearest_exit(person)
             person.walk(self._around_robot(person, (exit_point,)), action.speed)
@@ -660,7 +724,7 @@ class ScenarioRunner:
                         action.speed)
         return False
 
-    def _done(self, person: Person, action: Action, playing: _Playing, now: float) -> bool:
+    def _done(self, person: Person, action: Step, playing: _Playing, now: float) -> bool:
         if isinstance(action, WalkTo | Leave | FaceRobot):
             return not person.moving
         if isinstance(action, Approach):
@@ -670,11 +734,14 @@ class ScenarioRunner:
             return self._approach(person, action, playing)
         if isinstance(action, ShowPosture) and self._handed_over(person, action, playing):
             return True  # the robot took what they held out: nothing left to show
-        if isinstance(action, ShowPosture | Wait):
+        if (isinstance(action, _AwaitSound)
+                and self._heard.get(person.spec.name, -math.inf) >= action.since):
+            return True
+        if isinstance(action, ShowPosture | Wait | _AwaitSound):
             return now >= playing.deadline - 1e-9
         return True
 
-    def _finish(self, person: Person, action: Action) -> None:
+    def _finish(self, person: Person, action: Step) -> None:
         if isinstance(action, ShowPosture) and action.duration is not None:
             person.set_posture(Posture.STANDING)
         elif isinstance(action, Leave):

@@ -27,7 +27,7 @@ from bnet.robots import (
     Wait,
     WalkTo,
 )
-from bnet.robots.scenario import PRESENTED_BAND
+from bnet.robots.scenario import ACKNOWLEDGE_WAIT, ASK_AGAIN, PRESENTED_BAND
 
 
 def records(sim, kind: str) -> list[dict]:
@@ -363,3 +363,38 @@ def test_two_people_presenting_themselves_keep_apart(make_sim):
         assert distance <= PRESENTED_BAND[1] * 3.0 + 0.05 and abs(bearing) < math.radians(20)
     # Apart in the camera's view (a figure 3 m away is about 9 degrees wide).
     assert abs(seen[0][1] - seen[1][1]) >= math.radians(12)
+
+
+def listening_cue(make_sim):
+    """Alice faces the robot and raises her arms for 2 s, listening for its request sound."""
+    scenario = Scenario((Cue("Alice", At(0.0), (FaceRobot(), ShowPosture(Posture.ARMS_UP, 2.0))),),
+                        listening=True)
+    return make_sim(room(people=(person(at=(4.0, 2.0), yaw=0.0),)), scenario=scenario)
+
+
+def test_a_user_not_heard_asks_again_and_then_gives_up(make_sim):
+    sim = listening_cue(make_sim)
+    sim.advance(2.0)
+    sim.notify(("sound", "request_received", "Bob"))  # not for her
+    sim.advance(28.0)
+    again = records(sim, "asking_again")
+    assert len(again) == ASK_AGAIN
+    shown = [r["t"] for r in records(sim, "action_started") if "ShowPosture" in r["action"]]
+    assert len(shown) == 1 + ASK_AGAIN
+    # Each time: 2 s of the posture, then the wait for the sound, then the posture again.
+    assert shown[1] - shown[0] == pytest.approx(2.0 + ACKNOWLEDGE_WAIT, abs=0.2)
+    assert [r["cue"] for r in records(sim, "cue_done")] == [0]
+
+
+def test_a_user_who_hears_the_robot_does_not_ask_again(make_sim):
+    sim = listening_cue(make_sim)
+    while not any("ShowPosture" in r["action"] for r in records(sim, "action_started")):
+        sim.advance(0.1)
+    sim.advance(0.5)
+    sim.notify(("sound", "request_received", "Bob"))  # someone else's
+    sim.notify(("sound", "request_received", "Alice"))  # hers, while she shows the posture
+    posed_at = sim.time
+    sim.advance(10.0)
+    assert records(sim, "asking_again") == []
+    done = records(sim, "cue_done")
+    assert [r["cue"] for r in done] == [0] and done[0]["t"] < posed_at + 2.0
