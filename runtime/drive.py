@@ -24,6 +24,8 @@ class DriveConfig:
     """Heading error (rad) beyond which the robot comes about: it turns left on the spot
     until the error is below `about_done_error`."""
     about_done_error: float = math.pi / 2
+    back_off_speed: float = 0.15
+    """m/s the robot reverses at out of an object it let go (see `Runtime._command`)."""
 
 
 def coming_about(heading: tuple[float, float], config: DriveConfig, *, already: bool) -> bool:

@@ -37,6 +37,7 @@ from .trace import EventKind, Trace, TraceEvent
 
 REQUESTER = "requester"
 SOUND_REQUEST_RECEIVED = "request_received"
+BACK_OFF_CLEARANCE = 0.3  # m of rear sonar range the robot keeps when backing off
 
 Hook = Callable[["Runtime", float], None]
 Navigator = Callable[[Pose, tuple[float, float]], "tuple[float, float] | None"]
@@ -123,6 +124,7 @@ class Runtime:
         self.last_fusion: FusionOutput | None = None
         self._driving: FusionPrimitive | None = None  # whose schemas are initialised
         self.coming_about = False  # turning on the spot toward a heading behind (drive.py)
+        self.backing_off = False  # reversing out of an object just let go (see `_command`)
         self.pre_tick: list[Hook] = []
         self.post_tick: list[Hook] = []
 
@@ -438,6 +440,11 @@ class Runtime:
             self.last_fusion = output
             heading, gripper = output.heading, output.gripper
         self.coming_about = coming_about(heading, self.config.drive, already=self.coming_about)
+        snapshot = view.snapshot
+        if gripper is GripperCommand.OPEN:
+            self.backing_off = True
+        elif snapshot.holding or not snapshot.object_in_reach:
+            self.backing_off = False
         mode = self.attention.state.mode
         rules = self.program.interaction
         if mode is AttentionMode.APPROACHING and attended is not None:
@@ -455,6 +462,13 @@ class Runtime:
             else:
                 forward, turn = drive(heading, self.config.drive,
                                       speed_scale=self.config.drive.attention_speed)
+        elif self.backing_off and gripper is not GripperCommand.OPEN:
+            # What was let go lies between the open paddles (nobody took it): driving on pushes
+            # it along, turning catches a paddle on it, so reverse out first, if the rear
+            # sonar leaves room.
+            rear = float(np.min(snapshot.sonar_ranges)) if snapshot.sonar_ranges.size else 0.0
+            forward = -self.config.drive.back_off_speed if rear > BACK_OFF_CLEARANCE else 0.0
+            turn = 0.0
         else:
             forward, turn = drive(heading, self.config.drive, about=self.coming_about)
         return MotionCommand(forward, turn, gripper, heading, mode)

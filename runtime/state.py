@@ -21,7 +21,7 @@ from .scheduler import TaskRequest
 from .status import AttentionMode, TaskStatus
 
 STATE_FORMAT = "bnet.runtime.state"
-STATE_VERSION = 3
+STATE_VERSION = 4
 
 
 def _request(request: TaskRequest | None) -> dict[str, Any] | None:
@@ -70,6 +70,7 @@ def to_state(runtime: Runtime) -> dict[str, Any]:
         "people": {user: list(xy) for user, xy in sorted(runtime.people.items())},
         "outcomes": {task: status.value for task, status in sorted(runtime.outcomes.items())},
         "coming_about": runtime.coming_about,
+        "backing_off": runtime.backing_off,
     }
 
 
@@ -158,6 +159,9 @@ def _apply(runtime: Runtime, document: dict[str, Any]) -> None:
     about = document["coming_about"]
     if not isinstance(about, bool):
         raise ValueError("coming_about is not true or false")
+    backing = document["backing_off"]
+    if not isinstance(backing, bool):
+        raise ValueError("backing_off is not true or false")
 
     # Everything parsed: only now change the runtime, so a corrupt state changes nothing.
     for task, progress in runtime.progress.items():
@@ -179,3 +183,4 @@ def _apply(runtime: Runtime, document: dict[str, Any]) -> None:
     runtime.people = people
     runtime.outcomes = outcomes
     runtime.coming_about = about
+    runtime.backing_off = backing
