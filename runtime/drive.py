@@ -25,7 +25,12 @@ class DriveConfig:
     until the error is below `about_done_error`."""
     about_done_error: float = math.pi / 2
     back_off_speed: float = 0.15
-    """m/s the robot reverses at out of an object it let go (see `Runtime._command`)."""
+    """m/s the robot reverses at out of an object it let go, or out of a wedge."""
+    wedged_after: float = 8.0
+    """Seconds of driving forward without moving 0.15 m or turning 0.35 rad (a door jamb
+    against the bumper, the fused field at a standstill) before the robot backs out."""
+    back_out_seconds: float = 2.0
+    """How long it backs out of a wedge, straight, before its behaviors drive again."""
 
 
 def coming_about(heading: tuple[float, float], config: DriveConfig, *, already: bool) -> bool:

@@ -38,6 +38,8 @@ from .trace import EventKind, Trace, TraceEvent
 REQUESTER = "requester"
 SOUND_REQUEST_RECEIVED = "request_received"
 BACK_OFF_CLEARANCE = 0.3  # m of rear sonar range the robot keeps when backing off
+WEDGE_MOVE = 0.15  # m, and
+WEDGE_TURN = 0.35  # rad: moving less than both while driving forward is standing still
 
 Hook = Callable[["Runtime", float], None]
 Navigator = Callable[[Pose, tuple[float, float]], "tuple[float, float] | None"]
@@ -124,7 +126,11 @@ class Runtime:
         self.last_fusion: FusionOutput | None = None
         self._driving: FusionPrimitive | None = None  # whose schemas are initialised
         self.coming_about = False  # turning on the spot toward a heading behind (drive.py)
-        self.backing_off = False  # reversing out of an object just let go (see `_command`)
+        self.was_holding = False  # the gripper held an object at the last tick
+        # Where and when the robot last moved while driving forward, and until when it backs
+        # out of a wedge or of an object it let go (see `_unwedge`).
+        self.moved_at: tuple[float, float, float, float] | None = None  # t, x, y, yaw
+        self.backing_out_until = -math.inf
         self.pre_tick: list[Hook] = []
         self.post_tick: list[Hook] = []
 
@@ -441,10 +447,11 @@ class Runtime:
             heading, gripper = output.heading, output.gripper
         self.coming_about = coming_about(heading, self.config.drive, already=self.coming_about)
         snapshot = view.snapshot
-        if gripper is GripperCommand.OPEN:
-            self.backing_off = True
-        elif snapshot.holding or not snapshot.object_in_reach:
-            self.backing_off = False
+        if self.was_holding and not snapshot.holding:
+            # Let go (or taken by a person): what was held lies between the open paddles, where
+            # driving on pushes it along and turning catches a paddle on it; back out first.
+            self.backing_out_until = (self.time or 0.0) + self.config.drive.back_out_seconds
+        self.was_holding = snapshot.holding
         mode = self.attention.state.mode
         rules = self.program.interaction
         if mode is AttentionMode.APPROACHING and attended is not None:
@@ -462,13 +469,34 @@ class Runtime:
             else:
                 forward, turn = drive(heading, self.config.drive,
                                       speed_scale=self.config.drive.attention_speed)
-        elif self.backing_off and gripper is not GripperCommand.OPEN:
-            # What was let go lies between the open paddles (nobody took it): driving on pushes
-            # it along, turning catches a paddle on it, so reverse out first, if the rear
-            # sonar leaves room.
-            rear = float(np.min(snapshot.sonar_ranges)) if snapshot.sonar_ranges.size else 0.0
-            forward = -self.config.drive.back_off_speed if rear > BACK_OFF_CLEARANCE else 0.0
-            turn = 0.0
         else:
             forward, turn = drive(heading, self.config.drive, about=self.coming_about)
+            forward, turn = self._unwedge(snapshot, forward, turn)
         return MotionCommand(forward, turn, gripper, heading, mode)
+
+    def _unwedge(self, snapshot: SensorSnapshot, forward: float, turn: float
+                 ) -> tuple[float, float]:
+        """The command, or backing out straight (while the rear sonar leaves room) for
+        `back_out_seconds` after letting an object go, or after driving forward for
+        `wedged_after` seconds without moving (a door jamb against the front corner, where
+        the behaviors' fused field stands still)."""
+        config = self.config.drive
+        now = self.time if self.time is not None else 0.0
+        pose = snapshot.pose
+        if now < self.backing_out_until:
+            rear = float(np.min(snapshot.sonar_ranges)) if snapshot.sonar_ranges.size else 0.0
+            if rear > BACK_OFF_CLEARANCE:
+                return -config.back_off_speed, 0.0
+            self.backing_out_until = -math.inf  # no room behind: the behaviors drive
+        anchor = self.moved_at
+        if (forward <= 0.0 or anchor is None
+                or math.hypot(pose.x - anchor[1], pose.y - anchor[2]) > WEDGE_MOVE
+                or abs(_wrap(pose.yaw - anchor[3])) > WEDGE_TURN):
+            self.moved_at = (now, pose.x, pose.y, pose.yaw)
+        elif now - anchor[0] > config.wedged_after:
+            self.backing_out_until = now + config.back_out_seconds
+            self.moved_at = None
+            self.trace.emit(TraceEvent(now, EventKind.BACKING_OUT, task=self.scheduler.current,
+                                       detail=f"wedged for {config.wedged_after:g} s"))
+            return self._unwedge(snapshot, forward, turn)
+        return forward, turn

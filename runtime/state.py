@@ -70,7 +70,10 @@ def to_state(runtime: Runtime) -> dict[str, Any]:
         "people": {user: list(xy) for user, xy in sorted(runtime.people.items())},
         "outcomes": {task: status.value for task, status in sorted(runtime.outcomes.items())},
         "coming_about": runtime.coming_about,
-        "backing_off": runtime.backing_off,
+        "was_holding": runtime.was_holding,
+        "moved_at": None if runtime.moved_at is None else list(runtime.moved_at),
+        "backing_out_until": (None if runtime.backing_out_until == -math.inf
+                              else runtime.backing_out_until),
     }
 
 
@@ -159,9 +162,15 @@ def _apply(runtime: Runtime, document: dict[str, Any]) -> None:
     about = document["coming_about"]
     if not isinstance(about, bool):
         raise ValueError("coming_about is not true or false")
-    backing = document["backing_off"]
-    if not isinstance(backing, bool):
-        raise ValueError("backing_off is not true or false")
+    was_holding = document["was_holding"]
+    if not isinstance(was_holding, bool):
+        raise ValueError("was_holding is not true or false")
+    moved = document["moved_at"]
+    moved_at = None if moved is None else tuple(float(v) for v in moved)
+    if moved_at is not None and len(moved_at) != 4:
+        raise ValueError("moved_at is not [t, x, y, yaw]")
+    until = document["backing_out_until"]
+    backing_out_until = -math.inf if until is None else float(until)
 
     # Everything parsed: only now change the runtime, so a corrupt state changes nothing.
     for task, progress in runtime.progress.items():
@@ -183,4 +192,6 @@ def _apply(runtime: Runtime, document: dict[str, Any]) -> None:
     runtime.people = people
     runtime.outcomes = outcomes
     runtime.coming_about = about
-    runtime.backing_off = backing
+    runtime.was_holding = was_holding
+    runtime.moved_at = moved_at  # type: ignore[assignment]
+    runtime.backing_out_until = backing_out_until

@@ -50,6 +50,9 @@ class EventKind(StrEnum):
     """Attention to `user` ended (`reason`: "request", "timeout" or "lost")."""
     SOUND_CUE = "sound_cue"
     """The robot plays the sound `cue` (feedback that a request was received)."""
+    BACKING_OUT = "backing_out"
+    """Driving forward without moving, the robot backs out straight (`detail` says how long
+    it stood wedged) before `task`'s behaviors drive again."""
 
 
 @dataclass(frozen=True, slots=True)
