@@ -389,7 +389,7 @@ class PostureDetector:
         flat *= len(self.models)
         flat += models[None, :, None]
         k = flat.shape[2]  # at most 16: the packed fields hold sums over 16 pixels
-        sums = np.take(self._rows_flat, flat).sum(axis=2, dtype=np.uint32)
+        sums = _sum_last_axis(np.take(self._rows_flat, flat))
         out = np.empty((*flat.shape[:2], 3), np.float32)
         out[:, :, 0] = (sums & 0xFFF) * (1.0 / (REGION_MAX * k))
         out[:, :, 1] = (sums >> _UPPER_SHIFT) * (1.0 / (_NIBBLE * k))
@@ -839,6 +839,18 @@ class _Mixtures:
 _NIBBLE = 31  # the largest 5-bit value: a probability of 1 in the halves' fields
 _LOWER_SHIFT = 12  # bit of `_rows_flat` where the lower half's field starts
 _UPPER_SHIFT = 21
+
+
+def _sum_last_axis(a: np.ndarray) -> np.ndarray:
+    """`a.sum(axis=-1)` in `a`'s dtype, by halving the axis (for a short last axis numpy's
+    reduction is more than twice as slow)."""
+    while a.shape[-1] > 1:
+        pairs = a.shape[-1] // 2 * 2
+        odd = a[..., pairs:]
+        a = a[..., 0:pairs:2] + a[..., 1:pairs:2]  # neighbours: faster than the two halves
+        if odd.size:
+            a[..., :1] += odd
+    return a[..., 0]
 
 
 def _block_sums(a: np.ndarray, k: int) -> np.ndarray:
