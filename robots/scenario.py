@@ -152,6 +152,7 @@ class _AwaitSound:
     request sound (heard since `since`) or `ACKNOWLEDGE_WAIT` seconds."""
 
     since: float
+    show: ShowPosture  # the posture to show again, unheard
 
 
 Step = Action | _AwaitSound  # what a person plays: the cue's actions and the runner's own
@@ -402,21 +403,14 @@ class ScenarioRunner:
         elif (isinstance(action, ShowPosture) and action.posture is not Posture.STANDING
               and action.duration is not None and not self._handed_over(person, action, playing)
               and not heard):
-            return [_AwaitSound(playing.started)]
+            return [_AwaitSound(playing.started, action)]
         elif (isinstance(action, _AwaitSound) and heard_at < action.since
               and playing.asked_again < ASK_AGAIN):
             playing.asked_again += 1
-            show = self._show_of(playing)
             self.record({"t": self._now, "kind": "asking_again", "person": person.spec.name,
                          "cue": playing.cue_index})
-            return [playing.approach or FaceRobot(), show] if show else []
+            return [playing.approach or FaceRobot(), action.show]
         return []
-
-    def _show_of(self, playing: _Playing) -> ShowPosture | None:
-        """The task posture of the cue being played (the one to show again)."""
-        cue = self.scenario.cues[playing.cue_index]
-        return next((a for a in cue.actions if isinstance(a, ShowPosture)
-                     and a.posture is not Posture.STANDING), None)
 
     def _face_robot_yaw(self, person: Person) -> float:
         rx, ry = self.robot_xy()

@@ -379,7 +379,8 @@ def test_a_user_not_heard_asks_again_and_then_gives_up(make_sim):
     sim.advance(28.0)
     again = records(sim, "asking_again")
     assert len(again) == ASK_AGAIN
-    shown = [r["t"] for r in records(sim, "action_started") if "ShowPosture" in r["action"]]
+    shown = [r["t"] for r in records(sim, "action_started")
+             if r["action"].startswith("ShowPosture")]
     assert len(shown) == 1 + ASK_AGAIN
     # Each time: 2 s of the posture, then the wait for the sound, then the posture again.
     assert shown[1] - shown[0] == pytest.approx(2.0 + ACKNOWLEDGE_WAIT, abs=0.2)
@@ -388,7 +389,8 @@ def test_a_user_not_heard_asks_again_and_then_gives_up(make_sim):
 
 def test_a_user_who_hears_the_robot_does_not_ask_again(make_sim):
     sim = listening_cue(make_sim)
-    while not any("ShowPosture" in r["action"] for r in records(sim, "action_started")):
+    while not any(r["action"].startswith("ShowPosture")
+                  for r in records(sim, "action_started")):
         sim.advance(0.1)
     sim.advance(0.5)
     sim.notify(("sound", "request_received", "Bob"))  # someone else's
