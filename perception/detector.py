@@ -246,8 +246,9 @@ class PostureDetector:
     def nbytes(self) -> int:
         """Memory of all the models' lookup tables in bytes (262,144 per model).
 
-        The detector also keeps working copies stacked for the batched lookups (the tables
-        again plus a 1-byte any-region maximum per color and model).
+        The detector also keeps working copies stacked for the batched lookups: the tables
+        again, and per color and model a 1-byte any-region and upper-half maximum and the
+        4-byte word of the figure's row profiles.
         """
         return sum(lut.nbytes for lut in self.luts)
 
@@ -262,8 +263,7 @@ class PostureDetector:
         self._regions_flat = self._regions.reshape(-1)
         self._any_flat = np.ascontiguousarray(self._regions.max(axis=2)).reshape(-1)
         # Per color and model, the largest probability of a region of the figure's upper half
-        # and of its lower half (see `figure_runs`); for the run's ends, 4 bits of each are
-        # enough, packed in one byte (upper high) so that one gather serves both.
+        # and of its lower half (see `figure_runs`; the upper one also for `score`'s f).
         halves = np.zeros((len(self._regions), m, 2), np.uint8)
         for i, mod in enumerate(self.models):
             for half, bands in enumerate((slice(0, N_BANDS // 2), slice(N_BANDS // 2, None))):
@@ -277,7 +277,7 @@ class PostureDetector:
         # any-region profile keeps is not trimmed for the rounding (white shoes at 0.16 fell
         # from 0.32 of the column to 0.26 when rounded to 4 bits).
         nibbles = np.ceil(halves.astype(np.float32) * (_NIBBLE / REGION_MAX)).astype(np.uint32)
-        any_region = self._regions.max(axis=2).astype(np.uint32)
+        any_region = self._any_flat.reshape(-1, m).astype(np.uint32)
         self._rows_flat = (any_region | (nibbles[:, :, 1] << _LOWER_SHIFT)
                            | (nibbles[:, :, 0] << _UPPER_SHIFT)).reshape(-1)
         widths = np.array([mod.shape_map.shape[1] for mod in self.models])
@@ -395,25 +395,6 @@ class PostureDetector:
         out[:, :, 1] = (sums >> _UPPER_SHIFT) * (1.0 / (_NIBBLE * k))
         out[:, :, 2] = ((sums >> _LOWER_SHIFT) & 0x1FF) * (1.0 / (_NIBBLE * k))
         return out
-
-    def region_profiles(
-        self, idx: np.ndarray, model: int, column: int, rows: slice = slice(None)
-    ) -> np.ndarray:
-        """Row sums of each region's probability in the 16-pixel column at one candidate,
-        over `rows` of the image (default all).
-
-        Returns:
-            (rows, 6) float32, the fraction of the column's pixels in each region.
-        """
-        cols = self._column(idx.shape[1], np.array([column]))[0]
-        cell = np.take(idx[rows], cols, axis=1).astype(np.intp)  # (rows, 16)
-        cell *= len(self.models)
-        cell += model
-        cell *= MAX_REGIONS
-        vals = np.take(self._regions_flat, cell[:, :, None] + np.arange(MAX_REGIONS))  # (H,16,6)
-        return vals.sum(axis=1, dtype=np.uint16).astype(np.float32) * (
-            1.0 / (REGION_MAX * len(cols))
-        )
 
     def figure_runs(self, presence: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The figure's run of rows in each candidate's column, and another where it may have

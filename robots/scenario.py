@@ -394,23 +394,25 @@ class ScenarioRunner:
     def _follow_up(self, person: Person, action: Step, playing: _Playing) -> list[Step]:
         """What a finished action leads to before the cue goes on: after a task posture the
         robot did not acknowledge, listening for its sound; unheard, asking again."""
-        heard_at = self._heard.get(person.spec.name, -math.inf)
-        heard = heard_at >= playing.started
         if not self.scenario.listening:
             return []
         if isinstance(action, Approach):
             playing.approach = action
         elif (isinstance(action, ShowPosture) and action.posture is not Posture.STANDING
               and action.duration is not None and not self._handed_over(person, action, playing)
-              and not heard):
+              and not self._heard_since(person, playing.started)):
             return [_AwaitSound(playing.started, action)]
-        elif (isinstance(action, _AwaitSound) and heard_at < action.since
+        elif (isinstance(action, _AwaitSound) and not self._heard_since(person, action.since)
               and playing.asked_again < ASK_AGAIN):
             playing.asked_again += 1
             self.record({"t": self._now, "kind": "asking_again", "person": person.spec.name,
                          "cue": playing.cue_index})
             return [playing.approach or FaceRobot(), action.show]
         return []
+
+    def _heard_since(self, person: Person, since: float) -> bool:
+        """Whether the robot's request sound for `person` came at or after `since`."""
+        return self._heard.get(person.spec.name, -math.inf) >= since
 
     def _face_robot_yaw(self, person: Person) -> float:
         rx, ry = self.robot_xy()
@@ -617,16 +619,14 @@ class ScenarioRunner:
             if not self._facing_robot(person):
                 return False
             person.stop()
-            if playing.phase != "noticed":
-                playing.phase, playing.since = "noticed", self._now
-            if noticed or self._now - playing.since >= NOTICE_WAIT:
+            if self._noticed_or_waited(playing, "noticed", noticed):
                 playing.phase = "step_in"
             return False
         spot = self._front_spot(far, person)
         if spot is None:
             # No room to wait farther off (the robot faces a wall or a door): present oneself
             # at `distance` straight away.
-            spot = self._front_spot(action.distance, person, scales=NEAR_SCALES)
+            spot = self._near_spot(person, action)
             if spot is None:
                 return self._walk_toward_robot(person, action, playing, robot)
             if not person.walking and self._in_front(person, action.distance,
@@ -634,9 +634,7 @@ class ScenarioRunner:
                 if not self._facing_robot(person):
                     return False
                 person.stop()
-                if playing.phase != "near":
-                    playing.phase, playing.since = "near", self._now
-                return noticed or self._now - playing.since >= NOTICE_WAIT
+                return self._noticed_or_waited(playing, "near", noticed)
         playing.phase = "walk"
         if self._now < playing.next_plan:
             return False
@@ -672,10 +670,21 @@ class ScenarioRunner:
         # robot, for it to move (or for a spot to come free).
         return self._facing_robot(person) and not too_near
 
+    def _noticed_or_waited(self, playing: _Playing, phase: str, noticed: bool) -> bool:
+        """Waiting in `phase` (its clock starts when it is entered): True once the robot
+        has noticed the person or `NOTICE_WAIT` has passed."""
+        if playing.phase != phase:
+            playing.phase, playing.since = phase, self._now
+        return noticed or self._now - playing.since >= NOTICE_WAIT
+
+    def _near_spot(self, person: Person, action: Approach) -> Point | None:
+        """A free spot about `distance` itself in front of the robot (`NEAR_SCALES`)."""
+        return self._front_spot(action.distance, person, scales=NEAR_SCALES)
+
     def _walk_to_near_spot(self, person: Person, action: Approach) -> bool:
         """Walk to a free spot about `distance` in front of the robot, reached around it;
         False when there is none."""
-        spot = self._front_spot(action.distance, person, scales=NEAR_SCALES)
+        spot = self._near_spot(person, action)
         route = None if spot is None else self._way_around_robot(person, spot)
         if route is None:
             return False
@@ -728,8 +737,7 @@ class ScenarioRunner:
             return self._approach(person, action, playing)
         if isinstance(action, ShowPosture) and self._handed_over(person, action, playing):
             return True  # the robot took what they held out: nothing left to show
-        if (isinstance(action, _AwaitSound)
-                and self._heard.get(person.spec.name, -math.inf) >= action.since):
+        if isinstance(action, _AwaitSound) and self._heard_since(person, action.since):
             return True
         if isinstance(action, ShowPosture | Wait | _AwaitSound):
             return now >= playing.deadline - 1e-9

@@ -30,7 +30,13 @@ from .postures import FilterConfig, PostureFilter, PostureTrack
 from .registry import SchemaRegistry
 from .scheduler import Scheduler
 from .schemas import MotorSchema
-from .sensors import SensorColumns, SensorView, check_signatures, check_snapshot
+from .sensors import (
+    SensorColumns,
+    SensorView,
+    check_signatures,
+    check_snapshot,
+    rear_obstacle,
+)
 from .snapshot import MotionCommand, Pose, PostureEvent, SensorSnapshot, TargetObservation
 from .status import AttentionMode, GripperCommand, StepStatus, TaskStatus
 from .trace import EventKind, Trace, TraceEvent
@@ -57,6 +63,11 @@ class RuntimeConfig:
     """Consecutive wrong-posture frames tolerated before the filtered posture changes."""
     load_plugins: bool = True
     """Load third-party schemas from the `bnet.schemas` entry-point group."""
+
+
+def _room_behind(snapshot: SensorSnapshot) -> bool:
+    """Whether the rear sonar leaves room to back out (without a rear ring, no knowing)."""
+    return bool(snapshot.sonar_ranges.size) and rear_obstacle(snapshot) > BACK_OFF_CLEARANCE
 
 
 def _wrap(angle: float) -> float:
@@ -484,8 +495,7 @@ class Runtime:
         now = self.time if self.time is not None else 0.0
         pose = snapshot.pose
         if now < self.backing_out_until:
-            rear = float(np.min(snapshot.sonar_ranges)) if snapshot.sonar_ranges.size else 0.0
-            if rear > BACK_OFF_CLEARANCE:
+            if _room_behind(snapshot):
                 return -config.back_off_speed, 0.0
             self.backing_out_until = -math.inf  # no room behind: the behaviors drive
         anchor = self.moved_at
@@ -493,10 +503,14 @@ class Runtime:
                 or math.hypot(pose.x - anchor[1], pose.y - anchor[2]) > WEDGE_MOVE
                 or abs(_wrap(pose.yaw - anchor[3])) > WEDGE_TURN):
             self.moved_at = (now, pose.x, pose.y, pose.yaw)
-        elif now - anchor[0] > config.wedged_after:
+            return forward, turn
+        if now - anchor[0] <= config.wedged_after:
+            return forward, turn
+        self.trace.emit(TraceEvent(now, EventKind.BACKING_OUT, task=self.scheduler.current,
+                                   detail=f"wedged for {config.wedged_after:g} s"))
+        if _room_behind(snapshot):
             self.backing_out_until = now + config.back_out_seconds
             self.moved_at = None
-            self.trace.emit(TraceEvent(now, EventKind.BACKING_OUT, task=self.scheduler.current,
-                                       detail=f"wedged for {config.wedged_after:g} s"))
-            return self._unwedge(snapshot, forward, turn)
+            return -config.back_off_speed, 0.0
+        self.moved_at = (now, pose.x, pose.y, pose.yaw)
         return forward, turn

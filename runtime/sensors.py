@@ -120,13 +120,17 @@ def _min_over(ranges: np.ndarray, indices: np.ndarray) -> float:
     return float(ranges[indices].min()) if indices.size else math.inf
 
 
+def rear_obstacle(snapshot: SensorSnapshot) -> float:
+    """Nearest rear sonar echo in metres (inf without a rear ring)."""
+    ranges = snapshot.sonar_ranges
+    return float(ranges.min()) if ranges.size else math.inf
+
+
 def _scalar_sensors() -> dict[str, Callable[[SensorView], float]]:
     return {
         "nearest_obstacle": lambda v: _min_over(v.snapshot.laser_ranges, v.laser.front),
         "front_obstacle": lambda v: _min_over(v.snapshot.laser_ranges, v.laser.ahead),
-        "rear_obstacle": lambda v: (
-            float(v.snapshot.sonar_ranges.min()) if v.snapshot.sonar_ranges.size else math.inf
-        ),
+        "rear_obstacle": lambda v: rear_obstacle(v.snapshot),
         "wall_distance": lambda v: v.side_wall()[0],
         "open_space": lambda v: (
             float(v.snapshot.laser_ranges.max()) if v.snapshot.laser_ranges.size else 0.0

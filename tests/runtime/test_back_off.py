@@ -36,7 +36,8 @@ def test_the_robot_backs_out_of_what_it_let_go_then_drives_on() -> None:
         command = runtime.tick(i * 0.1, snapshot({"requester": 0.5}, in_reach=True,
                                                  targets=TARGETS))
         forward.append(command.forward)
-        assert command.forward >= 0 or command.turn == 0.0
+        if command.forward < 0:
+            assert command.turn == 0.0  # straight back
     backing = [i for i, f in enumerate(forward) if f < 0]
     assert backing == list(range(len(backing))) and len(backing) == pytest.approx(20, abs=1)
     assert min(forward[len(backing):]) >= 0
