@@ -102,6 +102,8 @@ def _action(action: ir.Action, scenario: ir.Scenario) -> sim_scenario.Action:
         return sim_scenario.FaceRobot()
     if isinstance(action, ir.Show):
         return sim_scenario.ShowPosture(_posture(action.posture, scenario), action.duration)
+    if isinstance(action, ir.Receive):
+        return sim_scenario.Receive(action.duration)
     if isinstance(action, ir.Wait):
         return sim_scenario.Wait(action.duration)
     if isinstance(action, ir.Leave):

@@ -23,7 +23,9 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-SCHEMA_VERSION = 1
+# 2: scenario actions gained `receive`, triggers `task_requested`.  A reader takes only its
+# own version: an older bnet would otherwise fail on a newer file's action with a shape error.
+SCHEMA_VERSION = 2
 
 # Fusion tables are compiled dense (2**n rows); past this many behaviors the table would
 # stop being a table and become a memory problem.
@@ -356,7 +358,7 @@ class OnEvent(IRModel):
     """Fires `delay` seconds after the robot reports `event` for `task` (and `step`)."""
 
     kind: Literal["on"] = "on"
-    event: Literal["task_started", "task_completed", "step_achieved"]
+    event: Literal["task_requested", "task_started", "task_completed", "step_achieved"]
     task: str
     step: int | None = None
     delay: float = 0.0
@@ -388,6 +390,13 @@ class Show(IRModel):
     duration: float
 
 
+class Receive(IRModel):
+    """Stand facing the robot, ready to take what it lets go of, for at most `duration`."""
+
+    kind: Literal["receive"] = "receive"
+    duration: float
+
+
 class Wait(IRModel):
     kind: Literal["wait"] = "wait"
     duration: float
@@ -406,7 +415,8 @@ class Enter(IRModel):
 
 
 Action = Annotated[
-    WalkTo | Approach | FaceRobot | Show | Wait | Leave | Enter, Field(discriminator="kind")
+    WalkTo | Approach | FaceRobot | Show | Receive | Wait | Leave | Enter,
+    Field(discriminator="kind"),
 ]
 
 
@@ -448,7 +458,7 @@ class Scenario(IRModel):
 
 
 class Program(IRModel):
-    schema_version: Literal[1] = SCHEMA_VERSION
+    schema_version: Literal[2] = SCHEMA_VERSION
     source: str
     source_sha256: str
     schemas: tuple[SchemaSignature, ...]

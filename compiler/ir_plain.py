@@ -423,6 +423,14 @@ class Show(_Plain):
         self.duration = duration
 
 
+class Receive(_Plain):
+    __slots__ = ("kind", "duration")
+
+    def __init__(self, *, kind='receive', duration) -> None:
+        self.kind = kind
+        self.duration = duration
+
+
 class Wait(_Plain):
     __slots__ = ("kind", "duration")
 
@@ -486,7 +494,7 @@ class Scenario(_Plain):
 class Program(_Plain):
     __slots__ = ("schema_version", "source", "source_sha256", "schemas", "sensors", "postures", "targets", "behaviors", "fusions", "networks", "tasks", "users", "interaction", "queue", "worlds", "scenarios", "default_scenario")
 
-    def __init__(self, *, schema_version=1, source, source_sha256, schemas, sensors, postures, targets, behaviors, fusions, networks, tasks, users, interaction, queue, worlds, scenarios, default_scenario) -> None:
+    def __init__(self, *, schema_version=2, source, source_sha256, schemas, sensors, postures, targets, behaviors, fusions, networks, tasks, users, interaction, queue, worlds, scenarios, default_scenario) -> None:
         self.schema_version = schema_version
         self.source = source
         self.source_sha256 = source_sha256

@@ -18,8 +18,13 @@ from bnet.dsl import syntax as s
 if TYPE_CHECKING:  # built from ctx.ir: the pydantic models, or their plain twins for lint
     from bnet.compiler import ir
 
-EVENTS = {"started": "task_started", "completed": "task_completed", "step": "step_achieved"}
-VERBS = ("walk", "approach", "face", "show", "stand", "wait", "leave", "enter")
+EVENTS = {
+    "requested": "task_requested",
+    "started": "task_started",
+    "completed": "task_completed",
+    "step": "step_achieved",
+}
+VERBS = ("walk", "approach", "face", "show", "stand", "receive", "wait", "leave", "enter")
 ROW_WORDS = ("start", "finish", "fail")
 ROW_ACTIONS = ("switch", "continue")
 
@@ -157,7 +162,7 @@ class _ScenarioChecker:
                 f"'{trigger.event.text}' is not an event a task reports",
                 trigger.event.span,
                 hint=did_you_mean(trigger.event.text, EVENTS)
-                or "write `on T1 started`, `on T1 completed` or `on T1 step 2`",
+                or "write `on T1 requested`, `on T1 started`, `on T1 completed` or `on T1 step 2`",
             )
             return None
         step = None
@@ -250,6 +255,7 @@ class _ScenarioChecker:
             "face": (),
             "show": ("for",),
             "stand": ("for",),
+            "receive": ("for",),
             "wait": ("for",),
             "leave": ("to",),
             "enter": ("from",),
@@ -317,6 +323,9 @@ class _ScenarioChecker:
                 posture = symbol.name
             time = duration()
             return None if time is None else self.ir.Show(posture=posture, duration=time)
+        if verb == "receive":
+            time = duration()
+            return None if time is None else self.ir.Receive(duration=time)
         if verb == "wait":
             time = duration()
             return None if time is None else self.ir.Wait(duration=time)

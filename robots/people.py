@@ -105,6 +105,10 @@ def _layout(posture: Posture) -> dict[str, tuple[float, float, float, float]]:
 _LAYOUTS = {posture: _layout(posture) for posture in Posture}
 # Where a held object sits in the person frame (between the hands), at 1.75 m.
 HELD_OBJECT_AT = (0.36, 0.0, 1.13 - _KNEEL_DROP + 0.02)
+# m from a person's centre within which they take an object the robot lets go of, when they
+# are waiting to be handed one: the robot stops 0.8 m short (the paddles 0.3 m ahead of
+# its centre) and its estimate of where they stand is up to 0.3 m off.
+RECEIVE_REACH = 1.0
 # Where it is when not held out: put away (in a bag, say), out of every camera's sight; a
 # parcel carried in view beside the knees read as kneeling with an object.
 PUT_AWAY_AT = (HIDDEN_AT[0] - 10.0, HIDDEN_AT[1], HIDDEN_AT[2])
@@ -147,7 +151,9 @@ class Person:
         self.present = spec.present
         self.posture = Posture.STANDING
         self.activity = "idle"
-        self.holding: str | None = None
+        self.holding: str | None = None  # what they carry to hand over (held out when kneeling)
+        self.received: list[str] = []  # what they were handed, put away
+        self.receiving = False  # ready to take what the robot lets go (set by the scenario)
         self._path: list[tuple[float, float]] = []
         self._speed = WALK_SPEED
         self._face: float | None = None

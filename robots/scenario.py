@@ -120,6 +120,15 @@ class Stand:
 
 
 @dataclass(frozen=True)
+class Receive:
+    """Stand facing the robot, ready to take what it hands over: an object it lets go of
+    within `people.RECEIVE_REACH` of the person becomes theirs (put away).  Ends once they have
+    been handed something, or after `duration` seconds."""
+
+    duration: float
+
+
+@dataclass(frozen=True)
 class Wait:
     """Do nothing for `duration` seconds."""
 
@@ -143,7 +152,8 @@ class Appear:
     yaw: float | None = None
 
 
-Action = WalkTo | Approach | FaceRobot | ShowPosture | Stand | Wait | Leave | Appear
+Action = (WalkTo | Approach | FaceRobot | ShowPosture | Stand | Receive | Wait | Leave
+          | Appear)
 
 
 @dataclass(frozen=True)
@@ -235,6 +245,7 @@ class _Playing:
     since: float = 0.0  # when the approach's current phase began
     approach: Approach | None = None  # the cue's last approach, to present oneself again
     asked_again: int = 0  # times this cue's request was repeated, unheard
+    received: int = 0  # how many objects the person had been handed when `Receive` began
 
 
 @dataclass
@@ -429,7 +440,7 @@ class ScenarioRunner:
     def _start(self, person: Person, action: Step, playing: _Playing, now: float) -> None:
         person.activity = type(action).__name__
         if not person.present and isinstance(action, WalkTo | Approach | FaceRobot
-                                             | ShowPosture | Stand):
+                                             | ShowPosture | Stand | Receive):
             # Someone who left (or was not there yet) comes back where they left the scene.
             person.set_present(True)
             self.record({"t": now, "kind": "person_returned", "person": person.spec.name,
@@ -449,6 +460,14 @@ class ScenarioRunner:
                 playing.deadline = now + action.duration
         elif isinstance(action, Stand):
             person.set_posture(Posture.STANDING)
+        elif isinstance(action, Receive):
+            person.stop()
+            person.set_posture(Posture.STANDING)
+            person.face(self._face_robot_yaw(person))
+            person.receiving = True
+            person.activity = "waiting to be handed something"
+            playing.received = len(person.received)
+            playing.deadline = now + action.duration
         elif isinstance(action, Wait):
             playing.deadline = now + action.duration
         elif isinstance(action, _AwaitSound):
@@ -739,12 +758,21 @@ class ScenarioRunner:
             return True  # the robot took what they held out: nothing left to show
         if isinstance(action, _AwaitSound) and self._heard_since(person, action.since):
             return True
+        if isinstance(action, Receive):
+            if len(person.received) > playing.received:
+                return True
+            if now >= playing.deadline - 1e-9:
+                return True
+            self._facing_robot(person)  # keep turned to it as it comes
+            return False
         if isinstance(action, ShowPosture | Wait | _AwaitSound):
             return now >= playing.deadline - 1e-9
         return True
 
     def _finish(self, person: Person, action: Step) -> None:
-        if isinstance(action, ShowPosture) and action.duration is not None:
+        if isinstance(action, Receive):
+            person.receiving = False
+        elif isinstance(action, ShowPosture) and action.duration is not None:
             person.set_posture(Posture.STANDING)
         elif isinstance(action, Leave):
             person.set_present(False)

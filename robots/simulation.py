@@ -24,7 +24,7 @@ from bnet.errors import BnetError
 
 from .lighting import LIGHTING_PRESETS, Lighting, resolve_lighting
 from .noise import generator
-from .people import HIDDEN_AT
+from .people import HIDDEN_AT, PUT_AWAY_AT, RECEIVE_REACH
 from .pioneer import PoseEstimator, WheelOdometry
 from .readings import (
     CameraFrame,
@@ -60,6 +60,9 @@ from .truth import GroundTruth
 from .walkable import WalkableGrid
 
 CAMERA_FAR = 30.0
+# s after the gripper lets go during which a person waiting for the object takes it (it has
+# fallen and settled by then; one not taken lies where it fell).
+HANDOVER_WINDOW = 1.0
 
 
 class _Rate:
@@ -241,6 +244,7 @@ class Simulation:
         self._ptz = PtzHead(math.radians(cfg.camera_hfov_deg))
         self._gripper = Gripper(c, robot, cfg.gripper_reach, cfg.gripper_time)
         self._holders: dict[str, str | None] = {}
+        self._let_go: dict[str, float] = {}  # released by the robot: when, for a hand-over
         for obj in self.world.objects:
             self._holders[obj.name] = obj.held_by
             if obj.held_by is not None:
@@ -338,6 +342,8 @@ class Simulation:
                 person.update(people_dt)
         self._place_held_objects(people_moved=people_due)
         self._update_gripper()
+        if self._let_go:
+            self._hand_to_receivers()
         self._sample_sensors()
         if self._truth_rate.due(self.steps):
             self.truth.snapshot(self.time)
@@ -442,6 +448,7 @@ class Simulation:
             if name is not None:
                 self._holders[name] = None
                 self._set_held(name, False)
+                self._let_go[name] = now
                 self.truth.record({"t": now, "kind": "dropped", "object": name})
         if action is not None or self.steps == 0 or self._rates["odometry"].due(self.steps):
             in_reach = (self._gripper.held is None
@@ -449,6 +456,31 @@ class Simulation:
             self._gripper_state = self._gripper.state(now, in_reach)
         elif self._gripper.moving != self._gripper_state.moving:
             self._gripper_state = self._gripper.state(now, self._gripper_state.in_reach)
+
+    def _hand_to_receivers(self) -> None:
+        """A person waiting to be handed something takes what the robot has just let go of
+        within their reach (the nearest such person) and puts it away; what nobody takes
+        within `HANDOVER_WINDOW` of its release stays where it fell."""
+        now = self.time
+        for name, released in list(self._let_go.items()):
+            if now - released > HANDOVER_WINDOW:
+                del self._let_go[name]
+                continue
+            body = self._bodies.scene.objects[name]
+            (x, y, _), _ = self.client.getBasePositionAndOrientation(body)
+            waiting = [(math.hypot(x - p.x, y - p.y), p.spec.name)
+                       for p in self._bodies.people.values() if p.receiving and p.present]
+            reached = [entry for entry in waiting if entry[0] <= RECEIVE_REACH]
+            if not reached:
+                continue
+            person = self._bodies.people[min(reached)[1]]
+            del self._let_go[name]
+            self._holders[name] = person.spec.name
+            person.received.append(name)
+            self._set_held(name, True)
+            self._reset_pose(body, PUT_AWAY_AT, (0, 0, 0, 1))
+            self.truth.record({"t": now, "kind": "handed_over", "object": name,
+                               "to": person.spec.name})
 
     def _set_held(self, name: str, held: bool) -> None:
         """A held object is made static (mass 0) so it floats where it is put; released, it

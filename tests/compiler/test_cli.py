@@ -309,11 +309,14 @@ def test_ir_round_trips(capsys) -> None:
 
 def test_an_ir_of_another_version_is_rejected_with_a_clear_message(capsys) -> None:
     document = json.loads(_office_ir(capsys))
-    document["schema_version"] = 2
+    document["schema_version"] = ir.SCHEMA_VERSION - 1
     with pytest.raises(ir.IRVersionError) as error:
         ir.parse_json(json.dumps(document), source="old.ir.json")
     message = str(error.value)
-    assert message.startswith("old.ir.json: IR schema version 2, but this bnet reads version 1")
+    assert message.startswith(
+        f"old.ir.json: IR schema version {ir.SCHEMA_VERSION - 1}, but this bnet reads version "
+        f"{ir.SCHEMA_VERSION}"
+    )
     assert "recompile" in message
 
 
@@ -323,7 +326,7 @@ def test_an_ir_of_another_version_is_rejected_with_a_clear_message(capsys) -> No
         ("not json", "old.ir.json: not a bnet IR file (invalid JSON at line 1, column 1"),
         ('{"tasks": []}', "old.ir.json: not a bnet IR file (no schema_version field)"),
         ("[1, 2]", "old.ir.json: not a bnet IR file (no schema_version field)"),
-        ('{"schema_version": 1}', "old.ir.json: malformed IR ("),
+        (f'{{"schema_version": {ir.SCHEMA_VERSION}}}', "old.ir.json: malformed IR ("),
     ],
     ids=["not-json", "no-version", "not-an-object", "malformed"],
 )

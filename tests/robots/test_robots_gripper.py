@@ -1,4 +1,5 @@
-"""Picking up, carrying and dropping objects; taking one from a kneeling person."""
+"""Picking up, carrying and dropping objects; taking one from a kneeling person, handing one
+to a person waiting for it."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ import math
 import pytest
 from robots_helpers import person, room
 
-from bnet.robots import CarryObject, Pose2D, Posture
+from bnet.robots import At, CarryObject, Cue, Leave, Pose2D, Posture, Receive, Scenario
 
 
 def cup(at: tuple[float, float], **extra: object) -> CarryObject:
@@ -134,3 +135,39 @@ def test_a_gripper_closed_on_nothing_is_still_handed_the_object(make_sim):
     sim.robot.pick_up()
     sim.advance(1.0)
     assert sim.robot.gripper().holding
+
+
+def handing_a_cup_to(make_sim, her_x: float):
+    """The robot holds a cup, Alice waits for it `her_x` along its heading (she waits 20 s,
+    then leaves), and the robot lets go of it."""
+    world = room(start=Pose2D(1.0, 2.0, 0.0), people=(person(at=(her_x, 2.0), yaw=math.pi),),
+                 objects=(cup((1.55, 2.0)),))
+    scenario = Scenario((Cue("Alice", At(0.0), (Receive(20.0), Leave((5.5, 3.5)))),))
+    sim = make_sim(world, scenario=scenario)
+    sim.robot.pick_up()
+    sim.advance(1.0)
+    assert sim.truth.object_holder("cup") == "robot"
+    sim.robot.drop()
+    sim.advance(1.5)
+    return sim
+
+
+def test_a_person_waiting_to_be_handed_something_takes_what_is_let_go_near_them(make_sim):
+    sim = handing_a_cup_to(make_sim, 2.1)  # the cup falls 0.75 m before her
+    assert sim.truth.object_holder("cup") == "Alice"
+    handed = [r for r in sim.truth.records if r["kind"] == "handed_over"]
+    assert [(r["object"], r["to"]) for r in handed] == [("cup", "Alice")]
+    alice = sim.truth.person("Alice")
+    assert alice.activity == "Leave"  # handed it: done waiting
+    assert alice.holding is None  # put away, not something she would hold out
+    _, _, z = sim.truth.object_position("cup")
+    assert z < -1.0  # out of every camera's sight
+
+
+def test_an_object_let_go_out_of_reach_stays_on_the_floor(make_sim):
+    sim = handing_a_cup_to(make_sim, 2.5)  # 1.15 m before her
+    assert sim.truth.object_holder("cup") is None
+    assert sim.truth.person("Alice").activity == "waiting to be handed something"
+    sim.advance(18.0)
+    assert sim.truth.person("Alice").activity == "Leave"  # gave up after 20 s
+    assert sim.truth.object_holder("cup") is None
