@@ -24,6 +24,7 @@ from bnet.models import CameraSetup
 from bnet.perception.model import PostureModel
 from bnet.perception.recognizer import PostureRecognizer
 from bnet.robots import specs
+from bnet.robots.readings import LaserScan
 from bnet.robots.simulation import Simulation
 from bnet.robots.walkable import RouteField, WalkableGrid
 from bnet.runtime.runtime import Runtime
@@ -47,6 +48,10 @@ VISIBILITY_MARGIN = 0.4
 # which the way to each target is planned.
 MAP_CLEARANCE = 0.3
 ROUTE_LOOKAHEAD = 3.0  # m down the planned way the robot heads for
+# A person the camera cannot range (cut by the frame's edge, too near) is ranged by the
+# nearest laser return within this angle of their bearing (their legs, at 1-4 m).
+LEG_WINDOW = math.radians(3.0)
+LEG_MIN_RANGE = 0.3  # m: nearer returns are the robot's own paddles' surroundings
 
 
 @dataclass
@@ -78,6 +83,16 @@ def _whole_figure(box: tuple[float, float, float, float], width: int, height: in
     x0, y0, x1, y1 = box
     centre = (x0 + x1) / 2
     return y0 > EDGE_ROWS and y1 < height - EDGE_ROWS and 0 <= centre < width
+
+
+def _leg_range(bearing: float, laser: LaserScan | None) -> float:
+    """The nearest laser return within `LEG_WINDOW` of `bearing` (robot frame), or inf."""
+    if laser is None:
+        return math.inf
+    near = np.abs(np.asarray(laser.angles) - bearing) <= LEG_WINDOW
+    ranges = np.asarray(laser.ranges)[near]
+    ranges = ranges[(ranges >= LEG_MIN_RANGE) & (ranges < laser.max_range)]
+    return float(ranges.min()) if ranges.size else math.inf
 
 
 def _wrap(angle: float) -> float:
@@ -144,7 +159,9 @@ class ClosedLoop:
 
     def _forward_event(self, event: TraceEvent) -> None:
         """Tell the scenario what the robot did, so that cues can wait for it."""
-        if event.event is EventKind.TASK_STARTED and event.task:
+        if event.event is EventKind.REQUEST_RECEIVED and event.request:
+            self.sim.notify(("task_requested", event.request))
+        elif event.event is EventKind.TASK_STARTED and event.task:
             self.sim.notify(("task_started", event.task))
         elif event.event is EventKind.TASK_COMPLETED and event.task:
             self.sim.notify(("task_completed", event.task))
@@ -232,6 +249,7 @@ class ClosedLoop:
         self.recognizer.camera = ground_camera(frame)
         detections = self.recognizer.process(frame.rgb)
         events = []
+        laser = self.sim.robot.laser()
         log = FrameLog(frame.stamp)
         height, width = frame.rgb.shape[:2]
         for detection in detections:
@@ -251,15 +269,21 @@ class ClosedLoop:
                     **({} if whole else {"partial": True}),
                 }
             )
-            if detection.bearing is None or not whole:
+            if detection.bearing is None:
                 continue
+            bearing = detection.bearing + frame.pan
+            distance = detection.distance
+            if distance is None or not whole:
+                distance = _leg_range(bearing, laser)
+            # Cut by the frame's edge, the figure's posture is not believed; the person is
+            # still placed (the robot closing in on someone to hand them something).
             events.append(
                 PostureEvent(
                     user=detection.user,
-                    posture=detection.posture,
+                    posture=detection.posture if whole else None,
                     time=now,
-                    bearing=detection.bearing + frame.pan,
-                    distance=detection.distance if detection.distance is not None else math.inf,
+                    bearing=bearing,
+                    distance=distance,
                 )
             )
         self.frames.append(log)

@@ -130,6 +130,8 @@ class Runtime:
                          self.config.posture_wrong_frames)
         )  # fmt: skip
         self.people: dict[str, tuple[float, float]] = {}  # last known map position per user
+        # Users placed this tick by an event without a posture: (distance, bearing).
+        self._sighted: dict[str, tuple[float, float]] = {}
         self.stall: dict[str, float] = {task: 0.0 for task in self.graphs}
         self.outcomes: dict[str, TaskStatus] = {}  # how each task last ended
         self.active_task: str | None = None
@@ -285,7 +287,7 @@ class Runtime:
                     f"distance {event.distance}; the bearing must be finite (distance may be "
                     "inf when unknown)"
                 )
-            if event.posture not in self._postures:
+            if event.posture is not None and event.posture not in self._postures:
                 raise PostureEventError(
                     f"posture event for {event.user!r} names posture {event.posture!r}, which "
                     "the program does not declare",
@@ -308,8 +310,12 @@ class Runtime:
 
     def _hear(self, time: float, pose: Pose, postures: Sequence[PostureEvent]) -> None:
         known = [e for e in postures if e.user is not None]  # unknown people are no one's
-        for event in sorted(known, key=lambda e: (e.time, e.user, e.posture)):
-            self.postures.observe(event)
+        self._sighted = {}
+        for event in sorted(known, key=lambda e: (e.time, e.user, e.posture or "")):
+            if event.posture is not None:
+                self.postures.observe(event)
+            elif math.isfinite(event.distance):
+                self._sighted[event.user] = (event.distance, event.bearing)
             if math.isfinite(event.distance):  # an unranged person cannot be placed
                 heading = pose.yaw + event.bearing
                 self.people[event.user] = (
@@ -351,6 +357,8 @@ class Runtime:
         track = self.postures.tracks.get(user)
         if track is not None and track.last_frame >= time - 1e-9:
             return TargetObservation(True, track.distance, track.bearing)
+        if user in self._sighted:  # seen too near for their posture, ranged all the same
+            return TargetObservation(True, *self._sighted[user])
         # Not seen this tick: the runtime keeps the requester placed where last seen, and
         # heads there along the way the navigator finds (around walls, through doors).
         x, y = self.people[user]

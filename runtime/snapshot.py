@@ -67,10 +67,12 @@ class PostureEvent:
     """One detector output: a known `user` seen in `posture` at sim `time`, at `bearing`
     (robot frame, left positive) and `distance` from the robot (inf when the detector could
     not range the person).  One event per person per detector frame; the runtime filters
-    the noise (missed and wrong frames).  `user` None is an unknown person: ignored."""
+    the noise (missed and wrong frames).  `user` None is an unknown person: ignored.
+    `posture` None: the person was recognised but their posture is not to be believed (the
+    figure was cut by the frame's edge, too near the camera); the event only places them."""
 
     user: str | None
-    posture: str
+    posture: str | None
     time: float
     bearing: float
     distance: float

@@ -152,9 +152,13 @@ class Scenario:
         for index, cue in enumerate(self.cues):
             if index in self.fired or cue.at is not None:
                 continue
-            if event.event == cue.event and event.task == cue.task and (
-                cue.path is None or event.path == cue.path
-            ):
+            if cue.event == "task_requested":  # the scenario's name for a received request
+                matches = event.event == "request_received" and event.request == cue.task
+            else:
+                matches = event.event == cue.event and event.task == cue.task and (
+                    cue.path is None or event.path == cue.path
+                )
+            if matches:
                 self.fired.add(index)
                 self.pending.append((event.t + cue.delay, index))
 

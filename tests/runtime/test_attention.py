@@ -142,6 +142,23 @@ def test_the_requester_is_placed_from_the_posture_events() -> None:
     assert later.distance == 2.0 and abs(later.bearing - math.pi / 2) < 1e-9
 
 
+def test_an_event_without_a_posture_places_the_person_and_asks_nothing() -> None:
+    # Too near for the camera to see the whole figure, the requester is only placed: as
+    # the robot closes in, "near the requester" follows where they are, not where they were.
+    frames = script(("user1", "kneeling", 1.0, 4.0, 3.0, 0.0))
+    for k in range(round(5.0 / DT), round(8.0 / DT)):
+        frames[k] = [PostureEvent("user1", None, round(k * DT, 9), 0.3, 1.2)]
+    rt, _ = run(frames, until=8.0)
+    assert rt.requester == "user1"
+    assert [e.request for e in of(rt, EventKind.REQUEST_RECEIVED)] == ["T1"]
+    assert of(rt, EventKind.REQUEST_IGNORED) == []
+    assert "user1" not in rt.postures.tracks  # no posture seen since 4 s: the track expired
+    seen = rt._requester_observation(7.9, snapshot().pose)
+    assert seen.visible and seen.distance == 1.2 and seen.bearing == 0.3
+    later = rt._requester_observation(20.0, snapshot().pose)  # remembered where last placed
+    assert later.distance == pytest.approx(1.2)
+
+
 def test_a_requester_out_of_sight_is_sought_along_the_navigators_way() -> None:
     asked = []
 
