@@ -29,7 +29,7 @@ from bnet.robots.simulation import Simulation
 from bnet.robots.walkable import RouteField, WalkableGrid
 from bnet.runtime.runtime import Runtime
 from bnet.runtime.snapshot import Pose, PostureEvent, SensorSnapshot, TargetObservation
-from bnet.runtime.status import GripperCommand
+from bnet.runtime.status import GripperCommand, StepStatus
 from bnet.runtime.trace import EventKind, Trace, TraceEvent
 
 CONTROL_HZ = 10.0
@@ -334,10 +334,21 @@ class ClosedLoop:
         return LoopStatus(
             time=self.sim.time,
             current=current,
-            step=None,
+            step=self._active_step(current),
             queue=runtime.scheduler.waiting(),
             people=list(self._people),
         )
+
+    def _active_step(self, task: str | None) -> str | None:
+        """The current task's step being executed, as "2 visit(target3)" (top-level steps
+        numbered from 1), or None."""
+        if task is None:
+            return None
+        statuses = self.runtime.step_statuses(task)
+        for step in self.runtime.graphs[task].steps:
+            if step.is_leaf and statuses.get(step.path) is StepStatus.ACTIVE:
+                return f"{step.path[0] + 1} {step.label}"
+        return None
 
     def finished(self) -> bool:
         """Every cue has played and the robot is back to its idle task with nothing queued."""

@@ -146,7 +146,8 @@ def _status_text(loop, started: float) -> str:
     queue = ", ".join(status.queue) or "-"
     return (
         f"t={status.time:7.1f} s  x{status.time / elapsed:4.1f} real time  "
-        f"task {status.current or '-'}  queue [{queue}]  sees {people}"
+        f"task {status.current or '-'}"
+        f"{f' step {status.step}' if status.step else ''}  queue [{queue}]  sees {people}"
     )
 
 
