@@ -17,46 +17,22 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+from .approach import ApproachState, Presenter
 from .errors import ScenarioError
 from .people import BRISK_SPEED, WALK_SPEED, Person, Posture
 from .specs import Point, WorldSpec
+from .stage import ROBOT_CLEARANCE, Stage, segment_distance
 from .walkable import WalkableGrid
 
 Event = tuple[object, ...]
 
-# Where an approaching person stands: straight ahead of the robot first, then this much to
-# either side (rad) -- inside the camera's 48 deg field of view with the figure's width to
-# spare.
-FRONT_OFFSETS = (0.0, math.radians(8.0), math.radians(-8.0), math.radians(15.0),
-                 math.radians(-15.0))
-FRONT_HALF_ANGLE = max(abs(offset) for offset in FRONT_OFFSETS) + math.radians(4.0)
-# m kept between two people presenting themselves to the robot (at 4 m, the 15-degree spot
-# beside one taken is 1 m away: two separate figures in the image).
-PERSONAL_SPACE = 1.0
-NOTICE_MARGIN = 1.2  # m farther than `distance` where an approaching person first stands
-NOTICED_SPEED = 0.15  # m/s: a robot this slow has noticed the person waiting for it
-NOTICED_TURN = 0.3  # rad/s, nor turning faster than this
-NOTICE_WAIT = 4.0  # s a person waits to be noticed before stepping up anyway
-# A person in front of a robot that has stopped for them, between these fractions of the
-# distance, has presented themselves: they do not walk out to the noticing spot and back
-# (a robot that drove up to them has noticed them already), nor look for a last step in
-# where walls leave none.
-PRESENTED_BAND = (0.85, 1.15)
-# Distances, as fractions of the noticing distance, at which a spot in front is looked for in
-# turn; then, for a person too near with no step back free, fractions of `distance` itself.
-FAR_SCALES = (1.0, 1.1, 0.95, 0.85, 0.76)
-NEAR_SCALES = (1.1, 1.0, 0.9)
 # A user who asked for something (a task posture shown) listens for the robot's sound that it
 # got the request (the paper's robot "produces various motor sounds" for it): unheard this
 # long after the posture, they present themselves and ask again, at most this many times.
 ACKNOWLEDGE_WAIT = 3.0  # s
 ASK_AGAIN = 2
-REPLAN_PERIOD = 0.5  # s between two plans of one approaching person's walk
-REPLAN = 0.4  # m the spot in front may drift before the person re-plans the walk to it
-ROBOT_CLEARANCE = 0.75  # m a person keeps from the robot's centre when walking past it
 YIELD_LOOKAHEAD = 0.4  # m ahead a walking person checks for the robot in their way
 YIELD_PATIENCE = 2.0  # s a person waits for the robot to pass before going around it
-DETOURS = (1.4, 1.1, 0.85)  # m beside the robot of the waypoint that walks a person around it
 
 
 @dataclass(frozen=True)
@@ -238,11 +214,8 @@ class _Playing:
     actions: list[Step]
     started: float = math.nan
     deadline: float = math.inf
-    planned_for: Point | None = None  # the spot (or robot position) an approach aims at
     holding: str | None = None  # what the person held when a posture started
-    next_plan: float = 0.0  # an approach plans its walk again no sooner than this
-    phase: str = "walk"  # an approach: "walk" into view, "noticed" (waiting), "step_in"
-    since: float = 0.0  # when the approach's current phase began
+    presenting: ApproachState = field(default_factory=ApproachState)  # the cue's approaches
     approach: Approach | None = None  # the cue's last approach, to present oneself again
     asked_again: int = 0  # times this cue's request was repeated, unheard
     received: int = 0  # how many objects the person had been handed when `Receive` began
@@ -269,9 +242,8 @@ class ScenarioRunner:
         says where the robot faces, so that an approaching person can stand in front of
         it (without it, people walk straight toward the robot)."""
         validate_scenario(scenario, world)
-        self.robot_yaw = robot_yaw
-        self.walkable = walkable
-        self.sight = sight
+        self.stage = Stage(world, robot_xy, robot_yaw, walkable, sight)
+        self.presenter = Presenter(self.stage, self._claims)
         self.scenario = scenario
         self.world = world
         self.people = people
@@ -283,11 +255,6 @@ class ScenarioRunner:
         self.events: list[tuple[float, Event]] = []
         self.finished_cues: list[int] = []
         self._yield_since: dict[str, float] = {}
-        self._now = 0.0
-        self._last_robot = robot_xy()
-        self._robot_speed = 0.0  # smoothed, m/s: people see whether the robot slows for them
-        self._robot_turn = 0.0  # smoothed, rad/s
-        self._last_yaw = robot_yaw() if robot_yaw is not None else 0.0
         self._heard: dict[str, float] = {}  # when each person last heard the request sound
 
     def notify(self, event: Event, now: float) -> None:
@@ -302,16 +269,7 @@ class ScenarioRunner:
                 self._due[index] = now + cue.trigger.delay
 
     def update(self, now: float) -> None:
-        robot = self.robot_xy()
-        yaw = self.robot_yaw() if self.robot_yaw is not None else 0.0
-        if now > self._now:
-            speed = math.dist(robot, self._last_robot) / (now - self._now)
-            turn = abs(math.remainder(yaw - self._last_yaw, math.tau)) / (now - self._now)
-            self._robot_speed += 0.3 * (speed - self._robot_speed)
-            self._robot_turn += 0.3 * (turn - self._robot_turn)
-        self._last_robot = robot
-        self._last_yaw = yaw
-        self._now = now
+        self.stage.update(now)
         for index, cue in enumerate(self.scenario.cues):
             if self._fired[index]:
                 continue
@@ -340,16 +298,15 @@ class ScenarioRunner:
         destination = person.destination
         if destination is None:
             return
-        route = self._way_around_robot(person, destination)
+        route = self.stage.way_around_robot(person, destination)
         if route is None:
             away = (person.x - robot[0], person.y - robot[1])
             norm = max(math.hypot(*away), 1e-9)
             back = (person.x + away[0] / norm * 0.8, person.y + away[1] / norm * 0.8)
-            if not self._inside(back) or (self.walkable is not None
-                                           and not self.walkable.is_free(back)):
+            if not self.stage.inside(back) or not self.stage.is_free(back):
                 return
-            route = [back, *self._route(back, (destination,))]
-        self.record({"t": self._now, "kind": "person_rerouted", "person": person.spec.name,
+            route = [back, *self.stage.route(back, (destination,))]
+        self.record({"t": self.stage.now, "kind": "person_rerouted", "person": person.spec.name,
                      "around": "robot"})
         posture = person.posture
         person.walk(route, person.speed)
@@ -368,8 +325,19 @@ class ScenarioRunner:
             return False
         step = min(length, YIELD_LOOKAHEAD)
         ahead = (person.x + dx / length * step, person.y + dy / length * step)
-        return (_segment_distance(robot, (person.x, person.y), ahead) < ROBOT_CLEARANCE
+        return (segment_distance(robot, (person.x, person.y), ahead) < ROBOT_CLEARANCE
                 and math.dist(ahead, robot) < here)
+
+    def _claims(self, person: Person | None) -> list[tuple[Point, Point | None]]:
+        """Where everyone present but `person` stands, and the spot each is walking to."""
+        claims = []
+        for name, other in self.people.items():
+            if other is person or not other.present:
+                continue
+            playing = self._queues[name].playing
+            claims.append(((other.x, other.y),
+                           playing.presenting.planned_for if playing is not None else None))
+        return claims
 
     def _play(self, person: Person, queue: _PersonQueue, now: float) -> None:
         for _ in range(16):  # instantaneous actions chain within one update
@@ -416,7 +384,7 @@ class ScenarioRunner:
         elif (isinstance(action, _AwaitSound) and not self._heard_since(person, action.since)
               and playing.asked_again < ASK_AGAIN):
             playing.asked_again += 1
-            self.record({"t": self._now, "kind": "asking_again", "person": person.spec.name,
+            self.record({"t": self.stage.now, "kind": "asking_again", "person": person.spec.name,
                          "cue": playing.cue_index})
             return [playing.approach or FaceRobot(), action.show]
         return []
@@ -424,18 +392,6 @@ class ScenarioRunner:
     def _heard_since(self, person: Person, since: float) -> bool:
         """Whether the robot's request sound for `person` came at or after `since`."""
         return self._heard.get(person.spec.name, -math.inf) >= since
-
-    def _face_robot_yaw(self, person: Person) -> float:
-        rx, ry = self.robot_xy()
-        return math.atan2(ry - person.y, rx - person.x)
-
-    def _facing_robot(self, person: Person) -> bool:
-        """Whether the person faces the robot; if not, they start turning toward it."""
-        heading = self._face_robot_yaw(person)
-        if abs((heading - person.yaw + math.pi) % (2 * math.pi) - math.pi) > 0.03:
-            person.face(heading)
-            return False
-        return True
 
     def _start(self, person: Person, action: Step, playing: _Playing, now: float) -> None:
         person.activity = type(action).__name__
@@ -446,11 +402,11 @@ class ScenarioRunner:
             self.record({"t": now, "kind": "person_returned", "person": person.spec.name,
                          "x": round(person.x, 4), "y": round(person.y, 4)})
         if isinstance(action, WalkTo):
-            person.walk(self._around_robot(person, action.points), action.speed)
+            person.walk(self.stage.around_robot(person, action.points), action.speed)
         elif isinstance(action, Approach):
             playing.deadline = now + action.timeout
         elif isinstance(action, FaceRobot):
-            person.face(self._face_robot_yaw(person))
+            person.face(self.stage.face_robot_yaw(person))
         elif isinstance(action, ShowPosture):
             person.stop()
             person.set_posture(action.posture)
@@ -463,7 +419,7 @@ class ScenarioRunner:
         elif isinstance(action, Receive):
             person.stop()
             person.set_posture(Posture.STANDING)
-            person.face(self._face_robot_yaw(person))
+            person.face(self.stage.face_robot_yaw(person))
             person.receiving = True
             person.activity = "waiting to be handed something"
             playing.received = len(person.received)
@@ -472,279 +428,20 @@ class ScenarioRunner:
             playing.deadline = now + action.duration
         elif isinstance(action, _AwaitSound):
             person.activity = "listening for the robot"
-            person.face(self._face_robot_yaw(person))
+            person.face(self.stage.face_robot_yaw(person))
             playing.deadline = now + ACKNOWLEDGE_WAIT
         elif isinstance(action, Leave):
             exit_point = action.exit or self._nearest_exit(person)
-            person.walk(self._around_robot(person, (exit_point,)), action.speed)
+            person.walk(self.stage.around_robot(person, (exit_point,)), action.speed)
         elif isinstance(action, Appear):
             x, y = action.position or (person.x, person.y)
             person.teleport(x, y, person.yaw if action.yaw is None else action.yaw)
             person.set_present(True)
 
-    def _route(self, start: Point, points: tuple[Point, ...]) -> list[Point]:
-        """Waypoints through `points` around obstacles (straight legs where none is found)."""
-        route: list[Point] = []
-        here = start
-        for point in points:
-            leg = None if self.walkable is None else self.walkable.plan(here, point)
-            route.extend(leg if leg else [point])
-            here = point
-        return route
-
-    def _sees(self, person: Person, robot: Point) -> bool:
-        return self.sight is None or self.sight.line_is_free((person.x, person.y), robot)
-
     def _handed_over(self, person: Person, action: ShowPosture, playing: _Playing) -> bool:
         """A person holding an object out (kneeling with it) stops once it has been taken."""
         return (action.posture is Posture.KNEELING_WITH_OBJECT and playing.holding is not None
                 and person.holding is None)
-
-    def _front_spot(self, distance: float, person: Person | None = None,
-                    scales: tuple[float, ...] = FAR_SCALES) -> Point | None:
-        """A free spot about `distance` in front of the robot, in plain view of it, or None.
-        Straight ahead first, then a little to either side, at each of `scales` times the
-        distance in turn; not where someone other than `person` stands, nor behind them."""
-        assert self.robot_yaw is not None
-        rx, ry = self.robot_xy()
-        yaw = self.robot_yaw()
-        for scale in scales:
-            for offset in FRONT_OFFSETS:
-                heading = yaw + offset
-                spot = (rx + distance * scale * math.cos(heading),
-                        ry + distance * scale * math.sin(heading))
-                if not self._inside(spot):
-                    continue
-                if self.walkable is not None and not self.walkable.is_free(spot):
-                    continue
-                if self.sight is not None and not self.sight.line_is_free((rx, ry), spot):
-                    continue
-                if self._taken(spot, person):
-                    continue
-                return spot
-        return None
-
-    def _taken(self, spot: Point, person: Person | None) -> bool:
-        """Whether someone else stands (or is walking to stand) within `PERSONAL_SPACE` of
-        `spot` or in the camera's way to it: two people side by side before the robot are one
-        figure to it."""
-        robot = self.robot_xy()
-        for name, other in self.people.items():
-            if other is person or not other.present:
-                continue
-            playing = self._queues[name].playing
-            bound = playing.planned_for if playing is not None else None
-            if bound is not None and math.dist(bound, robot) < 0.5:
-                bound = None  # walking up to the robot itself, not to a spot before it
-            for at in ((other.x, other.y), *((bound,) if bound is not None else ())):
-                if (math.dist(at, spot) < PERSONAL_SPACE
-                        or _segment_distance(at, robot, spot) < PERSONAL_SPACE / 2):
-                    return True
-        return False
-
-    def _inside(self, point: Point) -> bool:
-        xmin, ymin, xmax, ymax = self.world.bounds
-        return xmin + 0.3 <= point[0] <= xmax - 0.3 and ymin + 0.3 <= point[1] <= ymax - 0.3
-
-    def _in_front(self, person: Person, distance: float,
-                  tolerance: tuple[float, float] = (0.9, 1.2)) -> bool:
-        """Whether the person stands where the robot's camera sees them whole."""
-        robot = self.robot_xy()
-        if self.robot_yaw is None:
-            return (math.hypot(person.x - robot[0], person.y - robot[1]) <= distance + 0.05
-                    and self._sees(person, robot))
-        rx, ry = robot
-        bearing = math.atan2(person.y - ry, person.x - rx) - self.robot_yaw()
-        bearing = (bearing + math.pi) % (2 * math.pi) - math.pi
-        gap = math.hypot(person.x - rx, person.y - ry)
-        return (abs(bearing) <= FRONT_HALF_ANGLE
-                and tolerance[0] * distance <= gap <= tolerance[1] * distance + 0.05
-                and self._sees(person, robot))
-
-    def _around_robot(self, person: Person, points: tuple[Point, ...]) -> list[Point]:
-        """The route through `points`, its first leg around the robot when it can be (else
-        as planned: the person then waits for the robot to pass, see `_would_bump`)."""
-        start = (person.x, person.y)
-        route = self._route(start, points)
-        if self.robot_yaw is None or self._clear_of_robot(start, route):
-            return route
-        first = self._way_around_robot(person, points[0])
-        if first is None:
-            return route
-        return first + self._route(points[0], points[1:])
-
-    def _clear_of_robot(self, start: Point, route: list[Point]) -> bool:
-        """Whether walking `route` from `start` keeps `ROBOT_CLEARANCE` from the robot (or,
-        for someone already nearer, comes no nearer than they are)."""
-        robot = self.robot_xy()
-        limit = min(ROBOT_CLEARANCE, math.dist(robot, start) - 0.05)
-        here = start
-        for point in route:
-            if _segment_distance(robot, here, point) < limit:
-                return False
-            here = point
-        return True
-
-    def _way_around_robot(self, person: Person, spot: Point) -> list[Point] | None:
-        """The way to `spot` that keeps clear of the robot (people are solid: walking
-        through the robot would shove it): straight or routed, else with a detour beside
-        the robot; None when every way passes it (in a doorway, say): then wait."""
-        rx, ry = self.robot_xy()
-        start = (person.x, person.y)
-        route = self._route(start, (spot,))
-        if self._clear_of_robot(start, route):
-            return route
-        dx, dy = spot[0] - start[0], spot[1] - start[1]
-        norm = math.hypot(dx, dy)
-        if norm < 1e-9:
-            return None
-        # Pass the robot on the side the line to the spot passes it, or else the other.
-        side = math.copysign(1.0, (rx - start[0]) * dy - (ry - start[1]) * dx)
-        for reach in DETOURS:
-            for sign in (side, -side):
-                detour = (rx - sign * dy / norm * reach, ry + sign * dx / norm * reach)
-                if not self._inside(detour) or (self.walkable is not None
-                                                 and not self.walkable.is_free(detour)):
-                    continue
-                route = self._route(start, (detour, spot))
-                if self._clear_of_robot(start, route):
-                    return route
-        return None
-
-    def _approach(self, person: Person, action: Approach, playing: _Playing) -> bool:
-        """Present oneself as the paper's users did: walk to a spot in front of the robot a
-        little farther than `distance` (re-chosen as the robot moves), face it and wait to
-        be noticed (the robot slows down, or `NOTICE_WAIT` passes), then step up to
-        `distance` and face it.  Someone already in front of a robot that has stopped for
-        them, within `PRESENTED_BAND` times `distance`, only turns to face it; one nearer
-        steps straight back first.  True once there."""
-        robot = self.robot_xy()
-        if self.robot_yaw is None:
-            return self._walk_toward_robot(person, action, playing, robot)
-        far = action.distance + NOTICE_MARGIN
-        noticed = self._robot_speed < NOTICED_SPEED and self._robot_turn < NOTICED_TURN
-        if (playing.phase != "step_in" and noticed
-                and self._in_front(person, action.distance, tolerance=(0.0, PRESENTED_BAND[1]))):
-            # In front of a robot that stopped for them: there already, or a straight step
-            # back away, not a walk out to the noticing spot.
-            person.stop()
-            playing.phase = "step_in"
-        if playing.phase == "step_in":
-            if self._in_front(person, far, tolerance=(0.0, 1.3)):
-                return self._step_in(person, action, robot)
-            person.stop()  # the robot turned away meanwhile: into its view again
-            playing.phase = "walk"
-        if not person.walking and self._in_front(person, far):
-            if not self._facing_robot(person):
-                return False
-            person.stop()
-            if self._noticed_or_waited(playing, "noticed", noticed):
-                playing.phase = "step_in"
-            return False
-        spot = self._front_spot(far, person)
-        if spot is None:
-            # No room to wait farther off (the robot faces a wall or a door): present oneself
-            # at `distance` straight away.
-            spot = self._near_spot(person, action)
-            if spot is None:
-                return self._walk_toward_robot(person, action, playing, robot)
-            if not person.walking and self._in_front(person, action.distance,
-                                                     tolerance=PRESENTED_BAND):
-                if not self._facing_robot(person):
-                    return False
-                person.stop()
-                return self._noticed_or_waited(playing, "near", noticed)
-        playing.phase = "walk"
-        if self._now < playing.next_plan:
-            return False
-        if (playing.planned_for is None or math.dist(playing.planned_for, spot) > REPLAN
-                or not person.moving):
-            playing.planned_for = spot
-            playing.next_plan = self._now + REPLAN_PERIOD
-            route = self._way_around_robot(person, spot)
-            if math.dist((person.x, person.y), spot) < 0.05 or route is None:
-                playing.planned_for = None  # try again at the next update
-                person.face(self._face_robot_yaw(person))
-            else:
-                person.walk(route, action.speed)
-        return False
-
-    def _step_in(self, person: Person, action: Approach, robot: Point) -> bool:
-        """Walk straight toward the robot until `distance` from it (or away from it, when
-        nearer than `PRESENTED_BAND` allows), then face it."""
-        gap = math.dist((person.x, person.y), robot)
-        too_near = gap < PRESENTED_BAND[0] * action.distance
-        if (gap > action.distance + 0.05 or too_near) and not person.walking and gap > 1e-6:
-            scale = action.distance / max(gap, 1e-9)
-            goal = (robot[0] + (person.x - robot[0]) * scale,
-                    robot[1] + (person.y - robot[1]) * scale)
-            if self.walkable is None or self.walkable.line_is_free((person.x, person.y), goal):
-                person.walk([goal], WALK_SPEED)
-                return False
-            if too_near and self._walk_to_near_spot(person, action):
-                return False
-        if person.walking:
-            return False
-        # Too near to be seen whole, with no way back: not presented yet; wait, facing the
-        # robot, for it to move (or for a spot to come free).
-        return self._facing_robot(person) and not too_near
-
-    def _noticed_or_waited(self, playing: _Playing, phase: str, noticed: bool) -> bool:
-        """Waiting in `phase` (its clock starts when it is entered): True once the robot
-        has noticed the person or `NOTICE_WAIT` has passed."""
-        if playing.phase != phase:
-            playing.phase, playing.since = phase, self._now
-        return noticed or self._now - playing.since >= NOTICE_WAIT
-
-    def _near_spot(self, person: Person, action: Approach) -> Point | None:
-        """A free spot about `distance` itself in front of the robot (`NEAR_SCALES`)."""
-        return self._front_spot(action.distance, person, scales=NEAR_SCALES)
-
-    def _walk_to_near_spot(self, person: Person, action: Approach) -> bool:
-        """Walk to a free spot about `distance` in front of the robot, reached around it;
-        False when there is none."""
-        spot = self._near_spot(person, action)
-        route = None if spot is None else self._way_around_robot(person, spot)
-        if route is None:
-            return False
-        person.walk(route, WALK_SPEED)
-        return True
-
-    def _walk_toward_robot(self, person: Person, action: Approach, playing: _Playing,
-                           robot: Point) -> bool:
-        """No free spot in front: walk toward the robot, stopping `distance` from it, and
-        wait there for it to turn toward open space (without `robot_yaw`, that is the end)."""
-        distance = math.hypot(person.x - robot[0], person.y - robot[1])
-        if (self.robot_yaw is not None and distance < PRESENTED_BAND[0] * action.distance
-                and self._in_front(person, action.distance, tolerance=(0.0, 1.0))):
-            # In front but too near to be seen whole (the robot drove up to them): straight
-            # back, where the way is free, then face it.
-            if person.walking and playing.phase != "backing":
-                person.stop()
-            playing.phase = "backing"
-            return self._step_in(person, action, robot)
-        if distance <= action.distance + 0.05 and self._sees(person, robot):
-            if person.walking:
-                person.stop()
-            if not self._facing_robot(person):
-                return False
-            if playing.phase != "cornered":
-                playing.phase, playing.since = "cornered", self._now
-            # Nowhere in front is free: once in the robot's view and far enough to be seen
-            # whole, after a while, this is as good as it gets; out of its view, wait for it
-            # to turn.
-            return self.robot_yaw is None or (
-                self._in_front(person, action.distance, tolerance=(PRESENTED_BAND[0], 1.0))
-                and self._now - playing.since >= NOTICE_WAIT)
-        moved = (playing.planned_for is None
-                 or math.dist(playing.planned_for, robot) > 0.5 or not person.moving)
-        if moved and self._now >= playing.next_plan:
-            playing.planned_for = robot
-            playing.next_plan = self._now + REPLAN_PERIOD
-            route = self._route((person.x, person.y), (robot,))
-            person.walk(_cut_short(route, (person.x, person.y), robot, action.distance),
-                        action.speed)
-        return False
 
     def _done(self, person: Person, action: Step, playing: _Playing, now: float) -> bool:
         if isinstance(action, WalkTo | Leave | FaceRobot):
@@ -753,7 +450,8 @@ class ScenarioRunner:
             if now >= playing.deadline:
                 person.stop()
                 return True
-            return self._approach(person, action, playing)
+            return self.presenter.advance(person, action.distance, action.speed,
+                                          playing.presenting)
         if isinstance(action, ShowPosture) and self._handed_over(person, action, playing):
             return True  # the robot took what they held out: nothing left to show
         if isinstance(action, _AwaitSound) and self._heard_since(person, action.since):
@@ -763,7 +461,7 @@ class ScenarioRunner:
                 return True
             if now >= playing.deadline - 1e-9:
                 return True
-            self._facing_robot(person)  # keep turned to it as it comes
+            self.stage.facing_robot(person)  # keep turned to it as it comes
             return False
         if isinstance(action, ShowPosture | Wait | _AwaitSound):
             return now >= playing.deadline - 1e-9
@@ -780,37 +478,6 @@ class ScenarioRunner:
     def _nearest_exit(self, person: Person) -> Point:
         exits = self.world.exits or (person.spec.start,)
         return min(exits, key=lambda p: math.hypot(p[0] - person.x, p[1] - person.y))
-
-
-def _cut_short(route: list[Point], start: Point, goal: Point, distance: float) -> list[Point]:
-    """`route` from `start`, ended where it first comes within `distance` of `goal`."""
-    kept: list[Point] = []
-    here = start
-    for point in route:
-        if math.dist(point, goal) > distance:
-            kept.append(point)
-            here = point
-            continue
-        # Walk in along this leg to the point `distance` from the goal (0.1 m steps).
-        length = math.dist(here, point)
-        steps = max(1, math.ceil(length / 0.1))
-        for i in range(1, steps + 1):
-            t = i / steps
-            p = (here[0] + (point[0] - here[0]) * t, here[1] + (point[1] - here[1]) * t)
-            if math.dist(p, goal) <= distance:
-                kept.append(p)
-                break
-        break
-    return kept or [start]
-
-
-def _segment_distance(p: Point, a: Point, b: Point) -> float:
-    """Distance from `p` to the segment a-b."""
-    dx, dy = b[0] - a[0], b[1] - a[1]
-    length_sq = dx * dx + dy * dy
-    t = 0.0 if length_sq < 1e-12 else max(0.0, min(1.0, ((p[0] - a[0]) * dx
-                                                        + (p[1] - a[1]) * dy) / length_sq))
-    return math.hypot(a[0] + t * dx - p[0], a[1] + t * dy - p[1])
 
 
 def _describe(item: object) -> str:

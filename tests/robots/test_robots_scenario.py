@@ -27,7 +27,8 @@ from bnet.robots import (
     Wait,
     WalkTo,
 )
-from bnet.robots.scenario import ACKNOWLEDGE_WAIT, ASK_AGAIN, PRESENTED_BAND
+from bnet.robots.approach import PRESENTED_BAND
+from bnet.robots.scenario import ACKNOWLEDGE_WAIT, ASK_AGAIN
 
 
 def records(sim, kind: str) -> list[dict]:
