@@ -51,7 +51,7 @@ ROUTE_LOOKAHEAD = 3.0  # m down the planned way the robot heads for
 # A person the camera cannot range (cut by the frame's edge, too near) is ranged by the
 # nearest laser return within this angle of their bearing (their legs, at 1-4 m).
 LEG_WINDOW = math.radians(3.0)
-LEG_MIN_RANGE = 0.3  # m: nearer returns are the robot's own paddles' surroundings
+LEG_MIN_RANGE = 0.3  # m: nothing nearer is a person standing before the robot
 
 
 @dataclass
