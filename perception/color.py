@@ -54,19 +54,34 @@ class Mixture:
     sigmas: np.ndarray
 
 
-def gaussian_density(x: np.ndarray, means: np.ndarray, sigmas: np.ndarray) -> np.ndarray:
+def gaussian_density(
+    x: np.ndarray, means: np.ndarray, sigmas: np.ndarray, *, shading: float = 0.0
+) -> np.ndarray:
     """The diagonal Gaussian densities of eq. 6 for every point and component.
+
+    With `shading` > 0 each Gaussian is also spread along its own mean's direction in RGB,
+    by a standard deviation of `shading` times the mean (covariance diag(sigma^2) +
+    shading^2 mean mean^T), and keeps its peak value: the same surface a little more or less
+    lit (shading scales a surface's RGB) stays as likely as at the trained shade, while a
+    color of another hue does not gain.  The squared distance comes from the
+    Sherman-Morrison inverse, d^2 = |z|^2 - (z . v)^2 / (1 + |v|^2) with z = (x - mean) / sigma
+    and v = shading * mean / sigma.  `shading` = 0 is eq. 6 as written.
 
     Args:
         x: (N, 3) RGB points.
         means: (K, 3).
         sigmas: (K, 3).
+        shading: relative standard deviation of the brightness (0: none).
     Returns:
         (N, K) float64 densities.
     """
     z = (x[:, None, :] - means[None]) / sigmas[None]
     norm = np.prod(np.sqrt(2.0 * np.pi) * sigmas, axis=1)
-    return np.exp(-0.5 * np.sum(z * z, axis=2)) / norm[None]
+    d2 = np.sum(z * z, axis=2)
+    if shading > 0:
+        v = shading * means / sigmas  # (K, 3)
+        d2 -= np.einsum("nkc,kc->nk", z, v) ** 2 / (1.0 + np.sum(v * v, axis=1))[None]
+    return np.exp(-0.5 * d2) / norm[None]
 
 
 def mixture_density(x: np.ndarray, mix: Mixture) -> np.ndarray:

@@ -174,6 +174,12 @@ class PostureDetector:
             placement's figure height in metres and its model's `figure_height` (None: no
             check).  Scoring is blind to scale, so without it a standing figure whose gray
             trousers run into a gray cabinet behind can fit a kneeling model, 1.25 m tall.
+        shading: relative brightness spread given to every color component when the lookup
+            tables are compiled (`lut.compile_lut`; 0: eq. 6 as written).  Shading scales a
+            surface's RGB: a face or raised forearm turned a little further from the light
+            than in training (a person at the side of the view facing the robot) is seen
+            5-8 % darker, several of the fitted sigmas (5 levels at about 160) away, and the
+            region it forms went unseen.
         floor, saturation: see `lut.compile_lut`.
     """
 
@@ -205,6 +211,7 @@ class PostureDetector:
         composition_cutoff: float = 16.3,
         composition_margin: float = 0.15,
         height_tolerance: float | None = 0.15,
+        shading: float = 0.05,
         floor: float = 0.01,
         saturation: float = 0.5,
     ) -> None:
@@ -237,8 +244,10 @@ class PostureDetector:
         self.composition_cutoff = composition_cutoff
         self.height_tolerance = height_tolerance
         self.composition_margin = composition_margin
+        self.shading = shading
         self.luts: list[ColorLUT] = [
-            compile_lut(m, floor=floor, saturation=saturation) for m in self.models
+            compile_lut(m, floor=floor, saturation=saturation, shading=shading)
+            for m in self.models
         ]
         self._stack()
 

@@ -17,6 +17,11 @@ A value of 1 thus means "at least as typical as the median training pixel", and 
 of `color / 65535` counts model-colored pixels.  Values below `floor` are set to 0: colors not
 in the model have probability zero, as in the paper.  One entry is 2 + 6 = 8 bytes, so a table
 takes 32768 x 64 bits = 262,144 bytes, the paper's "about 262 KB".
+
+With `shading` > 0 the probabilities are eq. 6 with every Gaussian spread along its own
+mean's direction in RGB (`color.gaussian_density`): a surface a little lighter or darker than
+in training, as the same surface turned toward or away from the light is, keeps its model
+probability.  The references are the trained ones either way.
 """
 
 from __future__ import annotations
@@ -57,7 +62,7 @@ class ColorLUT:
 
 
 def compile_lut(
-    model: PostureModel, *, floor: float = 0.01, saturation: float = 0.5
+    model: PostureModel, *, floor: float = 0.01, saturation: float = 0.5, shading: float = 0.0
 ) -> ColorLUT:
     """Evaluate eq. 6 at every color-cell centre once and store it as a `ColorLUT`.
 
@@ -65,9 +70,11 @@ def compile_lut(
         model: the posture model.
         floor: relative values below this become 0.
         saturation: values saturate at `saturation` times the reference (1: the median).
+        shading: every Gaussian spread along its mean's direction by this relative
+            brightness (`color.gaussian_density`), peak kept; 0: eq. 6 as written.
     """
     x = centres()
-    dens = model.band_densities(x)  # (32768, 32)
+    dens = model.band_densities(x, shading=shading)  # (32768, 32)
     ref = saturation * (model.color_reference if model.color_reference > 0 else 1.0)
     rel = np.minimum(1.0, dens.mean(axis=1) / ref)
     rel[rel < floor] = 0.0

@@ -64,11 +64,13 @@ class PostureModel:
         """The Gaussian mixture of one band."""
         return Mixture(self.band_weights[band], self.band_means[band], self.band_sigmas[band])
 
-    def band_densities(self, rgb: np.ndarray) -> np.ndarray:
+    def band_densities(self, rgb: np.ndarray, *, shading: float = 0.0) -> np.ndarray:
         """Mixture density of every band at every point.
 
         Args:
             rgb: (N, 3) RGB values (any real dtype).
+            shading: relative brightness spread of every component (see
+                `color.gaussian_density`; 0: eq. 6 as written).
         Returns:
             (N, 32) float64.
         """
@@ -79,16 +81,17 @@ class PostureModel:
         weights = self.band_weights.reshape(N_BANDS * k)
         used = np.flatnonzero(weights > 0)
         out = np.zeros((len(x), N_BANDS * k))
-        out[:, used] = gaussian_density(x, means[used], sigmas[used]) * weights[used]
+        out[:, used] = (gaussian_density(x, means[used], sigmas[used], shading=shading)
+                        * weights[used])
         return out.reshape(len(x), N_BANDS, k).sum(axis=2)
 
-    def color_probability(self, rgb: np.ndarray) -> np.ndarray:
+    def color_probability(self, rgb: np.ndarray, *, shading: float = 0.0) -> np.ndarray:
         """p_color of eq. 6: the mean over all 32 bands of the band densities; (N,) float64."""
-        return self.band_densities(rgb).mean(axis=1)
+        return self.band_densities(rgb, shading=shading).mean(axis=1)
 
-    def region_probabilities(self, rgb: np.ndarray) -> np.ndarray:
+    def region_probabilities(self, rgb: np.ndarray, *, shading: float = 0.0) -> np.ndarray:
         """Eq. 6 restricted to each region's bands; (N, 6) float64, zero past `n_regions`."""
-        dens = self.band_densities(rgb)
+        dens = self.band_densities(rgb, shading=shading)
         out = np.zeros((len(dens), MAX_REGIONS))
         for r in range(self.n_regions):
             out[:, r] = dens[:, self.region_bands(r)].mean(axis=1)

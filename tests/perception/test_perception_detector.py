@@ -220,3 +220,20 @@ def test_figure_runs_close_short_gaps_and_keep_their_ends(detector):
     runs, owner = detector.figure_runs(presence)
     assert runs[:2].tolist() == [[5, 20], [14, 20]]
     assert owner[:2].tolist() == [0, 1]
+
+
+@pytest.mark.parametrize("shade", [0.92, 1.08])
+@pytest.mark.parametrize("posture", POSTURES)
+def test_a_figure_a_little_darker_or_lighter_than_trained_is_recognised(models, shade, posture):
+    """The same user turned a little from or toward the light: every color of the figure
+    scaled by 8 %, several trained sigmas away.  The tables' shading spread keeps it; without
+    it the figure is not seen."""
+    style = USERS["user1"]
+    lit = {part: tuple(round(v * shade) for v in getattr(style, part))
+           for part in ("hair", "skin", "shirt", "trousers", "shoes")}
+    figure = ScenePerson(dataclasses.replace(style, **lit), posture, 160, 225, 110, label="user1")
+    frame, _ = scene([figure], seed=11)
+    found = PostureDetector(models).detect(frame)
+    assert [(d.user, d.posture) for d in found] == [("user1", posture)]
+    assert abs(found[0].column - 160) <= 5
+    assert PostureDetector(models, shading=0.0).detect(frame) == []
