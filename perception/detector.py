@@ -246,8 +246,7 @@ class PostureDetector:
         self.composition_margin = composition_margin
         self.shading = shading
         self.luts: list[ColorLUT] = [
-            compile_lut(m, floor=floor, saturation=saturation, shading=shading)
-            for m in self.models
+            compile_lut(m, floor=floor, saturation=saturation, shading=shading) for m in self.models
         ]
         self._stack()
 
@@ -287,8 +286,9 @@ class PostureDetector:
         # from 0.32 of the column to 0.26 when rounded to 4 bits).
         nibbles = np.ceil(halves.astype(np.float32) * (_NIBBLE / REGION_MAX)).astype(np.uint32)
         any_region = self._any_flat.reshape(-1, m).astype(np.uint32)
-        self._rows_flat = (any_region | (nibbles[:, :, 1] << _LOWER_SHIFT)
-                           | (nibbles[:, :, 0] << _UPPER_SHIFT)).reshape(-1)
+        self._rows_flat = (
+            any_region | (nibbles[:, :, 1] << _LOWER_SHIFT) | (nibbles[:, :, 0] << _UPPER_SHIFT)
+        ).reshape(-1)
         widths = np.array([mod.shape_map.shape[1] for mod in self.models])
         cols = int(widths.max()) + 2 * self.margin_side
         cols += cols % 2
@@ -432,10 +432,12 @@ class PostureDetector:
             g = self.max_gap
             kernel = np.ones((g + 1, 1), np.uint8)
             anchor = (g + 1) // 2
-            img = cv2.dilate(img, kernel, anchor=(0, anchor), borderType=cv2.BORDER_CONSTANT,
-                             borderValue=0)
-            img = cv2.erode(img, kernel, anchor=(0, g - anchor), borderType=cv2.BORDER_CONSTANT,
-                            borderValue=0)
+            img = cv2.dilate(
+                img, kernel, anchor=(0, anchor), borderType=cv2.BORDER_CONSTANT, borderValue=0
+            )
+            img = cv2.erode(
+                img, kernel, anchor=(0, g - anchor), borderType=cv2.BORDER_CONSTANT, borderValue=0
+            )
             img[:, 1::2] = 0
         count, _, stats, _ = cv2.connectedComponentsWithStats(img, connectivity=4)
         runs = np.zeros((n, 2), np.intp)
@@ -548,25 +550,43 @@ class PostureDetector:
         e = e[:, mt - first :].astype(np.float32) * scale
         f = f.astype(np.float32) * scale
         shape, bg = self._shape[models], self._background[models]
-        rows_cov = np.stack([np.einsum("nrc,nrc->nr", shape, e[:, :, o - lo : o - lo + cols])
-                             for o in shifts])  # (shifts, N, bands)
+        rows_cov = np.stack(
+            [np.einsum("nrc,nrc->nr", shape, e[:, :, o - lo : o - lo + cols]) for o in shifts]
+        )  # (shifts, N, bands)
         cov = rows_cov.sum(axis=2) / self._shape_sum[models]
         if self.spill_expected:
             # Beside the map only the colors of the band's own region count as spill (a brown
             # shelf beside the shirt is no sign of a wrong fit); above it, any region's.
             bg_top, bg_bands = bg[:, :mt], bg[:, mt:]
-            spill = np.stack([
-                np.einsum("nrc,nrc->n", bg_top, f[:, :mt, o - lo : o - lo + cols])
-                + np.einsum("nrc,nrc->n", bg_bands, e[:, :, o - lo : o - lo + cols])
-                for o in shifts]) / self._background_sum[models]
+            spill = (
+                np.stack(
+                    [
+                        np.einsum("nrc,nrc->n", bg_top, f[:, :mt, o - lo : o - lo + cols])
+                        + np.einsum("nrc,nrc->n", bg_bands, e[:, :, o - lo : o - lo + cols])
+                        for o in shifts
+                    ]
+                )
+                / self._background_sum[models]
+            )
         else:
-            spill = np.stack([np.einsum("nrc,nrc->n", bg, f[:, :, o - lo : o - lo + cols])
-                              for o in shifts]) / self._background_sum[models]
+            spill = (
+                np.stack(
+                    [np.einsum("nrc,nrc->n", bg, f[:, :, o - lo : o - lo + cols]) for o in shifts]
+                )
+                / self._background_sum[models]
+            )
         total = cov - self.spill_weight * spill  # (shifts, N)
         if self.top_weight:
             top_mask = self._top[models, :mt]
-            above = np.stack([np.einsum("nrc,nrc->n", top_mask, f[:, :mt, o - lo : o - lo + cols])
-                              for o in shifts]) / self._top_sum[models]
+            above = (
+                np.stack(
+                    [
+                        np.einsum("nrc,nrc->n", top_mask, f[:, :mt, o - lo : o - lo + cols])
+                        for o in shifts
+                    ]
+                )
+                / self._top_sum[models]
+            )
             total -= self.top_weight * above
         if self.region_floor > 0:
             # Every large region must be there: a stranger who shares a user's trousers and
@@ -589,8 +609,9 @@ class PostureDetector:
         models, columns = self.candidate_columns(self.column_profiles(idx))
         if models.size == 0:
             none = np.zeros(0)
-            empty = Candidates(models, none, none, none, none, none, none,
-                               np.zeros((0, 2), np.intp))
+            empty = Candidates(
+                models, none, none, none, none, none, none, np.zeros((0, 2), np.intp)
+            )
             return empty, idx
         runs, owner = self.figure_runs(self.figure_profiles(idx, models, columns))
         return self.score(idx, models[owner], columns[owner], runs), idx
@@ -729,8 +750,11 @@ class PostureDetector:
         resp *= explained[:, None]
         k = mix.weights.shape[1]
         cell = owner * N_BANDS + band  # (candidate, band)
-        shares = np.bincount((cell[:, None] * k + np.arange(k)).ravel(), weights=resp.ravel(),
-                             minlength=n * N_BANDS * k).reshape(n * N_BANDS, k)
+        shares = np.bincount(
+            (cell[:, None] * k + np.arange(k)).ravel(),
+            weights=resp.ravel(),
+            minlength=n * N_BANDS * k,
+        ).reshape(n * N_BANDS, k)
         mass = np.bincount(cell, weights=explained, minlength=n * N_BANDS)
         rows = (cands.model[which][:, None] * N_BANDS + np.arange(N_BANDS)).ravel()
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -771,8 +795,11 @@ class PostureDetector:
         out = []
         for k, i in enumerate(which.tolist()):
             n = self.models[int(cands.model[i])].n_regions
-            out.append(tuple((int(first[k, r]), int(last[k, r])) if any_row[k, r] else None
-                             for r in range(n)))
+            out.append(
+                tuple(
+                    (int(first[k, r]), int(last[k, r])) if any_row[k, r] else None for r in range(n)
+                )
+            )
         return out
 
 
@@ -815,8 +842,14 @@ class _Mixtures:
             # check costs in proportion to its samples.
             checker = np.indices(shape.shape).sum(axis=0) % 2 == 0
             band, col = np.nonzero((shape >= 0.5) & checker)
-            blocks.append((band.astype(np.intp), band + 0.5, col + c0 + 0.5,
-                           shape[band, col].astype(np.float64)))
+            blocks.append(
+                (
+                    band.astype(np.intp),
+                    band + 0.5,
+                    col + c0 + 0.5,
+                    shape[band, col].astype(np.float64),
+                )
+            )
         used = weights > 0
         sigmas = np.where(used[:, :, None], sigmas, 1.0)
         with np.errstate(divide="ignore"):

@@ -81,8 +81,9 @@ class PostureModel:
         weights = self.band_weights.reshape(N_BANDS * k)
         used = np.flatnonzero(weights > 0)
         out = np.zeros((len(x), N_BANDS * k))
-        out[:, used] = (gaussian_density(x, means[used], sigmas[used], shading=shading)
-                        * weights[used])
+        out[:, used] = (
+            gaussian_density(x, means[used], sigmas[used], shading=shading) * weights[used]
+        )
         return out.reshape(len(x), N_BANDS, k).sum(axis=2)
 
     def color_probability(self, rgb: np.ndarray, *, shading: float = 0.0) -> np.ndarray:
@@ -101,7 +102,11 @@ class PostureModel:
         if not isinstance(other, PostureModel):
             return NotImplemented
         arrays = (
-            "shape_map", "band_weights", "band_means", "band_sigmas", "band_region",
+            "shape_map",
+            "band_weights",
+            "band_means",
+            "band_sigmas",
+            "band_region",
             "region_reference",
         )
         return (

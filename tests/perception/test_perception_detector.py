@@ -28,16 +28,25 @@ def detector(models):
     return PostureDetector(models)
 
 
-def person(user: str, posture: str, x: float, *, height: float = 110.0, feet: float = 225.0,
-           phase: float = 0.0) -> ScenePerson:
+def person(
+    user: str,
+    posture: str,
+    x: float,
+    *,
+    height: float = 110.0,
+    feet: float = 225.0,
+    phase: float = 0.0,
+) -> ScenePerson:
     style = USERS.get(user) or UNKNOWN[user]
-    return ScenePerson(style, posture, x, feet, height, phase=phase,
-                       label=user if user in USERS else None)
+    return ScenePerson(
+        style, posture, x, feet, height, phase=phase, label=user if user in USERS else None
+    )
 
 
 def scene(people: list[ScenePerson], seed: int = 0):
-    return render(make_background(320, 240, seed=seed + 10), people,
-                  rng=np.random.default_rng(seed))
+    return render(
+        make_background(320, 240, seed=seed + 10), people, rng=np.random.default_rng(seed)
+    )
 
 
 def test_memory_is_reported(detector, models):
@@ -72,8 +81,11 @@ def test_several_people_in_one_frame(detector):
     frame, _ = scene(people, seed=5)
     found = detector.detect(frame)
     got = [(d.user, d.posture, round(d.column / 10)) for d in found]
-    assert [(u, p) for u, p, _ in got] == [("user3", "kneeling"), ("user1", "arms_up"),
-                                          ("user3", "standing")]
+    assert [(u, p) for u, p, _ in got] == [
+        ("user3", "kneeling"),
+        ("user1", "arms_up"),
+        ("user3", "standing"),
+    ]
     for d, x in zip(found, (50, 150, 280), strict=True):
         assert abs(d.column - x) <= 6
 
@@ -93,8 +105,9 @@ def test_an_empty_room_has_nobody(detector):
 def test_shirt_swapped_user_is_not_the_user(detector):
     """user1's hair, skin, trousers and shoes with a shirt nobody trained is not user1."""
     s = USERS["user1"]
-    odd = ScenePerson(type(s)(s.hair, s.skin, (240, 240, 60), s.trousers, s.shoes), "standing",
-                      160, 225, 110)
+    odd = ScenePerson(
+        type(s)(s.hair, s.skin, (240, 240, 60), s.trousers, s.shoes), "standing", 160, 225, 110
+    )
     frame, _ = scene([odd], seed=2)
     assert detector.detect(frame) == []
 
@@ -113,8 +126,7 @@ def test_a_shirt_in_the_users_hair_color_is_not_the_user(models, posture):
     """user1's hair, skin, trousers and shoes with a shirt of the hair's color (eval's black-
     shirted stranger): most of the shape map is covered, but not the shirt's region."""
     s = USERS["user1"]
-    odd = ScenePerson(type(s)(s.hair, s.skin, s.hair, s.trousers, s.shoes), posture,
-                      160, 225, 110)
+    odd = ScenePerson(type(s)(s.hair, s.skin, s.hair, s.trousers, s.shoes), posture, 160, 225, 110)
     frame, _ = scene([odd], seed=4)
     assert PostureDetector(models).detect(frame) == []
     # At any threshold: without the per-region floor it passes for user1 at threshold 0.
@@ -129,8 +141,7 @@ def parcel_models():
     it (the drawn arms differ too: forward to hold it, down without it)."""
     style = dataclasses.replace(USERS["user1"], carried=(30, 150, 160), carried_half_width=0.09)
     frames = {
-        posture: training_stream(style, posture, n_frames=300, fps=10.0, empty_frames=5,
-                                 seed=seed)
+        posture: training_stream(style, posture, n_frames=300, fps=10.0, empty_frames=5, seed=seed)
         for seed, posture in enumerate(("kneeling", "kneeling_with_object"))
     }
     models = [train_posture(f, user="user1", posture=p, fps=10.0) for p, f in frames.items()]
@@ -165,8 +176,9 @@ def test_color_proportions_are_scored_against_the_mixture_weights(parcel_models)
 def test_a_figure_not_as_tall_as_its_model_is_rejected(models):
     """Scoring is blind to scale; with the camera's floor geometry the figure's height in
     metres must agree with the model's."""
-    camera = GroundCamera.from_fov(width=320, height_px=240, hfov=np.radians(60), height=1.0,
-                                   tilt=np.radians(5))
+    camera = GroundCamera.from_fov(
+        width=320, height_px=240, hfov=np.radians(60), height=1.0, tilt=np.radians(5)
+    )
     u, feet, h = place_on_floor(camera, forward=4.0, left=0.0, stature=1.75)
     frame, _ = scene([ScenePerson(USERS["user1"], "standing", u, feet, h, label="user1")], seed=2)
     standing = next(m for m in models if (m.user, m.posture) == ("user1", "standing"))
@@ -229,8 +241,10 @@ def test_a_figure_a_little_darker_or_lighter_than_trained_is_recognised(models, 
     scaled by 8 %, several trained sigmas away.  The tables' shading spread keeps it; without
     it the figure is not seen."""
     style = USERS["user1"]
-    lit = {part: tuple(round(v * shade) for v in getattr(style, part))
-           for part in ("hair", "skin", "shirt", "trousers", "shoes")}
+    lit = {
+        part: tuple(round(v * shade) for v in getattr(style, part))
+        for part in ("hair", "skin", "shirt", "trousers", "shoes")
+    }
     figure = ScenePerson(dataclasses.replace(style, **lit), posture, 160, 225, 110, label="user1")
     frame, _ = scene([figure], seed=11)
     found = PostureDetector(models).detect(frame)

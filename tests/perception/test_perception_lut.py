@@ -89,8 +89,9 @@ def test_shaded_table_matches_shaded_eq6(model):
     lut = compile_lut(model, shading=0.05)
     rng = np.random.default_rng(2)
     means = model.band_means[model.band_weights > 0]
-    cells = np.concatenate([rng.integers(0, N_COLORS, 3000),
-                            color_index((0.93 * means).astype(np.uint8)[None])[0]])
+    cells = np.concatenate(
+        [rng.integers(0, N_COLORS, 3000), color_index((0.93 * means).astype(np.uint8)[None])[0]]
+    )
     rgb = centres()[cells]
     want = expected(model.color_probability(rgb, shading=0.05), model.color_reference)
     assert np.abs(lut.color[cells] / COLOR_MAX - want).max() <= 0.5 / COLOR_MAX + 1e-9
