@@ -262,14 +262,30 @@ class PostureDetector:
 
     def _stack(self) -> None:
         m = len(self.models)
-        self._color = np.ascontiguousarray(np.stack([lut.color for lut in self.luts], axis=1))
+        # The color tables side by side, each color's row padded to 2, 4, 8 or 16 models: as
+        # one 4- to 32-byte item the row is gathered by numpy's fixed-size copy, and the
+        # (H, W) image of rows is a plain 2-D array for the column sums.
+        width = next((p for p in (1, 2, 4, 8, 16) if p >= m), m)
+        color = np.zeros((N_COLORS, width), np.uint16)
+        color[:, :m] = np.stack([lut.color for lut in self.luts], axis=1)
+        self._color_width = width
+        self._color = color.view(np.dtype((np.void, 2 * width))).reshape(-1)
         regions = np.stack([lut.regions for lut in self.luts], axis=1)  # (32768, M, 6)
         # One extra all-zero color row: samples outside the image point at it.
         self._outside = N_COLORS
         pad = np.zeros((1, m, MAX_REGIONS), np.uint8)
         self._regions = np.ascontiguousarray(np.concatenate([regions, pad]))
-        self._regions_flat = self._regions.reshape(-1)
-        self._any_flat = np.ascontiguousarray(self._regions.max(axis=2)).reshape(-1)
+        # The gathers of the figure's rows and of scoring read model-major copies, entry
+        # (model * 6 + region) * (32768 + 1) + color: a sample's index is then its color plus
+        # one offset per candidate (and grid row), added in one pass.
+        self._n_rows = n_rows = len(self._regions)
+        self._regions_mm = np.ascontiguousarray(self._regions.transpose(1, 2, 0)).reshape(-1)
+        any_region = self._regions.max(axis=2)  # (colors, M)
+        # For the region extents, each (color, model)'s six values padded to one 8-byte item.
+        eight = np.zeros((n_rows, m, 8), np.uint8)
+        eight[:, :, :MAX_REGIONS] = self._regions
+        self._regions8 = eight.view(np.uint64).reshape(-1)
+        self._any_mm = np.ascontiguousarray(any_region.T).reshape(-1)
         # Per color and model, the largest probability of a region of the figure's upper half
         # and of its lower half (see `figure_runs`; the upper one also for `score`'s f).
         halves = np.zeros((len(self._regions), m, 2), np.uint8)
@@ -277,7 +293,7 @@ class PostureDetector:
             for half, bands in enumerate((slice(0, N_BANDS // 2), slice(N_BANDS // 2, None))):
                 used = np.unique(mod.band_region[bands])
                 halves[:, i, half] = self._regions[:, i, used].max(axis=1)
-        self._upper_flat = np.ascontiguousarray(halves[:, :, 0]).reshape(-1)
+        self._upper_mm = np.ascontiguousarray(halves[:, :, 0].T).reshape(-1)
         # For the figure's rows, one 32-bit word per color and model holds the any-region
         # probability (bits 0-11) and 5 bits of each half's (bits 12-20 lower, 21-29 upper),
         # each in a field wide enough for the sum over a 16-pixel column: one gather and one
@@ -285,10 +301,13 @@ class PostureDetector:
         # any-region profile keeps is not trimmed for the rounding (white shoes at 0.16 fell
         # from 0.32 of the column to 0.26 when rounded to 4 bits).
         nibbles = np.ceil(halves.astype(np.float32) * (_NIBBLE / REGION_MAX)).astype(np.uint32)
-        any_region = self._any_flat.reshape(-1, m).astype(np.uint32)
-        self._rows_flat = (
-            any_region | (nibbles[:, :, 1] << _LOWER_SHIFT) | (nibbles[:, :, 0] << _UPPER_SHIFT)
-        ).reshape(-1)
+        words = (
+            any_region.astype(np.uint32)
+            | (nibbles[:, :, 1] << _LOWER_SHIFT)
+            | (nibbles[:, :, 0] << _UPPER_SHIFT)
+        )
+        self._rows_mm = np.ascontiguousarray(words.T).reshape(-1)
+        self._model_offset = np.arange(m, dtype=np.intp) * n_rows
         widths = np.array([mod.shape_map.shape[1] for mod in self.models])
         cols = int(widths.max()) + 2 * self.margin_side
         cols += cols % 2
@@ -344,11 +363,18 @@ class PostureDetector:
         Returns:
             (W, M) float32, in fully model-colored pixels.
         """
-        p = np.take(self._color, idx, axis=0)  # (H, W, M): one gather for all models
-        sums = p.sum(axis=0, dtype=np.uint32).astype(np.float32) * (1.0 / COLOR_MAX)
+        h, w = idx.shape
+        p = np.take(self._color, idx).view(np.uint16).reshape(h, -1)  # (H, W * padded M)
+        if h * COLOR_MAX < 1 << 24:
+            # Sums of at most 2^24 are exact in float32, and OpenCV's reduction is faster.
+            sums = cv2.reduce(p, 0, cv2.REDUCE_SUM, dtype=cv2.CV_32F)
+        else:
+            sums = p.sum(axis=0, dtype=np.uint32).astype(np.float32)
+        sums = sums.reshape(w, self._color_width)
+        sums *= 1.0 / COLOR_MAX
         if self.smooth > 1:
             sums = cv2.blur(sums, (1, self.smooth), borderType=cv2.BORDER_REPLICATE)
-        return sums
+        return np.ascontiguousarray(sums[:, : len(self.models)])
 
     def candidate_columns(self, profiles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Promising (model, column) pairs from the column profiles.
@@ -383,7 +409,7 @@ class PostureDetector:
     def _column(self, width: int, columns: np.ndarray) -> np.ndarray:
         """(N, 16) image columns of the 16-pixel column at each candidate."""
         n = min(self.column_px, width)
-        c0 = np.clip(columns - self.column_px // 2, 0, width - n)
+        c0 = np.minimum(np.maximum(columns - self.column_px // 2, 0), width - n)  # np.clip: slow
         return c0[:, None] + np.arange(n)[None, :]
 
     def figure_profiles(self, idx: np.ndarray, models: np.ndarray, columns: np.ndarray):
@@ -394,11 +420,10 @@ class PostureDetector:
             (H, N, 3) float32 in [0, 1]: any, upper half, lower half.
         """
         cols = self._column(idx.shape[1], columns)
-        flat = np.take(idx, cols, axis=1).astype(np.intp)  # (H, N, 16)
-        flat *= len(self.models)
-        flat += models[None, :, None]
+        offset = self._model_offset[models][None, :, None]
+        flat = np.add(np.take(idx, cols, axis=1), offset, dtype=np.intp)  # (H, N, 16)
         k = flat.shape[2]  # at most 16: the packed fields hold sums over 16 pixels
-        sums = _sum_last_axis(np.take(self._rows_flat, flat))
+        sums = _sum_last_axis(np.take(self._rows_mm, flat))
         out = np.empty((*flat.shape[:2], 3), np.float32)
         out[:, :, 0] = (sums & 0xFFF) * (1.0 / (REGION_MAX * k))
         out[:, :, 1] = (sums >> _UPPER_SHIFT) * (1.0 / (_NIBBLE * k))
@@ -502,7 +527,6 @@ class PostureDetector:
         shift in `refine` is scored from the same samples; the best shift is kept.
         """
         h, w = idx.shape
-        n_models = len(self.models)
         ext = self._extent[models]
         run_len = (runs[:, 1] - runs[:, 0]).astype(np.float64)
         height = run_len / np.maximum(ext[:, 1] - ext[:, 0], 1e-3)
@@ -526,75 +550,91 @@ class PostureDetector:
         ys = np.where((ys >= 0) & (ys < h), ys, h) * (w + 1)
         xs = np.where((xs >= 0) & (xs < w), xs, w)
         lin = ys[:, :, None] + xs[:, None, :]  # (N, rows*k, wide*k)
-        cell = np.take(padded.reshape(-1), lin).astype(np.intp)
-        cell *= n_models
-        cell += models[:, None, None]
+        cell = np.take(padded.reshape(-1), lin)  # (N, rows*k, wide*k) uint16 colors
+        offset = self._model_offset[models][:, None, None]
         mt = self.margin_top
-        if self.spill_expected:
-            # f is only needed above the map, and there only the upper half's colors count;
-            # e only on the map's bands.
-            anyr = np.take(self._upper_flat, cell[:, : mt * k])
-            first = mt  # the first grid row where e is gathered
-        else:
-            anyr = np.take(self._any_flat, cell)
-            first = 0
-        body = cell[:, first * k :]
-        region = np.repeat(self._row_region[models, first:], k, axis=1)
-        body *= MAX_REGIONS
-        body += region[:, :, None]
-        expected = np.take(self._regions_flat, body)
+        # e on the map's bands (and, with spill_expected=False, on the margin rows above).
+        first = mt if self.spill_expected else 0  # the first grid row where e is gathered
+        region = np.repeat(self._row_region[models, first:], k, axis=1)  # (N, rows*k)
+        region_offset = (models[:, None] * MAX_REGIONS + region) * self._n_rows
+        body = np.add(cell[:, first * k :], region_offset[:, :, None], dtype=np.intp)
+        expected = np.take(self._regions_mm, body)
         n = len(models)
         scale = 1.0 / (REGION_MAX * k * k)
         e = _block_sums(expected, k)  # (N, rows - first, wide)
-        f = _block_sums(anyr, k)
         e = e[:, mt - first :].astype(np.float32) * scale
-        f = f.astype(np.float32) * scale
-        shape, bg = self._shape[models], self._background[models]
+        shape = self._shape[models]
         rows_cov = np.stack(
             [np.einsum("nrc,nrc->nr", shape, e[:, :, o - lo : o - lo + cols]) for o in shifts]
         )  # (shifts, N, bands)
         cov = rows_cov.sum(axis=2) / self._shape_sum[models]
-        if self.spill_expected:
-            # Beside the map only the colors of the band's own region count as spill (a brown
-            # shelf beside the shirt is no sign of a wrong fit); above it, any region's.
-            bg_top, bg_bands = bg[:, :mt], bg[:, mt:]
-            spill = (
-                np.stack(
-                    [
-                        np.einsum("nrc,nrc->n", bg_top, f[:, :mt, o - lo : o - lo + cols])
-                        + np.einsum("nrc,nrc->n", bg_bands, e[:, :, o - lo : o - lo + cols])
-                        for o in shifts
-                    ]
-                )
-                / self._background_sum[models]
-            )
-        else:
-            spill = (
-                np.stack(
-                    [np.einsum("nrc,nrc->n", bg, f[:, :, o - lo : o - lo + cols]) for o in shifts]
-                )
-                / self._background_sum[models]
-            )
-        total = cov - self.spill_weight * spill  # (shifts, N)
-        if self.top_weight:
-            top_mask = self._top[models, :mt]
-            above = (
-                np.stack(
-                    [
-                        np.einsum("nrc,nrc->n", top_mask, f[:, :mt, o - lo : o - lo + cols])
-                        for o in shifts
-                    ]
-                )
-                / self._top_sum[models]
-            )
-            total -= self.top_weight * above
         if self.region_floor > 0:
             # Every large region must be there: a stranger who shares a user's trousers and
             # hair but not the shirt covers most of the map, yet none of the shirt's bands.
             per_region = np.einsum("snr,nrk->snk", rows_cov, self._band_onehot[models])
             per_region /= self._region_mass[models]
             per_region = np.where(self._region_required[models], per_region, np.inf)
-            total = np.where(per_region.min(axis=2) < self.region_floor, -np.inf, total)
+            rejected = per_region.min(axis=2) < self.region_floor  # (shifts, N)
+        else:
+            rejected = np.zeros(cov.shape, bool)
+        # Spill and the colors above are only worth gathering where some shift passed the
+        # region floor (about a third of the candidates); elsewhere they stay NaN.
+        live = np.flatnonzero(~rejected.all(axis=0))
+        spill = np.full(cov.shape, np.nan)
+        total = np.full(cov.shape, -np.inf)
+        if live.size:
+            lm = models[live]
+            if self.spill_expected:
+                # f is only needed above the map, and there only the upper half's colors
+                # count.
+                above_cells = np.add(cell[live, : mt * k], offset[live], dtype=np.intp)
+                anyr = np.take(self._upper_mm, above_cells)
+            else:
+                anyr = np.take(self._any_mm, np.add(cell[live], offset[live], dtype=np.intp))
+            f = _block_sums(anyr, k).astype(np.float32) * scale
+            el = e[live]
+            bg = self._background[lm]
+            if self.spill_expected:
+                # Beside the map only the colors of the band's own region count as spill (a
+                # brown shelf beside the shirt is no sign of a wrong fit); above it, any
+                # region's.
+                bg_top, bg_bands = bg[:, :mt], bg[:, mt:]
+                spill_l = (
+                    np.stack(
+                        [
+                            np.einsum("nrc,nrc->n", bg_top, f[:, :mt, o - lo : o - lo + cols])
+                            + np.einsum("nrc,nrc->n", bg_bands, el[:, :, o - lo : o - lo + cols])
+                            for o in shifts
+                        ]
+                    )
+                    / self._background_sum[lm]
+                )
+            else:
+                spill_l = (
+                    np.stack(
+                        [
+                            np.einsum("nrc,nrc->n", bg, f[:, :, o - lo : o - lo + cols])
+                            for o in shifts
+                        ]
+                    )
+                    / self._background_sum[lm]
+                )
+            total_l = cov[:, live] - self.spill_weight * spill_l  # (shifts, live)
+            if self.top_weight:
+                top_mask = self._top[lm, :mt]
+                above = (
+                    np.stack(
+                        [
+                            np.einsum("nrc,nrc->n", top_mask, f[:, :mt, o - lo : o - lo + cols])
+                            for o in shifts
+                        ]
+                    )
+                    / self._top_sum[lm]
+                )
+                total_l -= self.top_weight * above
+            spill[:, live] = spill_l
+            total[:, live] = total_l
+        total = np.where(rejected, -np.inf, total)
         best = np.argmax(total, axis=0)
         pick = (best, np.arange(n))
         score = np.where(run_len >= self.min_height, total[pick], -np.inf)
@@ -784,8 +824,9 @@ class PostureDetector:
         cell = np.take(idx[lo:hi], cols, axis=1).astype(np.intp)  # (R, K, 16)
         cell *= len(self.models)
         cell += cands.model[which][None, :, None]
-        vals = np.take(self._regions.reshape(-1, MAX_REGIONS), cell, axis=0)  # (R, K, 16, 6)
-        prof = vals.sum(axis=2, dtype=np.uint16) * (1.0 / (REGION_MAX * cols.shape[1]))
+        vals = np.take(self._regions8, cell).view(np.uint8).reshape(*cell.shape, 8)
+        sums = _sum_axis2(vals, np.uint16)[:, :, :MAX_REGIONS]  # (R, K, 6)
+        prof = sums * (1.0 / (REGION_MAX * cols.shape[1]))
         rows = np.arange(lo, hi)[:, None]
         inside = (rows >= runs[:, 0]) & (rows < runs[:, 1])  # (R, K)
         seen = (prof > self.fill) & inside[:, :, None]  # (R, K, 6)
@@ -874,6 +915,18 @@ def _sum_last_axis(a: np.ndarray) -> np.ndarray:
         if odd.size:
             a[..., :1] += odd
     return a[..., 0]
+
+
+def _sum_axis2(a: np.ndarray, dtype: type) -> np.ndarray:
+    """`a.sum(axis=2, dtype=dtype)` of a 4-D integer array, by halving the axis (numpy's
+    reduction over a short middle axis is slow)."""
+    while a.shape[2] > 1:
+        pairs = a.shape[2] // 2 * 2
+        odd = a[:, :, pairs:]
+        a = np.add(a[:, :, 0:pairs:2], a[:, :, 1:pairs:2], dtype=dtype)
+        if odd.size:
+            a[:, :, :1] += odd
+    return a[:, :, 0].astype(dtype, copy=False)
 
 
 def _block_sums(a: np.ndarray, k: int) -> np.ndarray:

@@ -10,6 +10,8 @@ import pytest
 from bnet.perception.detector import PostureDetector
 from bnet.perception.errors import PerceptionError
 from bnet.perception.geometry import GroundCamera
+from bnet.perception.images import color_index
+from bnet.perception.lut import COLOR_MAX
 from bnet.perception.synthetic import (
     POSTURES,
     UNKNOWN,
@@ -251,3 +253,27 @@ def test_a_figure_a_little_darker_or_lighter_than_trained_is_recognised(models, 
     assert [(d.user, d.posture) for d in found] == [("user1", posture)]
     assert abs(found[0].column - 160) <= 5
     assert PostureDetector(models, shading=0.0).detect(frame) == []
+
+
+@pytest.mark.parametrize("repeat", [1, 3])  # 240 rows: float32 sums; 720: integer sums
+def test_column_sums_are_the_exact_sums_of_the_tables(models, repeat):
+    frame, _ = scene([person("user1", "standing", 120), person("user3", "arms_up", 220)])
+    frame = np.concatenate([frame] * repeat)
+    detector = PostureDetector(models[:3], smooth=1)
+    idx = color_index(frame)
+    want = np.stack([lut.color[idx].sum(axis=0, dtype=np.uint64) for lut in detector.luts], 1)
+    got = detector.column_profiles(idx)
+    assert got.shape == (frame.shape[1], 3)
+    assert np.array_equal(got, (want.astype(np.float32) * np.float32(1 / COLOR_MAX)))
+
+
+def test_region_extents_in_an_image_narrower_than_the_column(models):
+    """A frame 12 pixels wide: the column is the whole width, and each region's rows are
+    still found."""
+    frame, boxes = scene([person("user1", "standing", 160)])
+    strip = np.ascontiguousarray(frame[:, 154:166])
+    found = PostureDetector(models).detect(strip)
+    assert [(d.user, d.posture) for d in found] == [("user1", "standing")]
+    _, y0, _, y1 = boxes[0]
+    extents = [r for r in found[0].regions if r is not None]
+    assert extents and all(y0 - 3 <= a < b <= y1 + 3 for a, b in extents)
