@@ -117,7 +117,8 @@ class Candidates:
         column: body-axis column.
         top: top row of the figure (float).
         height: figure height in pixels.
-        score, coverage, spill: see the module docstring.
+        score, coverage, spill: see the module docstring (spill is NaN, and the score
+            -inf, where every shift was rejected by the region floor).
         run: (N, 2) top and bottom (exclusive) of the run inside the column.
     """
 
