@@ -449,31 +449,35 @@ class PostureDetector:
             owner: (K,) intp, the candidate of each run (the first N are 0..N-1 in order).
         """
         h, n, _ = presence.shape
-        img = np.zeros((h, 2 * n), np.uint8)
-        img[:, 0::2] = presence[:, :, 0] > self.fill
-        if self.max_gap > 0:
-            # A closing by a (gap + 1)-row kernel; OpenCV's MORPH_CLOSE erodes with the kernel
-            # unreflected, which for an even height moves the run's bottom a row down, so the
-            # two steps are done with mirrored anchors.
+        # The runs of every column, from the steps of the column padded with a row of zeros at
+        # each end; candidate by candidate, top to bottom.
+        steps = np.zeros((n, h + 2), np.int8)
+        steps[:, 1:-1] = (presence[:, :, 0] > self.fill).T
+        steps = np.diff(steps, axis=1)  # (N, H + 1): 1 at a run's top, -1 below its bottom
+        cand, top = np.nonzero(steps == 1)
+        bottom = np.nonzero(steps == -1)[1]
+        if self.max_gap > 0 and cand.size:
+            # A closing by a (gap + 1)-row kernel, on the runs: a run joins the one above when
+            # the gap between them is at most max_gap rows.  As a dilation anchored `a` rows
+            # down and an erosion anchored max_gap - a rows down, outside the image 0 (the
+            # anchors mirrored: OpenCV's MORPH_CLOSE, with an even kernel, moved every run a
+            # row down), a run within max_gap - a rows of the image top, or a rows of its
+            # bottom, also loses those rows.
             g = self.max_gap
-            kernel = np.ones((g + 1, 1), np.uint8)
-            anchor = (g + 1) // 2
-            img = cv2.dilate(
-                img, kernel, anchor=(0, anchor), borderType=cv2.BORDER_CONSTANT, borderValue=0
-            )
-            img = cv2.erode(
-                img, kernel, anchor=(0, g - anchor), borderType=cv2.BORDER_CONSTANT, borderValue=0
-            )
-            img[:, 1::2] = 0
-        count, _, stats, _ = cv2.connectedComponentsWithStats(img, connectivity=4)
+            a = (g + 1) // 2
+            first = np.ones(cand.size, bool)
+            first[1:] = (cand[1:] != cand[:-1]) | (top[1:] - bottom[:-1] > g)
+            starts = np.flatnonzero(first)
+            ends = np.append(starts[1:], cand.size) - 1
+            cand, top, bottom = cand[starts], top[starts], bottom[ends]
+            top = np.maximum(top, g - a)
+            bottom = np.minimum(bottom, h - a)
+            kept = bottom > top
+            cand, top, bottom = cand[kept], top[kept], bottom[kept]
         runs = np.zeros((n, 2), np.intp)
         owner = np.arange(n)
-        if count <= 1:
+        if cand.size == 0:
             return runs, owner
-        st = stats[1:]
-        cand = st[:, cv2.CC_STAT_LEFT] // 2
-        top = st[:, cv2.CC_STAT_TOP]
-        bottom = top + st[:, cv2.CC_STAT_HEIGHT]
         order = np.lexsort((bottom - top, cand))  # per candidate, longest last
         last = np.append(cand[order][1:] != cand[order][:-1], True)
         runs[cand[order[last]]] = np.stack([top[order[last]], bottom[order[last]]], axis=1)

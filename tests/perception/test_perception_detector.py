@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import cv2
 import numpy as np
 import pytest
 
@@ -277,3 +278,40 @@ def test_region_extents_in_an_image_narrower_than_the_column(models):
     _, y0, _, y1 = boxes[0]
     extents = [r for r in found[0].regions if r is not None]
     assert extents and all(y0 - 3 <= a < b <= y1 + 3 for a, b in extents)
+
+
+def _closed_runs_by_opencv(column: np.ndarray, gap: int) -> list[tuple[int, int]]:
+    """The runs of one column after a closing done with OpenCV, anchors mirrored and the
+    outside 0 (the detector's former implementation)."""
+    img = column.astype(np.uint8)[:, None]
+    if gap:
+        kernel = np.ones((gap + 1, 1), np.uint8)
+        a = (gap + 1) // 2
+        img = cv2.dilate(img, kernel, anchor=(0, a), borderType=cv2.BORDER_CONSTANT, borderValue=0)
+        img = cv2.erode(img, kernel, anchor=(0, gap - a), borderType=cv2.BORDER_CONSTANT,
+                        borderValue=0)  # fmt: skip
+    padded = np.concatenate([[0], img[:, 0].astype(int), [0]])
+    d = np.diff(padded)
+    return list(zip(np.flatnonzero(d == 1).tolist(), np.flatnonzero(d == -1).tolist(), strict=True))
+
+
+@pytest.mark.parametrize("gap", [0, 1, 3, 4])
+def test_figure_runs_are_the_longest_run_of_the_closed_column(models, gap):
+    """On random columns, each candidate's run is the longest (lowest of equal ones) run of
+    the column closed by a (gap + 1)-row kernel, borders included, trimmed to its rows in
+    the figure's colors (here every color is of both halves)."""
+    detector = PostureDetector(models[:1], max_gap=gap, gap_share=0.0)
+    rng = np.random.default_rng(gap)
+    for _ in range(200):
+        h, n = int(rng.integers(1, 40)), int(rng.integers(1, 6))
+        presence = np.repeat(rng.random((h, n, 1)) < rng.random(), 3, axis=2)
+        presence = presence.astype(np.float32)
+        runs, owner = detector.figure_runs(presence)
+        assert owner.tolist() == list(range(n))
+        for c in range(n):
+            closed = _closed_runs_by_opencv(presence[:, c, 0] > 0, gap)
+            want = max(closed, key=lambda r: (r[1] - r[0], r[0]), default=(0, 0))
+            rows = np.flatnonzero(presence[want[0] : want[1], c, 0] > 0) + want[0]
+            if rows.size:
+                want = (int(rows[0]), int(rows[-1]) + 1)
+            assert tuple(runs[c]) == want
