@@ -3,8 +3,9 @@
 Per frame:
 
 1. the 15-bit color index of every pixel is computed once;
-2. one gather from the stacked lookup tables of all M models gives p_color for every pixel
-   and model, (H, W, M); one reduction sums it per column, (W, M);
+2. one gather from the stacked lookup tables of all M models (compiled with every color
+   spread along its brightness, `shading`) gives p_color for every pixel and model,
+   (H, W, M); one reduction sums it per column, (W, M);
 3. the smoothed column sums' local maxima above `min_pixels` are the promising x positions
    (at most `max_candidates` per model, `min_separation` apart);
 4. in a 16-pixel column at each candidate, each row's pixels are looked up in the model's
