@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import dataclasses
 
+import cv2
 import numpy as np
 import pytest
 
 from bnet.perception.detector import PostureDetector
 from bnet.perception.errors import PerceptionError
 from bnet.perception.geometry import GroundCamera
+from bnet.perception.images import color_index
+from bnet.perception.lut import COLOR_MAX
 from bnet.perception.synthetic import (
     POSTURES,
     UNKNOWN,
@@ -28,16 +31,25 @@ def detector(models):
     return PostureDetector(models)
 
 
-def person(user: str, posture: str, x: float, *, height: float = 110.0, feet: float = 225.0,
-           phase: float = 0.0) -> ScenePerson:
+def person(
+    user: str,
+    posture: str,
+    x: float,
+    *,
+    height: float = 110.0,
+    feet: float = 225.0,
+    phase: float = 0.0,
+) -> ScenePerson:
     style = USERS.get(user) or UNKNOWN[user]
-    return ScenePerson(style, posture, x, feet, height, phase=phase,
-                       label=user if user in USERS else None)
+    return ScenePerson(
+        style, posture, x, feet, height, phase=phase, label=user if user in USERS else None
+    )
 
 
 def scene(people: list[ScenePerson], seed: int = 0):
-    return render(make_background(320, 240, seed=seed + 10), people,
-                  rng=np.random.default_rng(seed))
+    return render(
+        make_background(320, 240, seed=seed + 10), people, rng=np.random.default_rng(seed)
+    )
 
 
 def test_memory_is_reported(detector, models):
@@ -72,8 +84,11 @@ def test_several_people_in_one_frame(detector):
     frame, _ = scene(people, seed=5)
     found = detector.detect(frame)
     got = [(d.user, d.posture, round(d.column / 10)) for d in found]
-    assert [(u, p) for u, p, _ in got] == [("user3", "kneeling"), ("user1", "arms_up"),
-                                          ("user3", "standing")]
+    assert [(u, p) for u, p, _ in got] == [
+        ("user3", "kneeling"),
+        ("user1", "arms_up"),
+        ("user3", "standing"),
+    ]
     for d, x in zip(found, (50, 150, 280), strict=True):
         assert abs(d.column - x) <= 6
 
@@ -93,8 +108,9 @@ def test_an_empty_room_has_nobody(detector):
 def test_shirt_swapped_user_is_not_the_user(detector):
     """user1's hair, skin, trousers and shoes with a shirt nobody trained is not user1."""
     s = USERS["user1"]
-    odd = ScenePerson(type(s)(s.hair, s.skin, (240, 240, 60), s.trousers, s.shoes), "standing",
-                      160, 225, 110)
+    odd = ScenePerson(
+        type(s)(s.hair, s.skin, (240, 240, 60), s.trousers, s.shoes), "standing", 160, 225, 110
+    )
     frame, _ = scene([odd], seed=2)
     assert detector.detect(frame) == []
 
@@ -113,8 +129,7 @@ def test_a_shirt_in_the_users_hair_color_is_not_the_user(models, posture):
     """user1's hair, skin, trousers and shoes with a shirt of the hair's color (eval's black-
     shirted stranger): most of the shape map is covered, but not the shirt's region."""
     s = USERS["user1"]
-    odd = ScenePerson(type(s)(s.hair, s.skin, s.hair, s.trousers, s.shoes), posture,
-                      160, 225, 110)
+    odd = ScenePerson(type(s)(s.hair, s.skin, s.hair, s.trousers, s.shoes), posture, 160, 225, 110)
     frame, _ = scene([odd], seed=4)
     assert PostureDetector(models).detect(frame) == []
     # At any threshold: without the per-region floor it passes for user1 at threshold 0.
@@ -129,8 +144,7 @@ def parcel_models():
     it (the drawn arms differ too: forward to hold it, down without it)."""
     style = dataclasses.replace(USERS["user1"], carried=(30, 150, 160), carried_half_width=0.09)
     frames = {
-        posture: training_stream(style, posture, n_frames=300, fps=10.0, empty_frames=5,
-                                 seed=seed)
+        posture: training_stream(style, posture, n_frames=300, fps=10.0, empty_frames=5, seed=seed)
         for seed, posture in enumerate(("kneeling", "kneeling_with_object"))
     }
     models = [train_posture(f, user="user1", posture=p, fps=10.0) for p, f in frames.items()]
@@ -165,8 +179,9 @@ def test_color_proportions_are_scored_against_the_mixture_weights(parcel_models)
 def test_a_figure_not_as_tall_as_its_model_is_rejected(models):
     """Scoring is blind to scale; with the camera's floor geometry the figure's height in
     metres must agree with the model's."""
-    camera = GroundCamera.from_fov(width=320, height_px=240, hfov=np.radians(60), height=1.0,
-                                   tilt=np.radians(5))
+    camera = GroundCamera.from_fov(
+        width=320, height_px=240, hfov=np.radians(60), height=1.0, tilt=np.radians(5)
+    )
     u, feet, h = place_on_floor(camera, forward=4.0, left=0.0, stature=1.75)
     frame, _ = scene([ScenePerson(USERS["user1"], "standing", u, feet, h, label="user1")], seed=2)
     standing = next(m for m in models if (m.user, m.posture) == ("user1", "standing"))
@@ -220,3 +235,83 @@ def test_figure_runs_close_short_gaps_and_keep_their_ends(detector):
     runs, owner = detector.figure_runs(presence)
     assert runs[:2].tolist() == [[5, 20], [14, 20]]
     assert owner[:2].tolist() == [0, 1]
+
+
+@pytest.mark.parametrize("shade", [0.92, 1.08])
+@pytest.mark.parametrize("posture", POSTURES)
+def test_a_figure_a_little_darker_or_lighter_than_trained_is_recognised(models, shade, posture):
+    """The same user turned a little from or toward the light: every color of the figure
+    scaled by 8 %, several trained sigmas away.  The tables' shading spread keeps it; without
+    it the figure is not seen."""
+    style = USERS["user1"]
+    lit = {
+        part: tuple(round(v * shade) for v in getattr(style, part))
+        for part in ("hair", "skin", "shirt", "trousers", "shoes")
+    }
+    figure = ScenePerson(dataclasses.replace(style, **lit), posture, 160, 225, 110, label="user1")
+    frame, _ = scene([figure], seed=11)
+    found = PostureDetector(models).detect(frame)
+    assert [(d.user, d.posture) for d in found] == [("user1", posture)]
+    assert abs(found[0].column - 160) <= 5
+    assert PostureDetector(models, shading=0.0).detect(frame) == []
+
+
+@pytest.mark.parametrize("repeat", [1, 3])  # 240 rows: float32 sums; 720: integer sums
+def test_column_sums_are_the_exact_sums_of_the_tables(models, repeat):
+    frame, _ = scene([person("user1", "standing", 120), person("user3", "arms_up", 220)])
+    frame = np.concatenate([frame] * repeat)
+    detector = PostureDetector(models[:3], smooth=1)
+    idx = color_index(frame)
+    want = np.stack([lut.color[idx].sum(axis=0, dtype=np.uint64) for lut in detector.luts], 1)
+    got = detector.column_profiles(idx)
+    assert got.shape == (frame.shape[1], 3)
+    assert np.array_equal(got, (want.astype(np.float32) * np.float32(1 / COLOR_MAX)))
+
+
+def test_region_extents_in_an_image_narrower_than_the_column(models):
+    """A frame 12 pixels wide: the column is the whole width, and each region's rows are
+    still found."""
+    frame, boxes = scene([person("user1", "standing", 160)])
+    strip = np.ascontiguousarray(frame[:, 154:166])
+    found = PostureDetector(models).detect(strip)
+    assert [(d.user, d.posture) for d in found] == [("user1", "standing")]
+    _, y0, _, y1 = boxes[0]
+    extents = [r for r in found[0].regions if r is not None]
+    assert extents and all(y0 - 3 <= a < b <= y1 + 3 for a, b in extents)
+
+
+def _closed_runs_by_opencv(column: np.ndarray, gap: int) -> list[tuple[int, int]]:
+    """The runs of one column after a closing done with OpenCV, anchors mirrored and the
+    outside 0 (the detector's former implementation)."""
+    img = column.astype(np.uint8)[:, None]
+    if gap:
+        kernel = np.ones((gap + 1, 1), np.uint8)
+        a = (gap + 1) // 2
+        img = cv2.dilate(img, kernel, anchor=(0, a), borderType=cv2.BORDER_CONSTANT, borderValue=0)
+        img = cv2.erode(img, kernel, anchor=(0, gap - a), borderType=cv2.BORDER_CONSTANT,
+                        borderValue=0)  # fmt: skip
+    padded = np.concatenate([[0], img[:, 0].astype(int), [0]])
+    d = np.diff(padded)
+    return list(zip(np.flatnonzero(d == 1).tolist(), np.flatnonzero(d == -1).tolist(), strict=True))
+
+
+@pytest.mark.parametrize("gap", [0, 1, 3, 4])
+def test_figure_runs_are_the_longest_run_of_the_closed_column(models, gap):
+    """On random columns, each candidate's run is the longest (lowest of equal ones) run of
+    the column closed by a (gap + 1)-row kernel, borders included, trimmed to its rows in
+    the figure's colors (here every color is of both halves)."""
+    detector = PostureDetector(models[:1], max_gap=gap, gap_share=0.0)
+    rng = np.random.default_rng(gap)
+    for _ in range(200):
+        h, n = int(rng.integers(1, 40)), int(rng.integers(1, 6))
+        presence = np.repeat(rng.random((h, n, 1)) < rng.random(), 3, axis=2)
+        presence = presence.astype(np.float32)
+        runs, owner = detector.figure_runs(presence)
+        assert owner.tolist() == list(range(n))
+        for c in range(n):
+            closed = _closed_runs_by_opencv(presence[:, c, 0] > 0, gap)
+            want = max(closed, key=lambda r: (r[1] - r[0], r[0]), default=(0, 0))
+            rows = np.flatnonzero(presence[want[0] : want[1], c, 0] > 0) + want[0]
+            if rows.size:
+                want = (int(rows[0]), int(rows[-1]) + 1)
+            assert tuple(runs[c]) == want
