@@ -52,6 +52,7 @@ ROUTE_LOOKAHEAD = 3.0  # m down the planned way the robot heads for
 # nearest laser return within this angle of their bearing (their legs, at 1-4 m).
 LEG_WINDOW = math.radians(3.0)
 LEG_MIN_RANGE = 0.3  # m: nothing nearer is a person standing before the robot
+LEG_MARGIN = 0.3  # m a cut figure's laser range may exceed the camera's bound by
 
 
 @dataclass
@@ -93,6 +94,19 @@ def _leg_range(bearing: float, laser: LaserScan | None) -> float:
     ranges = np.asarray(laser.ranges)[near]
     ranges = ranges[(ranges >= LEG_MIN_RANGE) & (ranges < laser.max_range)]
     return float(ranges.min()) if ranges.size else math.inf
+
+
+def person_range(camera: float | None, whole: bool, legs: float) -> float | None:
+    """The range to report for a recognised person: the camera's (`camera`, from the feet on
+    the floor) for a whole figure, else the laser's along their bearing (`legs`, inf for no
+    return; for a whole figure inf means unranged).  A figure cut by the frame's edge is
+    nearer than the floor its lowest row shows, which `camera` is then: a return beyond it
+    is whatever the beam met past the person (a wall, as they slide out of the view), and
+    the person is not placed (None)."""
+    if whole:
+        return camera if camera is not None else legs
+    bound = math.inf if camera is None else camera + LEG_MARGIN
+    return legs if legs <= bound else None
 
 
 def _wrap(angle: float) -> float:
@@ -274,9 +288,11 @@ class ClosedLoop:
             bearing = detection.bearing + frame.pan
             distance = detection.distance
             if distance is None or not whole:
-                distance = _leg_range(bearing, laser)
-            # Cut by the frame's edge, the figure's posture is not believed; the person is
-            # still placed (the robot closing in on someone to hand them something).
+                distance = person_range(detection.distance, whole, _leg_range(bearing, laser))
+                if distance is None:
+                    continue
+            # A figure cut by the frame's edge only places the person: its posture is not
+            # believed (the robot closing in on someone to hand them something).
             events.append(
                 PostureEvent(
                     user=detection.user,
