@@ -42,6 +42,10 @@ from .status import AttentionMode, GripperCommand, StepStatus, TaskStatus
 from .trace import EventKind, Trace, TraceEvent
 
 REQUESTER = "requester"
+# A sighting without a posture places a user only this near where they were last placed, plus
+# a walk at this speed since then.
+SIGHTING_GATE = 0.6  # m
+WALKING_SPEED = 1.5  # m/s
 SOUND_REQUEST_RECEIVED = "request_received"
 BACK_OFF_CLEARANCE = 0.3  # m of rear sonar range the robot keeps when backing off
 WEDGE_MOVE = 0.15  # m, and
@@ -132,6 +136,7 @@ class Runtime:
         self.people: dict[str, tuple[float, float]] = {}  # last known map position per user
         # Users placed this tick by an event without a posture: (distance, bearing).
         self._sighted: dict[str, tuple[float, float]] = {}
+        self._placed_at: dict[str, float] = {}  # when each user was last placed
         self.stall: dict[str, float] = {task: 0.0 for task in self.graphs}
         self.outcomes: dict[str, TaskStatus] = {}  # how each task last ended
         self.active_task: str | None = None
@@ -312,19 +317,34 @@ class Runtime:
         known = [e for e in postures if e.user is not None]  # unknown people are no one's
         self._sighted = {}
         for event in sorted(known, key=lambda e: (e.time, e.user, e.posture or "")):
+            if not math.isfinite(event.distance):  # an unranged person cannot be placed
+                if event.posture is not None:
+                    self.postures.observe(event)
+                continue
+            heading = pose.yaw + event.bearing
+            at = (pose.x + event.distance * math.cos(heading),
+                  pose.y + event.distance * math.sin(heading))
             if event.posture is not None:
                 self.postures.observe(event)
-            elif math.isfinite(event.distance):
+            elif self._plausible(event.user, at, time):
                 self._sighted[event.user] = (event.distance, event.bearing)
-            if math.isfinite(event.distance):  # an unranged person cannot be placed
-                heading = pose.yaw + event.bearing
-                self.people[event.user] = (
-                    pose.x + event.distance * math.cos(heading),
-                    pose.y + event.distance * math.sin(heading),
-                )
+            else:
+                continue  # a sighting far from where they were just now: something else
+            self.people[event.user] = at
+            self._placed_at[event.user] = time
         self.postures.expire(time)
         for track in self.postures.due_requests(self.program.interaction.attention_posture):
             self._request(time, track)
+
+    def _plausible(self, user: str, at: tuple[float, float], time: float) -> bool:
+        """Whether a sighting without a posture (ranged by the laser along a bearing, which
+        may meet a desk before the person) lies where `user` could have walked since they
+        were last placed."""
+        last = self.people.get(user)
+        if last is None:
+            return True
+        reach = SIGHTING_GATE + WALKING_SPEED * (time - self._placed_at.get(user, -math.inf))
+        return math.dist(last, at) <= reach
 
     def _request(self, time: float, track: PostureTrack) -> None:
         track.fired = True

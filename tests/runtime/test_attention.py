@@ -159,6 +159,18 @@ def test_an_event_without_a_posture_places_the_person_and_asks_nothing() -> None
     assert later.distance == pytest.approx(1.2)
 
 
+def test_a_sighting_far_from_where_the_person_just_was_places_nobody() -> None:
+    # Ranged by the laser along the bearing, the beam met a desk 1.5 m before the person
+    # last placed 3 m away a tenth of a second ago: not them.  Later, farther off, it may be.
+    frames = script(("user1", "kneeling", 1.0, 4.0, 3.0, 0.0))
+    frames[round(4.0 / DT)] = [PostureEvent("user1", None, 4.0, 0.0, 1.5)]
+    frames[round(4.1 / DT)] = [PostureEvent("user1", None, 4.1, 0.0, 2.8)]
+    rt, _ = run(frames, until=4.05)
+    assert rt._requester_observation(4.0, snapshot().pose).distance == pytest.approx(3.0)
+    rt, _ = run(frames, until=4.15)
+    assert rt._requester_observation(4.1, snapshot().pose).distance == pytest.approx(2.8)
+
+
 def test_a_requester_out_of_sight_is_sought_along_the_navigators_way() -> None:
     asked = []
 
