@@ -425,7 +425,7 @@ class PostureDetector:
         offset = self._model_offset[models][None, :, None]
         flat = np.add(np.take(idx, cols, axis=1), offset, dtype=np.intp)  # (H, N, 16)
         k = flat.shape[2]  # at most 16: the packed fields hold sums over 16 pixels
-        sums = _sum_last_axis(np.take(self._rows_mm, flat))
+        sums = _sum_by_halving(np.take(self._rows_mm, flat), axis=-1)
         out = np.empty((*flat.shape[:2], 3), np.float32)
         out[:, :, 0] = (sums & 0xFFF) * (1.0 / (REGION_MAX * k))
         out[:, :, 1] = (sums >> _UPPER_SHIFT) * (1.0 / (_NIBBLE * k))
@@ -831,7 +831,7 @@ class PostureDetector:
         cell *= len(self.models)
         cell += cands.model[which][None, :, None]
         vals = np.take(self._regions8, cell).view(np.uint8).reshape(*cell.shape, 8)
-        sums = _sum_axis2(vals, np.uint16)[:, :, :MAX_REGIONS]  # (R, K, 6)
+        sums = _sum_by_halving(vals, axis=2, dtype=np.uint16)[:, :, :MAX_REGIONS]  # (R, K, 6)
         prof = sums * (1.0 / (REGION_MAX * cols.shape[1]))
         rows = np.arange(lo, hi)[:, None]
         inside = (rows >= runs[:, 0]) & (rows < runs[:, 1])  # (R, K)
@@ -911,28 +911,19 @@ _LOWER_SHIFT = 12  # bit of `_rows_flat` where the lower half's field starts
 _UPPER_SHIFT = 21
 
 
-def _sum_last_axis(a: np.ndarray) -> np.ndarray:
-    """`a.sum(axis=-1)` in `a`'s dtype, by halving the axis (for a short last axis numpy's
-    reduction is more than twice as slow)."""
-    while a.shape[-1] > 1:
-        pairs = a.shape[-1] // 2 * 2
-        odd = a[..., pairs:]
-        a = a[..., 0:pairs:2] + a[..., 1:pairs:2]  # neighbours: faster than the two halves
+def _sum_by_halving(a: np.ndarray, axis: int, dtype: type | None = None) -> np.ndarray:
+    """`a.sum(axis=axis, dtype=dtype)` (in `a`'s dtype by default) for a short axis, by adding
+    neighbours in turn: numpy's reduction over a short axis is more than twice as slow, and
+    adding neighbours is faster than adding the two halves."""
+    lead = (slice(None),) * (axis % a.ndim)
+    while a.shape[axis] > 1:
+        pairs = a.shape[axis] // 2 * 2
+        odd = a[(*lead, slice(pairs, None))]
+        a = np.add(a[(*lead, slice(0, pairs, 2))], a[(*lead, slice(1, pairs, 2))], dtype=dtype)
         if odd.size:
-            a[..., :1] += odd
-    return a[..., 0]
-
-
-def _sum_axis2(a: np.ndarray, dtype: type) -> np.ndarray:
-    """`a.sum(axis=2, dtype=dtype)` of a 4-D integer array, by halving the axis (numpy's
-    reduction over a short middle axis is slow)."""
-    while a.shape[2] > 1:
-        pairs = a.shape[2] // 2 * 2
-        odd = a[:, :, pairs:]
-        a = np.add(a[:, :, 0:pairs:2], a[:, :, 1:pairs:2], dtype=dtype)
-        if odd.size:
-            a[:, :, :1] += odd
-    return a[:, :, 0].astype(dtype, copy=False)
+            a[(*lead, slice(0, 1))] += odd
+    out = a[(*lead, 0)]
+    return out if dtype is None else out.astype(dtype, copy=False)
 
 
 def _block_sums(a: np.ndarray, k: int) -> np.ndarray:

@@ -468,9 +468,9 @@ class Simulation:
                 continue
             body = self._bodies.scene.objects[name]
             (x, y, _), _ = self.client.getBasePositionAndOrientation(body)
-            waiting = [(math.hypot(x - p.x, y - p.y), p.spec.name)
-                       for p in self._bodies.people.values() if p.receiving and p.present]
-            reached = [entry for entry in waiting if entry[0] <= RECEIVE_REACH]
+            reached = [(gap, p.spec.name) for p in self._bodies.people.values()
+                       if p.receiving and p.present
+                       and (gap := math.hypot(x - p.x, y - p.y)) <= RECEIVE_REACH]
             if not reached:
                 continue
             person = self._bodies.people[min(reached)[1]]

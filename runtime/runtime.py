@@ -136,7 +136,7 @@ class Runtime:
         self.people: dict[str, tuple[float, float]] = {}  # last known map position per user
         # Users placed this tick by an event without a posture: (distance, bearing).
         self._sighted: dict[str, tuple[float, float]] = {}
-        self._placed_at: dict[str, float] = {}  # when each user was last placed
+        self.placed_at: dict[str, float] = {}  # when each user was placed there
         self.stall: dict[str, float] = {task: 0.0 for task in self.graphs}
         self.outcomes: dict[str, TaskStatus] = {}  # how each task last ended
         self.active_task: str | None = None
@@ -317,21 +317,19 @@ class Runtime:
         known = [e for e in postures if e.user is not None]  # unknown people are no one's
         self._sighted = {}
         for event in sorted(known, key=lambda e: (e.time, e.user, e.posture or "")):
+            if event.posture is not None:
+                self.postures.observe(event)
             if not math.isfinite(event.distance):  # an unranged person cannot be placed
-                if event.posture is not None:
-                    self.postures.observe(event)
                 continue
             heading = pose.yaw + event.bearing
             at = (pose.x + event.distance * math.cos(heading),
                   pose.y + event.distance * math.sin(heading))
-            if event.posture is not None:
-                self.postures.observe(event)
-            elif self._plausible(event.user, at, time):
+            if event.posture is None:
+                if not self._plausible(event.user, at, time):
+                    continue  # far from where they were just now: something else
                 self._sighted[event.user] = (event.distance, event.bearing)
-            else:
-                continue  # a sighting far from where they were just now: something else
             self.people[event.user] = at
-            self._placed_at[event.user] = time
+            self.placed_at[event.user] = time
         self.postures.expire(time)
         for track in self.postures.due_requests(self.program.interaction.attention_posture):
             self._request(time, track)
@@ -343,7 +341,7 @@ class Runtime:
         last = self.people.get(user)
         if last is None:
             return True
-        reach = SIGHTING_GATE + WALKING_SPEED * (time - self._placed_at.get(user, -math.inf))
+        reach = SIGHTING_GATE + WALKING_SPEED * (time - self.placed_at[user])
         return math.dist(last, at) <= reach
 
     def _request(self, time: float, track: PostureTrack) -> None:

@@ -3,9 +3,10 @@
 What is saved: the scheduler (current task, waiting queue with request times and arrival
 numbers), each task's metabehavior statuses (latched goals, active and started nodes) and
 stall timer, the attention state and its ignore timers, the posture filter's tracks, the
-people's last known positions, and the sim time.  The trace is not state: a restored runtime
-writes the remaining events to whatever trace it is given.  Restoring into a runtime built
-from another program, or from a document of another version, is refused.
+people's last known positions and when they were placed there, and the sim time.  The trace
+is not state: a restored runtime writes the remaining events to whatever trace it is given.
+Restoring into a runtime built from another program, or from a document of another version,
+is refused.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from .scheduler import TaskRequest
 from .status import AttentionMode, TaskStatus
 
 STATE_FORMAT = "bnet.runtime.state"
-STATE_VERSION = 4
+STATE_VERSION = 5
 
 
 def _request(request: TaskRequest | None) -> dict[str, Any] | None:
@@ -68,6 +69,7 @@ def to_state(runtime: Runtime) -> dict[str, Any]:
         },
         "tracks": [_track(t) for _, t in sorted(runtime.postures.tracks.items())],
         "people": {user: list(xy) for user, xy in sorted(runtime.people.items())},
+        "placed_at": dict(sorted(runtime.placed_at.items())),
         "outcomes": {task: status.value for task, status in sorted(runtime.outcomes.items())},
         "coming_about": runtime.coming_about,
         "was_holding": runtime.was_holding,
@@ -153,6 +155,9 @@ def _apply(runtime: Runtime, document: dict[str, Any]) -> None:
         track = PostureTrack(**fields)
         tracks[track.user] = track
     people = {str(u): (float(xy[0]), float(xy[1])) for u, xy in document["people"].items()}
+    placed_at = {str(u): float(t) for u, t in document["placed_at"].items()}
+    if set(placed_at) != set(people):
+        raise ValueError("placed_at and people name different users")
     outcomes = {str(t): TaskStatus(s) for t, s in document["outcomes"].items()}
     if not set(outcomes) <= tasks:
         raise ValueError("outcomes name tasks this program does not have")
@@ -190,6 +195,7 @@ def _apply(runtime: Runtime, document: dict[str, Any]) -> None:
     state.requester_until = {str(u): float(t) for u, t in attention["requester_until"].items()}
     runtime.postures.tracks = tracks
     runtime.people = people
+    runtime.placed_at = placed_at
     runtime.outcomes = outcomes
     runtime.coming_about = about
     runtime.was_holding = was_holding
