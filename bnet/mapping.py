@@ -115,10 +115,13 @@ def _action(action: ir.Action, scenario: ir.Scenario) -> sim_scenario.Action:
 def _trigger(trigger: ir.AtTime | ir.OnEvent) -> sim_scenario.Trigger:
     if isinstance(trigger, ir.AtTime):
         return sim_scenario.At(trigger.time)
-    event: tuple[object, ...] = (trigger.event, trigger.task)
-    if trigger.step is not None:
-        event = (*event, trigger.step)
-    return sim_scenario.On(event, trigger.delay)
+    return sim_scenario.On(tuple(_event(event) for event in trigger.events), trigger.delay)
+
+
+def _event(event: ir.TaskEvent) -> sim_scenario.Event:
+    if event.step is None:
+        return (event.event, event.task)
+    return (event.event, event.task, event.step)
 
 
 def scenario_spec(scenario: ir.Scenario) -> sim_scenario.Scenario:

@@ -23,9 +23,10 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-# 2: scenario actions gained `receive`, triggers `task_requested`.  A reader takes only its
-# own version: an older bnet would otherwise fail on a newer file's action with a shape error.
-SCHEMA_VERSION = 2
+# 2: scenario actions gained `receive`, triggers `task_requested`.  3: an `on` trigger waits
+# for several events.  A reader takes only its own version: an older bnet would otherwise fail
+# on a newer file's trigger with a shape error.
+SCHEMA_VERSION = 3
 
 # Fusion tables are compiled dense (2**n rows); past this many behaviors the table would
 # stop being a table and become a memory problem.
@@ -354,13 +355,20 @@ class AtTime(IRModel):
     time: float
 
 
-class OnEvent(IRModel):
-    """Fires `delay` seconds after the robot reports `event` for `task` (and `step`)."""
+class TaskEvent(IRModel):
+    """The robot reporting `event` for `task` (and `step`, for `step_achieved`)."""
 
-    kind: Literal["on"] = "on"
     event: Literal["task_requested", "task_started", "task_completed", "step_achieved"]
     task: str
     step: int | None = None
+
+
+class OnEvent(IRModel):
+    """Fires `delay` seconds after the robot has reported every one of `events`, counted from
+    the last of them to happen (each counts from its first report)."""
+
+    kind: Literal["on"] = "on"
+    events: tuple[TaskEvent, ...] = Field(min_length=1)
     delay: float = 0.0
 
 
@@ -458,7 +466,7 @@ class Scenario(IRModel):
 
 
 class Program(IRModel):
-    schema_version: Literal[2] = SCHEMA_VERSION
+    schema_version: Literal[3] = SCHEMA_VERSION
     source: str
     source_sha256: str
     schemas: tuple[SchemaSignature, ...]

@@ -379,14 +379,21 @@ class AtTime(_Plain):
         self.time = time
 
 
-class OnEvent(_Plain):
-    __slots__ = ("kind", "event", "task", "step", "delay")
+class TaskEvent(_Plain):
+    __slots__ = ("event", "task", "step")
 
-    def __init__(self, *, kind='on', event, task, step=None, delay=0.0) -> None:
-        self.kind = kind
+    def __init__(self, *, event, task, step=None) -> None:
         self.event = event
         self.task = task
         self.step = step
+
+
+class OnEvent(_Plain):
+    __slots__ = ("kind", "events", "delay")
+
+    def __init__(self, *, kind='on', events, delay=0.0) -> None:
+        self.kind = kind
+        self.events = events
         self.delay = delay
 
 
@@ -494,7 +501,7 @@ class Scenario(_Plain):
 class Program(_Plain):
     __slots__ = ("schema_version", "source", "source_sha256", "schemas", "sensors", "postures", "targets", "behaviors", "fusions", "networks", "tasks", "users", "interaction", "queue", "worlds", "scenarios", "default_scenario")
 
-    def __init__(self, *, schema_version=2, source, source_sha256, schemas, sensors, postures, targets, behaviors, fusions, networks, tasks, users, interaction, queue, worlds, scenarios, default_scenario) -> None:
+    def __init__(self, *, schema_version=3, source, source_sha256, schemas, sensors, postures, targets, behaviors, fusions, networks, tasks, users, interaction, queue, worlds, scenarios, default_scenario) -> None:
         self.schema_version = schema_version
         self.source = source
         self.source_sha256 = source_sha256

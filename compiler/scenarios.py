@@ -154,47 +154,60 @@ class _ScenarioChecker:
         if isinstance(trigger, s.AtTime):
             time = self.constant(trigger.time, "time", "the time of a cue")
             return None if time is None else self.ir.AtTime(time=time)
-        task = self.task(trigger.task)
-        event = EVENTS.get(trigger.event.text)
+        events = []
+        for task_event in trigger.events:
+            event = self.task_event(task_event)
+            if event is not None and event in events:
+                self.error(codes.BAD_TRIGGER, "this event is already named in the trigger",
+                           task_event.span)
+                event = None
+            events.append(event)
+        delay = 0.0
+        if trigger.delay is not None:
+            delay = self.constant(trigger.delay, "time", "the delay")
+        if delay is None or any(event is None for event in events):
+            return None
+        return self.ir.OnEvent(events=tuple(events), delay=delay)
+
+    def task_event(self, task_event: s.TaskEvent):
+        task = self.task(task_event.task)
+        event = EVENTS.get(task_event.event.text)
         if event is None:
             self.error(
                 codes.BAD_TRIGGER,
-                f"'{trigger.event.text}' is not an event a task reports",
-                trigger.event.span,
-                hint=did_you_mean(trigger.event.text, EVENTS)
+                f"'{task_event.event.text}' is not an event a task reports",
+                task_event.event.span,
+                hint=did_you_mean(task_event.event.text, EVENTS)
                 or "write `on T1 requested`, `on T1 started`, `on T1 completed` or `on T1 step 2`",
             )
             return None
         step = None
         if event == "step_achieved":
-            if trigger.step is None:
+            if task_event.step is None:
                 self.error(
                     codes.BAD_TRIGGER,
-                    f"say which step: on {trigger.task.text} step 1",
-                    trigger.event.span,
+                    f"say which step: on {task_event.task.text} step 1",
+                    task_event.event.span,
                 )
                 return None
-            if not math.isfinite(trigger.step.value):
-                self.error(codes.NOT_FINITE, "this step number is too large", trigger.step.span)
+            if not math.isfinite(task_event.step.value):
+                self.error(codes.NOT_FINITE, "this step number is too large", task_event.step.span)
                 return None
-            step = int(trigger.step.value)
+            step = int(task_event.step.value)
             steps = self.facts.task_steps.get(task.name) if task else None
             if steps is not None and not 1 <= step <= steps:
                 self.error(
                     codes.BAD_TRIGGER,
                     f"task {task.name} has {steps} steps, so it has no step {step}",
-                    trigger.step.span,
+                    task_event.step.span,
                 )
                 return None
-        elif trigger.step is not None:
-            self.error(codes.BAD_TRIGGER, "only `step` takes a number", trigger.step.span)
+        elif task_event.step is not None:
+            self.error(codes.BAD_TRIGGER, "only `step` takes a number", task_event.step.span)
             return None
-        delay = 0.0
-        if trigger.delay is not None:
-            delay = self.constant(trigger.delay, "time", "the delay")
-        if task is None or delay is None:
+        if task is None:
             return None
-        return self.ir.OnEvent(event=event, task=task.name, step=step, delay=delay)
+        return self.ir.TaskEvent(event=event, task=task.name, step=step)
 
     def place(self, value: s.Value, world: WorldShape) -> tuple[ir.Point, str | None] | None:
         if isinstance(value, s.Point):

@@ -337,9 +337,13 @@ class _Builder:
         return s.AtTime(children[0], span)
 
     def on_event(self, span, children):
-        task, event, step, _plus, delay = children
+        *events, _plus, delay = children
+        return s.OnEvent(tuple(events), delay, span)
+
+    def task_event(self, span, children):
+        task, event, step = children
         step_number = None if step is None else s.Number(float(step.text), step.span)
-        return s.OnEvent(_name(task), _name(event), step_number, delay, span)
+        return s.TaskEvent(_name(task), _name(event), step_number, span)
 
     def action(self, span, children):
         verb, obj, *args = children

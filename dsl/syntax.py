@@ -320,12 +320,20 @@ class AtTime(NamedTuple):
     span: Span
 
 
-class OnEvent(NamedTuple):
-    """`on T3 step 2 + 5 s`: task, event word, optional step number, optional delay."""
+class TaskEvent(NamedTuple):
+    """`T3 step 2`: task, event word, optional step number."""
 
     task: Name
     event: Name
     step: Number | None
+    span: Span
+
+
+class OnEvent(NamedTuple):
+    """`on T3 step 2 and T1 requested + 5 s`: the events, all of which must have happened,
+    and an optional delay after the last of them."""
+
+    events: tuple[TaskEvent, ...]
     delay: Expr | None
     span: Span
 

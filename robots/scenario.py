@@ -1,10 +1,10 @@
 """Scripted people: per-person cues of actions, fired at a sim time or on a robot event.
 
 A `Scenario` is a list of `Cue`s.  A cue names a person, a trigger (`At(time)` or
-`On(event, delay)`) and a sequence of actions.  A person plays the cues that have fired one at
+`On(events, delay)`) and a sequence of actions.  A person plays the cues that have fired one at
 a time, in the order they fired.  The runtime reports robot events through
 `Simulation.notify(event)`, e.g. ``("task_started", "T1")`` or ``("step_achieved", "T3", 2)``;
-an `On` trigger fires on the first event equal to its own.
+an `On` trigger fires once every one of its events has been reported.
 
 The executor moves people and writes what happened to the ground-truth recorder; the robot's
 decision path never sees any of it.
@@ -44,9 +44,10 @@ class At:
 
 @dataclass(frozen=True)
 class On:
-    """Fire `delay` seconds after the robot reports `event`."""
+    """Fire `delay` seconds after the robot has reported every one of `events` (counted from
+    the last of them)."""
 
-    event: Event
+    events: tuple[Event, ...]
     delay: float = 0.0
 
 
@@ -187,8 +188,9 @@ def validate_scenario(scenario: Scenario, world: WorldSpec) -> None:
         trigger = cue.trigger
         if isinstance(trigger, At) and not trigger.time >= 0:
             problems.append(f"{what}: trigger time must be >= 0, got {trigger.time}")
-        elif isinstance(trigger, On) and (not trigger.event or trigger.delay < 0):
-            problems.append(f"{what}: an event trigger needs an event and a delay >= 0")
+        elif isinstance(trigger, On) and (not trigger.events or not all(trigger.events)
+                                          or not trigger.delay >= 0):
+            problems.append(f"{what}: an event trigger needs events and a delay >= 0")
         elif not isinstance(trigger, At | On):
             problems.append(f"{what}: trigger must be At(...) or On(...), got {trigger!r}")
         for action in cue.actions:
@@ -253,6 +255,7 @@ class ScenarioRunner:
         self._due: dict[int, float] = {}
         self._queues = {name: _PersonQueue() for name in people}
         self.events: list[tuple[float, Event]] = []
+        self._reported: set[Event] = set()
         self.finished_cues: list[int] = []
         self._yield_since: dict[str, float] = {}
         self._heard: dict[str, float] = {}  # when each person last heard the request sound
@@ -262,10 +265,12 @@ class ScenarioRunner:
         if event[:2] == ("sound", "request_received") and len(event) == 3:
             self._heard[str(event[2])] = now
         self.events.append((now, event))
+        self._reported.add(event)
         self.record({"t": now, "kind": "robot_event", "event": list(event)})
         for index, cue in enumerate(self.scenario.cues):
             if (isinstance(cue.trigger, On) and not self._fired[index]
-                    and index not in self._due and tuple(cue.trigger.event) == event):
+                    and index not in self._due and event in cue.trigger.events
+                    and self._reported.issuperset(cue.trigger.events)):
                 self._due[index] = now + cue.trigger.delay
 
     def update(self, now: float) -> None:

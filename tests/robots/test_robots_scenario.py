@@ -75,9 +75,9 @@ def test_timed_cue_plays_its_actions_in_order(make_sim):
 def test_event_cue_fires_after_its_delay_and_queues_behind_a_busy_person(make_sim):
     scenario = Scenario((
         Cue("Alice", At(0.0), (Wait(2.0),)),
-        Cue("Alice", On(("task_started", "T1"), delay=0.5),
+        Cue("Alice", On((("task_started", "T1"),), delay=0.5),
             (ShowPosture(Posture.KNEELING, 1.0), Stand())),
-        Cue("Bob", On(("step_achieved", "T3", 2)), (ShowPosture(Posture.KNEELING_WITH_OBJECT),)),
+        Cue("Bob", On((("step_achieved", "T3", 2),)), (ShowPosture(Posture.KNEELING_WITH_OBJECT),)),
     ))
     world = room(people=(person(at=(4.0, 2.0)), person("Bob", "blue", at=(4.0, 3.0))))
     sim = make_sim(world, scenario=scenario)
@@ -106,6 +106,26 @@ def test_event_cue_fires_after_its_delay_and_queues_behind_a_busy_person(make_si
     assert [tuple(r["event"]) for r in events] == [
         ("task_started", "T2"), ("step_achieved", "T3", 1), ("task_started", "T1"),
         ("step_achieved", "T3", 2)]
+
+
+@pytest.mark.parametrize("order", [(0, 1), (1, 0)], ids=["in order", "reversed"])
+def test_a_cue_on_two_events_fires_after_the_later_of_them(make_sim, order):
+    both = (("step_achieved", "T3", 3), ("task_requested", "T1"))
+    scenario = Scenario((Cue("Bob", On(both, delay=0.5), (ShowPosture(Posture.KNEELING),)),))
+    world = room(people=(person("Bob", "blue", at=(4.0, 3.0)),))
+    sim = make_sim(world, scenario=scenario)
+    sim.notify(both[order[0]])
+    sim.notify(("step_achieved", "T3", 2))  # near misses
+    sim.notify(("task_requested", "T2"))
+    sim.advance(2.0)
+    assert records(sim, "cue_fired") == []  # one of the two: not yet
+    sim.notify(both[order[1]])
+    sim.advance(0.49)
+    assert records(sim, "cue_fired") == []
+    sim.advance(0.02)
+    fired = records(sim, "cue_fired")
+    assert [r["cue"] for r in fired] == [0]
+    assert fired[0]["t"] == pytest.approx(2.5, abs=1 / 60)
 
 
 def test_approach_face_and_leave(make_sim):
@@ -174,7 +194,7 @@ def test_scenario_with_bad_actions_lists_every_problem():
 
     scenario = Scenario((
         Cue("Alice", At(-1.0), (Wait(-2.0),)),
-        Cue("Alice", On(("x",), delay=-1.0), (Approach(distance=0.0),)),
+        Cue("Alice", On((("x",),), delay=-1.0), (Approach(distance=0.0),)),
     ))
     with pytest.raises(ScenarioError) as error:
         validate_scenario(scenario, room(people=(person(),)))
@@ -199,7 +219,7 @@ def test_a_passer_by_walks_through_and_out(make_sim):
 def test_a_person_who_left_comes_back_for_a_later_cue(make_sim):
     scenario = Scenario((
         Cue("Alice", At(0.0), (Leave((5.5, 3.5)),)),
-        Cue("Alice", On(("task_completed", "T1")), (Approach(1.5),
+        Cue("Alice", On((("task_completed", "T1"),)), (Approach(1.5),
                                                     ShowPosture(Posture.ARMS_UP, 2.0))),
     ))
     sim = make_sim(room(people=(person(at=(4.5, 3.0)),)), scenario=scenario)

@@ -123,10 +123,14 @@ def run(runtime, world: World, *, start: float, stop: float, dt: float = 0.1) ->
     return round(start + steps * dt, 9)
 
 
+Watch = tuple[str, str | None, tuple[int, ...] | None]  # event, task, path (None: any)
+
+
 @dataclass
 class Cue:
-    """When the trace reports `event` for `task` (and `path`), `user` walks up to the robot
-    (`distance` ahead of it) `delay` s later and shows `posture` for `duration` s."""
+    """When the trace reports `event` for `task` (and `path`), and every `also` has been
+    reported, `user` walks up to the robot (`distance` ahead of it) `delay` s later and shows
+    `posture` for `duration` s."""
 
     event: str
     task: str | None
@@ -137,6 +141,19 @@ class Cue:
     at: float | None = None  # or at a fixed time
     duration: float = 6.0
     distance: float = 1.5
+    also: tuple[Watch, ...] = ()
+
+    @property
+    def watches(self) -> tuple[Watch, ...]:
+        return ((self.event, self.task, self.path), *self.also)
+
+
+def _watched_as(event) -> set[Watch]:
+    """The watches a trace event satisfies (`task_requested` is the scenario's name for a
+    received request)."""
+    if event.event == "request_received":
+        return {("task_requested", event.request, None)}
+    return {(event.event, event.task, None), (event.event, event.task, event.path)}
 
 
 @dataclass
@@ -147,18 +164,15 @@ class Scenario:
     cues: list[Cue]
     fired: set[int] = field(default_factory=set)
     pending: list[tuple[float, int]] = field(default_factory=list)
+    reported: set[Watch] = field(default_factory=set)
 
     def listen(self, event) -> None:
+        now = _watched_as(event)
+        self.reported |= now
         for index, cue in enumerate(self.cues):
             if index in self.fired or cue.at is not None:
                 continue
-            if cue.event == "task_requested":  # the scenario's name for a received request
-                matches = event.event == "request_received" and event.request == cue.task
-            else:
-                matches = event.event == cue.event and event.task == cue.task and (
-                    cue.path is None or event.path == cue.path
-                )
-            if matches:
+            if now.intersection(cue.watches) and self.reported.issuperset(cue.watches):
                 self.fired.add(index)
                 self.pending.append((event.t + cue.delay, index))
 
@@ -204,8 +218,13 @@ def cues_from_ir(scenario) -> list[Cue]:
             cues.append(Cue("at", None, cue.person, show.posture, at=trigger.time,
                             duration=show.duration, distance=distance))  # fmt: skip
         else:
-            path = None if trigger.step is None else (trigger.step - 1,)
-            cues.append(Cue(trigger.event, trigger.task, cue.person, show.posture,
-                            delay=trigger.delay, path=path, duration=show.duration,
-                            distance=distance))  # fmt: skip
+            first, *also = [_watch(event) for event in trigger.events]
+            cues.append(Cue(first[0], first[1], cue.person, show.posture, delay=trigger.delay,
+                            path=first[2], duration=show.duration, distance=distance,
+                            also=tuple(also)))  # fmt: skip
     return cues
+
+
+def _watch(event) -> Watch:
+    """An IR trigger event as a watch: `on T step k` is the trace's step path (k - 1,)."""
+    return (event.event, event.task, None if event.step is None else (event.step - 1,))
