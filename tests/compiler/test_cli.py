@@ -273,12 +273,13 @@ def _bnet(*argv: str, seed: str) -> subprocess.CompletedProcess[str]:
     )
 
 
-def test_compile_is_byte_for_byte_deterministic_across_processes() -> None:
+def test_compile_is_byte_for_byte_deterministic_across_processes(update_golden: bool) -> None:
     first = _bnet("compile", "tasks/office.bnet", seed="1")
     second = _bnet("compile", "tasks/office.bnet", seed="2")
     assert first.returncode == second.returncode == 0
     assert first.stdout == second.stdout
-    assert first.stdout == (GOLDEN / "office.ir.json").read_text(encoding="utf-8")
+    if not update_golden:  # test_golden.py is rewriting the file in this very session
+        assert first.stdout == (GOLDEN / "office.ir.json").read_text(encoding="utf-8")
 
 
 def test_lint_through_the_real_entry_point(tmp_path: Path) -> None:
