@@ -27,9 +27,26 @@ def models(tmp_path_factory) -> Path:
     return folder
 
 
-def events(folder: Path) -> list[dict]:
-    lines = (folder / "trace.jsonl").read_text(encoding="utf-8").splitlines()
+# s after a standing person turns to leave within which the robot has let them go (the
+# program's attention_timeout is 5 s).
+ATTENTION_SETTLES = 6.0
+
+
+def events(folder: Path, name: str = "trace.jsonl") -> list[dict]:
+    lines = (folder / name).read_text(encoding="utf-8").splitlines()
     return [json.loads(line) for line in lines]
+
+
+def standing_without_asking(folder: Path, person: str) -> tuple[float, float]:
+    """When `person` walked up to the robot and stood there asking nothing (ground truth)."""
+    truth = [e for e in events(folder, "truth.jsonl") if e.get("person") == person]
+    stand = next(e for e in truth if e["kind"] == "action_started"
+                 and e["action"].startswith("ShowPosture(standing"))
+    start = max(e["t"] for e in truth if e["kind"] == "action_started" and e["t"] < stand["t"]
+                and e["cue"] == stand["cue"] and e["action"].startswith("Approach"))
+    end = next(e["t"] for e in truth if e["kind"] == "action_done" and e["t"] >= stand["t"]
+               and e["cue"] == stand["cue"] and e["action"] == "ShowPosture")
+    return start, end
 
 
 @pytest.mark.slow
@@ -55,6 +72,14 @@ def test_the_run_gives_the_papers_rows(scenario, world, seed, models, tmp_path) 
     # Passers-by create no request: every request came from a user showing a task posture.
     assert all(e["user"] in ("user1", "user2") and e["posture"] != "standing"
                for e in trace if e["event"] == "request_received")
+    if scenario == "table_iv":
+        # User 2 stands in front of the robot without asking (the truth says when): the robot
+        # gives them its attention, then goes on with its task, and no request comes of it.
+        start, end = standing_without_asking(out, "user2")
+        during = [e for e in trace if start <= e["t"] <= end + ATTENTION_SETTLES]
+        assert [e for e in during if e["event"] == "attention_started" and e["user"] == "user2"]
+        assert [e for e in during if e["event"] == "attention_ended" and e["user"] == "user2"]
+        assert not [e for e in during if e["event"] == "request_received" and e["user"] == "user2"]
     if scenario == "table_v":
         # Fig. 8 b: T3 is interrupted after its visits to targets 3 and 2; resumed, it only
         # performs its last step.
