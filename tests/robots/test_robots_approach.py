@@ -10,7 +10,12 @@ import pytest
 from robots_helpers import room
 
 from bnet.robots.approach import (
-    HOLD_PATIENCE, NOTICE_MARGIN, NOTICE_WAIT, ApproachState, Phase, Presenter,
+    HOLD_PATIENCE,
+    NOTICE_MARGIN,
+    NOTICE_WAIT,
+    ApproachState,
+    Phase,
+    Presenter,
 )
 from bnet.robots.specs import Pose2D
 from bnet.robots.stage import Stage
