@@ -8,8 +8,7 @@ One small state machine per person, advanced at every people update (`Presenter.
     NOTICED    stand there facing it until it has noticed them (slowed and stopped turning)
                or `NOTICE_WAIT` has passed                     -> STEP_IN
     STEP_IN    walk straight in to `distance` (or back, when nearer than `PRESENTED_BAND`
-               allows), face it: done; the robot turned away meanwhile (for longer than
-               `HOLD_PATIENCE`: a swing of its heading is waited out) -> WALK
+               allows), face it: done; the robot turned away meanwhile -> WALK
     NEAR       no free spot farther off (the robot faces a wall or a door): stand at a spot
                at `distance` itself, facing it, until noticed or `NOTICE_WAIT` -> done
     BACKING    no spot in front at all and too near to be seen whole (the robot drove up to
@@ -57,10 +56,6 @@ PRESENTED_BAND = (0.85, 1.15)
 FAR_SCALES = (1.0, 1.1, 0.95, 0.85, 0.76)
 NEAR_SCALES = (1.1, 1.0, 0.9)
 REPLAN_PERIOD = 0.5  # s between two plans of one approaching person's walk
-# s someone standing (or stepping in) in front of the robot stays put when its heading swings
-# them out of FRONT_HALF_ANGLE, as a person would: a robot weaving slowly between desks swung
-# them out and back every second, and they walked about before it until it gave up on them.
-HOLD_PATIENCE = 2.0
 REPLAN = 0.4  # m the spot in front may drift before the person re-plans the walk to it
 
 
@@ -79,7 +74,6 @@ class ApproachState:
     since: float = 0.0  # when the current phase began (for the waiting phases)
     planned_for: Point | None = None  # the spot (or robot position) the walk aims at
     next_plan: float = 0.0  # the walk is planned again no sooner than this
-    in_front_at: float = -math.inf  # when the person last stood in front (for HOLD_PATIENCE)
 
 
 # Where everyone else stands, and the spot each is walking to stand at (or None).
@@ -108,12 +102,11 @@ class Presenter:
             person.stop()
             state.phase = Phase.STEP_IN
         if state.phase is Phase.STEP_IN:
-            if self._holding(person, far, (0.0, 1.3), state):
-                presented = self._step_in(person, distance, robot)
-                return presented and state.in_front_at == stage.now  # not while out of view
+            if self.in_front(person, far, tolerance=(0.0, 1.3)):
+                return self._step_in(person, distance, robot)
             person.stop()  # the robot turned away meanwhile: into its view again
             state.phase = Phase.WALK
-        if not person.walking and self._holding(person, far, (0.9, 1.2), state):
+        if not person.walking and self.in_front(person, far):
             if not stage.facing_robot(person):
                 return False
             person.stop()
@@ -179,16 +172,6 @@ class Presenter:
         # Too near to be seen whole, with no way back: not presented yet; wait, facing the
         # robot, for it to move (or for a spot to come free).
         return stage.facing_robot(person) and not too_near
-
-    def _holding(self, person: Person, distance: float, tolerance: tuple[float, float],
-                 state: ApproachState) -> bool:
-        """Whether the person stands in front (`in_front`), or did less than `HOLD_PATIENCE`
-        ago."""
-        now = self.stage.now
-        if self.in_front(person, distance, tolerance):
-            state.in_front_at = now
-            return True
-        return now - state.in_front_at < HOLD_PATIENCE
 
     def _noticed_or_waited(self, state: ApproachState, phase: Phase, noticed: bool) -> bool:
         """Waiting in `phase` (its clock starts when it is entered): True once the robot

@@ -9,14 +9,7 @@ import math
 import pytest
 from robots_helpers import room
 
-from bnet.robots.approach import (
-    HOLD_PATIENCE,
-    NOTICE_MARGIN,
-    NOTICE_WAIT,
-    ApproachState,
-    Phase,
-    Presenter,
-)
+from bnet.robots.approach import NOTICE_MARGIN, NOTICE_WAIT, ApproachState, Phase, Presenter
 from bnet.robots.specs import Pose2D
 from bnet.robots.stage import Stage
 from bnet.robots.walkable import WalkableGrid
@@ -122,34 +115,6 @@ def test_step_in_starts_over_when_the_robot_turns_away() -> None:
     scene.robot = Pose2D(1.0, 2.0, math.pi / 2)  # now it faces +y: she is out of its view
     assert not scene.advance(walker) and scene.state.phase is Phase.WALK
     assert walker.walking  # to a spot in front of it again
-
-
-def test_a_robot_swinging_its_heading_past_them_briefly_does_not_move_them() -> None:
-    # A robot weaving slowly between desks: its heading swings her out of the spots in
-    # front and back.  She waits it out where she stands, for HOLD_PATIENCE at most.
-    scene = Scene(Pose2D(1.0, 2.0, 0.0))
-    scene.stage.robot_speed = 0.5  # not slowed for her: she waits NOTICE_WAIT in NOTICED
-    walker = Walker(1.0 + DISTANCE + NOTICE_MARGIN, 2.0, yaw=math.pi)
-    assert not scene.advance(walker) and scene.state.phase is Phase.NOTICED
-    swing = math.radians(30.0)  # out of view of the camera's 24 degrees either side
-    scene.robot = Pose2D(1.0, 2.0, swing)
-    swung = scene.stage.now
-    while scene.stage.now - swung < HOLD_PATIENCE - 0.15:
-        assert not scene.advance(walker)
-        assert not walker.walking and scene.state.phase is Phase.NOTICED
-    scene.robot = Pose2D(1.0, 2.0, 0.0)  # back
-    while scene.state.phase is Phase.NOTICED:
-        assert not scene.advance(walker) and not walker.walking
-    # Stepping in, the same: no presenting herself while out of its view, nor walking off.
-    scene.robot = Pose2D(1.0, 2.0, swing)
-    assert not scene.advance(walker) and scene.state.phase is Phase.STEP_IN
-    walker.arrive()
-    swung = scene.stage.now
-    while scene.stage.now - swung < HOLD_PATIENCE - 0.15:
-        assert not scene.advance(walker) and scene.state.phase is Phase.STEP_IN
-    while scene.state.phase is Phase.STEP_IN:  # it does not swing back: she starts over
-        assert not scene.advance(walker)
-    assert scene.state.phase is Phase.WALK and walker.walking
 
 
 def test_no_room_farther_off_presents_at_the_distance_itself() -> None:
