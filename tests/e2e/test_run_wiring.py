@@ -6,13 +6,19 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from bnet.closed_loop import ClosedLoop, person_range
+import numpy as np
+import pytest
+
+from bnet.closed_loop import MAP_CLEARANCE, ClosedLoop, person_range
 from bnet.commands.run import _status_text
+from bnet.mapping import world_spec
 from bnet.models import CameraSetup
 from bnet.program import load_program
+from bnet.robots.walkable import RouteField, WalkableGrid
 from bnet.runtime.trace import Trace
 
 PROGRAM = Path(__file__).with_name("errand.bnet")
+OFFICE = Path(__file__).parents[2] / "tasks" / "office.bnet"
 
 
 def test_the_status_names_the_task_and_its_step() -> None:
@@ -43,3 +49,15 @@ def test_a_person_is_ranged_by_the_camera_when_whole_by_the_laser_when_cut() -> 
     # ... and a return beyond it is the wall behind a figure sliding out of the view.
     assert person_range(3.36, False, 4.45) is None
     assert person_range(3.36, False, math.inf) is None
+
+
+@pytest.mark.parametrize("name", ["office", "classroom"])
+def test_the_robots_map_has_a_way_to_every_target_from_everywhere(name: str) -> None:
+    # The map the runtime plans its way to targets on (walls and furniture grown by the
+    # robot's clearance).  In the classroom a target post before the door closed it off:
+    # a robot that had followed a user out into the hallway found no way back to its target.
+    world = world_spec(next(w for w in load_program(OFFICE).worlds if w.name == name))
+    grid = WalkableGrid(world, clearance=MAP_CLEARANCE)
+    for target in world.targets:
+        cut_off = np.isinf(RouteField(grid, target.position).distance) & grid.free
+        assert not cut_off.any(), f"{target.name}: {int(cut_off.sum())} free cells without a way"
