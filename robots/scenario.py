@@ -31,6 +31,10 @@ Event = tuple[object, ...]
 # long after the posture, they present themselves and ask again, at most this many times.
 ACKNOWLEDGE_WAIT = 3.0  # s
 ASK_AGAIN = 2
+# Someone showing a task posture the robot has not acknowledged, out of its camera's view this
+# long, stops showing it: the robot drove on past them, so they ask again as if unheard
+# (nobody kneels on for 40 s behind a robot that has gone).
+PASSED_BY = 6.0  # s
 YIELD_LOOKAHEAD = 0.4  # m ahead a walking person checks for the robot in their way
 YIELD_PATIENCE = 2.0  # s a person waits for the robot to pass before going around it
 
@@ -158,9 +162,10 @@ class Scenario:
 
     `listening`: users who showed a task posture listen for the robot's request sound for
     them (reported as ``("sound", "request_received", user)``: the robot turns to whoever it
-    heard asking); unheard `ACKNOWLEDGE_WAIT` s after the
-    posture, they present themselves and show it again, at most `ASK_AGAIN` times.  For runs
-    with a runtime that makes the sound; filming and unit scripts play their cues as written.
+    heard asking); unheard `ACKNOWLEDGE_WAIT` s after the posture (or after `PASSED_BY` s out
+    of the camera's view while showing it), they present themselves and show it again, at
+    most `ASK_AGAIN` times.  For runs with a runtime that makes the sound; filming and unit
+    scripts play their cues as written.
     """
 
     cues: tuple[Cue, ...] = ()
@@ -221,6 +226,7 @@ class _Playing:
     approach: Approach | None = None  # the cue's last approach, to present oneself again
     asked_again: int = 0  # times this cue's request was repeated, unheard
     received: int = 0  # how many objects the person had been handed when `Receive` began
+    seen: float = math.nan  # when the robot's camera last looked at the person showing a posture
 
 
 @dataclass
@@ -238,11 +244,14 @@ class ScenarioRunner:
     def __init__(self, scenario: Scenario, world: WorldSpec, people: dict[str, Person],
                  robot_xy: Callable[[], tuple[float, float]], record: Record,
                  walkable: WalkableGrid | None = None, sight: WalkableGrid | None = None,
-                 robot_yaw: Callable[[], float] | None = None) -> None:
+                 robot_yaw: Callable[[], float] | None = None,
+                 in_view: Callable[[str], bool] | None = None) -> None:
         """`walkable` routes people around obstacles (straight lines without it); `sight`
         (obstacles not grown) decides whether a person can see the robot; `robot_yaw`
         says where the robot faces, so that an approaching person can stand in front of
-        it (without it, people walk straight toward the robot)."""
+        it (without it, people walk straight toward the robot); `in_view` whether the
+        robot's camera looks at the named person, as they see it turned to them (without
+        it, a person shows a posture for as long as the cue says)."""
         validate_scenario(scenario, world)
         self.stage = Stage(world, robot_xy, robot_yaw, walkable, sight)
         self.presenter = Presenter(self.stage, self._claims)
@@ -251,6 +260,7 @@ class ScenarioRunner:
         self.people = people
         self.robot_xy = robot_xy
         self.record = record
+        self.in_view = in_view
         self._fired = [False] * len(scenario.cues)
         self._due: dict[int, float] = {}
         self._queues = {name: _PersonQueue() for name in people}
@@ -417,6 +427,7 @@ class ScenarioRunner:
             person.set_posture(action.posture)
             playing.holding = person.holding
             person.activity = f"showing {action.posture.value}"
+            playing.seen = now
             if action.duration is not None:
                 playing.deadline = now + action.duration
         elif isinstance(action, Stand):
@@ -448,6 +459,19 @@ class ScenarioRunner:
         return (action.posture is Posture.KNEELING_WITH_OBJECT and playing.holding is not None
                 and person.holding is None)
 
+    def _passed_by(self, person: Person, action: ShowPosture, playing: _Playing,
+                   now: float) -> bool:
+        """Whether the robot, not having acknowledged the task posture, has had its camera
+        off the person for `PASSED_BY` seconds."""
+        if (self.in_view is None or not self.scenario.listening
+                or action.posture is Posture.STANDING or action.duration is None
+                or self._heard_since(person, playing.started) or now >= playing.deadline - 1e-9):
+            return False  # (at the posture's end it is over anyway)
+        if self.in_view(person.spec.name):
+            playing.seen = now
+            return False
+        return now - playing.seen >= PASSED_BY - 1e-9
+
     def _done(self, person: Person, action: Step, playing: _Playing, now: float) -> bool:
         if isinstance(action, WalkTo | Leave | FaceRobot):
             return not person.moving
@@ -459,6 +483,10 @@ class ScenarioRunner:
                                           playing.presenting)
         if isinstance(action, ShowPosture) and self._handed_over(person, action, playing):
             return True  # the robot took what they held out: nothing left to show
+        if isinstance(action, ShowPosture) and self._passed_by(person, action, playing, now):
+            self.record({"t": now, "kind": "passed_by", "person": person.spec.name,
+                         "cue": playing.cue_index})
+            return True
         if isinstance(action, _AwaitSound) and self._heard_since(person, action.since):
             return True
         if isinstance(action, Receive):

@@ -258,7 +258,8 @@ class Simulation:
         self.truth = GroundTruth(self, self._truth_path)
         self._runner = ScenarioRunner(self.scenario, self.world, self._bodies.people,
                                       self._robot_xy, self.truth.record, self._walkable,
-                                      self._sight, robot_yaw=self._robot_yaw)
+                                      self._sight, robot_yaw=self._robot_yaw,
+                                      in_view=self.truth.in_camera_view)
         if cfg.camera_enabled:
             if self._renderer is None:
                 self._renderer = (ProcessRenderer(self.world, cfg.drive, cfg.render_workers,

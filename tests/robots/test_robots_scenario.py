@@ -28,7 +28,7 @@ from bnet.robots import (
     WalkTo,
 )
 from bnet.robots.approach import PRESENTED_BAND
-from bnet.robots.scenario import ACKNOWLEDGE_WAIT, ASK_AGAIN
+from bnet.robots.scenario import ACKNOWLEDGE_WAIT, ASK_AGAIN, PASSED_BY
 
 
 def records(sim, kind: str) -> list[dict]:
@@ -421,3 +421,40 @@ def test_a_user_who_hears_the_robot_does_not_ask_again(make_sim):
     assert records(sim, "asking_again") == []
     done = records(sim, "cue_done")
     assert [r["cue"] for r in done] == [0] and done[0]["t"] < posed_at + 2.0
+
+
+def kneeling_before(make_sim, robot_yaw: float):
+    """Alice, 3 m from the robot, kneels for 30 s listening for its sound; the robot faces
+    `robot_yaw` (0: her)."""
+    kneel = ShowPosture(Posture.KNEELING, 30.0)
+    scenario = Scenario((Cue("Alice", At(0.0), (FaceRobot(), kneel)),), listening=True)
+    world = room(people=(person(at=(4.0, 2.0), yaw=0.0),), start=Pose2D(1.0, 2.0, robot_yaw))
+    return make_sim(world, scenario=scenario)
+
+
+def test_a_user_the_robot_looks_at_keeps_showing_the_posture(make_sim):
+    sim = kneeling_before(make_sim, robot_yaw=0.0)
+    sim.advance(20.0)
+    assert records(sim, "passed_by") == [] and records(sim, "asking_again") == []
+    assert sim.truth.person("Alice").posture is Posture.KNEELING
+
+
+def test_a_user_the_robot_has_passed_by_stops_and_asks_again(make_sim):
+    sim = kneeling_before(make_sim, robot_yaw=math.pi)  # its camera turned away from her
+    sim.advance(20.0)
+    shown = [r["t"] for r in records(sim, "action_started")
+             if r["action"].startswith("ShowPosture")]
+    passed = records(sim, "passed_by")
+    assert passed and passed[0]["t"] == pytest.approx(shown[0] + PASSED_BY, abs=0.2)
+    again = records(sim, "asking_again")
+    assert again and again[0]["t"] == pytest.approx(passed[0]["t"] + ACKNOWLEDGE_WAIT, abs=0.2)
+
+
+def test_a_heard_user_does_not_give_up_on_a_robot_that_turned_away(make_sim):
+    sim = kneeling_before(make_sim, robot_yaw=math.pi)
+    while sim.truth.person("Alice").posture is not Posture.KNEELING:
+        sim.advance(0.1)
+    sim.notify(("sound", "request_received", "Alice"))
+    sim.advance(19.0)
+    assert records(sim, "passed_by") == [] and records(sim, "asking_again") == []
+    assert sim.truth.person("Alice").posture is Posture.KNEELING
