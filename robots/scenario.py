@@ -35,6 +35,13 @@ ASK_AGAIN = 2
 # long, stops showing it: the robot drove on past them, so they ask again as if unheard
 # (nobody kneels on for 40 s behind a robot that has gone).
 PASSED_BY = 6.0  # s
+# A user holding out an object the robot acknowledged, the robot within `HANDOVER_NEAR` of them
+# for `HANDOVER_PATIENCE` without taking it (it cannot get past a desk's corner, say), steps
+# up to `HANDOVER_STEP` from the robot's centre and holds it out there, as people do.
+HANDOVER_NEAR = 2.0  # m
+HANDOVER_PATIENCE = 10.0  # s
+HANDOVER_STEP = 1.0  # m
+HANDOVER_SPEED = 0.5  # m/s
 YIELD_LOOKAHEAD = 0.4  # m ahead a walking person checks for the robot in their way
 YIELD_PATIENCE = 2.0  # s a person waits for the robot to pass before going around it
 
@@ -227,6 +234,9 @@ class _Playing:
     asked_again: int = 0  # times this cue's request was repeated, unheard
     received: int = 0  # how many objects the person had been handed when `Receive` began
     seen: float = math.nan  # when the robot's camera last looked at the person showing a posture
+    near_since: float = math.nan  # since when the robot has been near someone holding out
+    stepping_up: bool = False  # walking up to a robot that did not come for what they hold
+    stepped_up: bool = False
 
 
 @dataclass
@@ -459,6 +469,40 @@ class ScenarioRunner:
         return (action.posture is Posture.KNEELING_WITH_OBJECT and playing.holding is not None
                 and person.holding is None)
 
+    def _stepping_up(self, person: Person, action: ShowPosture, playing: _Playing,
+                     now: float) -> bool:
+        """Step up to the robot with the object held out when it has stayed near without
+        taking it (`HANDOVER_PATIENCE`); True while walking there (the posture holds on)."""
+        if playing.stepping_up:
+            if person.moving:
+                return True
+            playing.stepping_up = False
+            person.face(self.stage.face_robot_yaw(person))
+            person.set_posture(action.posture)
+            return False
+        if (playing.stepped_up or action.posture is not Posture.KNEELING_WITH_OBJECT
+                or person.holding is None or not self._heard_since(person, playing.started)):
+            return False
+        rx, ry = self.robot_xy()
+        gap = math.hypot(rx - person.x, ry - person.y)
+        if gap > HANDOVER_NEAR:
+            playing.near_since = math.nan
+            return False
+        if math.isnan(playing.near_since):
+            playing.near_since = now
+        if now - playing.near_since < HANDOVER_PATIENCE - 1e-9 or gap <= HANDOVER_STEP + 0.1:
+            return False
+        share = HANDOVER_STEP / gap
+        spot = (rx + (person.x - rx) * share, ry + (person.y - ry) * share)
+        if not self.stage.is_free(spot):
+            return False
+        playing.stepped_up = playing.stepping_up = True
+        person.set_posture(Posture.STANDING)
+        person.walk([spot], HANDOVER_SPEED)
+        self.record({"t": now, "kind": "stepping_up", "person": person.spec.name,
+                     "cue": playing.cue_index, "x": round(spot[0], 4), "y": round(spot[1], 4)})
+        return True
+
     def _passed_by(self, person: Person, action: ShowPosture, playing: _Playing,
                    now: float) -> bool:
         """Whether the robot, not having acknowledged the task posture, has had its camera
@@ -483,6 +527,8 @@ class ScenarioRunner:
                                           playing.presenting)
         if isinstance(action, ShowPosture) and self._handed_over(person, action, playing):
             return True  # the robot took what they held out: nothing left to show
+        if isinstance(action, ShowPosture) and self._stepping_up(person, action, playing, now):
+            return False
         if isinstance(action, ShowPosture) and self._passed_by(person, action, playing, now):
             self.record({"t": now, "kind": "passed_by", "person": person.spec.name,
                          "cue": playing.cue_index})

@@ -28,7 +28,13 @@ from bnet.robots import (
     WalkTo,
 )
 from bnet.robots.approach import PRESENTED_BAND
-from bnet.robots.scenario import ACKNOWLEDGE_WAIT, ASK_AGAIN, PASSED_BY
+from bnet.robots.scenario import (
+    ACKNOWLEDGE_WAIT,
+    ASK_AGAIN,
+    HANDOVER_PATIENCE,
+    HANDOVER_STEP,
+    PASSED_BY,
+)
 
 
 def records(sim, kind: str) -> list[dict]:
@@ -458,3 +464,37 @@ def test_a_heard_user_does_not_give_up_on_a_robot_that_turned_away(make_sim):
     sim.advance(19.0)
     assert records(sim, "passed_by") == [] and records(sim, "asking_again") == []
     assert sim.truth.person("Alice").posture is Posture.KNEELING
+
+
+def holding_out_before(make_sim, at: tuple[float, float]):
+    """Alice at `at`, before the robot at (1, 2), kneels holding a cup out for 30 s, and the
+    robot acknowledges her at once; it stays where it is."""
+    alice = person(at=at, yaw=math.pi)
+    world = room(start=Pose2D(1.0, 2.0, 0.0), people=(alice,),
+                 objects=(CarryObject("cup", (at[0] - 0.4, at[1]), "lime", size=0.08,
+                                      held_by="Alice"),))
+    hold_out = ShowPosture(Posture.KNEELING_WITH_OBJECT, 30.0)
+    scenario = Scenario((Cue("Alice", At(0.0), (hold_out,)),), listening=True)
+    sim = make_sim(world, scenario=scenario)
+    sim.advance(0.1)
+    sim.notify(("sound", "request_received", "Alice"))
+    return sim
+
+
+def test_a_user_the_robot_does_not_come_to_steps_up_with_the_object(make_sim):
+    sim = holding_out_before(make_sim, at=(2.8, 2.0))
+    sim.advance(HANDOVER_PATIENCE + 4.0)
+    stepped = records(sim, "stepping_up")
+    assert len(stepped) == 1 and stepped[0]["t"] == pytest.approx(HANDOVER_PATIENCE, abs=0.3)
+    distance, bearing = _bearing_from_robot(sim, "Alice")
+    assert distance == pytest.approx(HANDOVER_STEP, abs=0.05) and abs(bearing) < 0.05
+    assert sim.truth.person("Alice").posture is Posture.KNEELING_WITH_OBJECT
+    sim.robot.pick_up()
+    sim.advance(1.0)
+    assert sim.truth.object_holder("cup") == "robot"
+
+
+def test_a_user_the_robot_is_not_near_does_not_step_up(make_sim):
+    sim = holding_out_before(make_sim, at=(3.3, 2.0))  # 2.3 m off
+    sim.advance(HANDOVER_PATIENCE + 4.0)
+    assert records(sim, "stepping_up") == []
