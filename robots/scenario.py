@@ -236,7 +236,7 @@ class _Playing:
     seen: float = math.nan  # when the robot's camera last looked at the person showing a posture
     near_since: float = math.nan  # since when the robot has been near someone holding out
     stepping_up: bool = False  # walking up to a robot that did not come for what they hold
-    stepped_up: bool = False
+    stepped_up: bool = False  # they did, once: a cue steps up no more than that
 
 
 @dataclass
@@ -472,7 +472,8 @@ class ScenarioRunner:
     def _stepping_up(self, person: Person, action: ShowPosture, playing: _Playing,
                      now: float) -> bool:
         """Step up to the robot with the object held out when it has stayed near without
-        taking it (`HANDOVER_PATIENCE`); True while walking there (the posture holds on)."""
+        taking it (`HANDOVER_PATIENCE`); True while walking there (standing; the posture is
+        shown again on arrival, its time running on meanwhile)."""
         if playing.stepping_up:
             if person.moving:
                 return True
@@ -491,7 +492,7 @@ class ScenarioRunner:
         if math.isnan(playing.near_since):
             playing.near_since = now
         if now - playing.near_since < HANDOVER_PATIENCE - 1e-9 or gap <= HANDOVER_STEP + 0.1:
-            return False
+            return False  # not yet, or already about as near as the step would bring them
         share = HANDOVER_STEP / gap
         spot = (rx + (person.x - rx) * share, ry + (person.y - ry) * share)
         if not self.stage.is_free(spot):
@@ -506,7 +507,7 @@ class ScenarioRunner:
     def _passed_by(self, person: Person, action: ShowPosture, playing: _Playing,
                    now: float) -> bool:
         """Whether the robot, not having acknowledged the task posture, has had its camera
-        off the person for `PASSED_BY` seconds."""
+        off the person for `PASSED_BY` seconds (recorded as `passed_by`)."""
         if (self.in_view is None or not self.scenario.listening
                 or action.posture is Posture.STANDING or action.duration is None
                 or self._heard_since(person, playing.started) or now >= playing.deadline - 1e-9):
@@ -514,7 +515,11 @@ class ScenarioRunner:
         if self.in_view(person.spec.name):
             playing.seen = now
             return False
-        return now - playing.seen >= PASSED_BY - 1e-9
+        if now - playing.seen < PASSED_BY - 1e-9:
+            return False
+        self.record({"t": now, "kind": "passed_by", "person": person.spec.name,
+                     "cue": playing.cue_index})
+        return True
 
     def _done(self, person: Person, action: Step, playing: _Playing, now: float) -> bool:
         if isinstance(action, WalkTo | Leave | FaceRobot):
@@ -525,14 +530,14 @@ class ScenarioRunner:
                 return True
             return self.presenter.advance(person, action.distance, action.speed,
                                           playing.presenting)
-        if isinstance(action, ShowPosture) and self._handed_over(person, action, playing):
-            return True  # the robot took what they held out: nothing left to show
-        if isinstance(action, ShowPosture) and self._stepping_up(person, action, playing, now):
-            return False
-        if isinstance(action, ShowPosture) and self._passed_by(person, action, playing, now):
-            self.record({"t": now, "kind": "passed_by", "person": person.spec.name,
-                         "cue": playing.cue_index})
-            return True
+        if isinstance(action, ShowPosture):
+            if self._handed_over(person, action, playing):
+                return True  # the robot took what they held out: nothing left to show
+            if self._stepping_up(person, action, playing, now):
+                return False
+            if self._passed_by(person, action, playing, now):
+                return True
+            return now >= playing.deadline - 1e-9
         if isinstance(action, _AwaitSound) and self._heard_since(person, action.since):
             return True
         if isinstance(action, Receive):
@@ -542,7 +547,7 @@ class ScenarioRunner:
                 return True
             self.stage.facing_robot(person)  # keep turned to it as it comes
             return False
-        if isinstance(action, ShowPosture | Wait | _AwaitSound):
+        if isinstance(action, Wait | _AwaitSound):
             return now >= playing.deadline - 1e-9
         return True
 
