@@ -22,7 +22,8 @@ import sys
 import time
 from pathlib import Path
 
-from bnet.compiler import compile_source, ir
+from bnet import ir
+from bnet.compiler import compile_source
 from bnet.dsl.parser import bare_parser
 
 HEADER = """\

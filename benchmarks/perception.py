@@ -50,8 +50,14 @@ def train_models(console: Console):
     models = []
     for i, user in enumerate(USERS):
         for j, posture in enumerate(POSTURES):
-            frames = training_stream(USERS[user], posture, n_frames=int(30 * FPS), fps=FPS,
-                                     empty_frames=5, seed=10 * i + j)
+            frames = training_stream(
+                USERS[user],
+                posture,
+                n_frames=int(30 * FPS),
+                fps=FPS,
+                empty_frames=5,
+                seed=10 * i + j,
+            )
             models.append(train_posture(frames, user=user, posture=posture, fps=FPS))
     console.print(f"trained {len(models)} models in {time.perf_counter() - t0:.1f} s")
     return models
@@ -67,15 +73,25 @@ def make_frames(n: int, seed: int):
         names = rng.choice(list(styles), size=k, replace=False)
         xs = np.linspace(40, 280, k) + rng.uniform(-8, 8, k)
         people = [
-            ScenePerson(styles[u], str(rng.choice(POSTURES)), float(x),
-                        float(rng.uniform(205, 232)), float(rng.uniform(80, 125)),
-                        phase=float(rng.uniform(0, 6)), label=u if u in USERS else None)
+            ScenePerson(
+                styles[u],
+                str(rng.choice(POSTURES)),
+                float(x),
+                float(rng.uniform(205, 232)),
+                float(rng.uniform(80, 125)),
+                phase=float(rng.uniform(0, 6)),
+                label=u if u in USERS else None,
+            )
             for u, x in zip(names, xs, strict=True)
         ]
         frame, boxes = render(bg, people, rng=rng)
         frames.append(frame)
-        truths.append([TruthPerson(str(i), p.label, p.posture, b)
-                       for i, (p, b) in enumerate(zip(people, boxes, strict=True))])
+        truths.append(
+            [
+                TruthPerson(str(i), p.label, p.posture, b)
+                for i, (p, b) in enumerate(zip(people, boxes, strict=True))
+            ]
+        )
     return frames, truths
 
 
@@ -110,15 +126,21 @@ def stages(det: PostureDetector, frames, repeat: int) -> dict[str, float]:
     idx = [color_index(f) for f in frames]
     prof = [det.column_profiles(i) for i in idx]
     cand = [det.candidate_columns(p) for p in prof]
-    runs = [det.figure_runs(det.figure_profiles(i, m, c)) if len(m) else None
-            for i, (m, c) in zip(idx, cand, strict=True)]
+    runs = [
+        det.figure_runs(det.figure_profiles(i, m, c)) if len(m) else None
+        for i, (m, c) in zip(idx, cand, strict=True)
+    ]
     # Each run's candidate: a candidate may be scored with a second, joined run.
     found = cand
-    cand = [(m[r[1]], c[r[1]]) if r is not None else (m, c)
-            for (m, c), r in zip(found, runs, strict=True)]
+    cand = [
+        (m[r[1]], c[r[1]]) if r is not None else (m, c)
+        for (m, c), r in zip(found, runs, strict=True)
+    ]
     runs = [r[0] if r is not None else None for r in runs]
-    scored = [det.score(i, m, c, r) if r is not None else None
-              for i, (m, c), r in zip(idx, cand, runs, strict=True)]
+    scored = [
+        det.score(i, m, c, r) if r is not None else None
+        for i, (m, c), r in zip(idx, cand, runs, strict=True)
+    ]
     items = list(range(len(frames)))
 
     def each(fn):
@@ -129,8 +151,9 @@ def stages(det: PostureDetector, frames, repeat: int) -> dict[str, float]:
         "lookup + column sums": each(lambda k: det.column_profiles(idx[k])),
         "column candidates": each(lambda k: det.candidate_columns(prof[k])),
         "region rows in 16-px columns": each(
-            lambda k: runs[k] is not None
-            and det.figure_runs(det.figure_profiles(idx[k], *found[k]))
+            lambda k: (
+                runs[k] is not None and det.figure_runs(det.figure_profiles(idx[k], *found[k]))
+            )
         ),
         "shape-weighted scoring": each(
             lambda k: runs[k] is not None and det.score(idx[k], *cand[k], runs[k])
@@ -146,21 +169,34 @@ def table_ii(models, console: Console, seed: int) -> None:
     """The paper's protocol on synthetic footage, users in two groups with a stranger each."""
     # Tilted 5 degrees down from 1 m, everyone from 3.2 m away is fully in view (raised hands
     # included) and the floor is visible from 1.9 m.
-    cam = GroundCamera.from_fov(width=320, height_px=240, hfov=math.radians(60), height=1.0,
-                                tilt=math.radians(5))
+    cam = GroundCamera.from_fov(
+        width=320, height_px=240, hfov=math.radians(60), height=1.0, tilt=math.radians(5)
+    )
     hold = 210  # 10 frames to settle + 200 measured, per posture
     groups = [
-        [("user1", 3.4, 0.9), ("user2", 4.4, -0.1), ("user3", 3.8, -1.0),
-         ("stranger_black", 5.4, 0.4)],
+        [
+            ("user1", 3.4, 0.9),
+            ("user2", 4.4, -0.1),
+            ("user3", 3.8, -1.0),
+            ("stranger_black", 5.4, 0.4),
+        ],
         [("user4", 3.5, 0.6), ("user5", 4.2, -0.8), ("stranger_green", 5.0, 1.2)],
     ]
     rec = PostureRecognizer.from_models(models, camera=cam)
     total = None
     for g, group in enumerate(groups):
         actors = [
-            Actor(name, {**USERS, **UNKNOWN}[name], name if name in USERS else None,
-                  POSTURES[k % 3:] + POSTURES[: k % 3], hold=hold, forward=fwd, left=left,
-                  sway=0.25, period=150 + 20 * k)
+            Actor(
+                name,
+                {**USERS, **UNKNOWN}[name],
+                name if name in USERS else None,
+                POSTURES[k % 3 :] + POSTURES[: k % 3],
+                hold=hold,
+                forward=fwd,
+                left=left,
+                sway=0.25,
+                period=150 + 20 * k,
+            )
             for k, (name, fwd, left) in enumerate(group)
         ]
         rec.reset()
@@ -192,8 +228,9 @@ def main() -> None:
     console = Console(width=110)
     models = train_models(console)
     frames, truths = make_frames(args.frames, args.seed)
-    hists = [lut.color.astype(np.float32).reshape(32, 32, 32)
-             for lut in PostureDetector(models).luts]
+    hists = [
+        lut.color.astype(np.float32).reshape(32, 32, 32) for lut in PostureDetector(models).luts
+    ]
 
     def backproject(frame: np.ndarray) -> None:
         for h in hists:
@@ -210,17 +247,30 @@ def main() -> None:
         for name, fn in pipelines.items():
             best[name] = min(best[name], per_frame(fn, frames, 1))
     table = Table(title=f"Posture detection, 320x240, {len(frames)} frames, 1 thread")
-    for col in ("pipeline", "models", "ms/frame", "frames/s", "LUT memory", "correct",
-                "strangers taken"):
+    for col in (
+        "pipeline",
+        "models",
+        "ms/frame",
+        "frames/s",
+        "LUT memory",
+        "correct",
+        "strangers taken",
+    ):
         table.add_column(col, justify="right")
     for m, det in detectors.items():
         sec = best[f"detect{m}"]
         acc, false = accuracy(det, frames, truths)
-        table.add_row("bnet detect (whole)", str(m), f"{1e3 * sec:.2f}", f"{1 / sec:.0f}",
-                      f"{det.nbytes / 1024:.0f} KiB", f"{acc:.1f}%", str(false))
+        table.add_row(
+            "bnet detect (whole)",
+            str(m),
+            f"{1e3 * sec:.2f}",
+            f"{1 / sec:.0f}",
+            f"{det.nbytes / 1024:.0f} KiB",
+            f"{acc:.1f}%",
+            str(false),
+        )
     bp = best["backproject15"]
-    table.add_row("cv2.calcBackProject x15", "15", f"{1e3 * bp:.2f}", f"{1 / bp:.0f}",
-                  "", "", "")
+    table.add_row("cv2.calcBackProject x15", "15", f"{1e3 * bp:.2f}", f"{1 / bp:.0f}", "", "", "")
     console.print(table)
     d15 = best["detect15"]
     console.print(

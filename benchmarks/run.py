@@ -16,10 +16,10 @@ import argparse
 import time
 from pathlib import Path
 
-from bnet.closed_loop import ClosedLoop
+from bnet.app.loop.closed_loop import ClosedLoop
+from bnet.app.training.models import CameraSetup, default_cache_dir, ensure_models
+from bnet.common.quiet import native_stdout_silenced
 from bnet.compiler import compile_file
-from bnet.models import CameraSetup, default_cache_dir, ensure_models
-from bnet.quiet import native_stdout_silenced
 from bnet.runtime.trace import Trace, table_mismatches
 
 

@@ -36,7 +36,7 @@ sys.path.insert(0, str(ROOT / "tests" / "runtime"))  # the kinematic world and I
 from kinematic_world import Scenario, World  # noqa: E402
 from runtime_builders import office_program  # noqa: E402
 
-from bnet.compiler import ir  # noqa: E402
+from bnet import ir  # noqa: E402
 from bnet.runtime import (  # noqa: E402
     DriveConfig,
     Pose,

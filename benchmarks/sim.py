@@ -12,9 +12,10 @@ wall second and CPU milliseconds per sim second for each (the detector's apart),
 a frame takes to render and to detect.  Timings on a shared machine are noisy: use --repeat
 and read the best, and the CPU columns.
 
-The detector's models are those `bnet run tasks/office.bnet` uses (`bnet.models.ensure_models`,
-the same cache; trained once, a minute or so, if missing), and User1 and User2 wear the
-clothes of that program's user1 and user2, so the models are of the very people in view.
+The detector's models are those `bnet run tasks/office.bnet` uses
+(`bnet.app.training.models.ensure_models`, the same cache; trained once, a minute or so, if
+missing), and User1 and User2 wear the clothes of that program's user1 and user2, so the
+models are of the very people in view.
 """
 
 from __future__ import annotations
@@ -46,10 +47,12 @@ PROGRAM = Path(__file__).resolve().parent.parent / "tasks" / "office.bnet"
 TICK = 0.1  # s of sim time between looks at the camera, as bnet run's control loop
 
 # The users walk east down the corridor a little faster than the robot drives, staying ahead.
-SCENARIO = Scenario((
-    Cue("User1", At(0.0), (WalkTo(((17.0, 5.3),), speed=0.25),)),
-    Cue("User2", At(0.0), (WalkTo(((17.0, 4.7),), speed=0.25),)),
-))
+SCENARIO = Scenario(
+    (
+        Cue("User1", At(0.0), (WalkTo(((17.0, 5.3),), speed=0.25),)),
+        Cue("User2", At(0.0), (WalkTo(((17.0, 4.7),), speed=0.25),)),
+    )
+)
 
 
 @dataclass
@@ -82,10 +85,16 @@ class Detector:
             return
         self._stamp = frame.stamp
         k = frame.intrinsics
-        # As bnet.closed_loop does: the frame's own PTZ reading places the floor.
-        self.recognizer.camera = GroundCamera(width=k.width, height_px=k.height, focal=k.fx,
-                                              height=frame.height, tilt=-frame.tilt,
-                                              cx=k.cx, cy=k.cy)
+        # As bnet.app.loop.closed_loop does: the frame's own PTZ reading places the floor.
+        self.recognizer.camera = GroundCamera(
+            width=k.width,
+            height_px=k.height,
+            focal=k.fx,
+            height=frame.height,
+            tilt=-frame.tilt,
+            cx=k.cx,
+            cy=k.cy,
+        )
         start = time.process_time()  # the detector's threads too (OpenCV)
         found = self.recognizer.process(frame.rgb)
         self.cpu += time.process_time() - start
@@ -109,8 +118,9 @@ def renderer_cpu(sim: Simulation) -> float:
     return total
 
 
-def run(config: RobotConfig, seconds: float, world: WorldSpec,
-        detector: Detector | None = None) -> Result:
+def run(
+    config: RobotConfig, seconds: float, world: WorldSpec, detector: Detector | None = None
+) -> Result:
     with Simulation(world, config, scenario=SCENARIO, seed=1) as sim:
         sim.robot.set_velocity(0.2, 0.0)
         sim.advance(0.5)  # warm up (and let the renderer processes start)
@@ -130,18 +140,29 @@ def run(config: RobotConfig, seconds: float, world: WorldSpec,
     main_cpu = (after.user + after.system) - (before.user + before.system)
     per_sim_s = 1000.0 / seconds
     if detector is None:
-        return Result(seconds / wall, main_cpu * per_sim_s, worker_cpu * per_sim_s, 0.0,
-                      in_view)
-    return Result(seconds / wall, main_cpu * per_sim_s, worker_cpu * per_sim_s,
-                  detector.cpu * per_sim_s, in_view, detector.frames, dict(detector.detected))
+        return Result(seconds / wall, main_cpu * per_sim_s, worker_cpu * per_sim_s, 0.0, in_view)
+    return Result(
+        seconds / wall,
+        main_cpu * per_sim_s,
+        worker_cpu * per_sim_s,
+        detector.cpu * per_sim_s,
+        in_view,
+        detector.frames,
+        dict(detector.detected),
+    )
 
 
 def program_users() -> tuple[list[PostureModel], WorldSpec]:
     """The models `bnet run tasks/office.bnet` uses, from its cache (trained if missing), and
     the office world with User1 and User2 dressed as that program's user1 and user2."""
-    from bnet.mapping import _clothing
-    from bnet.models import CameraSetup, default_cache_dir, ensure_models, missing_models
-    from bnet.program import load_program
+    from bnet.app.program import load_program
+    from bnet.app.training.models import (
+        CameraSetup,
+        default_cache_dir,
+        ensure_models,
+        missing_models,
+    )
+    from bnet.app.wiring.mapping import _clothing
 
     program = load_program(PROGRAM)
     cache, camera = default_cache_dir(), CameraSetup()
@@ -153,13 +174,16 @@ def program_users() -> tuple[list[PostureModel], WorldSpec]:
     world = office_world()
     people = tuple(
         dataclasses.replace(person, clothing=_clothing(users[person.name.lower()].clothing))
-        if person.name.lower() in users else person
-        for person in world.people)
+        if person.name.lower() in users
+        else person
+        for person in world.people
+    )
     return models, dataclasses.replace(world, people=people)
 
 
-def frame_costs(world: WorldSpec, models: list[PostureModel] | None, frames: int = 50
-                ) -> tuple[float, float]:
+def frame_costs(
+    world: WorldSpec, models: list[PostureModel] | None, frames: int = 50
+) -> tuple[float, float]:
     """Milliseconds per TinyRenderer frame of the office view with both users in it, and per
     detector run on that frame (0 without models), in this process."""
     config = RobotConfig(camera_enabled=False)
@@ -190,51 +214,73 @@ def frame_costs(world: WorldSpec, models: list[PostureModel] | None, frames: int
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=20.0, help="sim seconds per run")
-    parser.add_argument("--latency", type=float, default=None,
-                        help="camera latency in seconds (default: RobotConfig's)")
-    parser.add_argument("--repeat", type=int, default=1,
-                        help="runs per layout; the best and the median are shown (the best "
-                             "is the least disturbed by other jobs)")
-    parser.add_argument("--workers", type=int, default=2,
-                        help="renderer processes in the all-in-children run")
-    parser.add_argument("--no-detector", action="store_true",
-                        help="leave out the runs with the posture detector (no models needed)")
+    parser.add_argument(
+        "--latency",
+        type=float,
+        default=None,
+        help="camera latency in seconds (default: RobotConfig's)",
+    )
+    parser.add_argument(
+        "--repeat",
+        type=int,
+        default=1,
+        help="runs per layout; the best and the median are shown (the best "
+        "is the least disturbed by other jobs)",
+    )
+    parser.add_argument(
+        "--workers", type=int, default=2, help="renderer processes in the all-in-children run"
+    )
+    parser.add_argument(
+        "--no-detector",
+        action="store_true",
+        help="leave out the runs with the posture detector (no models needed)",
+    )
     args = parser.parse_args()
-    base = RobotConfig(physics_hz=240.0, laser_hz=10.0, camera_hz=10.0, camera_width=320,
-                       camera_height=240)
+    base = RobotConfig(
+        physics_hz=240.0, laser_hz=10.0, camera_hz=10.0, camera_width=320, camera_height=240
+    )
     if args.latency is not None:
         base = dataclasses.replace(base, camera_latency=args.latency)
     if args.no_detector:
         models, world = None, office_world()
     else:
         models, world = program_users()
-    print(f"office world, physics {base.physics_hz:.0f} Hz, laser {base.laser_hz:.0f} Hz, "
-          f"sonar {base.sonar_hz:.0f} Hz, camera {base.camera_hz:.0f} Hz "
-          f"{base.camera_width}x{base.camera_height}, latency {base.camera_latency:.2f} s, "
-          f"{args.seconds:.0f} sim s per run")
+    print(
+        f"office world, physics {base.physics_hz:.0f} Hz, laser {base.laser_hz:.0f} Hz, "
+        f"sonar {base.sonar_hz:.0f} Hz, camera {base.camera_hz:.0f} Hz "
+        f"{base.camera_width}x{base.camera_height}, latency {base.camera_latency:.2f} s, "
+        f"{args.seconds:.0f} sim s per run"
+    )
     start_load = os.getloadavg()[0]
     render_ms, detect_ms = frame_costs(world, models)
-    print(f"TinyRenderer frame: {render_ms:.1f} ms" + (
-        "" if models is None else f"; detector ({len(models)} models): {detect_ms:.1f} ms CPU"))
+    print(
+        f"TinyRenderer frame: {render_ms:.1f} ms"
+        + ("" if models is None else f"; detector ({len(models)} models): {detect_ms:.1f} ms CPU")
+    )
     in_process = dataclasses.replace(base, async_render=False)
     shared = dataclasses.replace(base, async_render=True, render_workers=1, render_in_main=True)
     runs: dict[str, tuple[RobotConfig, bool]] = {
         "camera off": (dataclasses.replace(base, camera_enabled=False), False),
         "camera, rendered in-process": (in_process, False),
-        f"camera, {args.workers} renderer processes": (dataclasses.replace(
-            base, async_render=True, render_workers=args.workers), False),
+        f"camera, {args.workers} renderer processes": (
+            dataclasses.replace(base, async_render=True, render_workers=args.workers),
+            False,
+        ),
         "camera, 1 renderer process + main": (shared, False),
     }
     if models is not None:
         runs["+ detector, rendered in-process"] = (in_process, True)
         runs["+ detector, 1 renderer process + main"] = (shared, True)
         # This process now also detects: the renderer process may take the whole frame.
-        runs["+ detector, 1 renderer process"] = (dataclasses.replace(
-            shared, render_in_main=False), True)
+        runs["+ detector, 1 renderer process"] = (
+            dataclasses.replace(shared, render_in_main=False),
+            True,
+        )
     detector = None if models is None else Detector(models)
     print(f"  {'':38s} {'real-time factor':>17s} {'CPU ms per sim s':>33s}")
-    print(f"  {'':38s} {'best':>8s} {'median':>8s} {'main':>10s} {'detector':>10s} "
-          f"{'renderers':>11s}")
+    print(
+        f"  {'':38s} {'best':>8s} {'median':>8s} {'main':>10s} {'detector':>10s} {'renderers':>11s}"
+    )
     loads = []
     for label, (config, detecting) in runs.items():
         results = []
@@ -244,14 +290,20 @@ def main() -> None:
         results.sort(key=lambda r: r.factor)
         best, median = results[-1], results[len(results) // 2]
         seen = ", ".join(n for n, visible in best.in_view.items() if visible) or "nobody"
-        found = "".join(f", {user} found in {count}/{best.frames}"
-                        for user, count in sorted(best.detected.items()))
-        print(f"  {label:38s} {best.factor:7.1f}x {median.factor:7.1f}x "
-              f"{best.main_cpu_ms:10.0f} {best.detector_cpu_ms:10.0f} "
-              f"{best.worker_cpu_ms:11.0f}   (in view: {seen}{found})")
-    print(f"1-minute load average: {start_load:.2f} at the start, {min(loads):.2f}-"
-          f"{max(loads):.2f} after each run, this benchmark's own processes included (this "
-          f"machine has {os.cpu_count()} cores; other jobs slow the renderer processes most)")
+        found = "".join(
+            f", {user} found in {count}/{best.frames}"
+            for user, count in sorted(best.detected.items())
+        )
+        print(
+            f"  {label:38s} {best.factor:7.1f}x {median.factor:7.1f}x "
+            f"{best.main_cpu_ms:10.0f} {best.detector_cpu_ms:10.0f} "
+            f"{best.worker_cpu_ms:11.0f}   (in view: {seen}{found})"
+        )
+    print(
+        f"1-minute load average: {start_load:.2f} at the start, {min(loads):.2f}-"
+        f"{max(loads):.2f} after each run, this benchmark's own processes included (this "
+        f"machine has {os.cpu_count()} cores; other jobs slow the renderer processes most)"
+    )
 
 
 def python_output_only() -> None:

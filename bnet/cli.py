@@ -13,7 +13,7 @@ import traceback
 from collections.abc import Sequence
 
 from bnet import __version__
-from bnet.errors import BnetError
+from bnet.common.errors import BnetError
 
 # Subcommand name -> module under bnet.commands. Modules are imported only when their command
 # runs, so `bnet lint` never pays for numpy, OpenCV or pybullet.

@@ -1,7 +1,7 @@
 """Checks, diagnostics, the typed IR and its emitters: from syntax tree to runtime graph.
 
 result = compile_source(text, path)   # or compile_file(path)
-result.program        # bnet.compiler.ir.Program, or None if there were errors
+result.program        # bnet.ir.Program, or None if there were errors
 result.diagnostics    # sorted Diagnostic records
 """
 

@@ -6,7 +6,7 @@ that runs a network points at that network's cluster with a dotted edge.
 
 from __future__ import annotations
 
-from bnet.compiler import ir
+from bnet import ir
 
 _LINK_STYLE = {"ordering": "solid", "enabling": "dashed", "permanent": "bold"}
 

@@ -19,7 +19,7 @@ from bnet.compiler.types import NUMERIC_TYPES, PHYSICAL_TYPES, UNITS, VALUE_TYPE
 from bnet.dsl import syntax as s
 
 if TYPE_CHECKING:  # built from the models given: pydantic's, or their plain twins for lint
-    from bnet.compiler import ir
+    from bnet import ir
 
 ARITHMETIC = ("+", "-", "*", "/")
 COMPARISONS = ("<", "<=", ">", ">=", "==", "!=")

@@ -16,7 +16,7 @@ from pathlib import Path
 from pydantic import BaseModel
 from pydantic_core import PydanticUndefined
 
-from bnet.compiler import ir
+from bnet import ir
 
 TARGET = Path(__file__).with_name("ir_plain.py")
 

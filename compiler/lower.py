@@ -8,7 +8,7 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
-from bnet.compiler import ir
+from bnet import ir
 from bnet.compiler.context import Context
 from bnet.compiler.expressions import Bindings, fold
 from bnet.compiler.fusions import FusionShape, dense_table

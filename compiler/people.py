@@ -14,7 +14,7 @@ from bnet.compiler.types import COLORS, describe
 from bnet.dsl import syntax as s
 
 if TYPE_CHECKING:  # built from ctx.ir: the pydantic models, or their plain twins for lint
-    from bnet.compiler import ir
+    from bnet import ir
 
 CLOTHING_PARTS = ("hair", "skin", "shirt", "trousers", "shoes")
 

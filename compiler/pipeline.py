@@ -36,7 +36,7 @@ from bnet.compiler.worlds import WorldShape, check_targets_placed, check_world
 from bnet.dsl import syntax as s
 
 if TYPE_CHECKING:
-    from bnet.compiler import ir
+    from bnet import ir
 
 
 @dataclass
@@ -123,7 +123,7 @@ def _models(lower: bool) -> ModuleType:
     pydantic's; the plain twins spare a diagnostics-only run pydantic's import and model
     definitions, a third of a whole `bnet lint` (see gen_ir_plain.py)."""
     if lower:
-        from bnet.compiler import ir
+        from bnet import ir
 
         return ir
     from bnet.compiler import ir_plain
@@ -421,7 +421,7 @@ def _lint_shadowing(ctx: Context, main: ModuleScope) -> None:
 
 
 def _lower(ctx: Context, main: ModuleScope, checked: _Checked) -> ir.Program:
-    from bnet.compiler import ir
+    from bnet import ir
     from bnet.compiler.lower import Lowering, source_digest  # not needed by `bnet lint`
 
     lowering = Lowering(ctx, checked.fusions, checked.networks)

@@ -16,7 +16,7 @@ from bnet.compiler.worlds import WorldShape
 from bnet.dsl import syntax as s
 
 if TYPE_CHECKING:  # built from ctx.ir: the pydantic models, or their plain twins for lint
-    from bnet.compiler import ir
+    from bnet import ir
 
 EVENTS = {
     "requested": "task_requested",
@@ -158,8 +158,9 @@ class _ScenarioChecker:
         for task_event in trigger.events:
             event = self.task_event(task_event)
             if event is not None and event in events:
-                self.error(codes.BAD_TRIGGER, "this event is already named in the trigger",
-                           task_event.span)
+                self.error(
+                    codes.BAD_TRIGGER, "this event is already named in the trigger", task_event.span
+                )
                 event = None
             events.append(event)
         delay = 0.0

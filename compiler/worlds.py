@@ -19,7 +19,7 @@ from bnet.compiler.scope import ModuleScope
 from bnet.dsl import syntax as s
 
 if TYPE_CHECKING:  # built from ctx.ir: the pydantic models, or their plain twins for lint
-    from bnet.compiler import ir
+    from bnet import ir
 
 DEFAULT_WALL_THICKNESS = 0.15
 DEFAULT_WALL_HEIGHT = 1.2

@@ -272,5 +272,3 @@ def _unclosed_brace(value_stack) -> Token | None:
         if isinstance(value, Token) and value.type == "LBRACE":
             return value
     return None
-
-

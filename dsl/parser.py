@@ -254,9 +254,7 @@ class _Builder:
     def weight_row(self, span, children):
         pattern, *weights = children
         is_default = pattern.type == "DEFAULT"
-        return s.WeightRow(
-            None if is_default else pattern.text, pattern.span, tuple(weights), span
-        )
+        return s.WeightRow(None if is_default else pattern.text, pattern.span, tuple(weights), span)
 
     def goal(self, span, children):
         return s.Goal(children[0], span)

@@ -251,8 +251,11 @@ def confusion_table(ev: Evaluation) -> Table:
     labels = sorted(set(truths) | ({p for _, p in ev.confusion} - {NONE}))
     number = {label: i + 1 for i, label in enumerate(labels)}
     preds = [*labels, NONE]
-    table = Table(title="Confusion (frames; columns numbered as the rows)", box=box.SIMPLE,
-                  padding=(0, 1, 0, 0))
+    table = Table(
+        title="Confusion (frames; columns numbered as the rows)",
+        box=box.SIMPLE,
+        padding=(0, 1, 0, 0),
+    )
     table.add_column("true \\ predicted", no_wrap=True)
     for p in preds:
         table.add_column(NONE if p == NONE else str(number[p]), justify="right")
@@ -278,6 +281,9 @@ def render_evaluation(ev: Evaluation, console: Console | None = None) -> None:
     console.print(f"detections matched to nobody: {ev.spurious}")
     console.print(
         "distance error: "
-        + ("-" if de is None else f"{100 * de:.1f}% of range (mean "
-           f"{np.mean(ev.absolute_errors):.2f} m)")
+        + (
+            "-"
+            if de is None
+            else f"{100 * de:.1f}% of range (mean {np.mean(ev.absolute_errors):.2f} m)"
+        )
     )

@@ -119,7 +119,8 @@ def load_model(path: str | Path) -> PostureModel:
     tag = data.get("format")
     if tag is None or tag.dtype != np.uint8 or tag.tobytes() != FORMAT_TAG.encode():
         raise ModelFileError(
-            f"not a bnet posture model (no '{FORMAT_TAG}' tag)", path=p,
+            f"not a bnet posture model (no '{FORMAT_TAG}' tag)",
+            path=p,
             hint="posture models are written by `bnet train`",
         )
     version = data.get("version")
@@ -153,8 +154,10 @@ def load_model(path: str | Path) -> PostureModel:
         if arr is None:
             raise ModelFileError(f"the model file lacks the array '{name}'", path=p)
         want = tuple(k if (s is None and name != "shape_map") else s for s in shape)
-        ok = arr.dtype == dtype and arr.ndim == len(want) and all(
-            w is None or w == a for w, a in zip(want, arr.shape, strict=True)
+        ok = (
+            arr.dtype == dtype
+            and arr.ndim == len(want)
+            and all(w is None or w == a for w, a in zip(want, arr.shape, strict=True))
         )
         if not ok:
             raise ModelFileError(
@@ -191,8 +194,13 @@ def _check_values(model: PostureModel, path: Path) -> None:
     region = model.band_region
     finite = all(
         np.all(np.isfinite(a))
-        for a in (model.shape_map, model.band_weights, model.band_means, model.band_sigmas,
-                  model.region_reference)
+        for a in (
+            model.shape_map,
+            model.band_weights,
+            model.band_means,
+            model.band_sigmas,
+            model.region_reference,
+        )
     )
     if model.figure_height is not None and not (0 < model.figure_height < 10):
         raise ModelFileError("the model's figure height is not a height in metres", path=path)

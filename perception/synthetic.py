@@ -51,10 +51,12 @@ USERS: dict[str, PersonStyle] = {
     ),
 }
 UNKNOWN: dict[str, PersonStyle] = {
-    "stranger_black": PersonStyle((30, 30, 30), (220, 180, 150), (25, 25, 28), (120, 120, 125),
-                                  (60, 40, 30)),
-    "stranger_green": PersonStyle((120, 80, 40), (180, 130, 100), (40, 160, 60), (190, 180, 150),
-                                  (50, 50, 50)),
+    "stranger_black": PersonStyle(
+        (30, 30, 30), (220, 180, 150), (25, 25, 28), (120, 120, 125), (60, 40, 30)
+    ),
+    "stranger_green": PersonStyle(
+        (120, 80, 40), (180, 130, 100), (40, 160, 60), (190, 180, 150), (50, 50, 50)
+    ),
 }
 
 
@@ -146,8 +148,13 @@ def draw_person(img: np.ndarray, p: ScenePerson) -> tuple[int, int, int, int]:
     axes = (max(1, round(0.055 * h)), max(1, round(0.065 * h)))
     cv2.ellipse(img, centre, axes, 0, 0, 360, s.skin, thickness=-1)
     cv2.ellipse(img, centre, axes, 0, 180, 360, s.hair, thickness=-1)
-    cv2.rectangle(img, _pt(x_t, f, h, -0.055, cy + 0.065), _pt(x_t, f, h, 0.055, cy + 0.02),
-                  s.hair, thickness=-1)
+    cv2.rectangle(
+        img,
+        _pt(x_t, f, h, -0.055, cy + 0.065),
+        _pt(x_t, f, h, 0.055, cy + 0.02),
+        s.hair,
+        thickness=-1,
+    )
     top = 1.12 if p.posture == "arms_up" else cy + 0.065
     x0, x1 = (-0.2, 0.2) if not kneel else (-0.2, 0.31)
     H, W = img.shape[:2]

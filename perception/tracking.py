@@ -110,8 +110,9 @@ class Tracker:
                 tr = self.tracks[track_of[di]]
                 self._correct(tr, d)
             else:
-                tr = Track(self._next_id, d.column, d.feet_row, _height(d), user=d.user,
-                           posture=d.posture)
+                tr = Track(
+                    self._next_id, d.column, d.feet_row, _height(d), user=d.user, posture=d.posture
+                )
                 self._next_id += 1
                 self.tracks.append(tr)
                 used.add(len(self.tracks) - 1)

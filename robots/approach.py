@@ -29,6 +29,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from enum import StrEnum
 
+from bnet.common.angles import wrap_angle
+
 from .people import WALK_SPEED, Person
 from .specs import Point
 from .stage import Stage, cut_short, segment_distance
@@ -36,8 +38,13 @@ from .stage import Stage, cut_short, segment_distance
 # Where an approaching person stands: straight ahead of the robot first, then this much to
 # either side (rad) -- inside the camera's 48 deg field of view with the figure's width to
 # spare.
-FRONT_OFFSETS = (0.0, math.radians(8.0), math.radians(-8.0), math.radians(15.0),
-                 math.radians(-15.0))
+FRONT_OFFSETS = (
+    0.0,
+    math.radians(8.0),
+    math.radians(-8.0),
+    math.radians(15.0),
+    math.radians(-15.0),
+)
 FRONT_HALF_ANGLE = max(abs(offset) for offset in FRONT_OFFSETS) + math.radians(4.0)
 # m kept between two people presenting themselves to the robot (at 4 m, the 15-degree spot
 # beside one taken is 1 m away: two separate figures in the image).
@@ -87,8 +94,7 @@ class Presenter:
         self.stage = stage
         self.claims = claims
 
-    def advance(self, person: Person, distance: float, speed: float,
-                state: ApproachState) -> bool:
+    def advance(self, person: Person, distance: float, speed: float, state: ApproachState) -> bool:
         """One update of `person`'s approach to `distance` m in front of the robot; True
         once they have presented themselves."""
         stage = self.stage
@@ -97,8 +103,11 @@ class Presenter:
             return self._walk_toward_robot(person, distance, speed, state, robot)
         far = distance + NOTICE_MARGIN
         noticed = self.robot_noticed()
-        if (state.phase is not Phase.STEP_IN and noticed
-                and self.in_front(person, distance, tolerance=(0.0, PRESENTED_BAND[1]))):
+        if (
+            state.phase is not Phase.STEP_IN
+            and noticed
+            and self.in_front(person, distance, tolerance=(0.0, PRESENTED_BAND[1]))
+        ):
             person.stop()
             state.phase = Phase.STEP_IN
         if state.phase is Phase.STEP_IN:
@@ -118,8 +127,7 @@ class Presenter:
             spot = self._near_spot(person, distance)
             if spot is None:
                 return self._walk_toward_robot(person, distance, speed, state, robot)
-            if not person.walking and self.in_front(person, distance,
-                                                    tolerance=PRESENTED_BAND):
+            if not person.walking and self.in_front(person, distance, tolerance=PRESENTED_BAND):
                 if not stage.facing_robot(person):
                     return False
                 person.stop()
@@ -130,19 +138,20 @@ class Presenter:
 
     def robot_noticed(self) -> bool:
         """Whether the robot moves as one that has noticed someone: slowed and not turning."""
-        return (self.stage.robot_speed < NOTICED_SPEED
-                and self.stage.robot_turn < NOTICED_TURN)
+        return self.stage.robot_speed < NOTICED_SPEED and self.stage.robot_turn < NOTICED_TURN
 
     # ------------------------------------------------------------------ phases
 
-    def _walk_to(self, person: Person, spot: Point, speed: float,
-                 state: ApproachState) -> None:
+    def _walk_to(self, person: Person, spot: Point, speed: float, state: ApproachState) -> None:
         """WALK: (re)plan the walk to `spot` when it has drifted or the person stopped."""
         stage = self.stage
         if stage.now < state.next_plan:
             return
-        if (state.planned_for is None or math.dist(state.planned_for, spot) > REPLAN
-                or not person.moving):
+        if (
+            state.planned_for is None
+            or math.dist(state.planned_for, spot) > REPLAN
+            or not person.moving
+        ):
             state.planned_for = spot
             state.next_plan = stage.now + REPLAN_PERIOD
             route = stage.way_around_robot(person, spot)
@@ -160,8 +169,10 @@ class Presenter:
         too_near = gap < PRESENTED_BAND[0] * distance
         if (gap > distance + 0.05 or too_near) and not person.walking and gap > 1e-6:
             scale = distance / max(gap, 1e-9)
-            goal = (robot[0] + (person.x - robot[0]) * scale,
-                    robot[1] + (person.y - robot[1]) * scale)
+            goal = (
+                robot[0] + (person.x - robot[0]) * scale,
+                robot[1] + (person.y - robot[1]) * scale,
+            )
             if stage.walkable is None or stage.walkable.line_is_free((person.x, person.y), goal):
                 person.walk([goal], WALK_SPEED)
                 return False
@@ -180,15 +191,19 @@ class Presenter:
             state.phase, state.since = phase, self.stage.now
         return noticed or self.stage.now - state.since >= NOTICE_WAIT
 
-    def _walk_toward_robot(self, person: Person, distance: float, speed: float,
-                           state: ApproachState, robot: Point) -> bool:
+    def _walk_toward_robot(
+        self, person: Person, distance: float, speed: float, state: ApproachState, robot: Point
+    ) -> bool:
         """No free spot in front: BACKING when too near, else walk toward the robot,
         stopping `distance` from it, and wait there CORNERED for it to turn toward open
         space (without `robot_yaw`, that is the end)."""
         stage = self.stage
         gap = math.hypot(person.x - robot[0], person.y - robot[1])
-        if (stage.robot_yaw is not None and gap < PRESENTED_BAND[0] * distance
-                and self.in_front(person, distance, tolerance=(0.0, 1.0))):
+        if (
+            stage.robot_yaw is not None
+            and gap < PRESENTED_BAND[0] * distance
+            and self.in_front(person, distance, tolerance=(0.0, 1.0))
+        ):
             if person.walking and state.phase is not Phase.BACKING:
                 person.stop()
             state.phase = Phase.BACKING
@@ -204,9 +219,13 @@ class Presenter:
             # is as good as it gets; out of its view, wait for it to turn.
             return stage.robot_yaw is None or (
                 self.in_front(person, distance, tolerance=(PRESENTED_BAND[0], 1.0))
-                and stage.now - state.since >= NOTICE_WAIT)
-        moved = (state.planned_for is None
-                 or math.dist(state.planned_for, robot) > 0.5 or not person.moving)
+                and stage.now - state.since >= NOTICE_WAIT
+            )
+        moved = (
+            state.planned_for is None
+            or math.dist(state.planned_for, robot) > 0.5
+            or not person.moving
+        )
         if moved and stage.now >= state.next_plan:
             state.planned_for = robot
             state.next_plan = stage.now + REPLAN_PERIOD
@@ -216,8 +235,9 @@ class Presenter:
 
     # ------------------------------------------------------------------ spots
 
-    def front_spot(self, distance: float, person: Person | None = None,
-                   scales: tuple[float, ...] = FAR_SCALES) -> Point | None:
+    def front_spot(
+        self, distance: float, person: Person | None = None, scales: tuple[float, ...] = FAR_SCALES
+    ) -> Point | None:
         """A free spot about `distance` in front of the robot, in plain view of it, or None.
         Straight ahead first, then a little to either side, at each of `scales` times the
         distance in turn; not where someone other than `person` stands, nor behind them."""
@@ -228,8 +248,10 @@ class Presenter:
         for scale in scales:
             for offset in FRONT_OFFSETS:
                 heading = yaw + offset
-                spot = (rx + distance * scale * math.cos(heading),
-                        ry + distance * scale * math.sin(heading))
+                spot = (
+                    rx + distance * scale * math.cos(heading),
+                    ry + distance * scale * math.sin(heading),
+                )
                 if not stage.inside(spot) or not stage.is_free(spot):
                     continue
                 if stage.sight is not None and not stage.sight.line_is_free((rx, ry), spot):
@@ -262,23 +284,29 @@ class Presenter:
             if bound is not None and math.dist(bound, robot) < 0.5:
                 bound = None  # walking up to the robot itself, not to a spot before it
             for point in (at, *((bound,) if bound is not None else ())):
-                if (math.dist(point, spot) < PERSONAL_SPACE
-                        or segment_distance(point, robot, spot) < PERSONAL_SPACE / 2):
+                if (
+                    math.dist(point, spot) < PERSONAL_SPACE
+                    or segment_distance(point, robot, spot) < PERSONAL_SPACE / 2
+                ):
                     return True
         return False
 
-    def in_front(self, person: Person, distance: float,
-                 tolerance: tuple[float, float] = (0.9, 1.2)) -> bool:
+    def in_front(
+        self, person: Person, distance: float, tolerance: tuple[float, float] = (0.9, 1.2)
+    ) -> bool:
         """Whether the person stands where the robot's camera sees them whole."""
         stage = self.stage
         robot = stage.robot_xy()
         if stage.robot_yaw is None:
-            return (math.hypot(person.x - robot[0], person.y - robot[1]) <= distance + 0.05
-                    and stage.sees(person, robot))
+            return math.hypot(
+                person.x - robot[0], person.y - robot[1]
+            ) <= distance + 0.05 and stage.sees(person, robot)
         rx, ry = robot
         bearing = math.atan2(person.y - ry, person.x - rx) - stage.robot_yaw()
-        bearing = (bearing + math.pi) % (2 * math.pi) - math.pi
+        bearing = wrap_angle(bearing)
         gap = math.hypot(person.x - rx, person.y - ry)
-        return (abs(bearing) <= FRONT_HALF_ANGLE
-                and tolerance[0] * distance <= gap <= tolerance[1] * distance + 0.05
-                and stage.sees(person, robot))
+        return (
+            abs(bearing) <= FRONT_HALF_ANGLE
+            and tolerance[0] * distance <= gap <= tolerance[1] * distance + 0.05
+            and stage.sees(person, robot)
+        )

@@ -74,7 +74,8 @@ def parse_color(value: str | Sequence[float]) -> RGB:
         triple = tuple(float(c) for c in value)
     except (TypeError, ValueError):
         raise ColorError(
-            f"a color must be a name, '#rrggbb' or three numbers, not {value!r}") from None
+            f"a color must be a name, '#rrggbb' or three numbers, not {value!r}"
+        ) from None
     if len(triple) != 3 or not all(0.0 <= c <= 1.0 for c in triple):
         raise ColorError(f"an RGB color needs three values in [0, 1], not {value!r}")
     return (triple[0], triple[1], triple[2])

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from bnet.errors import BnetError
+from bnet.common.errors import BnetError
 
 
 class WorldError(BnetError):

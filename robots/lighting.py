@@ -79,8 +79,9 @@ LIGHTING_PRESETS: dict[str, Lighting] = {
     # Low, warm light (about 3200 K, a lamp or a late sun) from behind the camera's left,
     # less ambient fill: a yellow-orange cast on whatever faces the camera, walls facing the
     # light bright and the others and the floor darker.
-    "warm_side": Lighting(direction=(-60.0, 80.0, 40.0), color=(1.0, 0.78, 0.52),
-                          ambient=0.45, diffuse=0.55),
+    "warm_side": Lighting(
+        direction=(-60.0, 80.0, 40.0), color=(1.0, 0.78, 0.52), ambient=0.45, diffuse=0.55
+    ),
 }
 
 
@@ -91,8 +92,9 @@ def lighting_named(name: str) -> Lighting:
     except KeyError:
         close = difflib.get_close_matches(name, list(LIGHTING_PRESETS), n=1)
         hint = f"did you mean '{close[0]}'?" if close else None
-        raise WorldError(f"no lighting preset '{name}'; there are: "
-                         f"{', '.join(LIGHTING_PRESETS)}", hint=hint) from None
+        raise WorldError(
+            f"no lighting preset '{name}'; there are: {', '.join(LIGHTING_PRESETS)}", hint=hint
+        ) from None
 
 
 def resolve_lighting(lighting: Lighting | str) -> Lighting:

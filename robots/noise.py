@@ -13,5 +13,6 @@ import numpy as np
 
 def generator(seed: int, source: str) -> np.random.Generator:
     """The Generator for noise `source` (e.g. ``"laser"``) under `seed`."""
-    return np.random.default_rng(np.random.SeedSequence([seed & 0xFFFFFFFF, zlib.crc32(
-        source.encode())]))
+    return np.random.default_rng(
+        np.random.SeedSequence([seed & 0xFFFFFFFF, zlib.crc32(source.encode())])
+    )

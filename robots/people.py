@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 from pybullet_utils.bullet_client import BulletClient
 
+from bnet.common.angles import wrap_angle
+
 from .colors import rgba
 from .specs import PersonSpec
 
@@ -141,11 +143,13 @@ class Person:
         for name, (region, size) in _PARTS.items():
             half = [s * self.scale / 2 for s in size]
             color = getattr(spec.clothing, region)
-            visual = client.createVisualShape(client.GEOM_BOX, halfExtents=half,
-                                              rgbaColor=rgba(color))
+            visual = client.createVisualShape(
+                client.GEOM_BOX, halfExtents=half, rgbaColor=rgba(color)
+            )
             collision = client.createCollisionShape(client.GEOM_BOX, halfExtents=half)
-            self.parts[name] = client.createMultiBody(0.0, collision, visual,
-                                                      basePosition=HIDDEN_AT)
+            self.parts[name] = client.createMultiBody(
+                0.0, collision, visual, basePosition=HIDDEN_AT
+            )
         self.x, self.y = spec.start
         self.yaw = spec.yaw
         self.present = spec.present
@@ -237,7 +241,7 @@ class Person:
             self.place()
 
     def _turn_toward(self, heading: float, dt: float) -> bool:
-        error = (heading - self.yaw + math.pi) % (2 * math.pi) - math.pi
+        error = wrap_angle(heading - self.yaw)
         limit = TURN_RATE * dt
         if abs(error) <= limit:
             self.yaw = heading
@@ -274,14 +278,20 @@ class Person:
         px, py = self.x, self.y
         for name, body in self.parts.items():
             x, y, z, pitch = layout[name]
-            reset(body, (px + k * (c * x - s * y), py + k * (s * x + c * y), k * z),
-                  upright if pitch == 0.0 else pitched)
+            reset(
+                body,
+                (px + k * (c * x - s * y), py + k * (s * x + c * y), k * z),
+                upright if pitch == 0.0 else pitched,
+            )
 
     @property
     def holding_out(self) -> bool:
         """Whether they hold their object out (kneeling with it, in the scene)."""
-        return (self.holding is not None and self.present
-                and self.posture is Posture.KNEELING_WITH_OBJECT)
+        return (
+            self.holding is not None
+            and self.present
+            and self.posture is Posture.KNEELING_WITH_OBJECT
+        )
 
     def held_object_pose(self) -> tuple[tuple[float, float, float], tuple[float, ...]]:
         """Where the object this person holds is: held out in front when kneeling with it,
@@ -291,8 +301,17 @@ class Person:
         return PUT_AWAY_AT, (0.0, 0.0, 0.0, 1.0)
 
     def truth(self) -> PersonTruth:
-        return PersonTruth(self.spec.name, self.spec.known, self.present, self.x, self.y,
-                           self.yaw, self.posture, self.activity, self.holding)
+        return PersonTruth(
+            self.spec.name,
+            self.spec.known,
+            self.present,
+            self.x,
+            self.y,
+            self.yaw,
+            self.posture,
+            self.activity,
+            self.holding,
+        )
 
     def bodies(self) -> list[int]:
         return list(self.parts.values())

@@ -8,6 +8,8 @@ from importlib import resources
 import numpy as np
 from pybullet_utils.bullet_client import BulletClient
 
+from bnet.common.angles import wrap_angle
+
 from .readings import Odometry, PoseEstimate
 from .specs import DriveLimits, NoiseConfig, Pose2D
 
@@ -19,10 +21,6 @@ URDF_NAME = "pioneer3dx.urdf"
 def urdf_path() -> str:
     """The packaged Pioneer 3DX URDF file."""
     return str(resources.files("bnet.robots").joinpath("assets", URDF_NAME))
-
-
-def wrap_angle(a: float) -> float:
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def _ramp(current: float, target: float, up: float, down: float, dt: float) -> float:
@@ -43,8 +41,12 @@ class Pioneer3DX:
         self.client = client
         self.limits = limits
         orientation = client.getQuaternionFromEuler((0.0, 0.0, start.yaw))
-        self.body = client.loadURDF(urdf_path(), (start.x, start.y, DROP_HEIGHT), orientation,
-                                    flags=client.URDF_USE_INERTIA_FROM_FILE)
+        self.body = client.loadURDF(
+            urdf_path(),
+            (start.x, start.y, DROP_HEIGHT),
+            orientation,
+            flags=client.URDF_USE_INERTIA_FROM_FILE,
+        )
         self.links: dict[str, int] = {"base_link": -1}
         self.joints: dict[str, int] = {}
         for index in range(client.getNumJoints(self.body)):
@@ -53,13 +55,24 @@ class Pioneer3DX:
             self.links[info[12].decode()] = index
         self.wheels = (self.joints["left_wheel_joint"], self.joints["right_wheel_joint"])
         for wheel in self.wheels:
-            client.changeDynamics(self.body, wheel, lateralFriction=1.0, rollingFriction=0.0,
-                                  spinningFriction=0.0)
-        client.changeDynamics(self.body, self.links["caster"], lateralFriction=0.0,
-                              rollingFriction=0.0, spinningFriction=0.0)
+            client.changeDynamics(
+                self.body, wheel, lateralFriction=1.0, rollingFriction=0.0, spinningFriction=0.0
+            )
+        client.changeDynamics(
+            self.body,
+            self.links["caster"],
+            lateralFriction=0.0,
+            rollingFriction=0.0,
+            spinningFriction=0.0,
+        )
         # Free the wheels from pybullet's default velocity motors before driving them.
-        client.setJointMotorControlArray(self.body, list(self.wheels), client.VELOCITY_CONTROL,
-                                         targetVelocities=[0.0, 0.0], forces=[0.0, 0.0])
+        client.setJointMotorControlArray(
+            self.body,
+            list(self.wheels),
+            client.VELOCITY_CONTROL,
+            targetVelocities=[0.0, 0.0],
+            forces=[0.0, 0.0],
+        )
         self._target = (0.0, 0.0)
         self._command = (0.0, 0.0)
         self._wheel_targets = (math.nan, math.nan)
@@ -96,8 +109,12 @@ class Pioneer3DX:
             self._wheel_targets = (left, right)
             force = lim.wheel_max_torque
             self.client.setJointMotorControlArray(
-                self.body, list(self.wheels), self.client.VELOCITY_CONTROL,
-                targetVelocities=[left, right], forces=[force, force])
+                self.body,
+                list(self.wheels),
+                self.client.VELOCITY_CONTROL,
+                targetVelocities=[left, right],
+                forces=[force, force],
+            )
 
     # ------------------------------------------------------------------ state
 
@@ -168,6 +185,12 @@ class PoseEstimator:
         pose = self.robot.true_pose()
         dx, dy = self.rng.normal(0.0, 1.0, 2) * self.std_xy
         dyaw = self.rng.normal(0.0, 1.0) * self.std_yaw
-        self.latest = PoseEstimate(stamp, pose.x + float(dx), pose.y + float(dy),
-                                   wrap_angle(pose.yaw + float(dyaw)), self.std_xy, self.std_yaw)
+        self.latest = PoseEstimate(
+            stamp,
+            pose.x + float(dx),
+            pose.y + float(dy),
+            wrap_angle(pose.yaw + float(dyaw)),
+            self.std_xy,
+            self.std_yaw,
+        )
         return self.latest

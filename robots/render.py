@@ -29,10 +29,11 @@ import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
+from bnet.common.quiet import descriptors_silenced, restore_stderr, send_stderr
+
 from .lighting import DEFAULT_LIGHT, Lighting
 from .people import Person
 from .pioneer import Pioneer3DX
-from .quiet import descriptors_silenced, restore_stderr, send_stderr
 from .readings import CameraIntrinsics
 from .scene import Scene, build_scene
 from .specs import DriveLimits, WorldSpec
@@ -54,8 +55,9 @@ class Bodies:
         return ids
 
 
-def build_bodies(client: BulletClient, spec: WorldSpec, limits: DriveLimits, *,
-                 floor_visual: bool = False) -> Bodies:
+def build_bodies(
+    client: BulletClient, spec: WorldSpec, limits: DriveLimits, *, floor_visual: bool = False
+) -> Bodies:
     """Build scene, robot and people; the renderer mirror calls this too."""
     scene = build_scene(client, spec, floor_visual=floor_visual)
     robot = Pioneer3DX(client, spec.robot_start, limits)
@@ -97,15 +99,22 @@ def floor_shade(rgb: tuple[float, float, float], lighting: Lighting) -> tuple[in
     floor from any viewpoint."""
     client = BulletClient(connection_mode=pybullet.DIRECT)
     try:
-        shape = client.createVisualShape(client.GEOM_BOX, halfExtents=(5.0, 5.0, 0.025),
-                                         rgbaColor=(*rgb, 1.0))
+        shape = client.createVisualShape(
+            client.GEOM_BOX, halfExtents=(5.0, 5.0, 0.025), rgbaColor=(*rgb, 1.0)
+        )
         client.createMultiBody(0.0, -1, shape, basePosition=(0.0, 0.0, -0.025))
         view = client.computeViewMatrix((0.0, 0.0, 1.0), (1.0, 0.0, 0.0), (0.0, 0.0, 1.0))
         projection = client.computeProjectionMatrixFOV(40.0, 1.0, 0.05, 30.0)
         _, _, pixels, _, _ = client.getCameraImage(
-            16, 16, view, projection, renderer=pybullet.ER_TINY_RENDERER, shadow=0,
+            16,
+            16,
+            view,
+            projection,
+            renderer=pybullet.ER_TINY_RENDERER,
+            shadow=0,
             flags=pybullet.ER_NO_SEGMENTATION_MASK,
-            **light_options(lighting, np.array([1.0, 0.0, 0.0])))
+            **light_options(lighting, np.array([1.0, 0.0, 0.0])),
+        )
         r, g, b = np.asarray(pixels, dtype=np.uint8).reshape(16, 16, 4)[12, 8, :3]
         return int(r), int(g), int(b)
     finally:
@@ -117,8 +126,9 @@ class FloorPainter:
     rectangle: the floor is one flat, evenly lit color, so this is what rasterising it would
     give, at a fraction of the cost (the renderer shades ~120 ns per covered pixel)."""
 
-    def __init__(self, rect: tuple[float, float, float, float],
-                 rgb: tuple[float, float, float]) -> None:
+    def __init__(
+        self, rect: tuple[float, float, float, float], rgb: tuple[float, float, float]
+    ) -> None:
         self.rect = rect
         self.rgb = rgb
         self._grid: tuple[CameraIntrinsics, np.ndarray, np.ndarray] | None = None
@@ -169,9 +179,9 @@ def snapshot(client: BulletClient, bodies: Bodies) -> tuple[np.ndarray, tuple[fl
     return poses, (left, right)
 
 
-def light_direction(forward: np.ndarray,
-                    direction: tuple[float, float, float] = DEFAULT_LIGHT
-                    ) -> tuple[float, float, float]:
+def light_direction(
+    forward: np.ndarray, direction: tuple[float, float, float] = DEFAULT_LIGHT
+) -> tuple[float, float, float]:
     """The light turned with the camera's heading: `direction` when the camera looks along
     +x.  With the world's fixed light, a person's shirt had other colors seen from the west
     than from the east, and models trained looking one way found nobody looking the other;
@@ -188,20 +198,31 @@ def light_options(lighting: Lighting, forward: np.ndarray) -> dict[str, object]:
     `forward`.  All are always passed: TinyRenderer's built-in values give the same pixels
     as passing them (measured), and one code path keeps the default byte for byte."""
     ambient, diffuse, specular = lighting.coefficients()
-    return {"lightDirection": light_direction(forward, lighting.direction),
-            "lightColor": lighting.color, "lightAmbientCoeff": ambient,
-            "lightDiffuseCoeff": diffuse, "lightSpecularCoeff": specular}
+    return {
+        "lightDirection": light_direction(forward, lighting.direction),
+        "lightColor": lighting.color,
+        "lightAmbientCoeff": ambient,
+        "lightDiffuseCoeff": diffuse,
+        "lightSpecularCoeff": specular,
+    }
 
 
-def render_rgb(client: BulletClient, request: RenderRequest,
-               floor: FloorPainter | None = None) -> np.ndarray:
+def render_rgb(
+    client: BulletClient, request: RenderRequest, floor: FloorPainter | None = None
+) -> np.ndarray:
     """TinyRenderer, no shadows, no segmentation mask, lit by `request.lighting` turned with
     the camera (see `light_direction`), the floor painted by `floor`; returns H x W x 3
     uint8."""
     _, _, pixels, depth, _ = client.getCameraImage(
-        request.width, request.height, request.view, request.projection,
-        renderer=pybullet.ER_TINY_RENDERER, shadow=0, flags=pybullet.ER_NO_SEGMENTATION_MASK,
-        **light_options(request.lighting, request.forward))
+        request.width,
+        request.height,
+        request.view,
+        request.projection,
+        renderer=pybullet.ER_TINY_RENDERER,
+        shadow=0,
+        flags=pybullet.ER_NO_SEGMENTATION_MASK,
+        **light_options(request.lighting, request.forward),
+    )
     rgba = np.asarray(pixels, dtype=np.uint8).reshape(request.height, request.width, 4)
     rgb = np.ascontiguousarray(rgba[:, :, :3])
     if floor is not None:
@@ -273,20 +294,29 @@ class SceneMirror:
         for body in self._static_ids:
             client.removeBody(body)
         self._static_ids = [
-            client.createMultiBody(0.0, -1, self._shapes[i], basePosition=self._static[i].position,
-                                   baseOrientation=self._static[i].orientation)
-            for i in order]
+            client.createMultiBody(
+                0.0,
+                -1,
+                self._shapes[i],
+                basePosition=self._static[i].position,
+                baseOrientation=self._static[i].orientation,
+            )
+            for i in order
+        ]
         self._order = order
 
-    def render(self, request: RenderRequest,
-               bands: list[tuple[int, int]] | None = None) -> list[np.ndarray]:
+    def render(
+        self, request: RenderRequest, bands: list[tuple[int, int]] | None = None
+    ) -> list[np.ndarray]:
         """The frame (or the given row bands of it) for `request`."""
         apply_poses(self.client, self.bodies, request)
         self._resort(request.eye)
         if bands is None:
             return [render_rgb(self.client, request, self.floor)]
-        return [render_rgb(self.client, band_request(self.client, request, rows), self.floor)
-                for rows in bands]
+        return [
+            render_rgb(self.client, band_request(self.client, request, rows), self.floor)
+            for rows in bands
+        ]
 
     def close(self) -> None:
         with contextlib.suppress(pybullet.error):
@@ -321,8 +351,9 @@ def band_rows(height: int, bands: int) -> list[tuple[int, int]]:
     return [(edges[i], edges[i + 1]) for i in range(bands) if edges[i + 1] > edges[i]]
 
 
-def band_request(client: BulletClient, request: RenderRequest, rows: tuple[int, int],
-                 near: float = 0.05) -> RenderRequest:
+def band_request(
+    client: BulletClient, request: RenderRequest, rows: tuple[int, int], near: float = 0.05
+) -> RenderRequest:
     """The request for rows [start, stop) alone: an off-axis frustum that is an exact slice
     of the full one, so the bands stack up to the very pixels of a full-frame render."""
     k = request.intrinsics
@@ -331,8 +362,9 @@ def band_request(client: BulletClient, request: RenderRequest, rows: tuple[int, 
     right = near * (k.cx + 0.5) / k.fx
     band_top = top - near * start / k.fy
     band_bottom = top - near * stop / k.fy
-    projection = client.computeProjectionMatrix(-right, right, band_bottom, band_top, near,
-                                                request.far)
+    projection = client.computeProjectionMatrix(
+        -right, right, band_bottom, band_top, near, request.far
+    )
     intrinsics = CameraIntrinsics(k.width, stop - start, k.fx, k.fy, k.cx, k.cy - start)
     return dataclasses.replace(request, intrinsics=intrinsics, projection=list(projection))
 
@@ -368,8 +400,9 @@ class ProcessRenderer:
     share at `submit`, after sending the others theirs; `collect` blocks until every band is
     back."""
 
-    def __init__(self, spec: WorldSpec, limits: DriveLimits, workers: int = 2, *,
-                 share_main: bool = False) -> None:
+    def __init__(
+        self, spec: WorldSpec, limits: DriveLimits, workers: int = 2, *, share_main: bool = False
+    ) -> None:
         context = mp.get_context("spawn")
         self._conns: list[Connection] = []
         self._processes = []
@@ -379,8 +412,9 @@ class ProcessRenderer:
         with descriptors_silenced(1, 2):
             for index in range(max(1, workers)):
                 conn, child = context.Pipe()
-                process = context.Process(target=_worker, args=(child,), daemon=True,
-                                          name=f"bnet-renderer-{index}")
+                process = context.Process(
+                    target=_worker, args=(child,), daemon=True, name=f"bnet-renderer-{index}"
+                )
                 process.start()
                 child.close()
                 self._conns.append(conn)
@@ -388,8 +422,7 @@ class ProcessRenderer:
         for conn, process in zip(self._conns, self._processes, strict=True):
             send_stderr(conn, process.pid)
         self._mirror = SceneMirror(spec, limits) if share_main else None
-        self._pending: list[tuple[int, int, list[list[tuple[int, int]]],
-                                  list[np.ndarray]]] = []
+        self._pending: list[tuple[int, int, list[list[tuple[int, int]]], list[np.ndarray]]] = []
         self.rebuild(spec, limits)
 
     def rebuild(self, spec: WorldSpec, limits: DriveLimits) -> None:
@@ -431,7 +464,8 @@ class ProcessRenderer:
             for start, stop in share:
                 data = conn.recv_bytes()
                 frame[start:stop] = np.frombuffer(data, dtype=np.uint8).reshape(
-                    stop - start, width, 3)
+                    stop - start, width, 3
+                )
         if self._mirror is not None:
             for (start, stop), band in zip(shares[-1], own, strict=True):
                 frame[start:stop] = band

@@ -140,8 +140,7 @@ class Appear:
     yaw: float | None = None
 
 
-Action = (WalkTo | Approach | FaceRobot | ShowPosture | Stand | Receive | Wait | Leave
-          | Appear)
+Action = WalkTo | Approach | FaceRobot | ShowPosture | Stand | Receive | Wait | Leave | Appear
 
 
 @dataclass(frozen=True)
@@ -180,8 +179,14 @@ class Scenario:
     listening: bool = False
 
 
-def walk_through(person: str, trigger: Trigger, entry: Point, points: tuple[Point, ...],
-                 exit: Point | None = None, speed: float = WALK_SPEED) -> Cue:
+def walk_through(
+    person: str,
+    trigger: Trigger,
+    entry: Point,
+    points: tuple[Point, ...],
+    exit: Point | None = None,
+    speed: float = WALK_SPEED,
+) -> Cue:
     """A passer-by's cue: appear at `entry`, walk through `points`, leave by `exit`."""
     return Cue(person, trigger, (Appear(entry), WalkTo(points, speed), Leave(exit, speed)))
 
@@ -195,13 +200,16 @@ def validate_scenario(scenario: Scenario, world: WorldSpec) -> None:
         if cue.person not in people:
             close = difflib.get_close_matches(cue.person, people, n=1)
             hint = f"; did you mean {close[0]!r}?" if close else ""
-            problems.append(f"{what}: names unknown person {cue.person!r}{hint} (the world "
-                            f"{world.name!r} has {', '.join(people) or 'nobody'})")
+            problems.append(
+                f"{what}: names unknown person {cue.person!r}{hint} (the world "
+                f"{world.name!r} has {', '.join(people) or 'nobody'})"
+            )
         trigger = cue.trigger
         if isinstance(trigger, At) and not trigger.time >= 0:
             problems.append(f"{what}: trigger time must be >= 0, got {trigger.time}")
-        elif isinstance(trigger, On) and (not trigger.events or not all(trigger.events)
-                                          or not trigger.delay >= 0):
+        elif isinstance(trigger, On) and (
+            not trigger.events or not all(trigger.events) or not trigger.delay >= 0
+        ):
             problems.append(f"{what}: an event trigger needs events and a delay >= 0")
         elif not isinstance(trigger, At | On):
             problems.append(f"{what}: trigger must be At(...) or On(...), got {trigger!r}")
@@ -209,8 +217,9 @@ def validate_scenario(scenario: Scenario, world: WorldSpec) -> None:
             if isinstance(action, Wait) and not action.duration >= 0:
                 problems.append(f"{what}: Wait needs a duration >= 0")
             elif isinstance(action, ShowPosture) and (
-                    not isinstance(action.posture, Posture)
-                    or (action.duration is not None and not action.duration >= 0)):
+                not isinstance(action.posture, Posture)
+                or (action.duration is not None and not action.duration >= 0)
+            ):
                 problems.append(f"{what}: ShowPosture needs a Posture and a duration >= 0")
             elif isinstance(action, WalkTo | Approach | Leave) and not action.speed > 0:
                 problems.append(f"{what}: walking speed must be positive")
@@ -251,11 +260,18 @@ Record = Callable[[dict[str, object]], None]
 class ScenarioRunner:
     """Fires cues and plays actions; `update` is called by the World at the people rate."""
 
-    def __init__(self, scenario: Scenario, world: WorldSpec, people: dict[str, Person],
-                 robot_xy: Callable[[], tuple[float, float]], record: Record,
-                 walkable: WalkableGrid | None = None, sight: WalkableGrid | None = None,
-                 robot_yaw: Callable[[], float] | None = None,
-                 in_view: Callable[[str], bool] | None = None) -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        world: WorldSpec,
+        people: dict[str, Person],
+        robot_xy: Callable[[], tuple[float, float]],
+        record: Record,
+        walkable: WalkableGrid | None = None,
+        sight: WalkableGrid | None = None,
+        robot_yaw: Callable[[], float] | None = None,
+        in_view: Callable[[str], bool] | None = None,
+    ) -> None:
         """`walkable` routes people around obstacles (straight lines without it); `sight`
         (obstacles not grown) decides whether a person can see the robot; `robot_yaw`
         says where the robot faces, so that an approaching person can stand in front of
@@ -288,9 +304,13 @@ class ScenarioRunner:
         self._reported.add(event)
         self.record({"t": now, "kind": "robot_event", "event": list(event)})
         for index, cue in enumerate(self.scenario.cues):
-            if (isinstance(cue.trigger, On) and not self._fired[index]
-                    and index not in self._due and event in cue.trigger.events
-                    and self._reported.issuperset(cue.trigger.events)):
+            if (
+                isinstance(cue.trigger, On)
+                and not self._fired[index]
+                and index not in self._due
+                and event in cue.trigger.events
+                and self._reported.issuperset(cue.trigger.events)
+            ):
                 self._due[index] = now + cue.trigger.delay
 
     def update(self, now: float) -> None:
@@ -302,8 +322,15 @@ class ScenarioRunner:
             if due is not None and now >= due - 1e-9:
                 self._fired[index] = True
                 self._queues[cue.person].cues.append(index)
-                self.record({"t": now, "kind": "cue_fired", "person": cue.person, "cue": index,
-                             "trigger": _describe(cue.trigger)})
+                self.record(
+                    {
+                        "t": now,
+                        "kind": "cue_fired",
+                        "person": cue.person,
+                        "cue": index,
+                        "trigger": _describe(cue.trigger),
+                    }
+                )
         for name, queue in self._queues.items():
             self._play(self.people[name], queue, now)
         robot = self.robot_xy()
@@ -331,8 +358,14 @@ class ScenarioRunner:
             if not self.stage.inside(back) or not self.stage.is_free(back):
                 return
             route = [back, *self.stage.route(back, (destination,))]
-        self.record({"t": self.stage.now, "kind": "person_rerouted", "person": person.spec.name,
-                     "around": "robot"})
+        self.record(
+            {
+                "t": self.stage.now,
+                "kind": "person_rerouted",
+                "person": person.spec.name,
+                "around": "robot",
+            }
+        )
         posture = person.posture
         person.walk(route, person.speed)
         person.set_posture(posture)
@@ -350,8 +383,10 @@ class ScenarioRunner:
             return False
         step = min(length, YIELD_LOOKAHEAD)
         ahead = (person.x + dx / length * step, person.y + dy / length * step)
-        return (segment_distance(robot, (person.x, person.y), ahead) < ROBOT_CLEARANCE
-                and math.dist(ahead, robot) < here)
+        return (
+            segment_distance(robot, (person.x, person.y), ahead) < ROBOT_CLEARANCE
+            and math.dist(ahead, robot) < here
+        )
 
     def _claims(self, person: Person | None) -> list[tuple[Point, Point | None]]:
         """Where everyone present but `person` stands, and the spot each is walking to."""
@@ -360,8 +395,12 @@ class ScenarioRunner:
             if other is person or not other.present:
                 continue
             playing = self._queues[name].playing
-            claims.append(((other.x, other.y),
-                           playing.presenting.planned_for if playing is not None else None))
+            claims.append(
+                (
+                    (other.x, other.y),
+                    playing.presenting.planned_for if playing is not None else None,
+                )
+            )
         return claims
 
     def _play(self, person: Person, queue: _PersonQueue, now: float) -> None:
@@ -374,8 +413,14 @@ class ScenarioRunner:
                 queue.playing = _Playing(index, list(self.scenario.cues[index].actions))
             playing = queue.playing
             if not playing.actions:
-                self.record({"t": now, "kind": "cue_done", "person": person.spec.name,
-                             "cue": playing.cue_index})
+                self.record(
+                    {
+                        "t": now,
+                        "kind": "cue_done",
+                        "person": person.spec.name,
+                        "cue": playing.cue_index,
+                    }
+                )
                 self.finished_cues.append(playing.cue_index)
                 queue.playing = None
                 continue
@@ -383,13 +428,27 @@ class ScenarioRunner:
             if math.isnan(playing.started):
                 playing.started = now
                 self._start(person, action, playing, now)
-                self.record({"t": now, "kind": "action_started", "person": person.spec.name,
-                             "cue": playing.cue_index, "action": _describe(action)})
+                self.record(
+                    {
+                        "t": now,
+                        "kind": "action_started",
+                        "person": person.spec.name,
+                        "cue": playing.cue_index,
+                        "action": _describe(action),
+                    }
+                )
             if not self._done(person, action, playing, now):
                 return
             self._finish(person, action)
-            self.record({"t": now, "kind": "action_done", "person": person.spec.name,
-                         "cue": playing.cue_index, "action": type(action).__name__})
+            self.record(
+                {
+                    "t": now,
+                    "kind": "action_done",
+                    "person": person.spec.name,
+                    "cue": playing.cue_index,
+                    "action": type(action).__name__,
+                }
+            )
             playing.actions.pop(0)
             playing.actions[0:0] = self._follow_up(person, action, playing)
             playing.started = math.nan
@@ -402,15 +461,28 @@ class ScenarioRunner:
             return []
         if isinstance(action, Approach):
             playing.approach = action
-        elif (isinstance(action, ShowPosture) and action.posture is not Posture.STANDING
-              and action.duration is not None and not self._handed_over(person, action, playing)
-              and not self._heard_since(person, playing.started)):
+        elif (
+            isinstance(action, ShowPosture)
+            and action.posture is not Posture.STANDING
+            and action.duration is not None
+            and not self._handed_over(person, action, playing)
+            and not self._heard_since(person, playing.started)
+        ):
             return [_AwaitSound(playing.started, action)]
-        elif (isinstance(action, _AwaitSound) and not self._heard_since(person, action.since)
-              and playing.asked_again < ASK_AGAIN):
+        elif (
+            isinstance(action, _AwaitSound)
+            and not self._heard_since(person, action.since)
+            and playing.asked_again < ASK_AGAIN
+        ):
             playing.asked_again += 1
-            self.record({"t": self.stage.now, "kind": "asking_again", "person": person.spec.name,
-                         "cue": playing.cue_index})
+            self.record(
+                {
+                    "t": self.stage.now,
+                    "kind": "asking_again",
+                    "person": person.spec.name,
+                    "cue": playing.cue_index,
+                }
+            )
             return [playing.approach or FaceRobot(), action.show]
         return []
 
@@ -420,12 +492,20 @@ class ScenarioRunner:
 
     def _start(self, person: Person, action: Step, playing: _Playing, now: float) -> None:
         person.activity = type(action).__name__
-        if not person.present and isinstance(action, WalkTo | Approach | FaceRobot
-                                             | ShowPosture | Stand | Receive):
+        if not person.present and isinstance(
+            action, WalkTo | Approach | FaceRobot | ShowPosture | Stand | Receive
+        ):
             # Someone who left (or was not there yet) comes back where they left the scene.
             person.set_present(True)
-            self.record({"t": now, "kind": "person_returned", "person": person.spec.name,
-                         "x": round(person.x, 4), "y": round(person.y, 4)})
+            self.record(
+                {
+                    "t": now,
+                    "kind": "person_returned",
+                    "person": person.spec.name,
+                    "x": round(person.x, 4),
+                    "y": round(person.y, 4),
+                }
+            )
         if isinstance(action, WalkTo):
             person.walk(self.stage.around_robot(person, action.points), action.speed)
         elif isinstance(action, Approach):
@@ -466,11 +546,15 @@ class ScenarioRunner:
 
     def _handed_over(self, person: Person, action: ShowPosture, playing: _Playing) -> bool:
         """A person holding an object out (kneeling with it) stops once it has been taken."""
-        return (action.posture is Posture.KNEELING_WITH_OBJECT and playing.holding is not None
-                and person.holding is None)
+        return (
+            action.posture is Posture.KNEELING_WITH_OBJECT
+            and playing.holding is not None
+            and person.holding is None
+        )
 
-    def _stepping_up(self, person: Person, action: ShowPosture, playing: _Playing,
-                     now: float) -> bool:
+    def _stepping_up(
+        self, person: Person, action: ShowPosture, playing: _Playing, now: float
+    ) -> bool:
         """Step up to the robot with the object held out when it has stayed near without
         taking it (`HANDOVER_PATIENCE`); True while walking there (standing; the posture is
         shown again on arrival, its time running on meanwhile)."""
@@ -481,8 +565,12 @@ class ScenarioRunner:
             person.face(self.stage.face_robot_yaw(person))
             person.set_posture(action.posture)
             return False
-        if (playing.stepped_up or action.posture is not Posture.KNEELING_WITH_OBJECT
-                or person.holding is None or not self._heard_since(person, playing.started)):
+        if (
+            playing.stepped_up
+            or action.posture is not Posture.KNEELING_WITH_OBJECT
+            or person.holding is None
+            or not self._heard_since(person, playing.started)
+        ):
             return False
         rx, ry = self.robot_xy()
         gap = math.hypot(rx - person.x, ry - person.y)
@@ -500,25 +588,40 @@ class ScenarioRunner:
         playing.stepped_up = playing.stepping_up = True
         person.set_posture(Posture.STANDING)
         person.walk([spot], HANDOVER_SPEED)
-        self.record({"t": now, "kind": "stepping_up", "person": person.spec.name,
-                     "cue": playing.cue_index, "x": round(spot[0], 4), "y": round(spot[1], 4)})
+        self.record(
+            {
+                "t": now,
+                "kind": "stepping_up",
+                "person": person.spec.name,
+                "cue": playing.cue_index,
+                "x": round(spot[0], 4),
+                "y": round(spot[1], 4),
+            }
+        )
         return True
 
-    def _passed_by(self, person: Person, action: ShowPosture, playing: _Playing,
-                   now: float) -> bool:
+    def _passed_by(
+        self, person: Person, action: ShowPosture, playing: _Playing, now: float
+    ) -> bool:
         """Whether the robot, not having acknowledged the task posture, has had its camera
         off the person for `PASSED_BY` seconds (recorded as `passed_by`)."""
-        if (self.in_view is None or not self.scenario.listening
-                or action.posture is Posture.STANDING or action.duration is None
-                or self._heard_since(person, playing.started) or now >= playing.deadline - 1e-9):
+        if (
+            self.in_view is None
+            or not self.scenario.listening
+            or action.posture is Posture.STANDING
+            or action.duration is None
+            or self._heard_since(person, playing.started)
+            or now >= playing.deadline - 1e-9
+        ):
             return False  # (at the posture's end it is over anyway)
         if self.in_view(person.spec.name):
             playing.seen = now
             return False
         if now - playing.seen < PASSED_BY - 1e-9:
             return False
-        self.record({"t": now, "kind": "passed_by", "person": person.spec.name,
-                     "cue": playing.cue_index})
+        self.record(
+            {"t": now, "kind": "passed_by", "person": person.spec.name, "cue": playing.cue_index}
+        )
         return True
 
     def _done(self, person: Person, action: Step, playing: _Playing, now: float) -> bool:
@@ -528,8 +631,7 @@ class ScenarioRunner:
             if now >= playing.deadline:
                 person.stop()
                 return True
-            return self.presenter.advance(person, action.distance, action.speed,
-                                          playing.presenting)
+            return self.presenter.advance(person, action.distance, action.speed, playing.presenting)
         if isinstance(action, ShowPosture):
             if self._handed_over(person, action, playing):
                 return True  # the robot took what they held out: nothing left to show

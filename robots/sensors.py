@@ -36,8 +36,14 @@ class Laser:
     """SICK LMS-200: 181 beams over 180 degrees at 1 degree, `max_range` metres, Gaussian
     range noise."""
 
-    def __init__(self, client: BulletClient, robot: Pioneer3DX, max_range: float,
-                 sigma: float, rng: np.random.Generator) -> None:
+    def __init__(
+        self,
+        client: BulletClient,
+        robot: Pioneer3DX,
+        max_range: float,
+        sigma: float,
+        rng: np.random.Generator,
+    ) -> None:
         self.client = client
         self.robot = robot
         self.max_range = max_range
@@ -49,8 +55,10 @@ class Laser:
     def scan(self, stamp: float) -> LaserScan:
         position, orientation = self.robot.link_pose("laser_frame")
         yaw = _yaw_of(self.client, orientation)
-        directions = np.stack([np.cos(self.angles + yaw), np.sin(self.angles + yaw),
-                               np.zeros_like(self.angles)], axis=1)
+        directions = np.stack(
+            [np.cos(self.angles + yaw), np.sin(self.angles + yaw), np.zeros_like(self.angles)],
+            axis=1,
+        )
         origin = np.asarray(position)
         ends = origin + directions * self.max_range
         hits = self.client.rayTestBatch([tuple(position)] * LASER_BEAMS, ends.tolist())
@@ -69,8 +77,14 @@ class SonarRings:
     """Front and rear rings of 8 transducers; each is a fan of rays over its cone and reads the
     nearest echo."""
 
-    def __init__(self, client: BulletClient, robot: Pioneer3DX, max_range: float,
-                 sigma: float, rng: np.random.Generator) -> None:
+    def __init__(
+        self,
+        client: BulletClient,
+        robot: Pioneer3DX,
+        max_range: float,
+        sigma: float,
+        rng: np.random.Generator,
+    ) -> None:
         self.client = client
         self.robot = robot
         self.max_range = max_range
@@ -84,9 +98,13 @@ class SonarRings:
         # Per ray, in the robot frame: start point (x, y) and direction angle.
         self._bearing = np.repeat(bearings, SONAR_CONE_RAYS)
         self._dir = self._bearing + np.tile(offsets, 16)
-        self._start = np.stack([
-            np.repeat(centres, SONAR_CONE_RAYS) + SONAR_RING_RADIUS * np.cos(self._bearing),
-            SONAR_RING_RADIUS * np.sin(self._bearing)], axis=1)
+        self._start = np.stack(
+            [
+                np.repeat(centres, SONAR_CONE_RAYS) + SONAR_RING_RADIUS * np.cos(self._bearing),
+                SONAR_RING_RADIUS * np.sin(self._bearing),
+            ],
+            axis=1,
+        )
         self.latest: SonarReadings | None = None
 
     def ping(self, stamp: float) -> SonarReadings:
@@ -97,8 +115,11 @@ class SonarRings:
         z = np.full_like(sx, SONAR_HEIGHT)
         starts = np.stack([sx, sy, z], axis=1)
         angle = self._dir + pose.yaw
-        ends = starts + np.stack([np.cos(angle), np.sin(angle), np.zeros_like(angle)],
-                                 axis=1) * self.max_range
+        ends = (
+            starts
+            + np.stack([np.cos(angle), np.sin(angle), np.zeros_like(angle)], axis=1)
+            * self.max_range
+        )
         hits = self.client.rayTestBatch(starts.tolist(), ends.tolist())
         fractions = np.fromiter((h[2] if h[0] >= 0 else 1.0 for h in hits), float, len(hits))
         per_sonar = fractions.reshape(16, SONAR_CONE_RAYS).min(axis=1) * self.max_range
@@ -109,8 +130,9 @@ class SonarRings:
         front, rear = per_sonar[:8].copy(), per_sonar[8:].copy()
         front.setflags(write=False)
         rear.setflags(write=False)
-        self.latest = SonarReadings(stamp, self.front_angles, front, self.rear_angles, rear,
-                                    self.max_range)
+        self.latest = SonarReadings(
+            stamp, self.front_angles, front, self.rear_angles, rear, self.max_range
+        )
         return self.latest
 
 
@@ -136,8 +158,11 @@ class PtzHead:
         self._target = (0.0, 0.0, self.hfov)
 
     def point(self, pan: float, tilt: float) -> None:
-        self._target = (max(-self.PAN_LIMIT, min(self.PAN_LIMIT, pan)),
-                        max(self.TILT_MIN, min(self.TILT_MAX, tilt)), self._target[2])
+        self._target = (
+            max(-self.PAN_LIMIT, min(self.PAN_LIMIT, pan)),
+            max(self.TILT_MIN, min(self.TILT_MAX, tilt)),
+            self._target[2],
+        )
 
     def zoom(self, hfov: float) -> None:
         widest = max(self.HFOV_MAX, self._widest)
@@ -161,8 +186,9 @@ def intrinsics_for(width: int, height: int, hfov: float) -> CameraIntrinsics:
     return CameraIntrinsics(width, height, fx, fx, width / 2.0 - 0.5, height / 2.0 - 0.5)
 
 
-def camera_pose(client: BulletClient, robot: Pioneer3DX, pan: float, tilt: float
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def camera_pose(
+    client: BulletClient, robot: Pioneer3DX, pan: float, tilt: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(eye, forward, up) unit vectors of the optical frame in world coordinates."""
     position, orientation = robot.link_pose("camera_frame")
     rotation = np.asarray(client.getMatrixFromQuaternion(orientation)).reshape(3, 3)
@@ -172,13 +198,21 @@ def camera_pose(client: BulletClient, robot: Pioneer3DX, pan: float, tilt: float
     return np.asarray(position), forward, up
 
 
-def camera_matrices(client: BulletClient, eye: np.ndarray, forward: np.ndarray,
-                    up: np.ndarray, intrinsics: CameraIntrinsics, *, near: float = 0.05,
-                    far: float = 30.0) -> tuple[list[float], list[float]]:
+def camera_matrices(
+    client: BulletClient,
+    eye: np.ndarray,
+    forward: np.ndarray,
+    up: np.ndarray,
+    intrinsics: CameraIntrinsics,
+    *,
+    near: float = 0.05,
+    far: float = 30.0,
+) -> tuple[list[float], list[float]]:
     """pybullet view and projection matrices for a camera pose and intrinsics."""
     view = client.computeViewMatrix(eye.tolist(), (eye + forward).tolist(), up.tolist())
     projection = client.computeProjectionMatrixFOV(
-        math.degrees(intrinsics.vfov), intrinsics.width / intrinsics.height, near, far)
+        math.degrees(intrinsics.vfov), intrinsics.width / intrinsics.height, near, far
+    )
     return list(view), list(projection)
 
 
@@ -193,8 +227,9 @@ class Gripper:
     # 0.3 m-wide gripper up with their hands by itself.
     HANDOVER_REACH = 0.6
 
-    def __init__(self, client: BulletClient, robot: Pioneer3DX, reach: float,
-                 actuation_time: float) -> None:
+    def __init__(
+        self, client: BulletClient, robot: Pioneer3DX, reach: float, actuation_time: float
+    ) -> None:
         self.client = client
         self.robot = robot
         self.reach = reach
@@ -234,8 +269,12 @@ class Gripper:
             dx, dy = ox - position[0], oy - position[1]
             ahead = c * dx + s * dy
             lateral = -s * dx + c * dy
-            if (-0.05 <= ahead <= self.reach and abs(lateral) <= self.LATERAL_TOLERANCE
-                    and oz <= self.MAX_HEIGHT and (best is None or ahead < best[0])):
+            if (
+                -0.05 <= ahead <= self.reach
+                and abs(lateral) <= self.LATERAL_TOLERANCE
+                and oz <= self.MAX_HEIGHT
+                and (best is None or ahead < best[0])
+            ):
                 best = (ahead, name)
         return None if best is None else best[1]
 
@@ -253,11 +292,18 @@ class Gripper:
         position, orientation = self.robot.link_pose("gripper_frame")
         yaw = _yaw_of(self.client, orientation)
         offset = self.held_offset
-        return ((position[0] + math.cos(yaw) * offset, position[1] + math.sin(yaw) * offset,
-                 position[2]), orientation)
+        return (
+            (
+                position[0] + math.cos(yaw) * offset,
+                position[1] + math.sin(yaw) * offset,
+                position[2],
+            ),
+            orientation,
+        )
 
-    def offer_pose(self, held_at: tuple[float, float, float], holder_at: tuple[float, float]
-                   ) -> tuple[tuple[float, float, float], tuple[float, ...]] | None:
+    def offer_pose(
+        self, held_at: tuple[float, float, float], holder_at: tuple[float, float]
+    ) -> tuple[tuple[float, float, float], tuple[float, ...]] | None:
         """Where a person at `holder_at` holding something out at `held_at` puts it when
         this empty gripper comes within `HANDOVER_REACH` of it, the person before it:
         between the paddles, at the height it is held; None when the gripper is not there to
@@ -276,8 +322,14 @@ class Gripper:
         if dx * math.cos(yaw) + dy * math.sin(yaw) < 0:
             return None  # the gripper's opening faces away: nothing to put it in
         ahead = self.reach / 2
-        return ((position[0] + math.cos(yaw) * ahead, position[1] + math.sin(yaw) * ahead,
-                 min(held_at[2], self.MAX_HEIGHT - 0.05)), orientation)
+        return (
+            (
+                position[0] + math.cos(yaw) * ahead,
+                position[1] + math.sin(yaw) * ahead,
+                min(held_at[2], self.MAX_HEIGHT - 0.05),
+            ),
+            orientation,
+        )
 
     def release(self) -> str | None:
         name, self.held = self.held, None

@@ -20,7 +20,7 @@ import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
-from bnet.errors import BnetError
+from bnet.common.errors import BnetError
 
 from .lighting import LIGHTING_PRESETS, Lighting, resolve_lighting
 from .noise import generator
@@ -169,11 +169,19 @@ class Simulation:
     robot's: nothing on `RobotHandle` reveals it.
     """
 
-    def __init__(self, world: WorldSpec, config: RobotConfig | None = None, *,
-                 scenario: Scenario | None = None, seed: int = 0,
-                 client: BulletClient | None = None, gui: bool = False,
-                 truth_path: str | Path | None = None, truth_hz: float = 10.0,
-                 lighting: Lighting | str = "default") -> None:
+    def __init__(
+        self,
+        world: WorldSpec,
+        config: RobotConfig | None = None,
+        *,
+        scenario: Scenario | None = None,
+        seed: int = 0,
+        client: BulletClient | None = None,
+        gui: bool = False,
+        truth_path: str | Path | None = None,
+        truth_hz: float = 10.0,
+        lighting: Lighting | str = "default",
+    ) -> None:
         self.world = world
         self._owns_client = False
         self.config = config or RobotConfig()
@@ -187,16 +195,19 @@ class Simulation:
         if client is None:
             if gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
                 # pybullet's GUI calls exit() when it cannot reach an X server.
-                raise BnetError("cannot open the pybullet GUI: no display (DISPLAY is unset)",
-                                hint="run headless (gui=False) or set DISPLAY")
+                raise BnetError(
+                    "cannot open the pybullet GUI: no display (DISPLAY is unset)",
+                    hint="run headless (gui=False) or set DISPLAY",
+                )
             mode = pybullet.GUI if gui else pybullet.DIRECT
             self._owns_client = True
             try:
                 client = BulletClient(connection_mode=mode)
             except pybullet.error as error:
-                raise BnetError(f"cannot open a pybullet {'GUI' if gui else 'DIRECT'} "
-                                f"client: {error}",
-                                hint="use gui=False without a display") from None
+                raise BnetError(
+                    f"cannot open a pybullet {'GUI' if gui else 'DIRECT'} client: {error}",
+                    hint="use gui=False without a display",
+                ) from None
         self.client = client
         self._gui = gui
         self._truth_path = truth_path
@@ -234,10 +245,12 @@ class Simulation:
         self._reset_pose = c.resetBasePositionAndOrientation
         robot = self._bodies.robot
         noise = cfg.noise
-        self._laser = Laser(c, robot, cfg.laser_max_range, noise.laser_range,
-                            generator(self.seed, "laser"))
-        self._sonar = SonarRings(c, robot, cfg.sonar_max_range, noise.sonar_range,
-                                 generator(self.seed, "sonar"))
+        self._laser = Laser(
+            c, robot, cfg.laser_max_range, noise.laser_range, generator(self.seed, "laser")
+        )
+        self._sonar = SonarRings(
+            c, robot, cfg.sonar_max_range, noise.sonar_range, generator(self.seed, "sonar")
+        )
         self._odometry = WheelOdometry(robot, noise, generator(self.seed, "odometry"))
         self._pose = PoseEstimator(robot, noise, generator(self.seed, "pose"))
         self._camera_rng = generator(self.seed, "camera")
@@ -252,25 +265,38 @@ class Simulation:
                 self._set_held(obj.name, True)
         self._frame: CameraFrame | None = None
         self._exposures: list[_Exposure] = []
-        self._rates = {name: _Rate(getattr(cfg, f"{name}_hz"), cfg.physics_hz)
-                       for name in ("laser", "sonar", "camera", "odometry", "pose", "people")}
+        self._rates = {
+            name: _Rate(getattr(cfg, f"{name}_hz"), cfg.physics_hz)
+            for name in ("laser", "sonar", "camera", "odometry", "pose", "people")
+        }
         self._latency_steps = round(cfg.camera_latency * cfg.physics_hz)
         self.truth = GroundTruth(self, self._truth_path)
-        self._runner = ScenarioRunner(self.scenario, self.world, self._bodies.people,
-                                      self._robot_xy, self.truth.record, self._walkable,
-                                      self._sight, robot_yaw=self._robot_yaw,
-                                      in_view=self.truth.in_camera_view)
+        self._runner = ScenarioRunner(
+            self.scenario,
+            self.world,
+            self._bodies.people,
+            self._robot_xy,
+            self.truth.record,
+            self._walkable,
+            self._sight,
+            robot_yaw=self._robot_yaw,
+            in_view=self.truth.in_camera_view,
+        )
         if cfg.camera_enabled:
             if self._renderer is None:
-                self._renderer = (ProcessRenderer(self.world, cfg.drive, cfg.render_workers,
-                                                  share_main=cfg.render_in_main)
-                                  if cfg.async_render
-                                  else InlineRenderer(self.world, cfg.drive))
+                self._renderer = (
+                    ProcessRenderer(
+                        self.world, cfg.drive, cfg.render_workers, share_main=cfg.render_in_main
+                    )
+                    if cfg.async_render
+                    else InlineRenderer(self.world, cfg.drive)
+                )
             else:
                 self._renderer.rebuild(self.world, cfg.drive)
         self._place_held_objects()
         self._gripper_state = self._gripper.state(
-            0.0, self._gripper.candidate(self._free_objects()) is not None)
+            0.0, self._gripper.candidate(self._free_objects()) is not None
+        )
         self._sample_sensors()
 
     @property
@@ -283,10 +309,17 @@ class Simulation:
         exposure on; frames already exposed keep the light they were taken in.  The change is
         written to the ground truth, so an evaluation can split its results by lighting."""
         self._lighting = resolve_lighting(lighting)
-        name = next((key for key, value in LIGHTING_PRESETS.items() if value == self._lighting),
-                    None)
-        self.truth.record({"t": self.time, "kind": "lighting", "preset": name,
-                           **dataclasses.asdict(self._lighting)})
+        name = next(
+            (key for key, value in LIGHTING_PRESETS.items() if value == self._lighting), None
+        )
+        self.truth.record(
+            {
+                "t": self.time,
+                "kind": "lighting",
+                "preset": name,
+                **dataclasses.asdict(self._lighting),
+            }
+        )
 
     def close(self) -> None:
         """Stop renderer processes, close the truth file, and disconnect the physics client
@@ -370,13 +403,13 @@ class Simulation:
 
     def _set_camera_rate(self, hz: float) -> None:
         if not 0.0 < hz <= self.config.physics_hz:
-            raise BnetError(f"the camera rate must lie in (0, {self.config.physics_hz:g}] Hz, "
-                            f"got {hz}")
+            raise BnetError(
+                f"the camera rate must lie in (0, {self.config.physics_hz:g}] Hz, got {hz}"
+            )
         self._rates["camera"] = _Rate(hz, self.config.physics_hz)
 
     def _intrinsics(self) -> CameraIntrinsics:
-        return intrinsics_for(self.config.camera_width, self.config.camera_height,
-                              self._ptz.hfov)
+        return intrinsics_for(self.config.camera_width, self.config.camera_height, self._ptz.hfov)
 
     def _camera_pose(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return camera_pose(self.client, self._bodies.robot, self._ptz.pan, self._ptz.tilt)
@@ -385,18 +418,38 @@ class Simulation:
         assert self._renderer is not None
         eye, forward, up = self._camera_pose()
         intrinsics = self._intrinsics()
-        view, projection = camera_matrices(self.client, eye, forward, up, intrinsics,
-                                           far=CAMERA_FAR)
+        view, projection = camera_matrices(
+            self.client, eye, forward, up, intrinsics, far=CAMERA_FAR
+        )
         poses, wheels = snapshot(self.client, self._bodies)
-        self._renderer.submit(RenderRequest(intrinsics, eye, forward, up, view, projection,
-                                            CAMERA_FAR, poses, wheels, self._lighting))
+        self._renderer.submit(
+            RenderRequest(
+                intrinsics,
+                eye,
+                forward,
+                up,
+                view,
+                projection,
+                CAMERA_FAR,
+                poses,
+                wheels,
+                self._lighting,
+            )
+        )
         # What the robot knows of its camera's pose: the PTZ head's readings (relative to the
         # body) and the calibrated mount height.  Not the body's pitch: the P3DX has no tilt
         # sensor, so the 0.1-0.3 deg it rocks nose-up is an error of the readings, as on the
         # real robot (docs/robots.md, "Camera pose").
-        self._exposures.append(_Exposure(self.steps + self._latency_steps, now, self._ptz.pan,
-                                         self._ptz.tilt, self._bodies.robot.camera_mount_height,
-                                         intrinsics))
+        self._exposures.append(
+            _Exposure(
+                self.steps + self._latency_steps,
+                now,
+                self._ptz.pan,
+                self._ptz.tilt,
+                self._bodies.robot.camera_mount_height,
+                intrinsics,
+            )
+        )
 
     def _deliver(self, exposure: _Exposure) -> None:
         assert self._renderer is not None
@@ -406,8 +459,9 @@ class Simulation:
             noisy = rgb.astype(np.float32) + self._camera_rng.normal(0.0, sigma, rgb.shape)
             rgb = np.clip(noisy, 0, 255).astype(np.uint8)
         rgb.setflags(write=False)
-        self._frame = CameraFrame(exposure.stamp, rgb, exposure.intrinsics, exposure.pan,
-                                  exposure.tilt, exposure.height)
+        self._frame = CameraFrame(
+            exposure.stamp, rgb, exposure.intrinsics, exposure.pan, exposure.tilt, exposure.height
+        )
 
     # ------------------------------------------------------------------ gripper, objects
 
@@ -419,8 +473,11 @@ class Simulation:
         return self._bodies.robot.true_pose().yaw
 
     def _free_objects(self) -> dict[str, int]:
-        return {name: body for name, body in self._bodies.scene.objects.items()
-                if self._holders.get(name) != "robot"}
+        return {
+            name: body
+            for name, body in self._bodies.scene.objects.items()
+            if self._holders.get(name) != "robot"
+        }
 
     def _update_gripper(self) -> None:
         """Finish a pending gripper action; refresh the gripper reading (its `in_reach`
@@ -440,8 +497,7 @@ class Simulation:
                 spec = next(obj for obj in self.world.objects if obj.name == name)
                 self._gripper.attach(name, spec.size)
                 self._holders[name] = "robot"
-                self.truth.record({"t": now, "kind": "picked_up", "object": name,
-                                   "from": holder})
+                self.truth.record({"t": now, "kind": "picked_up", "object": name, "from": holder})
         elif action == "pick_up":
             self._gripper.closed = True
         elif action == "drop":
@@ -452,8 +508,10 @@ class Simulation:
                 self._let_go[name] = now
                 self.truth.record({"t": now, "kind": "dropped", "object": name})
         if action is not None or self.steps == 0 or self._rates["odometry"].due(self.steps):
-            in_reach = (self._gripper.held is None
-                        and self._gripper.candidate(self._free_objects()) is not None)
+            in_reach = (
+                self._gripper.held is None
+                and self._gripper.candidate(self._free_objects()) is not None
+            )
             self._gripper_state = self._gripper.state(now, in_reach)
         elif self._gripper.moving != self._gripper_state.moving:
             self._gripper_state = self._gripper.state(now, self._gripper_state.in_reach)
@@ -469,9 +527,13 @@ class Simulation:
                 continue
             body = self._bodies.scene.objects[name]
             (x, y, _), _ = self.client.getBasePositionAndOrientation(body)
-            reached = [(gap, p.spec.name) for p in self._bodies.people.values()
-                       if p.receiving and p.present
-                       and (gap := math.hypot(x - p.x, y - p.y)) <= RECEIVE_REACH]
+            reached = [
+                (gap, p.spec.name)
+                for p in self._bodies.people.values()
+                if p.receiving
+                and p.present
+                and (gap := math.hypot(x - p.x, y - p.y)) <= RECEIVE_REACH
+            ]
             if not reached:
                 continue
             person = self._bodies.people[min(reached)[1]]
@@ -480,8 +542,9 @@ class Simulation:
             person.received.append(name)
             self._set_held(name, True)
             self._reset_pose(body, PUT_AWAY_AT, (0, 0, 0, 1))
-            self.truth.record({"t": now, "kind": "handed_over", "object": name,
-                               "to": person.spec.name})
+            self.truth.record(
+                {"t": now, "kind": "handed_over", "object": name, "to": person.spec.name}
+            )
 
     def _set_held(self, name: str, held: bool) -> None:
         """A held object is made static (mass 0) so it floats where it is put; released, it

@@ -204,8 +204,15 @@ class RobotConfig:
 
     def validate(self) -> None:
         problems: list[str] = []
-        for name in ("physics_hz", "laser_hz", "sonar_hz", "camera_hz", "odometry_hz",
-                     "pose_hz", "people_hz"):
+        for name in (
+            "physics_hz",
+            "laser_hz",
+            "sonar_hz",
+            "camera_hz",
+            "odometry_hz",
+            "pose_hz",
+            "people_hz",
+        ):
             if getattr(self, name) <= 0:
                 problems.append(f"robot config: {name} must be positive")
         for name in ("laser_hz", "sonar_hz", "camera_hz", "odometry_hz", "pose_hz", "people_hz"):
@@ -266,8 +273,9 @@ def clearance(spec: WorldSpec, p: Point) -> float:
     for cyl in spec.cylinders:
         best = min(best, math.hypot(p[0] - cyl.center[0], p[1] - cyl.center[1]) - cyl.radius)
     for target in spec.targets:
-        best = min(best, math.hypot(p[0] - target.position[0], p[1] - target.position[1])
-                   - target.radius)
+        best = min(
+            best, math.hypot(p[0] - target.position[0], p[1] - target.position[1]) - target.radius
+        )
     return best
 
 
@@ -280,8 +288,10 @@ def validate_world(spec: WorldSpec) -> None:
     problems: list[str] = []
     xmin, ymin, xmax, ymax = spec.bounds
     if not _finite(spec.bounds) or xmax <= xmin or ymax <= ymin:
-        problems.append(f"world {spec.name!r}: bounds {spec.bounds} must be (xmin, ymin, xmax, "
-                        "ymax) with xmax > xmin and ymax > ymin")
+        problems.append(
+            f"world {spec.name!r}: bounds {spec.bounds} must be (xmin, ymin, xmax, "
+            "ymax) with xmax > xmin and ymax > ymin"
+        )
         raise WorldError(problems)
     _check_color(problems, "floor", spec.floor_color)
 
@@ -327,8 +337,10 @@ def validate_world(spec: WorldSpec) -> None:
     for target in spec.targets:
         claim(target.name, "target")
         if not _inside(spec.bounds, target.position):
-            problems.append(f"target {target.name!r} at {target.position} lies outside the "
-                            f"world bounds {spec.bounds}")
+            problems.append(
+                f"target {target.name!r} at {target.position} lies outside the "
+                f"world bounds {spec.bounds}"
+            )
         if target.height <= 0 or target.radius <= 0:
             problems.append(f"target {target.name!r}: height and radius must be positive")
         _check_color(problems, f"target {target.name!r}", target.color)
@@ -336,16 +348,20 @@ def validate_world(spec: WorldSpec) -> None:
     for obj in spec.objects:
         claim(obj.name, "object")
         if not _inside(spec.bounds, obj.position):
-            problems.append(f"object {obj.name!r} at {obj.position} lies outside the world "
-                            f"bounds {spec.bounds}")
+            problems.append(
+                f"object {obj.name!r} at {obj.position} lies outside the world bounds {spec.bounds}"
+            )
         if not 0.01 <= obj.size <= 0.3:
-            problems.append(f"object {obj.name!r}: size {obj.size} m must lie in [0.01, 0.3] "
-                            "to fit the gripper")
+            problems.append(
+                f"object {obj.name!r}: size {obj.size} m must lie in [0.01, 0.3] to fit the gripper"
+            )
         if obj.mass <= 0:
             problems.append(f"object {obj.name!r}: mass must be positive")
         if obj.held_by is not None and obj.held_by not in people:
-            problems.append(f"object {obj.name!r} is held by {obj.held_by!r}, who is not one of "
-                            f"the people in the world ({', '.join(sorted(people)) or 'none'})")
+            problems.append(
+                f"object {obj.name!r} is held by {obj.held_by!r}, who is not one of "
+                f"the people in the world ({', '.join(sorted(people)) or 'none'})"
+            )
         _check_color(problems, f"object {obj.name!r}", obj.color)
     holders = [obj.held_by for obj in spec.objects if obj.held_by is not None]
     for holder in set(holders):
@@ -354,14 +370,16 @@ def validate_world(spec: WorldSpec) -> None:
     for person in spec.people:
         claim(person.name, "person")
         if not _inside(spec.bounds, person.start):
-            problems.append(f"person {person.name!r} at {person.start} lies outside the world "
-                            f"bounds {spec.bounds}")
+            problems.append(
+                f"person {person.name!r} at {person.start} lies outside the world "
+                f"bounds {spec.bounds}"
+            )
         if not 1.0 <= person.height <= 2.2:
-            problems.append(f"person {person.name!r}: height {person.height} m must lie in "
-                            "[1.0, 2.2]")
+            problems.append(
+                f"person {person.name!r}: height {person.height} m must lie in [1.0, 2.2]"
+            )
         for part in ("hair", "skin", "shirt", "trousers", "shoes"):
-            _check_color(problems, f"person {person.name!r} {part}",
-                         getattr(person.clothing, part))
+            _check_color(problems, f"person {person.name!r} {part}", getattr(person.clothing, part))
     for exit_point in spec.exits:
         if not _inside(spec.bounds, exit_point):
             problems.append(f"exit {exit_point} lies outside the world bounds {spec.bounds}")
@@ -375,8 +393,10 @@ def validate_world(spec: WorldSpec) -> None:
     else:
         gap = clearance(spec, p)
         if gap < ROBOT_RADIUS:
-            problems.append(f"robot start {p} overlaps an obstacle (clearance {gap:.2f} m, the "
-                            f"robot needs {ROBOT_RADIUS:.2f} m)")
+            problems.append(
+                f"robot start {p} overlaps an obstacle (clearance {gap:.2f} m, the "
+                f"robot needs {ROBOT_RADIUS:.2f} m)"
+            )
         for person in spec.people:
             if person.present and math.dist(p, person.start) < ROBOT_RADIUS + PERSON_RADIUS:
                 problems.append(f"robot start {p} overlaps person {person.name!r}")

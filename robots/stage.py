@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
+from bnet.common.angles import wrap_angle
+
 from .people import Person
 from .specs import Point, WorldSpec
 from .walkable import WalkableGrid
@@ -23,10 +25,14 @@ SMOOTHING = 0.3
 class Stage:
     """The scene as the scripted people see it, at the people's update rate."""
 
-    def __init__(self, world: WorldSpec, robot_xy: Callable[[], Point],
-                 robot_yaw: Callable[[], float] | None = None,
-                 walkable: WalkableGrid | None = None,
-                 sight: WalkableGrid | None = None) -> None:
+    def __init__(
+        self,
+        world: WorldSpec,
+        robot_xy: Callable[[], Point],
+        robot_yaw: Callable[[], float] | None = None,
+        walkable: WalkableGrid | None = None,
+        sight: WalkableGrid | None = None,
+    ) -> None:
         """`walkable` routes people around obstacles (straight lines without it); `sight`
         (obstacles not grown) decides whether a person can see the robot; `robot_yaw`
         says where the robot faces (without it, people walk straight toward the robot)."""
@@ -63,7 +69,7 @@ class Stage:
     def facing_robot(self, person: Person) -> bool:
         """Whether the person faces the robot; if not, they start turning toward it."""
         heading = self.face_robot_yaw(person)
-        if abs((heading - person.yaw + math.pi) % (2 * math.pi) - math.pi) > 0.03:
+        if abs(wrap_angle(heading - person.yaw)) > 0.03:
             person.face(heading)
             return False
         return True
@@ -144,8 +150,11 @@ def segment_distance(p: Point, a: Point, b: Point) -> float:
     """Distance from `p` to the segment a-b."""
     dx, dy = b[0] - a[0], b[1] - a[1]
     length_sq = dx * dx + dy * dy
-    t = 0.0 if length_sq < 1e-12 else max(0.0, min(1.0, ((p[0] - a[0]) * dx
-                                                        + (p[1] - a[1]) * dy) / length_sq))
+    t = (
+        0.0
+        if length_sq < 1e-12
+        else max(0.0, min(1.0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length_sq))
+    )
     return math.hypot(a[0] + t * dx - p[0], a[1] + t * dy - p[1])
 
 

@@ -23,8 +23,9 @@ GREED = 1.5  # weighted A*: paths within 1.5x of the shortest, found with far fe
 class WalkableGrid:
     """`free[row, col]` is True where a person's centre may be; row = y, col = x."""
 
-    def __init__(self, spec: WorldSpec, resolution: float = RESOLUTION,
-                 clearance: float = CLEARANCE) -> None:
+    def __init__(
+        self, spec: WorldSpec, resolution: float = RESOLUTION, clearance: float = CLEARANCE
+    ) -> None:
         self.resolution = resolution
         xmin, ymin, xmax, ymax = spec.bounds
         self.origin = (xmin, ymin)
@@ -34,12 +35,21 @@ class WalkableGrid:
         for wall in spec.walls:
             (x0, y0), (x1, y1) = wall.start, wall.end
             length = math.hypot(x1 - x0, y1 - y0)
-            self._rectangle(blocked, ((x0 + x1) / 2, (y0 + y1) / 2),
-                            length / 2 + wall.thickness / 2 + clearance,
-                            wall.thickness / 2 + clearance, math.atan2(y1 - y0, x1 - x0))
+            self._rectangle(
+                blocked,
+                ((x0 + x1) / 2, (y0 + y1) / 2),
+                length / 2 + wall.thickness / 2 + clearance,
+                wall.thickness / 2 + clearance,
+                math.atan2(y1 - y0, x1 - x0),
+            )
         for box in spec.boxes:
-            self._rectangle(blocked, box.center, box.size[0] / 2 + clearance,
-                            box.size[1] / 2 + clearance, box.yaw)
+            self._rectangle(
+                blocked,
+                box.center,
+                box.size[0] / 2 + clearance,
+                box.size[1] / 2 + clearance,
+                box.yaw,
+            )
         for cyl in spec.cylinders:
             self._circle(blocked, cyl.center, cyl.radius + clearance)
         for target in spec.targets:
@@ -50,22 +60,38 @@ class WalkableGrid:
     # ------------------------------------------------------------------ drawing
 
     def _cell_xy(self, p: Point) -> tuple[float, float]:
-        return ((p[0] - self.origin[0]) / self.resolution - 0.5,
-                (p[1] - self.origin[1]) / self.resolution - 0.5)
+        return (
+            (p[0] - self.origin[0]) / self.resolution - 0.5,
+            (p[1] - self.origin[1]) / self.resolution - 0.5,
+        )
 
-    def _rectangle(self, image: np.ndarray, centre: Point, half_x: float, half_y: float,
-                   yaw: float) -> None:
+    def _rectangle(
+        self, image: np.ndarray, centre: Point, half_x: float, half_y: float, yaw: float
+    ) -> None:
         c, s = math.cos(yaw), math.sin(yaw)
-        corners = [(centre[0] + c * dx - s * dy, centre[1] + s * dx + c * dy)
-                   for dx, dy in ((-half_x, -half_y), (half_x, -half_y), (half_x, half_y),
-                                  (-half_x, half_y))]
+        corners = [
+            (centre[0] + c * dx - s * dy, centre[1] + s * dx + c * dy)
+            for dx, dy in (
+                (-half_x, -half_y),
+                (half_x, -half_y),
+                (half_x, half_y),
+                (-half_x, half_y),
+            )
+        ]
         points = np.array([self._cell_xy(p) for p in corners]) * 16
         cv2.fillConvexPoly(image, np.round(points).astype(np.int32), 1, cv2.LINE_8, shift=4)
 
     def _circle(self, image: np.ndarray, centre: Point, radius: float) -> None:
         cx, cy = self._cell_xy(centre)
-        cv2.circle(image, (round(cx * 16), round(cy * 16)), round(radius / self.resolution * 16),
-                   1, -1, cv2.LINE_8, shift=4)
+        cv2.circle(
+            image,
+            (round(cx * 16), round(cy * 16)),
+            round(radius / self.resolution * 16),
+            1,
+            -1,
+            cv2.LINE_8,
+            shift=4,
+        )
 
     # ------------------------------------------------------------------ queries
 
@@ -76,8 +102,10 @@ class WalkableGrid:
 
     def centre(self, cell: tuple[int, int]) -> Point:
         row, col = cell
-        return (self.origin[0] + (col + 0.5) * self.resolution,
-                self.origin[1] + (row + 0.5) * self.resolution)
+        return (
+            self.origin[0] + (col + 0.5) * self.resolution,
+            self.origin[1] + (row + 0.5) * self.resolution,
+        )
 
     def is_free(self, p: Point) -> bool:
         row, col = self.cell(p)
@@ -102,7 +130,7 @@ class WalkableGrid:
         for ring in range(1, limit + 1):
             r0, r1 = max(row - ring, 0), min(row + ring, self.rows - 1)
             c0, c1 = max(col - ring, 0), min(col + ring, self.cols - 1)
-            window = self.free[r0:r1 + 1, c0:c1 + 1]
+            window = self.free[r0 : r1 + 1, c0 : c1 + 1]
             if window.any():
                 for r, c in zip(*np.nonzero(window), strict=True):
                     d = math.hypot(r0 + r - row, c0 + c - col)
@@ -128,8 +156,7 @@ class WalkableGrid:
             points[-1] = goal
         return self._prune(start, points)
 
-    def _astar(self, start: tuple[int, int], goal: tuple[int, int]
-               ) -> list[tuple[int, int]] | None:
+    def _astar(self, start: tuple[int, int], goal: tuple[int, int]) -> list[tuple[int, int]] | None:
         """8-connected A* (no corner cutting) on flat cell indices, octile heuristic."""
         cols = self.cols
         free = self._flat_free
@@ -142,8 +169,12 @@ class WalkableGrid:
         parent: dict[int, int] = {}
         frontier = [(0.0, 0.0, s)]
         straight = ((-cols, 0), (cols, 0), (-1, -1), (1, 1))  # (offset, column change)
-        diagonals = ((-cols - 1, -cols, -1), (-cols + 1, -cols, 1), (cols - 1, cols, -1),
-                     (cols + 1, cols, 1))
+        diagonals = (
+            (-cols - 1, -cols, -1),
+            (-cols + 1, -cols, 1),
+            (cols - 1, cols, -1),
+            (cols + 1, cols, 1),
+        )
         push, pop = heapq.heappush, heapq.heappop
         while frontier:
             _, cost, cell = pop(frontier)
@@ -165,7 +196,7 @@ class WalkableGrid:
                 if (dc < 0 and col == 0) or (dc > 0 and col == cols - 1):
                     continue
                 n = cell + offset
-                if (0 <= n < len(free) and free[cell + vertical] and free[cell + dc]):
+                if 0 <= n < len(free) and free[cell + vertical] and free[cell + dc]:
                     candidates.append((n, diagonal))
             for n, step in candidates:
                 if not (0 <= n < len(free)) or not free[n]:
@@ -195,9 +226,16 @@ class WalkableGrid:
         return kept
 
 
-_NEIGHBOURS = ((-1, 0, 1.0), (1, 0, 1.0), (0, -1, 1.0), (0, 1, 1.0),
-               (-1, -1, math.sqrt(2.0)), (-1, 1, math.sqrt(2.0)), (1, -1, math.sqrt(2.0)),
-               (1, 1, math.sqrt(2.0)))
+_NEIGHBOURS = (
+    (-1, 0, 1.0),
+    (1, 0, 1.0),
+    (0, -1, 1.0),
+    (0, 1, 1.0),
+    (-1, -1, math.sqrt(2.0)),
+    (-1, 1, math.sqrt(2.0)),
+    (1, -1, math.sqrt(2.0)),
+    (1, 1, math.sqrt(2.0)),
+)
 
 
 class RouteField:
@@ -223,8 +261,12 @@ class RouteField:
             padded[1:-1, 1:-1] = distance
             best = distance.copy()
             for dr, dc, cost in _NEIGHBOURS:
-                np.minimum(best, padded[1 + dr:grid.rows + 1 + dr, 1 + dc:grid.cols + 1 + dc]
-                           + cost * grid.resolution, out=best)
+                np.minimum(
+                    best,
+                    padded[1 + dr : grid.rows + 1 + dr, 1 + dc : grid.cols + 1 + dc]
+                    + cost * grid.resolution,
+                    out=best,
+                )
             best[~free] = np.inf
             best[start] = 0.0
             if np.array_equal(best, distance):

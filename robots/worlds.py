@@ -21,16 +21,20 @@ from .specs import (
     WorldSpec,
 )
 
-USER1_CLOTHES = Clothing(hair="hair_brown", skin="skin_light", shirt="red", trousers="denim",
-                         shoes="black")
-USER2_CLOTHES = Clothing(hair="hair_black", skin="skin_medium", shirt="blue", trousers="khaki",
-                         shoes="brown")
-STRANGER_CLOTHES = Clothing(hair="hair_blond", skin="skin_light", shirt="green",
-                            trousers="black", shoes="white")
+USER1_CLOTHES = Clothing(
+    hair="hair_brown", skin="skin_light", shirt="red", trousers="denim", shoes="black"
+)
+USER2_CLOTHES = Clothing(
+    hair="hair_black", skin="skin_medium", shirt="blue", trousers="khaki", shoes="brown"
+)
+STRANGER_CLOTHES = Clothing(
+    hair="hair_blond", skin="skin_light", shirt="green", trousers="black", shoes="white"
+)
 
 
-def _wall_with_doors(start: tuple[float, float], end: tuple[float, float],
-                     doors: list[float], width: float = 1.0) -> list[Wall]:
+def _wall_with_doors(
+    start: tuple[float, float], end: tuple[float, float], doors: list[float], width: float = 1.0
+) -> list[Wall]:
     """An axis-aligned wall split around door centres (measured along the wall)."""
     (x0, y0), (x1, y1) = start, end
     horizontal = y0 == y1
@@ -86,10 +90,18 @@ def office_world() -> WorldSpec:
         PersonSpec("User2", USER2_CLOTHES, (8.0, 4.7), yaw=3.1416, height=1.65),
         PersonSpec("Stranger", STRANGER_CLOTHES, (10.5, 8.0), yaw=-1.5708, known=False),
     )
-    return WorldSpec(name="office", bounds=(0.0, 0.0, 18.0, 10.0),
-                     robot_start=Pose2D(1.5, 5.0, 0.0), walls=tuple(walls), boxes=boxes,
-                     cylinders=cylinders, targets=targets, objects=objects, people=people,
-                     exits=((17.7, 5.0),))
+    return WorldSpec(
+        name="office",
+        bounds=(0.0, 0.0, 18.0, 10.0),
+        robot_start=Pose2D(1.5, 5.0, 0.0),
+        walls=tuple(walls),
+        boxes=boxes,
+        cylinders=cylinders,
+        targets=targets,
+        objects=objects,
+        people=people,
+        exits=((17.7, 5.0),),
+    )
 
 
 def classroom_world() -> WorldSpec:
@@ -106,8 +118,9 @@ def classroom_world() -> WorldSpec:
     for row, y in enumerate((3.5, 5.5)):
         for col, x in enumerate((2.5, 5.0, 7.5)):
             boxes.append(Box((x, y), (1.2, 0.6, 0.75), name=f"desk_{row}{col}"))
-            cylinders.append(Cylinder((x, y - 0.55), 0.22, 0.45, color="navy",
-                                      name=f"chair_{row}{col}"))
+            cylinders.append(
+                Cylinder((x, y - 0.55), 0.22, 0.45, color="navy", name=f"chair_{row}{col}")
+            )
     targets = (
         Target("Target1", (0.6, 7.4), "yellow"),
         Target("Target2", (9.4, 7.4), "magenta"),
@@ -121,13 +134,22 @@ def classroom_world() -> WorldSpec:
     people = (
         PersonSpec("User1", USER1_CLOTHES, (4.0, 1.5), yaw=3.1416),
         PersonSpec("User2", USER2_CLOTHES, (6.0, 1.3), yaw=3.1416, height=1.65),
-        PersonSpec("Stranger", STRANGER_CLOTHES, (9.0, 0.5), yaw=1.5708, known=False,
-                   present=False),
+        PersonSpec(
+            "Stranger", STRANGER_CLOTHES, (9.0, 0.5), yaw=1.5708, known=False, present=False
+        ),
     )
-    return WorldSpec(name="classroom", bounds=(0.0, 0.0, 10.0, 8.0),
-                     robot_start=Pose2D(1.2, 1.2, 0.0), walls=tuple(walls), boxes=tuple(boxes),
-                     cylinders=tuple(cylinders), targets=targets, objects=objects,
-                     people=people, exits=((9.0, 0.4),))
+    return WorldSpec(
+        name="classroom",
+        bounds=(0.0, 0.0, 10.0, 8.0),
+        robot_start=Pose2D(1.2, 1.2, 0.0),
+        walls=tuple(walls),
+        boxes=tuple(boxes),
+        cylinders=tuple(cylinders),
+        targets=targets,
+        objects=objects,
+        people=people,
+        exits=((9.0, 0.4),),
+    )
 
 
 BUILTIN_WORLDS = {"office": office_world, "classroom": classroom_world}
@@ -138,5 +160,7 @@ def builtin_world(name: str) -> WorldSpec:
     try:
         return BUILTIN_WORLDS[name]()
     except KeyError:
-        raise WorldError(f"there is no built-in world named {name!r}",
-                         hint=f"choose one of: {', '.join(BUILTIN_WORLDS)}") from None
+        raise WorldError(
+            f"there is no built-in world named {name!r}",
+            hint=f"choose one of: {', '.join(BUILTIN_WORLDS)}",
+        ) from None

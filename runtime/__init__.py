@@ -2,7 +2,7 @@
 
 The public surface, for the simulator and detector wiring:
 
-    runtime = Runtime(program)                      # a bnet.compiler.ir.Program
+    runtime = Runtime(program)                      # a bnet.ir.Program
     command = runtime.tick(time, snapshot, postures)  # SensorSnapshot, [PostureEvent]
     rows = table_rows(runtime.trace)                # Table IV/V rows from the trace
     text = dump_state(runtime); load_state(Runtime(program), text)   # survive a restart

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from bnet.compiler import ir
+from bnet import ir
 
 from .postures import PostureTrack
 from .status import AttentionMode
@@ -71,9 +71,7 @@ class Attention:
 
     def _end(self, now: float, reason: str) -> None:
         state = self.state
-        self.trace.emit(
-            TraceEvent(now, EventKind.ATTENTION_ENDED, user=state.user, reason=reason)
-        )
+        self.trace.emit(TraceEvent(now, EventKind.ATTENTION_ENDED, user=state.user, reason=reason))
         state.mode = AttentionMode.NONE
         state.user = None
         state.arrived = False

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bnet.compiler import ir
+from bnet import ir
 
 from .errors import ProgramError
 from .sensors import SensorKey
@@ -232,8 +232,11 @@ class ConditionTable:
         # is one gather and one xor.
         self._direct: tuple[np.ndarray, np.ndarray] | None = None
         rows, starts, negations, atom_indices = groups["and"]
-        if not self._fallback and not groups["or"][0] and len(atom_indices) == len(rows) and (
-            rows == list(range(len(self._lowered)))
+        if (
+            not self._fallback
+            and not groups["or"][0]
+            and len(atom_indices) == len(rows)
+            and (rows == list(range(len(self._lowered))))
         ):
             self._direct = (np.array(atom_indices, dtype=np.intp), np.array(negations, dtype=bool))
         for mode, (rows, starts, negations, atom_indices) in groups.items():

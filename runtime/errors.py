@@ -5,7 +5,7 @@ The CLI prints these as one line; a traceback means a bug in bnet, never a mista
 
 from __future__ import annotations
 
-from bnet.errors import BnetError
+from bnet.common.errors import BnetError
 
 
 class RuntimeInputError(BnetError):

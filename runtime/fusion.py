@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bnet.compiler import ir
+from bnet import ir
 
 from .errors import ProgramError
 from .schemas import MotorSchema

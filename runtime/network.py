@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from bnet.compiler import ir
+from bnet import ir
 
 from .errors import ProgramError
 from .status import StepStatus

@@ -18,7 +18,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from bnet.compiler import ir
+from bnet import ir
+from bnet.common.angles import wrap_angle
 
 from .attention import Attention
 from .conditions import ConditionTable, collect_keys
@@ -72,10 +73,6 @@ class RuntimeConfig:
 def _room_behind(snapshot: SensorSnapshot) -> bool:
     """Whether the rear sonar leaves room to back out (without a rear ring, no knowing)."""
     return bool(snapshot.sonar_ranges.size) and rear_obstacle(snapshot) > BACK_OFF_CLEARANCE
-
-
-def _wrap(angle: float) -> float:
-    return math.atan2(math.sin(angle), math.cos(angle))
 
 
 class Runtime:
@@ -322,8 +319,10 @@ class Runtime:
             if not math.isfinite(event.distance):  # an unranged person cannot be placed
                 continue
             heading = pose.yaw + event.bearing
-            at = (pose.x + event.distance * math.cos(heading),
-                  pose.y + event.distance * math.sin(heading))
+            at = (
+                pose.x + event.distance * math.cos(heading),
+                pose.y + event.distance * math.sin(heading),
+            )
             if event.posture is None:
                 if not self._plausible(event.user, at, time):
                     continue  # far from where they were just now: something else
@@ -386,7 +385,7 @@ class Runtime:
             waypoint = self.navigator(pose, (x, y))
             if waypoint is not None:
                 dx, dy = waypoint[0] - pose.x, waypoint[1] - pose.y
-        return TargetObservation(True, distance, _wrap(math.atan2(dy, dx) - pose.yaw))
+        return TargetObservation(True, distance, wrap_angle(math.atan2(dy, dx) - pose.yaw))
 
     # -- tasks
 
@@ -504,15 +503,17 @@ class Runtime:
                 _, turn = drive(heading, self.config.drive)
                 forward = 0.0
             else:
-                forward, turn = drive(heading, self.config.drive,
-                                      speed_scale=self.config.drive.attention_speed)
+                forward, turn = drive(
+                    heading, self.config.drive, speed_scale=self.config.drive.attention_speed
+                )
         else:
             forward, turn = drive(heading, self.config.drive, about=self.coming_about)
             forward, turn = self._unwedge(snapshot, forward, turn)
         return MotionCommand(forward, turn, gripper, heading, mode)
 
-    def _unwedge(self, snapshot: SensorSnapshot, forward: float, turn: float
-                 ) -> tuple[float, float]:
+    def _unwedge(
+        self, snapshot: SensorSnapshot, forward: float, turn: float
+    ) -> tuple[float, float]:
         """The command, or backing out straight (while the rear sonar leaves room) for
         `back_out_seconds` after letting an object go, or after driving forward for
         `wedged_after` seconds without moving (a door jamb against the front corner, where
@@ -525,15 +526,24 @@ class Runtime:
                 return -config.back_off_speed, 0.0
             self.backing_out_until = -math.inf  # no room behind: the behaviors drive
         anchor = self.moved_at
-        if (forward <= 0.0 or anchor is None
-                or math.hypot(pose.x - anchor[1], pose.y - anchor[2]) > WEDGE_MOVE
-                or abs(_wrap(pose.yaw - anchor[3])) > WEDGE_TURN):
+        if (
+            forward <= 0.0
+            or anchor is None
+            or math.hypot(pose.x - anchor[1], pose.y - anchor[2]) > WEDGE_MOVE
+            or abs(wrap_angle(pose.yaw - anchor[3])) > WEDGE_TURN
+        ):
             self.moved_at = (now, pose.x, pose.y, pose.yaw)
             return forward, turn
         if now - anchor[0] <= config.wedged_after:
             return forward, turn
-        self.trace.emit(TraceEvent(now, EventKind.BACKING_OUT, task=self.scheduler.current,
-                                   detail=f"wedged for {config.wedged_after:g} s"))
+        self.trace.emit(
+            TraceEvent(
+                now,
+                EventKind.BACKING_OUT,
+                task=self.scheduler.current,
+                detail=f"wedged for {config.wedged_after:g} s",
+            )
+        )
         if _room_behind(snapshot):
             self.backing_out_until = now + config.back_out_seconds
             self.moved_at = None

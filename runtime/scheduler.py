@@ -16,7 +16,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from bnet.compiler.ir import PRIORITY_RANK, QueuePolicy, Task
+from bnet.ir import PRIORITY_RANK, QueuePolicy, Task
 
 from .status import IgnoreReason, RequestAction
 from .trace import EventKind, Trace, TraceEvent

@@ -74,8 +74,9 @@ def to_state(runtime: Runtime) -> dict[str, Any]:
         "coming_about": runtime.coming_about,
         "was_holding": runtime.was_holding,
         "moved_at": None if runtime.moved_at is None else list(runtime.moved_at),
-        "backing_out_until": (None if runtime.backing_out_until == -math.inf
-                              else runtime.backing_out_until),
+        "backing_out_until": (
+            None if runtime.backing_out_until == -math.inf else runtime.backing_out_until
+        ),
     }
 
 

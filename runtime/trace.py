@@ -159,7 +159,7 @@ class TableRow:
     task: str | None = None
 
     def as_expected_row_fields(self) -> dict[str, Any]:
-        """Keyword arguments for `bnet.compiler.ir.ExpectedRow(**...)`."""
+        """Keyword arguments for `bnet.ir.ExpectedRow(**...)`."""
         return {
             "event": self.event,
             "user": self.user,
@@ -183,10 +183,10 @@ def table_mismatches(events: Iterable[TraceEvent], expected: Sequence[Any]) -> l
         if row.as_expected_row_fields() != want_fields:
             problems.append(f"row {number}: expected {_describe(want_fields)}, "
                             f"the run gave {_describe(row.as_expected_row_fields())}")  # fmt: skip
-    for number, row in enumerate(got[len(expected):], start=len(expected) + 1):
+    for number, row in enumerate(got[len(expected) :], start=len(expected) + 1):
         problems.append(f"row {number}: not expected, the run gave "
                         f"{_describe(row.as_expected_row_fields())}")  # fmt: skip
-    for number, want in enumerate(expected[len(got):], start=len(got) + 1):
+    for number, want in enumerate(expected[len(got) :], start=len(got) + 1):
         fields_ = {name: getattr(want, name) for name in TableRow.__slots__}
         problems.append(f"row {number}: expected {_describe(fields_)}, the run ended first")
     return problems

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from bnet.commands.diagnose import add_format_option, print_diagnostics
-from bnet.errors import BnetError, UsageError
+from bnet.common.errors import BnetError, UsageError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -34,7 +34,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from bnet.compiler import compile_file, ir
+    from bnet import ir
+    from bnet.compiler import compile_file
 
     if args.emit == "schema":
         return _write(ir.json_schema(), args)

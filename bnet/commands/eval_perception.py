@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from bnet.errors import BnetError, UsageError
+from bnet.common.errors import BnetError, UsageError
 
 DEFAULT_PROGRAM = Path("tasks") / "posture_eval.bnet"
 
@@ -44,34 +44,47 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "Writes results.json, results.md, frames.jsonl and fig6.png to a new folder. Exit codes: 0 "
         "done, 1 errors (or, with --check, a target missed), 2 usage.",
     )
+    parser.add_argument("file", nargs="?", help=f"the .bnet program (default: {DEFAULT_PROGRAM})")
     parser.add_argument(
-        "file", nargs="?", help=f"the .bnet program (default: {DEFAULT_PROGRAM})"
+        "--world", help="film in this world (default: the first that has every user)"
     )
-    parser.add_argument("--world", help="film in this world (default: the first that has "
-                        "every user)")
     parser.add_argument("--seed", type=int, default=0, help="fixes the script and noise (0)")
     parser.add_argument("--models", type=Path, help="posture model cache folder")
-    parser.add_argument("--moving", action="store_true",
-                        help="the robot drives slowly back and forth while people pose")
-    parser.add_argument("--lighting", default="default",
-                        help="film under this light: default, dim, bright or warm_side (the "
-                        "models are trained in the default one)")
-    parser.add_argument("--out", type=Path, help="new folder for the results "
-                        "(default: runs/eval-perception-...)")
+    parser.add_argument(
+        "--moving",
+        action="store_true",
+        help="the robot drives slowly back and forth while people pose",
+    )
+    parser.add_argument(
+        "--lighting",
+        default="default",
+        help="film under this light: default, dim, bright or warm_side (the "
+        "models are trained in the default one)",
+    )
+    parser.add_argument(
+        "--out", type=Path, help="new folder for the results (default: runs/eval-perception-...)"
+    )
     parser.add_argument("--users", help="comma-separated users to film (default: all)")
-    parser.add_argument("--seconds", type=_seconds, default=30.0,
-                        help="sim time per posture (default 30 s)")
-    parser.add_argument("--frames", type=_positive_int, default=200,
-                        help="frames measured per posture change (default 200)")
-    parser.add_argument("--settle", type=int, default=10,
-                        help="frames skipped after a posture change (default 10)")
-    parser.add_argument("--check", action="store_true",
-                        help="exit 1 if a target of the issue is missed")
+    parser.add_argument(
+        "--seconds", type=_seconds, default=30.0, help="sim time per posture (default 30 s)"
+    )
+    parser.add_argument(
+        "--frames",
+        type=_positive_int,
+        default=200,
+        help="frames measured per posture change (default 200)",
+    )
+    parser.add_argument(
+        "--settle", type=int, default=10, help="frames skipped after a posture change (default 10)"
+    )
+    parser.add_argument(
+        "--check", action="store_true", help="exit 1 if a target of the issue is missed"
+    )
     parser.set_defaults(handler=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from bnet.quiet import native_stdout_silenced
+    from bnet.common.quiet import native_stdout_silenced
 
     with native_stdout_silenced():
         return _run(args)
@@ -108,9 +121,9 @@ def _run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.progress import Progress
 
+    from bnet.app.program import ProgramNotCompiled, load_program
     from bnet.commands.diagnose import print_diagnostics
     from bnet.commands.shared import models_for, results_folder
-    from bnet.program import ProgramNotCompiled, load_program
 
     if args.settle < 0:
         raise UsageError("--settle cannot be negative")
@@ -132,11 +145,11 @@ def _run(args: argparse.Namespace) -> int:
         return 1
     users = _choose_users(program, args.users)
 
-    from bnet.eval_results import Plan, write_results
-    from bnet.eval_script import check_world, choose_world
-    from bnet.models import CameraSetup, default_cache_dir, trained_postures
+    from bnet.app.evaluation.results import Plan, write_results
+    from bnet.app.evaluation.runner import film_and_measure
+    from bnet.app.evaluation.script import check_world, choose_world
+    from bnet.app.training.models import CameraSetup, default_cache_dir, trained_postures
     from bnet.perception.evaluation import render_evaluation
-    from bnet.perception_eval import film_and_measure
 
     world = choose_world(program, users, args.world)
     check_world(world)
@@ -147,8 +160,11 @@ def _run(args: argparse.Namespace) -> int:
     camera = CameraSetup()
     cache = args.models or default_cache_dir()
     models = models_for(console, filmed, cache, camera)
-    label = (f"eval-perception-seed{args.seed}" + ("-moving" if args.moving else "")
-             + ("" if args.lighting == "default" else f"-{args.lighting}"))
+    label = (
+        f"eval-perception-seed{args.seed}"
+        + ("-moving" if args.moving else "")
+        + ("" if args.lighting == "default" else f"-{args.lighting}")
+    )
     folder = results_folder(args.out, label)
     plan = Plan(
         users=tuple(users),
@@ -163,7 +179,11 @@ def _run(args: argparse.Namespace) -> int:
     with Progress(console=console, transient=True) as progress:
         bar = progress.add_task("filming", total=1.0)
         result = film_and_measure(
-            program, world, models, plan, camera=camera,
+            program,
+            world,
+            models,
+            plan,
+            camera=camera,
             progress=lambda fraction: progress.update(bar, completed=fraction),
         )
     write_results(result, folder)
@@ -182,9 +202,13 @@ def _print_extra(console, result) -> None:
     dist = result.distances.summary()
     for key, what in (("vs_truth", "the true distance"), ("vs_laser", "the laser's range")):
         value = dist[f"{key}_relative"]
-        text = "-" if value is None else (
-            f"{100 * value:.1f}% of range (mean {dist[key + '_m']:.2f} m, bias "
-            f"{dist[key + '_bias_m']:+.2f} m, {dist[key + '_frames']} frames)"
+        text = (
+            "-"
+            if value is None
+            else (
+                f"{100 * value:.1f}% of range (mean {dist[key + '_m']:.2f} m, bias "
+                f"{dist[key + '_bias_m']:+.2f} m, {dist[key + '_frames']} frames)"
+            )
         )
         console.print(f"distance error against {what}: {text}")
     console.print(

@@ -23,7 +23,7 @@ def run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.markup import escape
 
-    from bnet.report import TABLE, load_run, write_report
+    from bnet.app.report.tables import TABLE, load_run, write_report
 
     console = Console()
     report = write_report(load_run(args.folder))

@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 
 from bnet.commands.diagnose import add_format_option, print_diagnostics
-from bnet.errors import BnetError, UsageError
+from bnet.common.errors import BnetError, UsageError
 
 _DURATION = re.compile(r"^\s*(\d+(?:\.\d*)?)\s*(ms|s|min|h)?\s*$")
 
@@ -61,7 +61,7 @@ def _choose(program, args):
 
 
 def run(args: argparse.Namespace) -> int:
-    from bnet.quiet import native_stdout_silenced
+    from bnet.common.quiet import native_stdout_silenced
 
     with native_stdout_silenced():
         return _run(args)
@@ -71,7 +71,7 @@ def _run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.markup import escape
 
-    from bnet.program import ProgramNotCompiled, load_program
+    from bnet.app.program import ProgramNotCompiled, load_program
 
     console = Console(stderr=True)
     try:
@@ -81,10 +81,10 @@ def _run(args: argparse.Namespace) -> int:
         return 1
     scenario, world = _choose(program, args)
 
-    from bnet.closed_loop import ClosedLoop
+    from bnet.app.loop.closed_loop import ClosedLoop
+    from bnet.app.report.tables import FRAMES, RUN, TRACE, TRUTH, load_run, row_cells, write_report
+    from bnet.app.training.models import CameraSetup, default_cache_dir
     from bnet.commands.shared import models_for, results_folder
-    from bnet.models import CameraSetup, default_cache_dir
-    from bnet.report import FRAMES, RUN, TRACE, TRUTH, load_run, row_cells, write_report
     from bnet.runtime.trace import Trace
 
     camera = CameraSetup()
@@ -170,7 +170,7 @@ def _drive(console, loop, until: float, *, quiet: bool) -> None:
 def _print_table(console, cells) -> None:
     from rich.table import Table
 
-    from bnet.report import HEADERS
+    from bnet.app.report.tables import HEADERS
 
     table = Table(*HEADERS, title="Sequence of task requests")
     for row in cells:

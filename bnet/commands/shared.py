@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from bnet.errors import BnetError
+from bnet.common.errors import BnetError
 
 
 def new_run_folder(base: Path, label: str) -> Path:
@@ -38,7 +38,7 @@ def models_for(console, program, cache: Path, camera):
     """The program's posture models from the cache, training the missing ones first."""
     from rich.progress import Progress
 
-    from bnet.models import ensure_models, missing_models
+    from bnet.app.training.models import ensure_models, missing_models
 
     missing = missing_models(program, cache, camera)
     if not missing:

@@ -21,7 +21,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from bnet.quiet import native_stdout_silenced
+    from bnet.common.quiet import native_stdout_silenced
 
     with native_stdout_silenced():
         return _run(args)
@@ -30,9 +30,14 @@ def run(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace) -> int:
     from rich.console import Console
 
+    from bnet.app.training.models import (
+        CameraSetup,
+        default_cache_dir,
+        ensure_models,
+        trained_postures,
+    )
     from bnet.commands.diagnose import print_diagnostics
     from bnet.compiler import compile_file
-    from bnet.models import CameraSetup, default_cache_dir, ensure_models, trained_postures
 
     console = Console(stderr=True)
     result = compile_file(args.file)

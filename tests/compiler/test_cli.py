@@ -15,8 +15,9 @@ from pathlib import Path
 
 import pytest
 
+from bnet import ir
 from bnet.cli import main
-from bnet.compiler import codes, ir
+from bnet.compiler import codes
 
 REPO = Path(__file__).resolve().parents[2]
 OFFICE = REPO / "tasks" / "office.bnet"

@@ -13,7 +13,8 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from bnet.compiler import compile_source, ir
+from bnet import ir
+from bnet.compiler import compile_source
 from bnet.compiler.render import render_json, render_text
 
 REPO = Path(__file__).resolve().parents[2]

@@ -125,8 +125,9 @@ def test_distances_are_compared_with_truth_and_laser(short_run) -> None:
     assert "distance error against the laser's range" in run.stderr
 
 
-def test_the_robot_drives_while_people_pose_and_a_seed_replays_a_run(short_run, models,
-                                                                    tmp_path) -> None:
+def test_the_robot_drives_while_people_pose_and_a_seed_replays_a_run(
+    short_run, models, tmp_path
+) -> None:
     runs = []
     for name in ("moving", "again"):
         out = tmp_path / name

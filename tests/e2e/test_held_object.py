@@ -11,10 +11,10 @@ from pathlib import Path
 
 import pytest
 
-from bnet.mapping import world_spec
-from bnet.models import CameraSetup, held_object, train_model
+from bnet.app.program import load_program
+from bnet.app.training.models import CameraSetup, held_object, train_model
+from bnet.app.wiring.mapping import world_spec
 from bnet.perception.detector import PostureDetector
-from bnet.program import load_program
 from bnet.robots import scenario as sim_scenario
 from bnet.robots import specs
 from bnet.robots.people import Posture
@@ -42,10 +42,14 @@ def office_frame(program, posture: Posture, distance: float, turn: float):
     `turn` rad from facing it."""
     world = world_spec(next(w for w in program.worlds if w.name == "office"))
     x, y = world.robot_start.x + distance, world.robot_start.y
-    cue = sim_scenario.Cue("user1", sim_scenario.At(0.2), (
-        sim_scenario.Appear((x, y), math.pi + turn), sim_scenario.ShowPosture(posture, 30.0)))
-    config = specs.RobotConfig(camera_width=CAMERA.width, camera_height=CAMERA.height,
-                               camera_hfov_deg=CAMERA.hfov_deg)
+    cue = sim_scenario.Cue(
+        "user1",
+        sim_scenario.At(0.2),
+        (sim_scenario.Appear((x, y), math.pi + turn), sim_scenario.ShowPosture(posture, 30.0)),
+    )
+    config = specs.RobotConfig(
+        camera_width=CAMERA.width, camera_height=CAMERA.height, camera_hfov_deg=CAMERA.hfov_deg
+    )
     with Simulation(world, config, scenario=sim_scenario.Scenario((cue,)), seed=1) as sim:
         sim.robot.point_camera(0.0, math.radians(CAMERA.tilt_deg))
         sim.advance(1.5)
@@ -55,8 +59,9 @@ def office_frame(program, posture: Posture, distance: float, turn: float):
 
 
 # Users present themselves facing the robot (Approach); turned 23 degrees is checked nearer.
-@pytest.mark.parametrize(("distance", "turn"), [
-    (3.7, 0.0), (4.0, 0.0), (4.3, 0.0), (4.6, 0.0), (3.7, 0.4), (4.0, 0.4)])
+@pytest.mark.parametrize(
+    ("distance", "turn"), [(3.7, 0.0), (4.0, 0.0), (4.3, 0.0), (4.6, 0.0), (3.7, 0.4), (4.0, 0.4)]
+)
 def test_kneeling_with_and_without_the_parcel(program, models, distance, turn):
     detector = PostureDetector(models)
     for posture in KNEELING:

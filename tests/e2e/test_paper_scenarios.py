@@ -21,8 +21,12 @@ SEEDS = (1, 2, 3, 4)
 @pytest.fixture(scope="session")
 def models(tmp_path_factory) -> Path:
     folder = tmp_path_factory.mktemp("paper-models")
-    result = subprocess.run([sys.executable, "-m", "bnet", "train", str(PROGRAM), "--models",
-                             str(folder)], capture_output=True, text=True, timeout=900)
+    result = subprocess.run(
+        [sys.executable, "-m", "bnet", "train", str(PROGRAM), "--models", str(folder)],
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
     assert result.returncode == 0, result.stderr
     return folder
 
@@ -40,12 +44,27 @@ def events(folder: Path, name: str = "trace.jsonl") -> list[dict]:
 def standing_without_asking(folder: Path, person: str) -> tuple[float, float]:
     """When `person` walked up to the robot and stood there asking nothing (ground truth)."""
     truth = [e for e in events(folder, "truth.jsonl") if e.get("person") == person]
-    stand = next(e for e in truth if e["kind"] == "action_started"
-                 and e["action"].startswith("ShowPosture(standing"))
-    start = max(e["t"] for e in truth if e["kind"] == "action_started" and e["t"] < stand["t"]
-                and e["cue"] == stand["cue"] and e["action"].startswith("Approach"))
-    end = next(e["t"] for e in truth if e["kind"] == "action_done" and e["t"] >= stand["t"]
-               and e["cue"] == stand["cue"] and e["action"] == "ShowPosture")
+    stand = next(
+        e
+        for e in truth
+        if e["kind"] == "action_started" and e["action"].startswith("ShowPosture(standing")
+    )
+    start = max(
+        e["t"]
+        for e in truth
+        if e["kind"] == "action_started"
+        and e["t"] < stand["t"]
+        and e["cue"] == stand["cue"]
+        and e["action"].startswith("Approach")
+    )
+    end = next(
+        e["t"]
+        for e in truth
+        if e["kind"] == "action_done"
+        and e["t"] >= stand["t"]
+        and e["cue"] == stand["cue"]
+        and e["action"] == "ShowPosture"
+    )
     return start, end
 
 
@@ -70,8 +89,11 @@ def test_the_run_gives_the_papers_rows(scenario, world, seed, models, tmp_path) 
     assert requested <= completed
     assert not [e for e in trace if e["event"] == "task_failed"]
     # Passers-by create no request: every request came from a user showing a task posture.
-    assert all(e["user"] in ("user1", "user2") and e["posture"] != "standing"
-               for e in trace if e["event"] == "request_received")
+    assert all(
+        e["user"] in ("user1", "user2") and e["posture"] != "standing"
+        for e in trace
+        if e["event"] == "request_received"
+    )
     if scenario == "table_iv":
         # User 2 stands in front of the robot without asking (the truth says when): the robot
         # gives them its attention, then goes on with its task, and no request comes of it.
@@ -83,30 +105,48 @@ def test_the_run_gives_the_papers_rows(scenario, world, seed, models, tmp_path) 
     if scenario == "table_v":
         # Fig. 8 b: T3 is interrupted after its visits to targets 3 and 2; resumed, it only
         # performs its last step.
-        resumed_at = next(e["t"] for e in trace if e["event"] == "task_started"
-                          and e["task"] == "T3" and e.get("reason") == "resumed")
-        after = [e["step"] for e in trace if e["event"] == "step_achieved"
-                 and e["task"] == "T3" and e["t"] >= resumed_at]
-        before = [e["step"] for e in trace if e["event"] == "step_achieved"
-                  and e["task"] == "T3" and e["t"] < resumed_at]
+        resumed_at = next(
+            e["t"]
+            for e in trace
+            if e["event"] == "task_started" and e["task"] == "T3" and e.get("reason") == "resumed"
+        )
+        after = [
+            e["step"]
+            for e in trace
+            if e["event"] == "step_achieved" and e["task"] == "T3" and e["t"] >= resumed_at
+        ]
+        before = [
+            e["step"]
+            for e in trace
+            if e["event"] == "step_achieved" and e["task"] == "T3" and e["t"] < resumed_at
+        ]
         assert before == [1, 2, 3] and after == [4]
 
 
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_the_runtime_serves_the_queue_by_the_scenarios_policy(scenario) -> None:
-    from bnet.closed_loop import ClosedLoop
+    from bnet.app.loop.closed_loop import ClosedLoop
+    from bnet.app.training.models import CameraSetup
     from bnet.compiler import compile_file
-    from bnet.models import CameraSetup
     from bnet.runtime.trace import Trace
 
     program = compile_file(PROGRAM).program
     chosen = next(s for s in program.scenarios if s.name == scenario)
     world = next(w for w in program.worlds if w.name == chosen.world)
-    loop = ClosedLoop(program, chosen, world, [], seed=0, camera=CameraSetup(), trace=Trace(),
-                      camera_enabled=False)
+    loop = ClosedLoop(
+        program,
+        chosen,
+        world,
+        [],
+        seed=0,
+        camera=CameraSetup(),
+        trace=Trace(),
+        camera_enabled=False,
+    )
     try:
         assert loop.runtime.scheduler._policy == chosen.queue
-        assert chosen.queue.keys == (("priority", "lifo") if scenario == "table_iv"
-                                     else ("priority", "fifo"))
+        assert chosen.queue.keys == (
+            ("priority", "lifo") if scenario == "table_iv" else ("priority", "fifo")
+        )
     finally:
         loop.close()

@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bnet.closed_loop import MAP_CLEARANCE, ClosedLoop, person_range
+from bnet.app.loop.closed_loop import MAP_CLEARANCE, ClosedLoop, person_range
+from bnet.app.program import load_program
+from bnet.app.training.models import CameraSetup
+from bnet.app.wiring.mapping import world_spec
 from bnet.commands.run import _status_text
-from bnet.mapping import world_spec
-from bnet.models import CameraSetup
-from bnet.program import load_program
 from bnet.robots.walkable import RouteField, WalkableGrid
 from bnet.runtime.trace import Trace
 

@@ -21,9 +21,10 @@ def train(user: str, posture: str, *, seed: int = 0):
 @pytest.fixture(scope="session")
 def models():
     """Models of user1 and user3 in all four synthetic postures."""
-    return [train(u, p, seed=i) for i, (u, p) in enumerate(
-        (u, p) for u in ("user1", "user3") for p in POSTURES
-    )]
+    return [
+        train(u, p, seed=i)
+        for i, (u, p) in enumerate((u, p) for u in ("user1", "user3") for p in POSTURES)
+    ]
 
 
 @pytest.fixture(scope="session")

@@ -68,8 +68,15 @@ def test_learning_rate_zero_freezes_and_selective_skips_foreground():
     assert sel.mean[0, 1, 0] == pytest.approx(10.5)
 
 
-@pytest.mark.parametrize("bad", [np.zeros((4, 4), np.uint8), np.zeros((4, 4, 4), np.uint8),
-                                 np.zeros((4, 4, 3), np.float32), [[1, 2, 3]]])
+@pytest.mark.parametrize(
+    "bad",
+    [
+        np.zeros((4, 4), np.uint8),
+        np.zeros((4, 4, 4), np.uint8),
+        np.zeros((4, 4, 3), np.float32),
+        [[1, 2, 3]],
+    ],
+)
 def test_bad_frames_are_rejected_clearly(bad):
     with pytest.raises(PerceptionError, match="frame"):
         GaussianBackground().apply(bad)

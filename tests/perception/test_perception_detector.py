@@ -317,12 +317,15 @@ def test_figure_runs_are_the_longest_run_of_the_closed_column(models, gap):
             assert tuple(runs[c]) == want
 
 
-@pytest.mark.parametrize(("shape", "axis", "dtype"), [
-    ((240, 7, 16), -1, None),  # the run step's 16-pixel rows
-    ((5, 3, 16, 8), 2, np.uint16),  # the region extents' column samples, widened
-    ((4, 2, 1, 3), 2, np.uint16),  # nothing to add
-    ((3, 11), -1, None),  # an odd length: the leftover is added in
-])
+@pytest.mark.parametrize(
+    ("shape", "axis", "dtype"),
+    [
+        ((240, 7, 16), -1, None),  # the run step's 16-pixel rows
+        ((5, 3, 16, 8), 2, np.uint16),  # the region extents' column samples, widened
+        ((4, 2, 1, 3), 2, np.uint16),  # nothing to add
+        ((3, 11), -1, None),  # an odd length: the leftover is added in
+    ],
+)
 def test_the_halving_sum_is_numpys_sum(shape, axis, dtype):
     from bnet.perception.detector import _sum_by_halving
 

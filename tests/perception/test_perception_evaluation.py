@@ -29,9 +29,11 @@ def det(user, posture, x, distance=None):
 
 
 def test_match_pairs_by_box_overlap():
-    people = [TruthPerson("a", "u1", "standing", (0, 90, 40, 210)),
-              TruthPerson("b", "u2", "standing", (35, 90, 80, 210)),
-              TruthPerson("c", None, None, (36, 20, 70, 120))]  # far behind b
+    people = [
+        TruthPerson("a", "u1", "standing", (0, 90, 40, 210)),
+        TruthPerson("b", "u2", "standing", (35, 90, 80, 210)),
+        TruthPerson("c", None, None, (36, 20, 70, 120)),
+    ]  # far behind b
     found = [det("u2", "standing", 60), det("u1", "standing", 22), det("u1", "standing", 300)]
     assert match(found, people) == {1: 0, 0: 1}
 
@@ -45,8 +47,13 @@ def test_counts_follow_the_settle_and_measure_windows():
     def stream():
         for posture in truth:
             box = (0, 90, 40, 210)
-            yield LabelledFrame(BLANK, (TruthPerson("p", "u1", posture, box, 4.0),
-                                        TruthPerson("x", None, None, (100, 90, 140, 210))))
+            yield LabelledFrame(
+                BLANK,
+                (
+                    TruthPerson("p", "u1", posture, box, 4.0),
+                    TruthPerson("x", None, None, (100, 90, 140, 210)),
+                ),
+            )
 
     calls = iter(range(60))
 
@@ -76,15 +83,42 @@ def test_counts_follow_the_settle_and_measure_windows():
 
 
 def test_end_to_end_on_a_scripted_stream(models):
-    cam = GroundCamera.from_fov(width=320, height_px=240, hfov=math.radians(60), height=1.0,
-                                tilt=math.radians(12))
+    cam = GroundCamera.from_fov(
+        width=320, height_px=240, hfov=math.radians(60), height=1.0, tilt=math.radians(12)
+    )
     actors = [
-        Actor("a", USERS["user1"], "user1", ("standing", "arms_up", "kneeling"), hold=25,
-              forward=3.2, left=0.7, sway=0.3, period=80),
-        Actor("b", USERS["user3"], "user3", ("kneeling_with_object", "standing"), hold=30,
-              forward=4.0, left=-0.6, sway=0.25, period=60),
-        Actor("c", UNKNOWN["stranger_black"], None, ("standing",), forward=5.0, left=0.0,
-              sway=0.4, period=100),
+        Actor(
+            "a",
+            USERS["user1"],
+            "user1",
+            ("standing", "arms_up", "kneeling"),
+            hold=25,
+            forward=3.2,
+            left=0.7,
+            sway=0.3,
+            period=80,
+        ),
+        Actor(
+            "b",
+            USERS["user3"],
+            "user3",
+            ("kneeling_with_object", "standing"),
+            hold=30,
+            forward=4.0,
+            left=-0.6,
+            sway=0.25,
+            period=60,
+        ),
+        Actor(
+            "c",
+            UNKNOWN["stranger_black"],
+            None,
+            ("standing",),
+            forward=5.0,
+            left=0.0,
+            sway=0.4,
+            period=100,
+        ),
     ]
     stream = scripted_stream(cam, actors, frames=75, seed=2)
     rec = PostureRecognizer.from_models(models, camera=cam)

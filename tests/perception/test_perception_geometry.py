@@ -34,8 +34,9 @@ def test_tilted_camera_by_hand():
 
 @pytest.mark.parametrize(("forward", "left"), [(2.0, 0.0), (4.0, 1.5), (7.5, -2.0), (3.0, -0.4)])
 def test_project_and_back(forward, left):
-    cam = GroundCamera.from_fov(width=320, height_px=240, hfov=math.radians(60), height=1.1,
-                                tilt=math.radians(8))
+    cam = GroundCamera.from_fov(
+        width=320, height_px=240, hfov=math.radians(60), height=1.1, tilt=math.radians(8)
+    )
     u, v = cam.project(forward, left)
     d, b = cam.range_bearing(u, v)
     assert d == pytest.approx(math.hypot(forward, left))
@@ -60,10 +61,12 @@ def test_non_square_pixels():
     assert cam.range_bearing(u, v) == pytest.approx((math.hypot(2.0, 0.5), math.atan2(0.5, 2.0)))
 
 
-@pytest.mark.parametrize(("forward", "left", "up"),
-                         [(3.0, 0.0, 1.7), (4.5, 1.2, 1.3), (6.0, -2.0, 0.2)])
+@pytest.mark.parametrize(
+    ("forward", "left", "up"), [(3.0, 0.0, 1.7), (4.5, 1.2, 1.3), (6.0, -2.0, 0.2)]
+)
 def test_height_at_a_known_distance_inverts_the_projection(forward, left, up):
-    cam = GroundCamera.from_fov(width=320, height_px=240, hfov=math.radians(48), height=0.48,
-                                tilt=-math.radians(10))  # looking up, as the robot's camera
+    cam = GroundCamera.from_fov(
+        width=320, height_px=240, hfov=math.radians(48), height=0.48, tilt=-math.radians(10)
+    )  # looking up, as the robot's camera
     u, v = cam.project(forward, left, up)
     assert cam.height_at(u, v, math.hypot(forward, left)) == pytest.approx(up)

@@ -11,7 +11,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from bnet.errors import BnetError
+from bnet.common.errors import BnetError
 from bnet.perception.errors import ModelFileError
 from bnet.perception.modelfile import FORMAT_VERSION, load_model, load_models, save_model
 
@@ -112,17 +112,22 @@ def test_pickled_object_arrays_are_not_loaded(model, tmp_path):
         load_model(path)
 
 
-@settings(max_examples=20, deadline=None,
-          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(
+    max_examples=20, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
 @given(
     user=st.text(min_size=1, max_size=20),
     posture=st.text(min_size=1, max_size=20),
-    note=st.dictionaries(st.text(max_size=8), st.one_of(st.integers(), st.text(max_size=8),
-                                                       st.booleans(), st.none()), max_size=4),
+    note=st.dictionaries(
+        st.text(max_size=8),
+        st.one_of(st.integers(), st.text(max_size=8), st.booleans(), st.none()),
+        max_size=4,
+    ),
 )
 def test_round_trip_of_any_names_and_metadata(model, tmp_path_factory, user, posture, note):
-    m = dataclasses.replace(model, user=user, posture=posture, metadata={**model.metadata,
-                                                                         "note": note})
+    m = dataclasses.replace(
+        model, user=user, posture=posture, metadata={**model.metadata, "note": note}
+    )
     path = save_model(m, tmp_path_factory.mktemp("m") / "x.npz")
     assert load_model(path) == m
 

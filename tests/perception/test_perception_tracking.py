@@ -15,8 +15,9 @@ from bnet.perception.tracking import Tracker
 
 
 def det(user: str, x: float, feet: float = 220.0, h: float = 100.0) -> Detection:
-    return Detection(user, "standing", 0.8, (round(x - 15), round(feet - h), round(x + 15),
-                                            round(feet)), x, feet)
+    return Detection(
+        user, "standing", 0.8, (round(x - 15), round(feet - h), round(x + 15), round(feet)), x, feet
+    )
 
 
 def test_identities_follow_people_and_a_panning_camera():
@@ -63,8 +64,9 @@ def test_missed_frames_and_expiry():
 
 
 def test_recognizer_tracks_and_ranges_rendered_people(models):
-    cam = GroundCamera.from_fov(width=320, height_px=240, hfov=math.radians(60), height=1.0,
-                                tilt=math.radians(12))
+    cam = GroundCamera.from_fov(
+        width=320, height_px=240, hfov=math.radians(60), height=1.0, tilt=math.radians(12)
+    )
     rec = PostureRecognizer.from_models(models, camera=cam)
     bg = make_background(seed=7)
     rng = np.random.default_rng(3)
@@ -91,9 +93,11 @@ def test_recognizer_tracks_and_ranges_rendered_people(models):
 
 def test_recognizer_without_camera_gives_no_range(models):
     rec = PostureRecognizer.from_models(models[:1])
-    frame, _ = render(make_background(seed=1),
-                      [ScenePerson(USERS["user1"], "standing", 160, 225, 110)],
-                      rng=np.random.default_rng(0))
+    frame, _ = render(
+        make_background(seed=1),
+        [ScenePerson(USERS["user1"], "standing", 160, 225, 110)],
+        rng=np.random.default_rng(0),
+    )
     (d,) = rec(frame)
     assert d.user == "user1" and d.distance is None and d.bearing is None
     assert d.track_id == 1
@@ -102,8 +106,9 @@ def test_recognizer_without_camera_gives_no_range(models):
 
 
 def test_locate_puts_the_person_half_a_foot_behind_the_toes():
-    cam = GroundCamera.from_fov(width=320, height_px=240, hfov=math.radians(60), height=1.0,
-                                tilt=math.radians(12))
+    cam = GroundCamera.from_fov(
+        width=320, height_px=240, hfov=math.radians(60), height=1.0, tilt=math.radians(12)
+    )
     u, v = cam.project(4.0, 0.5)
     d = Detection("u", "standing", 1.0, (0, 0, 1, 1), column=u, feet_row=v)
     (toes,) = locate([d], cam, foot_offset=0.0)

@@ -44,8 +44,9 @@ def test_trained_model_has_shape_and_color_regions(model):
 
 def test_not_converged_before_five_seconds_of_footage():
     trainer = PostureTrainer("u", "standing", fps=FPS, warmup_frames=5)
-    for frame in training_stream(USERS["user2"], "standing", n_frames=5 + 45, fps=FPS,
-                                 empty_frames=5):
+    for frame in training_stream(
+        USERS["user2"], "standing", n_frames=5 + 45, fps=FPS, empty_frames=5
+    ):
         trainer.feed(frame)
         assert not trainer.converged
     assert trainer.frames_used > 0
@@ -82,8 +83,15 @@ def test_bad_frame_rate(fps):
 def test_an_opencv_background_subtractor_can_be_swapped_in():
     mog = cv2.createBackgroundSubtractorMOG2(history=200, detectShadows=False)
     frames = training_stream(USERS["user1"], "standing", n_frames=150, fps=FPS, empty_frames=5)
-    model = train_posture(frames, user="u", posture="standing", fps=FPS, background=mog,
-                          warmup_frames=5, require_convergence=False)
+    model = train_posture(
+        frames,
+        user="u",
+        posture="standing",
+        fps=FPS,
+        background=mog,
+        warmup_frames=5,
+        require_convergence=False,
+    )
     assert model.metadata["frames_used"] > 50
     assert model.n_regions >= 4
 
@@ -100,8 +108,7 @@ def test_a_person_who_lingers_is_not_absorbed_into_the_background():
         else:
             t = max(0, i - 65) / FPS  # stands still for 6 s, then walks
             x = 160 + 80 * np.sin(0.6 * t)
-            frame, _ = render(room, [ScenePerson(style, "standing", x, 225, 110, phase=i)],
-                              rng=rng)
+            frame, _ = render(room, [ScenePerson(style, "standing", x, 225, 110, phase=i)], rng=rng)
         blob = trainer.feed(frame)
         if blob is not None:
             heights.append(blob.height)
@@ -113,8 +120,9 @@ def test_a_person_who_lingers_is_not_absorbed_into_the_background():
 def test_with_the_camera_the_figure_is_measured_in_metres():
     """A 1.6 m person walking across the view 4-5 m away: the model is as tall as the figure
     (the drawn head's top is at 98 % of the stature)."""
-    camera = GroundCamera.from_fov(width=320, height_px=240, hfov=np.radians(60), height=1.0,
-                                   tilt=np.radians(5))
+    camera = GroundCamera.from_fov(
+        width=320, height_px=240, hfov=np.radians(60), height=1.0, tilt=np.radians(5)
+    )
     background = make_background(320, 240, seed=3)
     rng = np.random.default_rng(3)
     measured = PostureTrainer("user1", "standing", fps=10.0, warmup_frames=5)

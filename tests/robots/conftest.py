@@ -14,8 +14,7 @@ from bnet.robots import RobotConfig, Simulation, WorldSpec
 def make_sim() -> Iterator[Callable[..., Simulation]]:
     made: list[Simulation] = []
 
-    def build(world: WorldSpec, config: RobotConfig | None = None, **kwargs: object
-              ) -> Simulation:
+    def build(world: WorldSpec, config: RobotConfig | None = None, **kwargs: object) -> Simulation:
         sim = Simulation(world, config or quiet_config(), **kwargs)  # type: ignore[arg-type]
         made.append(sim)
         return sim

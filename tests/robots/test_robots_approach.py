@@ -48,8 +48,13 @@ class Scene:
     def __init__(self, robot: Pose2D) -> None:
         world = room(start=robot)
         self.robot = robot
-        self.stage = Stage(world, lambda: (self.robot.x, self.robot.y), lambda: self.robot.yaw,
-                           WalkableGrid(world), WalkableGrid(world, clearance=0.0))
+        self.stage = Stage(
+            world,
+            lambda: (self.robot.x, self.robot.y),
+            lambda: self.robot.yaw,
+            WalkableGrid(world),
+            WalkableGrid(world, clearance=0.0),
+        )
         self.presenter = Presenter(self.stage, lambda person: [])
         self.state = ApproachState()
 

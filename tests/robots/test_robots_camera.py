@@ -250,8 +250,9 @@ def test_painted_floor_matches_a_rasterised_one(make_sim, lighting):
     k = sim._intrinsics()
     view, projection = camera_matrices(sim.client, eye, forward, up, k, far=30.0)
     poses, wheels = snapshot(sim.client, sim._bodies)
-    request = RenderRequest(k, eye, forward, up, view, projection, 30.0, poses, wheels,
-                            LIGHTING_PRESETS[lighting])
+    request = RenderRequest(
+        k, eye, forward, up, view, projection, 30.0, poses, wheels, LIGHTING_PRESETS[lighting]
+    )
     frames = []
     for floor_visual in (False, True):
         client = BulletClient(connection_mode=pybullet.DIRECT)
@@ -293,8 +294,9 @@ def test_a_person_facing_the_camera_looks_the_same_from_any_heading(make_sim):
         c, s = math.cos(heading), math.sin(heading)
         start = Pose2D(3.0 - 1.5 * c, 2.0 - 1.5 * s, heading)
         alice = person(at=(3.0 + 1.5 * c, 2.0 + 1.5 * s), yaw=heading + math.pi)
-        world = WorldSpec(name="open", bounds=(-2.0, -2.0, 8.0, 6.0), robot_start=start,
-                          people=(alice,))
+        world = WorldSpec(
+            name="open", bounds=(-2.0, -2.0, 8.0, 6.0), robot_start=start, people=(alice,)
+        )
         sim = make_sim(world, quiet_config(camera_enabled=True))
         sim.advance(0.3)
         box = sim.truth.image_box("Alice")

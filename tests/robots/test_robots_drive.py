@@ -30,7 +30,8 @@ def test_straight_line_matches_commanded_speed(make_sim):
     odo = sim.robot.odometry()
     assert odo.forward == pytest.approx(0.4, abs=0.01)
     assert math.hypot(odo.x, odo.y) == pytest.approx(
-        math.hypot(end.x - start.x, end.y - start.y) + 0.0, abs=0.05)
+        math.hypot(end.x - start.x, end.y - start.y) + 0.0, abs=0.05
+    )
 
 
 def test_turn_in_place_matches_commanded_rate(make_sim):
@@ -55,8 +56,7 @@ def test_turn_in_place_matches_commanded_rate(make_sim):
 
 def test_speed_and_acceleration_limits(make_sim):
     limits = DriveLimits(max_speed=1.2, accel=0.5)
-    sim = make_sim(room(start=Pose2D(0.6, 2.0, 0.0)),
-                   quiet_config(drive=limits))
+    sim = make_sim(room(start=Pose2D(0.6, 2.0, 0.0)), quiet_config(drive=limits))
     sim.advance(0.2)
     sim.robot.set_velocity(5.0, 0.0)  # clamped to 1.2 m/s
     sim.advance(1.0)
@@ -67,8 +67,11 @@ def test_speed_and_acceleration_limits(make_sim):
 
 
 def test_odometry_noise_is_proportional_to_distance(make_sim):
-    noisy = quiet_config(noise=NoiseConfig(odometry_per_meter=0.05, laser_range=0.0,
-                                           sonar_range=0.0, pose_xy=0.0, pose_yaw=0.0))
+    noisy = quiet_config(
+        noise=NoiseConfig(
+            odometry_per_meter=0.05, laser_range=0.0, sonar_range=0.0, pose_xy=0.0, pose_yaw=0.0
+        )
+    )
     clean = make_sim(room(), seed=3)
     sim = make_sim(room(), noisy, seed=3)
     for s in (clean, sim):
@@ -79,8 +82,10 @@ def test_odometry_noise_is_proportional_to_distance(make_sim):
         s.robot.set_velocity(0.5, 0.0)
         s.advance(6.0)
     assert sim.truth.robot_pose().x == pytest.approx(clean.truth.robot_pose().x, abs=1e-6)
-    error = math.hypot(sim.robot.odometry().x - clean.robot.odometry().x,
-                       sim.robot.odometry().y - clean.robot.odometry().y)
+    error = math.hypot(
+        sim.robot.odometry().x - clean.robot.odometry().x,
+        sim.robot.odometry().y - clean.robot.odometry().y,
+    )
     assert error > 1e-3  # the noise is there...
     assert error < 0.3  # ...and about 5 % of 2.6 m at most
 

@@ -66,8 +66,11 @@ def test_object_behind_the_robot_is_out_of_reach(make_sim):
 
 def holding_out_a_cup(make_sim, x: float):
     """Alice kneeling at (x, 2) with a cup held out toward the robot at (1, 2), 0.2 s on."""
-    world = room(start=Pose2D(1.0, 2.0, 0.0), people=(person(at=(x, 2.0), yaw=math.pi),),
-                 objects=(cup((x, 2.0), held_by="Alice"),))
+    world = room(
+        start=Pose2D(1.0, 2.0, 0.0),
+        people=(person(at=(x, 2.0), yaw=math.pi),),
+        objects=(cup((x, 2.0), held_by="Alice"),),
+    )
     sim = make_sim(world)
     sim._bodies.people["Alice"].set_posture(Posture.KNEELING_WITH_OBJECT)
     sim.advance(0.2)
@@ -88,8 +91,9 @@ def test_take_an_object_from_a_kneeling_person(make_sim):
     assert sim.truth.object_holder("cup") == "robot"
     assert sim.truth.person("Alice").holding is None
     picked = [r for r in sim.truth.records if r["kind"] == "picked_up"]
-    assert picked == [{"t": pytest.approx(0.7), "kind": "picked_up", "object": "cup",
-                       "from": "Alice"}]
+    assert picked == [
+        {"t": pytest.approx(0.7), "kind": "picked_up", "object": "cup", "from": "Alice"}
+    ]
 
 
 def test_in_reach_break_beam(make_sim):
@@ -123,8 +127,11 @@ def test_a_robot_that_drove_up_under_the_parcel_is_handed_it(make_sim):
 
 def test_a_gripper_closed_on_nothing_is_still_handed_the_object(make_sim):
     # Her hands 0.55 m before the paddles: past their reach, within HANDOVER_REACH.
-    world = room(start=Pose2D(1.0, 2.0, 0.0), people=(person(at=(2.2, 2.0), yaw=math.pi),),
-                 objects=(cup((2.2, 2.0), held_by="Alice"),))
+    world = room(
+        start=Pose2D(1.0, 2.0, 0.0),
+        people=(person(at=(2.2, 2.0), yaw=math.pi),),
+        objects=(cup((2.2, 2.0), held_by="Alice"),),
+    )
     sim = make_sim(world)
     sim.robot.pick_up()  # nothing between the paddles yet: they close on air
     sim.advance(1.0)
@@ -140,8 +147,11 @@ def test_a_gripper_closed_on_nothing_is_still_handed_the_object(make_sim):
 def handing_a_cup_to(make_sim, her_x: float):
     """The robot holds a cup, Alice waits for it `her_x` along its heading (she waits 20 s,
     then leaves), and the robot lets go of it."""
-    world = room(start=Pose2D(1.0, 2.0, 0.0), people=(person(at=(her_x, 2.0), yaw=math.pi),),
-                 objects=(cup((1.55, 2.0)),))
+    world = room(
+        start=Pose2D(1.0, 2.0, 0.0),
+        people=(person(at=(her_x, 2.0), yaw=math.pi),),
+        objects=(cup((1.55, 2.0)),),
+    )
     scenario = Scenario((Cue("Alice", At(0.0), (Receive(20.0), Leave((5.5, 3.5)))),))
     sim = make_sim(world, scenario=scenario)
     sim.robot.pick_up()

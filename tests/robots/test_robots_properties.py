@@ -8,8 +8,9 @@ import math
 from hypothesis import given
 from hypothesis import strategies as st
 
+from bnet.common.angles import wrap_angle
 from bnet.robots.colors import parse_color
-from bnet.robots.pioneer import _ramp, wrap_angle
+from bnet.robots.pioneer import _ramp
 from bnet.robots.render import band_rows
 
 
@@ -22,8 +23,9 @@ def test_bands_tile_the_image(height, bands):
     assert len(rows) == min(bands, height)
 
 
-@given(st.floats(-2, 2), st.floats(-2, 2), st.floats(0.01, 5), st.floats(0.01, 5),
-       st.floats(1e-4, 0.1))
+@given(
+    st.floats(-2, 2), st.floats(-2, 2), st.floats(0.01, 5), st.floats(0.01, 5), st.floats(1e-4, 0.1)
+)
 def test_ramp_never_exceeds_its_limits(current, target, up, down, dt):
     after = _ramp(current, target, up, down, dt)
     assert abs(after - current) <= max(up, down) * dt + 1e-12

@@ -8,8 +8,8 @@ from multiprocessing.connection import Connection
 
 from robots_helpers import person, room
 
+from bnet.common.quiet import descriptors_silenced, restore_stderr, send_stderr
 from bnet.robots import DriveLimits
-from bnet.robots.quiet import descriptors_silenced, restore_stderr, send_stderr
 from bnet.robots.render import ProcessRenderer
 
 

@@ -41,10 +41,16 @@ def test_laser_ranges_match_known_walls(make_sim):
     # Every beam against the room's rectangle, by ray-box intersection.
     for angle, measured in zip(scan.angles, scan.ranges, strict=True):
         dx, dy = math.cos(angle + yaw), math.sin(angle + yaw)
-        tx = ((6.0 - WALL_HALF - x) / dx) if dx > 1e-9 else (
-            (WALL_HALF - x) / dx if dx < -1e-9 else math.inf)
-        ty = ((4.0 - WALL_HALF - y) / dy) if dy > 1e-9 else (
-            (WALL_HALF - y) / dy if dy < -1e-9 else math.inf)
+        tx = (
+            ((6.0 - WALL_HALF - x) / dx)
+            if dx > 1e-9
+            else ((WALL_HALF - x) / dx if dx < -1e-9 else math.inf)
+        )
+        ty = (
+            ((4.0 - WALL_HALF - y) / dy)
+            if dy > 1e-9
+            else ((WALL_HALF - y) / dy if dy < -1e-9 else math.inf)
+        )
         assert measured == pytest.approx(min(tx, ty, 8.0), abs=0.03)
 
 
@@ -69,8 +75,11 @@ def test_laser_sees_a_person_as_an_obstacle(make_sim):
 
 
 def test_laser_noise_has_the_configured_spread(make_sim):
-    noisy = quiet_config(noise=NoiseConfig(laser_range=0.02, sonar_range=0.0,
-                                           odometry_per_meter=0.0, pose_xy=0.0, pose_yaw=0.0))
+    noisy = quiet_config(
+        noise=NoiseConfig(
+            laser_range=0.02, sonar_range=0.0, odometry_per_meter=0.0, pose_xy=0.0, pose_yaw=0.0
+        )
+    )
     clean = make_sim(room())
     sim = make_sim(room(), noisy, seed=11)
     difference = sim.robot.laser().ranges - clean.robot.laser().ranges

@@ -8,7 +8,7 @@ import math
 import pytest
 from robots_helpers import person, quiet_config, room
 
-from bnet.errors import BnetError
+from bnet.common.errors import BnetError
 from bnet.robots import (
     Appear,
     Approach,
@@ -42,10 +42,15 @@ def records(sim, kind: str) -> list[dict]:
 
 
 def test_timed_cue_plays_its_actions_in_order(make_sim):
-    scenario = Scenario((
-        Cue("Alice", At(1.0), (WalkTo(((4.0, 3.0),)), FaceRobot(),
-                               ShowPosture(Posture.ARMS_UP, 2.0), Wait(1.0))),
-    ))
+    scenario = Scenario(
+        (
+            Cue(
+                "Alice",
+                At(1.0),
+                (WalkTo(((4.0, 3.0),)), FaceRobot(), ShowPosture(Posture.ARMS_UP, 2.0), Wait(1.0)),
+            ),
+        )
+    )
     sim = make_sim(room(people=(person(at=(4.0, 2.0), yaw=0.0),)), scenario=scenario)
     sim.advance(0.99)
     assert records(sim, "cue_fired") == []
@@ -79,12 +84,21 @@ def test_timed_cue_plays_its_actions_in_order(make_sim):
 
 
 def test_event_cue_fires_after_its_delay_and_queues_behind_a_busy_person(make_sim):
-    scenario = Scenario((
-        Cue("Alice", At(0.0), (Wait(2.0),)),
-        Cue("Alice", On((("task_started", "T1"),), delay=0.5),
-            (ShowPosture(Posture.KNEELING, 1.0), Stand())),
-        Cue("Bob", On((("step_achieved", "T3", 2),)), (ShowPosture(Posture.KNEELING_WITH_OBJECT),)),
-    ))
+    scenario = Scenario(
+        (
+            Cue("Alice", At(0.0), (Wait(2.0),)),
+            Cue(
+                "Alice",
+                On((("task_started", "T1"),), delay=0.5),
+                (ShowPosture(Posture.KNEELING, 1.0), Stand()),
+            ),
+            Cue(
+                "Bob",
+                On((("step_achieved", "T3", 2),)),
+                (ShowPosture(Posture.KNEELING_WITH_OBJECT),),
+            ),
+        )
+    )
     world = room(people=(person(at=(4.0, 2.0)), person("Bob", "blue", at=(4.0, 3.0))))
     sim = make_sim(world, scenario=scenario)
     sim.advance(0.5)
@@ -110,8 +124,11 @@ def test_event_cue_fires_after_its_delay_and_queues_behind_a_busy_person(make_si
     assert sim.truth.person("Bob").posture is Posture.KNEELING_WITH_OBJECT
     events = records(sim, "robot_event")
     assert [tuple(r["event"]) for r in events] == [
-        ("task_started", "T2"), ("step_achieved", "T3", 1), ("task_started", "T1"),
-        ("step_achieved", "T3", 2)]
+        ("task_started", "T2"),
+        ("step_achieved", "T3", 1),
+        ("task_started", "T1"),
+        ("step_achieved", "T3", 2),
+    ]
 
 
 @pytest.mark.parametrize("order", [(0, 1), (1, 0)], ids=["in order", "reversed"])
@@ -135,12 +152,20 @@ def test_a_cue_on_two_events_fires_after_the_later_of_them(make_sim, order):
 
 
 def test_approach_face_and_leave(make_sim):
-    scenario = Scenario((
-        Cue("Alice", At(0.0), (Approach(1.2), ShowPosture(Posture.KNEELING, 2.0),
-                               Leave((5.5, 3.5)))),
-    ))
-    sim = make_sim(room(people=(person(at=(5.0, 2.5), yaw=0.0),)), quiet_config(
-        camera_enabled=True), scenario=scenario)
+    scenario = Scenario(
+        (
+            Cue(
+                "Alice",
+                At(0.0),
+                (Approach(1.2), ShowPosture(Posture.KNEELING, 2.0), Leave((5.5, 3.5))),
+            ),
+        )
+    )
+    sim = make_sim(
+        room(people=(person(at=(5.0, 2.5), yaw=0.0),)),
+        quiet_config(camera_enabled=True),
+        scenario=scenario,
+    )
     assert sim.truth.in_camera_view("Alice")
     sim.advance(3.5)  # 2.83 m to walk at 1 m/s, then kneel for 2 s
     alice = sim.truth.person("Alice")
@@ -161,8 +186,7 @@ def test_appear_and_ground_truth_file(make_sim, tmp_path):
     path = tmp_path / "truth.jsonl"
     scenario = Scenario((Cue("Eve", At(0.5), (Appear((4.0, 2.0), math.pi),)),))
     world = room(people=(person("Eve", "green", at=(5.0, 3.0), present=False, known=False),))
-    sim = make_sim(world, quiet_config(camera_enabled=True), scenario=scenario,
-                   truth_path=path)
+    sim = make_sim(world, quiet_config(camera_enabled=True), scenario=scenario, truth_path=path)
     sim.advance(0.4)
     assert not sim.truth.person("Eve").present
     sim.advance(0.2)
@@ -198,10 +222,12 @@ def test_scenario_naming_an_unknown_person_is_an_error(make_sim):
 def test_scenario_with_bad_actions_lists_every_problem():
     from bnet.robots import validate_scenario
 
-    scenario = Scenario((
-        Cue("Alice", At(-1.0), (Wait(-2.0),)),
-        Cue("Alice", On((("x",),), delay=-1.0), (Approach(distance=0.0),)),
-    ))
+    scenario = Scenario(
+        (
+            Cue("Alice", At(-1.0), (Wait(-2.0),)),
+            Cue("Alice", On((("x",),), delay=-1.0), (Approach(distance=0.0),)),
+        )
+    )
     with pytest.raises(ScenarioError) as error:
         validate_scenario(scenario, room(people=(person(),)))
     assert len(error.value.problems) == 4
@@ -223,11 +249,16 @@ def test_a_passer_by_walks_through_and_out(make_sim):
 
 
 def test_a_person_who_left_comes_back_for_a_later_cue(make_sim):
-    scenario = Scenario((
-        Cue("Alice", At(0.0), (Leave((5.5, 3.5)),)),
-        Cue("Alice", On((("task_completed", "T1"),)), (Approach(1.5),
-                                                    ShowPosture(Posture.ARMS_UP, 2.0))),
-    ))
+    scenario = Scenario(
+        (
+            Cue("Alice", At(0.0), (Leave((5.5, 3.5)),)),
+            Cue(
+                "Alice",
+                On((("task_completed", "T1"),)),
+                (Approach(1.5), ShowPosture(Posture.ARMS_UP, 2.0)),
+            ),
+        )
+    )
     sim = make_sim(room(people=(person(at=(4.5, 3.0)),)), scenario=scenario)
     sim.advance(3.0)
     assert not sim.truth.person("Alice").present
@@ -249,8 +280,7 @@ def _bearing_from_robot(sim, name: str) -> tuple[float, float]:
     alice = sim.truth.person(name)
     robot = sim.truth.robot_pose()
     bearing = math.atan2(alice.y - robot.y, alice.x - robot.x) - robot.yaw
-    return (math.hypot(alice.x - robot.x, alice.y - robot.y),
-            math.remainder(bearing, math.tau))
+    return (math.hypot(alice.x - robot.x, alice.y - robot.y), math.remainder(bearing, math.tau))
 
 
 def test_an_approaching_person_walks_around_the_robot_to_stand_in_front(make_sim):
@@ -289,11 +319,20 @@ def test_the_spot_in_front_follows_a_turning_robot(make_sim):
 
 def test_a_person_holding_an_object_out_stops_once_it_is_taken(make_sim):
     alice = person(at=(1.95, 2.0), yaw=math.pi)
-    world = room(start=Pose2D(1.0, 2.0, 0.0), people=(alice,),
-                 objects=(CarryObject("cup", (1.9, 2.0), "lime", size=0.08,
-                                      held_by="Alice"),))
-    scenario = Scenario((Cue("Alice", At(0.0), (
-        ShowPosture(Posture.KNEELING_WITH_OBJECT, 30.0), Leave((5.5, 3.5)))),))
+    world = room(
+        start=Pose2D(1.0, 2.0, 0.0),
+        people=(alice,),
+        objects=(CarryObject("cup", (1.9, 2.0), "lime", size=0.08, held_by="Alice"),),
+    )
+    scenario = Scenario(
+        (
+            Cue(
+                "Alice",
+                At(0.0),
+                (ShowPosture(Posture.KNEELING_WITH_OBJECT, 30.0), Leave((5.5, 3.5))),
+            ),
+        )
+    )
     sim = make_sim(world, scenario=scenario)
     sim.advance(2.0)
     assert sim.truth.person("Alice").posture is Posture.KNEELING_WITH_OBJECT
@@ -378,10 +417,13 @@ def test_someone_too_near_in_front_of_the_stopped_robot_steps_straight_back(make
 
 def test_two_people_presenting_themselves_keep_apart(make_sim):
     # Side by side they would be one figure to the camera: the second takes a spot beside.
-    scenario = Scenario((Cue("Alice", At(0.0), (Approach(3.0),)),
-                         Cue("Bob", At(0.0), (Approach(3.0),))))
-    world = room(people=(person(at=(5.5, 1.0)), person("Bob", "blue", at=(5.5, 3.0))),
-                 start=Pose2D(0.5, 2.0, 0.0))
+    scenario = Scenario(
+        (Cue("Alice", At(0.0), (Approach(3.0),)), Cue("Bob", At(0.0), (Approach(3.0),)))
+    )
+    world = room(
+        people=(person(at=(5.5, 1.0)), person("Bob", "blue", at=(5.5, 3.0))),
+        start=Pose2D(0.5, 2.0, 0.0),
+    )
     sim = make_sim(world, quiet_config(), scenario=scenario)
     sim.advance(15.0)
     assert sorted(r["person"] for r in records(sim, "action_done")) == ["Alice", "Bob"]
@@ -394,8 +436,9 @@ def test_two_people_presenting_themselves_keep_apart(make_sim):
 
 def listening_cue(make_sim):
     """Alice faces the robot and raises her arms for 2 s, listening for its request sound."""
-    scenario = Scenario((Cue("Alice", At(0.0), (FaceRobot(), ShowPosture(Posture.ARMS_UP, 2.0))),),
-                        listening=True)
+    scenario = Scenario(
+        (Cue("Alice", At(0.0), (FaceRobot(), ShowPosture(Posture.ARMS_UP, 2.0))),), listening=True
+    )
     return make_sim(room(people=(person(at=(4.0, 2.0), yaw=0.0),)), scenario=scenario)
 
 
@@ -406,8 +449,9 @@ def test_a_user_not_heard_asks_again_and_then_gives_up(make_sim):
     sim.advance(28.0)
     again = records(sim, "asking_again")
     assert len(again) == ASK_AGAIN
-    shown = [r["t"] for r in records(sim, "action_started")
-             if r["action"].startswith("ShowPosture")]
+    shown = [
+        r["t"] for r in records(sim, "action_started") if r["action"].startswith("ShowPosture")
+    ]
     assert len(shown) == 1 + ASK_AGAIN
     # Each time: 2 s of the posture, then the wait for the sound, then the posture again.
     assert shown[1] - shown[0] == pytest.approx(2.0 + ACKNOWLEDGE_WAIT, abs=0.2)
@@ -416,8 +460,7 @@ def test_a_user_not_heard_asks_again_and_then_gives_up(make_sim):
 
 def test_a_user_who_hears_the_robot_does_not_ask_again(make_sim):
     sim = listening_cue(make_sim)
-    while not any(r["action"].startswith("ShowPosture")
-                  for r in records(sim, "action_started")):
+    while not any(r["action"].startswith("ShowPosture") for r in records(sim, "action_started")):
         sim.advance(0.1)
     sim.advance(0.5)
     sim.notify(("sound", "request_received", "Bob"))  # someone else's
@@ -448,8 +491,9 @@ def test_a_user_the_robot_looks_at_keeps_showing_the_posture(make_sim):
 def test_a_user_the_robot_has_passed_by_stops_and_asks_again(make_sim):
     sim = kneeling_before(make_sim, robot_yaw=math.pi)  # its camera turned away from her
     sim.advance(20.0)
-    shown = [r["t"] for r in records(sim, "action_started")
-             if r["action"].startswith("ShowPosture")]
+    shown = [
+        r["t"] for r in records(sim, "action_started") if r["action"].startswith("ShowPosture")
+    ]
     passed = records(sim, "passed_by")
     assert passed and passed[0]["t"] == pytest.approx(shown[0] + PASSED_BY, abs=0.2)
     again = records(sim, "asking_again")
@@ -470,9 +514,11 @@ def holding_out_before(make_sim, at: tuple[float, float]):
     """Alice at `at`, before the robot at (1, 2), kneels holding a cup out for 30 s, and the
     robot acknowledges her at once; it stays where it is."""
     alice = person(at=at, yaw=math.pi)
-    world = room(start=Pose2D(1.0, 2.0, 0.0), people=(alice,),
-                 objects=(CarryObject("cup", (at[0] - 0.4, at[1]), "lime", size=0.08,
-                                      held_by="Alice"),))
+    world = room(
+        start=Pose2D(1.0, 2.0, 0.0),
+        people=(alice,),
+        objects=(CarryObject("cup", (at[0] - 0.4, at[1]), "lime", size=0.08, held_by="Alice"),),
+    )
     hold_out = ShowPosture(Posture.KNEELING_WITH_OBJECT, 30.0)
     scenario = Scenario((Cue("Alice", At(0.0), (hold_out,)),), listening=True)
     sim = make_sim(world, scenario=scenario)

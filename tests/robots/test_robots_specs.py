@@ -8,7 +8,7 @@ import math
 import pytest
 from robots_helpers import person, room
 
-from bnet.errors import BnetError
+from bnet.common.errors import BnetError
 from bnet.robots import (
     BUILTIN_WORLDS,
     Box,
@@ -52,21 +52,31 @@ def test_unknown_builtin_world():
         builtin_world("ofice")
 
 
-@pytest.mark.parametrize(("change", "message"), [
-    ({"robot_start": Pose2D(0.1, 2.0)}, "outside the world bounds"),
-    ({"robot_start": Pose2D(3.0, 2.0), "boxes": (Box((3.2, 2.0), (0.5, 0.5, 0.5)),)},
-     "overlaps an obstacle"),
-    ({"robot_start": Pose2D(1.0, 0.2)}, "outside the world bounds"),
-    ({"targets": (Target("T1", (7.0, 2.0), "red"),)}, "target 'T1' at (7.0, 2.0) lies outside"),
-    ({"walls": (Wall((2.0, 2.0), (2.0, 2.0)),)}, "has zero length"),
-    ({"targets": (Target("T1", (4.0, 2.0), "rde"),)}, "unknown color 'rde'; did you mean 'red'"),
-    ({"objects": (CarryObject("cup", (3.0, 3.0), "lime", held_by="Zed"),)},
-     "held by 'Zed', who is not one of the people"),
-    ({"people": (person(at=(1.2, 2.0)),)}, "overlaps person 'Alice'"),
-    ({"people": (person(at=(4.0, 2.0)), person(at=(5.0, 3.0)))}, "already used"),
-    ({"boxes": (Box((3.0, 3.0), (0.5, 0.0, 0.5)),)}, "every size must be positive"),
-    ({"bounds": (5.0, 0.0, 1.0, 4.0)}, "must be (xmin, ymin, xmax, ymax)"),
-])
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"robot_start": Pose2D(0.1, 2.0)}, "outside the world bounds"),
+        (
+            {"robot_start": Pose2D(3.0, 2.0), "boxes": (Box((3.2, 2.0), (0.5, 0.5, 0.5)),)},
+            "overlaps an obstacle",
+        ),
+        ({"robot_start": Pose2D(1.0, 0.2)}, "outside the world bounds"),
+        ({"targets": (Target("T1", (7.0, 2.0), "red"),)}, "target 'T1' at (7.0, 2.0) lies outside"),
+        ({"walls": (Wall((2.0, 2.0), (2.0, 2.0)),)}, "has zero length"),
+        (
+            {"targets": (Target("T1", (4.0, 2.0), "rde"),)},
+            "unknown color 'rde'; did you mean 'red'",
+        ),
+        (
+            {"objects": (CarryObject("cup", (3.0, 3.0), "lime", held_by="Zed"),)},
+            "held by 'Zed', who is not one of the people",
+        ),
+        ({"people": (person(at=(1.2, 2.0)),)}, "overlaps person 'Alice'"),
+        ({"people": (person(at=(4.0, 2.0)), person(at=(5.0, 3.0)))}, "already used"),
+        ({"boxes": (Box((3.0, 3.0), (0.5, 0.0, 0.5)),)}, "every size must be positive"),
+        ({"bounds": (5.0, 0.0, 1.0, 4.0)}, "must be (xmin, ymin, xmax, ymax)"),
+    ],
+)
 def test_broken_world_specs_raise_world_error(change, message):
     world = dataclasses.replace(room(), **change)
     with pytest.raises(WorldError) as error:
@@ -78,8 +88,9 @@ def test_broken_world_specs_raise_world_error(change, message):
 
 
 def test_every_problem_is_listed_at_once():
-    world = dataclasses.replace(room(), walls=(Wall((1.0, 1.0), (1.0, 1.0)),),
-                                targets=(Target("T1", (9.0, 9.0), "nope"),))
+    world = dataclasses.replace(
+        room(), walls=(Wall((1.0, 1.0), (1.0, 1.0)),), targets=(Target("T1", (9.0, 9.0), "nope"),)
+    )
     with pytest.raises(WorldError) as error:
         validate_world(world)
     assert len(error.value.problems) == 3

@@ -58,8 +58,7 @@ def test_walk_to_goes_round_a_wall(make_sim):
 
 def approach_track(make_sim, robot_x: float):
     """Alice, behind the divider, presents herself to a robot at `robot_x` facing the wall."""
-    world = room(people=(person(at=(1.5, 1.0)),), start=Pose2D(robot_x, 1.0, math.pi),
-                 **DIVIDED)
+    world = room(people=(person(at=(1.5, 1.0)),), start=Pose2D(robot_x, 1.0, math.pi), **DIVIDED)
     scenario = Scenario((Cue("Alice", At(0.0), (Approach(1.2),)),))
     sim = make_sim(world, scenario=scenario)
     track = []
@@ -90,8 +89,7 @@ def test_approach_with_room_only_near_the_robot_presents_there(make_sim):
     alice = sim.truth.person("Alice")
     assert not crossed_the_wall(track)
     gap = math.hypot(alice.x - robot.x, alice.y - robot.y)
-    bearing = math.remainder(math.atan2(alice.y - robot.y, alice.x - robot.x) - robot.yaw,
-                             math.tau)
+    bearing = math.remainder(math.atan2(alice.y - robot.y, alice.x - robot.x) - robot.yaw, math.tau)
     assert 0.85 * 1.2 <= gap <= 1.15 * 1.2
     assert abs(bearing) < math.radians(20)
     assert alice.activity == "idle"
@@ -112,8 +110,10 @@ def test_a_route_field_leads_through_the_doors_to_its_goal():
         step = min(1.0, math.dist(here, waypoint))
         if step < 1e-6:
             break
-        here = (here[0] + (waypoint[0] - here[0]) / math.dist(here, waypoint) * step,
-                here[1] + (waypoint[1] - here[1]) / math.dist(here, waypoint) * step)
+        here = (
+            here[0] + (waypoint[0] - here[0]) / math.dist(here, waypoint) * step,
+            here[1] + (waypoint[1] - here[1]) / math.dist(here, waypoint) * step,
+        )
         assert grid.is_free(here) or math.dist(here, goal) < 0.8
         track.append(here)
         if math.dist(here, goal) < 0.5:

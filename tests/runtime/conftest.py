@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from runtime_builders import office_program
 
-from bnet.compiler import ir
+from bnet import ir
 
 
 @pytest.fixture(scope="session")

@@ -1,5 +1,5 @@
 """Hand-built IR programs for the runtime tests (until the compiler exists, and after: these
-stay small and exact).  Every builder returns frozen `bnet.compiler.ir` models."""
+stay small and exact).  Every builder returns frozen `bnet.ir` models."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
-from bnet.compiler import ir
+from bnet import ir
 from bnet.runtime import Pose, SensorSnapshot, TargetObservation
 
 STD_SCHEMAS = (
@@ -142,9 +142,7 @@ def chain(
         kind, ref = ("fusion", step) if isinstance(step, str) else step
         nodes.append(node(index, ref, kind))
     kinds = kinds or ["ordering"] * (len(steps) - 1)
-    links = tuple(
-        ir.Link(source=i, target=i + 1, kind=kind) for i, kind in enumerate(kinds)
-    )
+    links = tuple(ir.Link(source=i, target=i + 1, kind=kind) for i, kind in enumerate(kinds))
     return ir.Network(id=id_, nodes=tuple(nodes), links=links, goal=goal)
 
 
@@ -252,10 +250,24 @@ def office_program(queue: Sequence[str] = ("priority", "fifo")) -> ir.Program:
                 rows[index] = (0.0, 1.0, 0.0, 0.0)
         return rows
 
-    fusions.append(fusion("take_object", ["avoid", "seek(requester)", "grab", "explore"],
-                          flag("holding"), carry_rows(), (0.0, 0.0, 0.0, 1.0)))
-    fusions.append(fusion("drop_object", ["avoid", "seek(requester)", "release", "explore"],
-                          not_(flag("holding")), carry_rows(), (0.0, 0.0, 0.0, 1.0)))
+    fusions.append(
+        fusion(
+            "take_object",
+            ["avoid", "seek(requester)", "grab", "explore"],
+            flag("holding"),
+            carry_rows(),
+            (0.0, 0.0, 0.0, 1.0),
+        )
+    )
+    fusions.append(
+        fusion(
+            "drop_object",
+            ["avoid", "seek(requester)", "release", "explore"],
+            not_(flag("holding")),
+            carry_rows(),
+            (0.0, 0.0, 0.0, 1.0),
+        )
+    )
     wander_rows = {}
     for index in range(16):
         bits = [(index >> (3 - k)) & 1 for k in range(4)]

@@ -185,7 +185,9 @@ def test_a_requester_out_of_sight_is_sought_along_the_navigators_way() -> None:
     assert abs(seen.bearing - math.pi / 2) < 1e-9 and not asked  # in view: straight at them
     later = rt._requester_observation(10.0, snapshot().pose)
     pose = snapshot().pose
-    assert asked and asked[-1] == (pytest.approx(pose.x + 2.0 * math.cos(pose.yaw + math.pi / 2)),
-                                   pytest.approx(pose.y + 2.0 * math.sin(pose.yaw + math.pi / 2)))
+    assert asked and asked[-1] == (
+        pytest.approx(pose.x + 2.0 * math.cos(pose.yaw + math.pi / 2)),
+        pytest.approx(pose.y + 2.0 * math.sin(pose.yaw + math.pi / 2)),
+    )
     assert later.distance == 2.0  # still the straight distance, for near(requester, d)
     assert abs(later.bearing - (-pose.yaw)) < 1e-9  # the way's bearing, not the person's

@@ -33,21 +33,23 @@ def test_the_robot_backs_out_of_what_it_let_go_then_drives_on() -> None:
     # drives forward again.
     forward = []
     for i in range(1, 40):
-        command = runtime.tick(i * 0.1, snapshot({"requester": 0.5}, in_reach=True,
-                                                 targets=TARGETS))
+        command = runtime.tick(
+            i * 0.1, snapshot({"requester": 0.5}, in_reach=True, targets=TARGETS)
+        )
         forward.append(command.forward)
         if command.forward < 0:
             assert command.turn == 0.0  # straight back
     backing = [i for i, f in enumerate(forward) if f < 0]
     assert backing == list(range(len(backing))) and len(backing) == pytest.approx(20, abs=1)
-    assert min(forward[len(backing):]) >= 0
+    assert min(forward[len(backing) :]) >= 0
 
 
 def test_no_backing_into_what_is_behind() -> None:
     runtime = dropped_t1()
     wall_behind = np.full(SONAR.size, 0.2)
-    command = runtime.tick(0.1, snapshot({"requester": 0.5}, in_reach=True, sonar=wall_behind,
-                                         targets=TARGETS))
+    command = runtime.tick(
+        0.1, snapshot({"requester": 0.5}, in_reach=True, sonar=wall_behind, targets=TARGETS)
+    )
     assert command.forward >= 0  # no room behind: the behaviors drive as they would
 
 

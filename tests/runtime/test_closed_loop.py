@@ -12,7 +12,7 @@ from kinematic_world import Cue, Scenario, World, cues_from_ir, run_scenario
 from runtime_builders import office_program
 from test_scheduler_tables import TABLE_V_ROWS
 
-from bnet.compiler.ir import ExpectedRow
+from bnet.ir import ExpectedRow
 from bnet.runtime import DriveConfig, EventKind, Runtime, RuntimeConfig, StateError, Trace
 from bnet.runtime import table_rows as rows_of
 from bnet.runtime.state import STATE_VERSION, dump_state, load_state

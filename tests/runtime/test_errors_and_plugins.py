@@ -20,8 +20,8 @@ from runtime_builders import (
     task,
 )
 
-from bnet.compiler import ir
-from bnet.errors import BnetError
+from bnet import ir
+from bnet.common.errors import BnetError
 from bnet.runtime import (
     PostureEvent,
     PostureEventError,

@@ -21,7 +21,7 @@ from runtime_builders import (
     visible,
 )
 
-from bnet.compiler import ir
+from bnet import ir
 from bnet.runtime import EventKind, GripperCommand, PostureEvent, Runtime, RuntimeConfig
 
 NEAR, FAR = 0.5, 5.0

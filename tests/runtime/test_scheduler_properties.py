@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from runtime_builders import task
 
-from bnet.compiler.ir import PRIORITY_RANK, QueuePolicy
+from bnet.ir import PRIORITY_RANK, QueuePolicy
 from bnet.runtime.scheduler import Scheduler
 from bnet.runtime.trace import EventKind, Trace
 
@@ -127,7 +127,7 @@ REQUEST_AFTER, IGNORE_REQUESTER, FRAME = 0.5, 3.0, 0.1
 def end_to_end_program(priorities, bindings, policy):
     from runtime_builders import behavior, chain, fusion, program, user, visible
 
-    from bnet.compiler import ir
+    from bnet import ir
 
     targets = [f"done_{name}" for name in TASKS]
     behaviors = [behavior("explore", "space_attraction")]

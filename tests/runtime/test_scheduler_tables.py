@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from runtime_builders import office_program
 
-from bnet.compiler.ir import ExpectedRow, QueuePolicy
+from bnet.ir import ExpectedRow, QueuePolicy
 from bnet.runtime.scheduler import Scheduler
 from bnet.runtime.trace import Trace, table_rows
 

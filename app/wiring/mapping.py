@@ -6,8 +6,8 @@ The language and the simulator know nothing of each other; this is the one place
 
 from __future__ import annotations
 
-from bnet.compiler import ir
-from bnet.errors import BnetError
+from bnet import ir
+from bnet.common.errors import BnetError
 from bnet.robots import scenario as sim_scenario
 from bnet.robots import specs
 from bnet.robots.people import Posture

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from bnet.compiler import CompileResult, compile_file, ir
-from bnet.errors import BnetError
+from bnet import ir
+from bnet.common.errors import BnetError
+from bnet.compiler import CompileResult, compile_file
 
 
 class ProgramNotCompiled(BnetError):

@@ -17,10 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
-from bnet.camera import ground_camera
-from bnet.compiler import ir
-from bnet.mapping import scenario_spec, world_spec
-from bnet.models import CameraSetup
+from bnet import ir
+from bnet.app.training.models import CameraSetup
+from bnet.app.wiring.camera import ground_camera
+from bnet.app.wiring.mapping import scenario_spec, world_spec
+from bnet.common.angles import wrap_angle
 from bnet.perception.model import PostureModel
 from bnet.perception.recognizer import PostureRecognizer
 from bnet.robots import specs
@@ -109,10 +110,6 @@ def person_range(camera: float | None, whole: bool, legs: float) -> float | None
     return legs if legs <= bound else None
 
 
-def _wrap(angle: float) -> float:
-    return math.atan2(math.sin(angle), math.cos(angle))
-
-
 class ClosedLoop:
     def __init__(
         self,
@@ -149,8 +146,11 @@ class ClosedLoop:
             truth_path=truth_path,
         )
         # The scenario's queue policy (Table IV is LIFO among equals, Table V FIFO).
-        self.runtime = Runtime(program.model_copy(update={"queue": scenario.queue}),
-                               trace=trace, navigator=self._way_to)
+        self.runtime = Runtime(
+            program.model_copy(update={"queue": scenario.queue}),
+            trace=trace,
+            navigator=self._way_to,
+        )
         self.runtime.trace.subscribe(self._forward_event)
         self.recognizer = PostureRecognizer.from_models(models) if models else None
         self.frames: list[FrameLog] = []
@@ -210,7 +210,7 @@ class ClosedLoop:
         for name, (x, y) in self._targets.items():
             dx, dy = x - pose.x, y - pose.y
             distance = math.hypot(dx, dy)
-            bearing = _wrap(math.atan2(dy, dx) - pose.yaw)
+            bearing = wrap_angle(math.atan2(dy, dx) - pose.yaw)
             in_view = abs(bearing - ptz.pan) <= ptz.hfov / 2
             if in_view:
                 beam = int(np.argmin(np.abs(laser_angles - bearing)))
@@ -219,8 +219,9 @@ class ClosedLoop:
                 waypoint = self._routes[name].waypoint((pose.x, pose.y), ROUTE_LOOKAHEAD)
                 if waypoint is not None:
                     in_view = True
-                    bearing = _wrap(math.atan2(waypoint[1] - pose.y, waypoint[0] - pose.x)
-                                    - pose.yaw)
+                    bearing = wrap_angle(
+                        math.atan2(waypoint[1] - pose.y, waypoint[0] - pose.x) - pose.yaw
+                    )
             observations[name] = TargetObservation(in_view, distance, bearing)
         return observations
 
@@ -304,8 +305,9 @@ class ClosedLoop:
             )
         self.frames.append(log)
         self._pace_camera(frame.stamp, bool(detections))
-        self._people = [(d.user, d.posture) for d in detections
-                        if _whole_figure(d.box, width, height)]
+        self._people = [
+            (d.user, d.posture) for d in detections if _whole_figure(d.box, width, height)
+        ]
         return events
 
     def _pace_camera(self, stamp: float, someone: bool) -> None:
@@ -313,8 +315,11 @@ class ClosedLoop:
         nobody for a while; the first detection brings the full rate back."""
         if someone:
             self._last_seen_anyone = stamp
-        wanted = CAMERA_HZ if someone or stamp - self._last_seen_anyone < IDLE_AFTER else (
-            IDLE_CAMERA_HZ)
+        wanted = (
+            CAMERA_HZ
+            if someone or stamp - self._last_seen_anyone < IDLE_AFTER
+            else (IDLE_CAMERA_HZ)
+        )
         if wanted != self._camera_hz:
             self._camera_hz = wanted
             self.sim.robot.set_camera_rate(wanted)

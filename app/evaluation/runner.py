@@ -30,19 +30,20 @@ from typing import Any
 
 import numpy as np
 
-from bnet.camera import ground_camera
-from bnet.compiler import ir
-from bnet.errors import BnetError
-from bnet.eval_results import DistanceStats, Footage, Plan, Result
-from bnet.eval_script import (
+from bnet import ir
+from bnet.app.evaluation.results import DistanceStats, Footage, Plan, Result
+from bnet.app.evaluation.script import (
     SETTLE_SECONDS,
     check_world,
     posture_named,
     script,
     stage_for,
 )
-from bnet.mapping import world_spec
-from bnet.models import CameraSetup
+from bnet.app.training.models import CameraSetup
+from bnet.app.wiring.camera import ground_camera
+from bnet.app.wiring.mapping import world_spec
+from bnet.common.angles import wrap_angle
+from bnet.common.errors import BnetError
 from bnet.perception.detector import Detection
 from bnet.perception.evaluation import Evaluation, LabelledFrame, TruthPerson, evaluate, match
 from bnet.perception.model import PostureModel
@@ -148,7 +149,7 @@ def _frames(
                     continue
                 users += 1
             toward = math.atan2(cam_y - person.y, cam_x - person.x)
-            away = (person.yaw - toward + math.pi) % (2 * math.pi) - math.pi
+            away = wrap_angle(person.yaw - toward)
             context.facing[person.name] = math.degrees(abs(away))
             context.activity[person.name] = person.activity
             people.append(
@@ -261,8 +262,7 @@ def film_and_measure(
     context = _Context()
     distances = DistanceStats()
     footage = Footage()
-    with Simulation(spec, config, scenario=scenario, seed=plan.seed,
-                    lighting=plan.lighting) as sim:
+    with Simulation(spec, config, scenario=scenario, seed=plan.seed, lighting=plan.lighting) as sim:
         sim.robot.point_camera(0.0, math.radians(camera.tilt_deg))
         stream = _frames(sim, plan, until, context, footage, progress)
         evaluation = evaluate(

@@ -1,13 +1,17 @@
-"""Keeping pybullet's native chatter off the terminal of whoever runs the simulator.
+"""Keeping native libraries' chatter off the terminal.
 
 pybullet's C code prints its build time to descriptor 2 when it is imported and
 ``argv[0]=`` to descriptor 1 whenever a client connects, past `sys.stdout` and `sys.stderr`.
-A renderer child process prints both as it starts, and it imports pybullet before any code of
-ours runs in it (the spawn start method imports the parent's main module and the target's
+The commands that run the simulator keep their own output on standard error, so they point
+descriptor 1 elsewhere while they work and import pybullet with descriptor 2 pointed
+elsewhere too (only for the import: an error raised by it is a Python exception, printed
+after descriptor 2 is back).
+
+A renderer child process prints both as it starts, and it imports pybullet before any code
+of ours runs in it (the spawn start method imports the parent's main module and the target's
 module first), so the parent starts it with both descriptors on /dev/null.  The child keeps
 descriptor 1 there for good and gets the parent's standard error back once it is past its
-imports (`restore_stderr`), so its tracebacks still show.  (`bnet.quiet` silences the
-commands' own process; this module keeps `bnet.robots` free of the rest of bnet.)
+imports (`restore_stderr`), so its tracebacks still show.
 """
 
 from __future__ import annotations
@@ -48,6 +52,16 @@ def descriptors_silenced(*fds: int) -> Iterator[None]:
         for fd, copy in saved:
             os.dup2(copy, fd)
             os.close(copy)
+
+
+@contextlib.contextmanager
+def native_stdout_silenced() -> Iterator[None]:
+    """Descriptor 1 on /dev/null for the block, pybullet imported quietly first."""
+    with descriptors_silenced(1):
+        if "pybullet" not in sys.modules:
+            with descriptors_silenced(2):
+                import pybullet  # noqa: F401
+        yield
 
 
 def send_stderr(conn: Connection, pid: int) -> None:

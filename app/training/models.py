@@ -17,10 +17,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from bnet.camera import ground_camera
-from bnet.compiler import ir
-from bnet.errors import BnetError
-from bnet.mapping import _clothing
+from bnet import ir
+from bnet.app.wiring.camera import ground_camera
+from bnet.app.wiring.mapping import _clothing
+from bnet.common.errors import BnetError
 from bnet.perception.model import PostureModel
 from bnet.perception.modelfile import load_model, save_model
 from bnet.perception.training import PostureTrainer

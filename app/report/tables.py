@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from bnet.errors import BnetError
+from bnet.common.errors import BnetError
 from bnet.runtime.trace import EventKind, TableRow, TraceEvent, read_jsonl, table_rows
 
 TRACE = "trace.jsonl"

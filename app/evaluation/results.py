@@ -1,5 +1,5 @@
 """Table II in the simulator, the results: what was filmed, what was measured, how it is
-written.  See `bnet.perception_eval` for how the footage is made and measured."""
+written.  See `bnet.app.evaluation.runner` for how the footage is made and measured."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ import numpy as np
 from bnet.perception.evaluation import Evaluation
 
 if TYPE_CHECKING:
-    from bnet.perception_eval import GroupScene
+    from bnet.app.evaluation.runner import GroupScene
 
 # The targets of the issue (per cell of Table II, and over all frames).
 TARGETS = {

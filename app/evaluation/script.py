@@ -9,10 +9,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bnet.compiler import ir
-from bnet.errors import BnetError
-from bnet.eval_results import Plan
-from bnet.models import CameraSetup
+from bnet import ir
+from bnet.app.evaluation.results import Plan
+from bnet.app.training.models import CameraSetup
+from bnet.common.errors import BnetError
 from bnet.robots import scenario as sim_scenario
 from bnet.robots import specs
 from bnet.robots.people import Posture

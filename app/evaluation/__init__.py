@@ -1,0 +1,1 @@
+"""The posture detector's evaluation in the simulator (`bnet eval-perception`)."""

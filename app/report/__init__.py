@@ -1,0 +1,1 @@
+"""A run's tables, recognition rates and timeline, made from its folder."""

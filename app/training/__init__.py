@@ -1,0 +1,1 @@
+"""The users' posture models: trained in the simulator, cached by what they were made from."""

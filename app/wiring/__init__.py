@@ -1,0 +1,1 @@
+"""Mapping the IR onto the simulator: worlds, scenarios, clothing, the camera."""

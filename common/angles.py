@@ -1,0 +1,10 @@
+"""Angles in radians, wrapped the one way every room agrees on."""
+
+from __future__ import annotations
+
+import math
+
+
+def wrap_angle(angle: float) -> float:
+    """`angle` wrapped into [-pi, pi)."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
