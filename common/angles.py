@@ -6,5 +6,5 @@ import math
 
 
 def wrap_angle(angle: float) -> float:
-    """`angle` wrapped into [-pi, pi)."""
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+    """`angle` wrapped into [-pi, pi]."""
+    return math.atan2(math.sin(angle), math.cos(angle))
