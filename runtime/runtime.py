@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from bnet import ir
-from bnet.common.angles import wrap_angle
+from bnet.common.angles import wrap_bearing
 
 from .attention import Attention
 from .conditions import ConditionTable, collect_keys
@@ -385,7 +385,7 @@ class Runtime:
             waypoint = self.navigator(pose, (x, y))
             if waypoint is not None:
                 dx, dy = waypoint[0] - pose.x, waypoint[1] - pose.y
-        return TargetObservation(True, distance, wrap_angle(math.atan2(dy, dx) - pose.yaw))
+        return TargetObservation(True, distance, wrap_bearing(math.atan2(dy, dx) - pose.yaw))
 
     # -- tasks
 
@@ -530,7 +530,7 @@ class Runtime:
             forward <= 0.0
             or anchor is None
             or math.hypot(pose.x - anchor[1], pose.y - anchor[2]) > WEDGE_MOVE
-            or abs(wrap_angle(pose.yaw - anchor[3])) > WEDGE_TURN
+            or abs(wrap_bearing(pose.yaw - anchor[3])) > WEDGE_TURN
         ):
             self.moved_at = (now, pose.x, pose.y, pose.yaw)
             return forward, turn

@@ -36,7 +36,7 @@ def test_ramp_never_exceeds_its_limits(current, target, up, down, dt):
 @given(st.floats(-100, 100))
 def test_wrap_angle(a):
     w = wrap_angle(a)
-    assert -math.pi <= w <= math.pi
+    assert -math.pi <= w < math.pi
     assert math.isclose(math.cos(w), math.cos(a), abs_tol=1e-9)
 
 
