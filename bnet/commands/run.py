@@ -81,6 +81,8 @@ def _run(args: argparse.Namespace) -> int:
         return 1
     scenario, world = _choose(program, args)
 
+    from bnet.app.judge import judge_folder, write_score
+    from bnet.app.judge.spec import JudgeSpec
     from bnet.app.loop.closed_loop import ClosedLoop
     from bnet.app.report.tables import FRAMES, RUN, TRACE, TRUTH, load_run, row_cells, write_report
     from bnet.app.training.models import CameraSetup, default_cache_dir
@@ -101,6 +103,7 @@ def _run(args: argparse.Namespace) -> int:
         "until": until,
         "tasks": [task.id for task in program.tasks],
         "expected": [row.model_dump() for row in scenario.expected],
+        "judge": JudgeSpec.from_program(program, scenario).to_dict(),
     }
     (folder / RUN).write_text(json.dumps(meta, indent=2) + "\n", encoding="utf-8")
     with (folder / TRACE).open("w", encoding="utf-8") as trace_file:
@@ -126,6 +129,9 @@ def _run(args: argparse.Namespace) -> int:
             )
     report = write_report(load_run(folder))
     _print_table(console, [row_cells(row) for row in report.rows])
+    score = judge_folder(folder)
+    write_score(score, folder)
+    console.print(_judged(score.figures()))
     console.print(f"results in {folder}/")
     if scenario.expected:
         if report.differences:
@@ -137,6 +143,15 @@ def _run(args: argparse.Namespace) -> int:
             return 1 if args.check else 0
         console.print("[bold green]every row matches the scenario's expected table")
     return 0
+
+
+def _judged(figures: dict[str, object]) -> str:
+    return (
+        f"judged: {figures['requests_recognised']} of {figures['requests_made']} requests "
+        f"recognised, {figures['false_requests']} false, {figures['decision_errors']} decision "
+        f"errors, {figures['tasks_completed']} tasks completed, {figures['tasks_failed']} "
+        f"failed, {figures['tasks_unfinished']} unfinished (score.md)"
+    )
 
 
 def _status_text(loop, started: float) -> str:

@@ -54,6 +54,16 @@ def test_the_request_is_seen_served_and_reported(first_run: Path) -> None:
     assert (first_run / "timeline.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_the_run_is_judged_against_what_the_person_did(first_run: Path) -> None:
+    score = json.loads((first_run / "score.json").read_text())
+    assert (score["requests_made"], score["requests_recognised"], score["missed"]) == (1, 1, 0)
+    assert (score["false_requests"], score["decision_errors"]) == (0, 0)
+    assert (score["tasks_completed"], score["tasks_failed"], score["tasks_unfinished"]) == (1, 0, 0)
+    assert score["decisions_checked"] >= 2  # the request and the task's completion
+    assert 1.0 < score["latency_median_s"] < 10.0
+    assert "judge" in json.loads((first_run / "run.json").read_text())
+
+
 def test_the_request_comes_from_camera_frames(first_run: Path) -> None:
     frames = [json.loads(line) for line in (first_run / "frames.jsonl").read_text().splitlines()]
     kneeling = [d for f in frames for d in f["detections"] if d["posture"] == "kneeling"]
