@@ -25,6 +25,7 @@ COMMANDS: dict[str, str] = {
     "train": "train",
     "eval-perception": "eval_perception",
     "judge": "judge",
+    "sweep": "sweep",
 }
 
 EXIT_INTERNAL_ERROR = 3
