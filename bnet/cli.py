@@ -20,6 +20,7 @@ from bnet.common.errors import BnetError
 COMMANDS: dict[str, str] = {
     "compile": "compile",
     "lint": "lint",
+    "fmt": "fmt",
     "run": "run",
     "report": "report",
     "train": "train",

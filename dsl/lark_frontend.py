@@ -272,3 +272,16 @@ def _unclosed_brace(value_stack) -> Token | None:
         if isinstance(value, Token) and value.type == "LBRACE":
             return value
     return None
+
+
+def with_contextual_keywords(parser: Lark) -> Lark:
+    """`parser` (a `Lark(parser="lalr")` of bnet.lark) taking keywords as names where only a
+    name fits, as the compiler's own parse does; for tools that need lark's tree or tokens."""
+    keyword_types = frozenset(
+        terminal.name
+        for terminal in parser.terminals
+        if isinstance(terminal.pattern, PatternStr) and _IDENTIFIER.match(terminal.pattern.value)
+    )
+    frontend = parser.parser
+    frontend.lexer = _ContextualKeywords(frontend.lexer, keyword_types)
+    return parser
