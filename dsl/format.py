@@ -258,16 +258,9 @@ def _align(group: list[_Row]) -> None:
     if len(group) < 2:
         return
     widths = [max(len(row.cells[i]) for row in group) for i in range(len(group[0].cells))]
-    weights = group[0].cell_key is not None and group[0].cell_key[0] == "weight_row"
     for row in group:
-        parts = []
-        for index, cell in enumerate(row.cells):
-            last = index == len(row.cells) - 1
-            if weights and index > 0:
-                parts.append(cell.rjust(widths[index]))
-            else:
-                parts.append(cell if last else cell.ljust(widths[index]))
-        row.text = " ".join(parts)
+        padded = [cell.ljust(width) for cell, width in zip(row.cells[:-1], widths, strict=False)]
+        row.text = " ".join([*padded, row.cells[-1]])
 
 
 # ---------------------------------------------------------------------------- blank lines
