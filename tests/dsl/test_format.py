@@ -216,3 +216,17 @@ def test_any_parsable_layout_keeps_its_tokens_and_settles_at_once(
     check_same_tokens(text, formatted)
     assert _comments(formatted) == _comments(text)
     assert format_source(formatted) == formatted
+
+
+DOC_EXAMPLES = [
+    (str(path.relative_to(REPO)), example)
+    for path in [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]
+    for example in re.findall(r"```bnet\n(.*?)```", path.read_text(encoding="utf-8"), re.S)
+]
+
+
+@pytest.mark.parametrize(
+    ("document", "example"), DOC_EXAMPLES, ids=[doc for doc, _ in DOC_EXAMPLES]
+)
+def test_the_documentation_examples_are_formatted(document: str, example: str) -> None:
+    assert format_source(example) == example, f"an example in {document} is not formatted"
