@@ -103,33 +103,53 @@ def _rows(lexemes: list[Lexeme]) -> list[_Row]:
 
 
 def _refill_imports(rows: list[_Row]) -> list[_Row]:
-    """Each `from M import a, b, ...` list filled up to the width, continued under `a`."""
+    """Each `from M import a, b, ...` list filled up to the width, continued under `a`.
+
+    A list with a comment on any of its lines, or under a `# bnet: allow` line, keeps its
+    lines: which names share a line with a comment is the writer's choice (and decides what
+    an allow comment silences)."""
     result: list[_Row] = []
     index = 0
     while index < len(rows):
         row = rows[index]
-        first = row.code[0] if row.code else None
-        if first is None or first.starts != "import_names":
+        last = _import_rows_end(rows, index)
+        if last is None:
             result.append(row)
             index += 1
             continue
-        last = index
-        while rows[last].code[-1].end < first.statement_end:
-            last += 1
-            if last == len(rows) or rows[last - 1].comment is not None or not rows[last].code:
-                break  # a comment inside the list: its lines are the writer's
-        else:
-            if rows[last].code[-1].end == first.statement_end:
-                lexemes = [lexeme for part in rows[index : last + 1] for lexeme in part.code]
-                result += _filled(lexemes, row.blank_before, rows[last].comment)
-                index = last + 1
-                continue
-        result.append(row)
-        index += 1
+        lexemes = [lexeme for part in rows[index : last + 1] for lexeme in part.code]
+        result += _filled(lexemes, row.blank_before)
+        index = last + 1
     return result
 
 
-def _filled(lexemes: list[Lexeme], blank_before: int, comment: Lexeme | None) -> list[_Row]:
+def _import_rows_end(rows: list[_Row], index: int) -> int | None:
+    """The last row of the refillable import list that row `index` starts, if it does."""
+    first = rows[index].code[0] if rows[index].code else None
+    if first is None or first.starts != "import_names":
+        return None
+    above = rows[index - 1] if index else None
+    if (
+        above is not None
+        and not above.code
+        and "bnet:" in str(above.comment and above.comment.text)
+    ):
+        return None
+    last = index
+    while True:
+        if rows[last].comment is not None or rows[last].code[0].starts not in (
+            None,
+            "import_names",
+        ):
+            return None
+        if rows[last].code[-1].end >= first.statement_end:
+            return last if rows[last].code[-1].end == first.statement_end else None
+        last += 1
+        if last == len(rows) or not rows[last].code:
+            return None
+
+
+def _filled(lexemes: list[Lexeme], blank_before: int) -> list[_Row]:
     keyword = next(index for index, lexeme in enumerate(lexemes) if lexeme.text == "import")
     head = lexemes[: keyword + 1]
     names = lexemes[keyword + 1 :]
@@ -150,7 +170,6 @@ def _filled(lexemes: list[Lexeme], blank_before: int, comment: Lexeme | None) ->
             width = column - 1
         rows[-1].code += unit
         width += 1 + unit_width
-    rows[-1].comment = comment
     return rows
 
 

@@ -15,8 +15,12 @@ import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from bnet.common.errors import BnetError
+
+if TYPE_CHECKING:
+    from bnet.compiler.pipeline import CompileResult
 
 STDIN = "-"
 
@@ -119,7 +123,7 @@ def _format_text(text: str, path: str) -> _Outcome:
     from bnet.compiler.render import render_text
     from bnet.dsl.format import LayoutChangedTokens, check_same_tokens, format_source
 
-    before = compile_source(text, path)
+    before = compile_source(text, path, lint=True)
     syntax = [
         item
         for item in before.diagnostics
@@ -136,24 +140,23 @@ def _format_text(text: str, path: str) -> _Outcome:
         check_same_tokens(text, formatted)
     except LayoutChangedTokens as error:
         return _refused(path, text, str(error))
-    after = compile_source(formatted, path)
+    after = compile_source(formatted, path, lint=True)
     if _meaning(before) != _meaning(after):
         return _refused(path, text, "the compiled program would differ")
     return _Outcome(path, text, formatted)
 
 
-def _meaning(result: object) -> object:
-    """What a layout must not change: the IR without the source's hash, or, for a program
-    that does not compile, the codes of its diagnostics."""
+def _meaning(result: CompileResult) -> object:
+    """What a layout must not change: the IR (without the source's hash) and which codes are
+    reported, warnings and what `# bnet: allow` silences included."""
     from bnet import ir
-    from bnet.compiler.pipeline import CompileResult
 
-    assert isinstance(result, CompileResult)
+    codes = sorted(item.code.code for item in result.diagnostics)
     if result.program is None:
-        return [item.code.code for item in result.diagnostics]
+        return codes
     document = json.loads(ir.dump_json(result.program))
     document.pop("source_sha256", None)
-    return document
+    return codes, document
 
 
 def _refused(path: str, text: str, reason: str) -> _Outcome:

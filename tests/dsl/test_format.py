@@ -230,3 +230,14 @@ DOC_EXAMPLES = [
 )
 def test_the_documentation_examples_are_formatted(document: str, example: str) -> None:
     assert format_source(example) == example, f"an example in {document} is not formatted"
+
+
+def test_an_import_list_with_a_comment_keeps_its_lines() -> None:
+    text = (
+        "from std import space_attraction, visible,  # bnet: allow W101\n"
+        "                near\n"
+        "# bnet: allow W101\n"
+        "from std import kneeling,\n"
+        "                standing\n"
+    )
+    assert format_source(text) == text
