@@ -236,6 +236,7 @@ def test_an_import_list_with_a_comment_keeps_its_lines() -> None:
     text = (
         "from std import space_attraction, visible,  # bnet: allow W101\n"
         "                near\n"
+        "\n"
         "# bnet: allow W101\n"
         "from std import kneeling,\n"
         "                standing\n"
