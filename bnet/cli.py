@@ -21,6 +21,7 @@ COMMANDS: dict[str, str] = {
     "compile": "compile",
     "lint": "lint",
     "fmt": "fmt",
+    "explain": "explain",
     "run": "run",
     "report": "report",
     "train": "train",

@@ -15,8 +15,8 @@ recomputed from the tokens alone:
   `=`, a BAC row's weights, a world element's position and properties, an expected row's
   arrow), and trailing comments on consecutive lines line up two spaces after the longest;
 - blank lines: none after `{` or before `}`, at most one anywhere, and exactly one between
-  top-level declarations, except between one-line declarations of one kind, which may stay
-  together as the writer grouped them.
+  top-level declarations, except between one-line declarations of one kind (behaviors,
+  targets, one-line tasks), which may stay together as the writer grouped them.
 
 The output depends only on the tokens and on where lines break, so formatting is idempotent,
 and `check_same_tokens` confirms that a layout changed nothing but whitespace.
@@ -34,11 +34,6 @@ HANGING_INDENT = 8
 WIDTH = 100
 COMMENT_GAP = 2
 
-# One-line declarations of these kinds may sit on consecutive lines without a blank line.
-_GROUPABLE = frozenset(
-    ("import", "schema_decl", "sensor_decl", "predicate_decl", "posture_decl", "target_decl",
-     "behavior_decl", "queue_decl")
-)  # fmt: skip
 _OPENERS = frozenset("([")
 _CLOSERS = frozenset(")]")
 
@@ -326,8 +321,7 @@ def _next_item(rows: list[_Row], index: int) -> int | None:
 def _grouped(stream: TokenStream, item_rows: dict[int, int], first: int, second: int) -> bool:
     kind = _item_kind(stream, first)
     return (
-        kind in _GROUPABLE
-        and kind == _item_kind(stream, second)
+        kind == _item_kind(stream, second)
         and item_rows.get(first) == 1
         and item_rows.get(second) == 1
     )

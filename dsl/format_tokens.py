@@ -15,6 +15,8 @@ from dataclasses import dataclass, field
 from functools import cache
 from typing import TYPE_CHECKING
 
+from bnet.dsl.syntax import NO_SPAN
+
 if TYPE_CHECKING:
     from lark import Lark, Tree
     from lark.lexer import Token as LarkToken
@@ -111,11 +113,17 @@ def canonical_text(token_type: str, text: str) -> str:
 
 
 def lex(text: str) -> TokenStream:
-    """Every token and comment of `text`, which must be syntactically valid bnet (lark's
-    exceptions propagate otherwise)."""
+    """Every token and comment of `text`; raises ParseError at a syntax error."""
     from lark import Token
+    from lark.exceptions import UnexpectedInput
 
-    tree = _parser().parse(text)
+    try:
+        tree = _parser().parse(text)
+    except UnexpectedInput:
+        from bnet.dsl.parser import ParseError, parse
+
+        parse(text)  # raises the diagnostic the compiler would give
+        raise ParseError("the formatter cannot parse this text", NO_SPAN) from None
     tokens: list[LarkToken] = sorted(
         tree.scan_values(lambda value: isinstance(value, Token)), key=_start_of
     )
