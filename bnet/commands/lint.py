@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 
-from bnet.commands.diagnose import add_format_option
+from bnet.commands.diagnose import CI_FORMATS, add_format_option, render_github, render_sarif
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -19,7 +19,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("files", nargs="+", metavar="FILE", help=".bnet files to check")
     parser.add_argument("--strict", action="store_true", help="exit 1 on warnings too")
-    add_format_option(parser)
+    add_format_option(parser, ci_formats=True)
     parser.set_defaults(handler=run)
 
 
@@ -29,7 +29,10 @@ def run(args: argparse.Namespace) -> int:
 
     results = [compile_file(path, lint=True, lower=False) for path in args.files]
     diagnostics = [item for result in results for item in result.diagnostics]
-    if args.format == "json":
+    if args.format in CI_FORMATS:
+        render = render_sarif if args.format == "sarif" else render_github
+        sys.stdout.write(render(diagnostics))
+    elif args.format == "json":
         from bnet.compiler.render import render_json
 
         records = [json.loads(render_json(result.diagnostics)) for result in results]
