@@ -7,8 +7,9 @@ that every comment stays where it was written.  Where lines break is the writer'
 is kept (except in `from M import ...` lists, which are refilled); everything else is
 recomputed from the tokens alone:
 
-- indentation: four spaces per open `{`; a line that continues a statement hangs by eight
-  spaces, or by four per bracket still open, or under the first name of an import list;
+- indentation: four spaces for each earlier line that left a bracket (`{`, `(` or `[`) open; a
+  line that continues a statement without a bracket of its own hangs eight spaces deeper, and
+  an import list continues under its first name;
 - spacing: one space between tokens, none inside brackets, before `,` `:` `)` `]`, around
   `.`, before a call's `(` or after a unary `-`; a quantity's number and unit one space apart;
 - alignment: consecutive one-line statements of a kind line up their columns (a behavior's
@@ -34,8 +35,8 @@ HANGING_INDENT = 8
 WIDTH = 100
 COMMENT_GAP = 2
 
-_OPENERS = frozenset("([")
-_CLOSERS = frozenset(")]")
+_OPENERS = frozenset("{([")
+_CLOSERS = frozenset("})]")
 
 
 class LayoutChangedTokens(Exception):
@@ -195,42 +196,46 @@ def _join(lexemes: list[Lexeme]) -> str:
 
 
 def _indent(rows: list[_Row]) -> None:
-    braces = brackets = 0
-    for row in rows:
-        if row.code and row.indent is None:
-            row.indent = _code_indent(row.code, braces, brackets)
-        for lexeme in row.code:
-            braces += (lexeme.text == "{") - (lexeme.text == "}")
-            brackets += (lexeme.text in _OPENERS) - (lexeme.text in _CLOSERS)
-            if lexeme.text == "{":
-                brackets = 0  # a block's items start afresh, whatever brackets hold it
+    """One level per earlier line that left a bracket open (however many it opened); a line
+    that continues a statement without a bracket of its own hangs deeper."""
+    opened_on: list[int] = []  # for each bracket still open, the row that opened it
+    statement_row = 0
+    for index, row in enumerate(rows):
         if not row.code:
-            row.indent = INDENT * braces
+            continue
+        first = row.code[0]
+        leading = next(
+            (i for i, lexeme in enumerate(row.code) if lexeme.text not in _CLOSERS), len(row.code)
+        )
+        still_open = opened_on[: len(opened_on) - leading]
+        if row.indent is None:
+            row.indent = _code_indent(first, still_open, statement_row, leading > 0)
+        if first.starts is not None:
+            statement_row = index
+        for lexeme in row.code:
+            if lexeme.text in _OPENERS:
+                opened_on.append(index)
+            elif lexeme.text in _CLOSERS:
+                opened_on.pop()
     # A comment line belongs with the code under it, unless that code closes the block.
-    following: int | None = None
+    following = 0
     for row in reversed(rows):
         if row.code:
-            first = row.code[0]
             assert row.indent is not None
-            following = row.indent + INDENT if first.text == "}" else row.indent
-        elif following is not None:
+            following = row.indent + INDENT if row.code[0].text == "}" else row.indent
+        else:
             row.indent = following
 
 
-def _code_indent(code: list[Lexeme], braces: int, brackets: int) -> int:
-    first = code[0]
-    if first.text == "}":
-        return INDENT * (braces - 1)
-    base = INDENT * braces
-    if first.starts is not None:
-        return base
+def _code_indent(first: Lexeme, still_open: list[int], statement_row: int, closes: bool) -> int:
+    level = INDENT * len(set(still_open))
+    if first.starts is not None or closes:
+        return level
     if first.import_column is not None:
         return first.import_column
-    if first.text in _CLOSERS:
-        return base + INDENT * (brackets - 1)
-    if brackets > 0:
-        return base + INDENT * brackets
-    return base + HANGING_INDENT
+    if not still_open or still_open[-1] < statement_row:
+        return level + HANGING_INDENT  # no bracket of its own: the statement goes on
+    return level
 
 
 # ---------------------------------------------------------------------------- alignment

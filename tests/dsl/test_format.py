@@ -242,3 +242,18 @@ def test_an_import_list_with_a_comment_keeps_its_lines() -> None:
         "                standing\n"
     )
     assert format_source(text) == text
+
+
+def test_a_line_opening_two_brackets_indents_the_next_by_one_level() -> None:
+    text = (
+        "world w {\n"
+        "room r (0 m, 0 m) to (1 m, 1 m) { doors: [\n"
+        "(1 m, 1 m),\n"
+        "] }\n"
+        "}\n"
+        "behavior b = f(\n"
+        "a: 1,\n"
+        ") when x\n"
+    )
+    assert format_source(text).splitlines()[2:4] == ["        (1 m, 1 m),", "    ] }"]
+    assert format_source(text).splitlines()[-3:] == ["behavior b = f(", "    a: 1,", ") when x"]
