@@ -257,3 +257,10 @@ def test_a_line_opening_two_brackets_indents_the_next_by_one_level() -> None:
     )
     assert format_source(text).splitlines()[2:4] == ["        (1 m, 1 m),", "    ] }"]
     assert format_source(text).splitlines()[-3:] == ["behavior b = f(", "    a: 1,", ") when x"]
+
+
+def test_the_statement_kinds_the_layout_knows_are_rules_of_the_grammar() -> None:
+    from bnet.dsl.format_tokens import STATEMENTS, _parser
+
+    rules = {str(rule.alias or rule.origin.name) for rule in _parser().rules}
+    assert STATEMENTS - rules == set()
