@@ -180,15 +180,19 @@ def _diff(outcome: _Outcome) -> str:
 
 
 def _write(path: Path, text: str) -> None:
-    """Replace the file in one step: a crash mid-write never leaves half a program."""
+    """Replace the file in one step: a crash mid-write never leaves half a program.  A link
+    stays a link: the file it points to is the one replaced."""
+    target = path.resolve()
     try:
-        mode = path.stat().st_mode & 0o7777
-        handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", text=True)
+        mode = target.stat().st_mode & 0o7777
+        handle, temporary = tempfile.mkstemp(
+            dir=target.parent, prefix=f".{target.name}.", text=True
+        )
         try:
             with os.fdopen(handle, "w", encoding="utf-8", newline="") as stream:
                 stream.write(text)
             os.chmod(temporary, mode)
-            os.replace(temporary, path)
+            os.replace(temporary, target)
         except BaseException:
             os.unlink(temporary)
             raise

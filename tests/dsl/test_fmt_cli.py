@@ -108,3 +108,22 @@ def test_standard_input_is_formatted_to_standard_output(
 
 def test_check_and_diff_together_are_a_usage_error(capsys: pytest.CaptureFixture[str]) -> None:
     assert _run(capsys, "fmt", "--check", "--diff", "x.bnet")[0] == 2
+
+
+def test_a_link_stays_a_link(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    real = tmp_path / "real.bnet"
+    real.write_text(MESSY, encoding="utf-8")
+    link = tmp_path / "link.bnet"
+    link.symlink_to(real)
+    assert _run(capsys, "fmt", str(link))[0] == 0
+    assert link.is_symlink()
+    assert real.read_text(encoding="utf-8") == TIDY
+
+
+def test_a_program_with_errors_other_than_syntax_is_still_formatted(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "a.bnet"
+    path.write_text("behavior  e=undefined_schema( )\n", encoding="utf-8")
+    assert _run(capsys, "fmt", str(path))[0] == 0
+    assert path.read_text(encoding="utf-8") == "behavior e = undefined_schema()\n"
