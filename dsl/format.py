@@ -125,11 +125,7 @@ def _import_rows_end(rows: list[_Row], index: int) -> int | None:
     if first is None or first.starts != "import_names":
         return None
     above = rows[index - 1] if index else None
-    if (
-        above is not None
-        and not above.code
-        and "bnet:" in str(above.comment and above.comment.text)
-    ):
+    if above is not None and not above.code and above.comment and "bnet:" in above.comment.text:
         return None
     last = index
     while True:
