@@ -20,6 +20,8 @@ from bnet.common.errors import BnetError
 COMMANDS: dict[str, str] = {
     "compile": "compile",
     "lint": "lint",
+    "fmt": "fmt",
+    "explain": "explain",
     "run": "run",
     "report": "report",
     "train": "train",
