@@ -41,7 +41,7 @@ ORDERING, ENABLING, PERMANENT = 0, 1, 2
 _LINK_CODE = {"ordering": ORDERING, "enabling": ENABLING, "permanent": PERMANENT}
 
 
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class StepInfo:
     """What the trace says about a node: where it is and what it runs."""
 

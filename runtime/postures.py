@@ -11,7 +11,7 @@ held for `request_after` seconds is a request, once per onset.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from .snapshot import PostureEvent
 
@@ -46,10 +46,20 @@ class PostureTrack:
         return self.last_seen - self.onset
 
 
+@dataclass(slots=True)
+class FilterState:
+    tracks: dict[str, PostureTrack] = field(default_factory=dict)
+    """Per user seen lately: what the filter believes."""
+
+
 class PostureFilter:
     def __init__(self, config: FilterConfig) -> None:
         self.config = config
-        self.tracks: dict[str, PostureTrack] = {}
+        self.state = FilterState()
+
+    @property
+    def tracks(self) -> dict[str, PostureTrack]:
+        return self.state.tracks
 
     def observe(self, event: PostureEvent) -> PostureTrack:
         track = self.tracks.get(event.user)

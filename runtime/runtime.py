@@ -6,8 +6,12 @@ Per tick (`Runtime.tick(time, snapshot, postures)`, sim time passed in):
 3. sensor predicates from the snapshot -> every condition of the program, as one array;
 4. the current task's behavior network is monitored; completed or stalled tasks end and
    the queue is served;
-5. the current step's fusion primitive (eq. 1) -> unit heading -> drive command.
-Every decision goes to the trace.  Nothing here reads a clock or sleeps.
+5. the motion chain (motion.py, arbiters.py): the current step's fusion primitive (eq. 1)
+   -> unit heading -> drive command, overridden in turn by coming about, attention, and
+   backing out of a released object or of a wedge.
+Every decision goes to the trace.  Nothing here reads a clock or sleeps.  What the runtime
+remembers across ticks lives in dataclass records (`RuntimeState`, the scheduler's, the
+attention's, the posture filter's, the arbiters'), which `state.py` saves and restores.
 """
 
 from __future__ import annotations
@@ -21,26 +25,23 @@ import numpy as np
 from bnet import ir
 from bnet.common.angles import wrap_angle
 
+from .arbiters import FollowStep, motion_chain
 from .attention import Attention
 from .conditions import ConditionTable, collect_keys
-from .drive import DriveConfig, coming_about, drive
+from .drive import DriveConfig
 from .errors import PostureEventError, ProgramError, RuntimeInputError, SnapshotError
 from .fusion import FusionOutput, FusionPrimitive
+from .motion import MotionInput
 from .network import StepChange, TaskGraph, TaskProgress
 from .postures import FilterConfig, PostureFilter, PostureTrack
 from .registry import SchemaRegistry
 from .scheduler import Scheduler
 from .schemas import MotorSchema
-from .sensors import (
-    SensorColumns,
-    SensorView,
-    check_signatures,
-    check_snapshot,
-    rear_obstacle,
-)
+from .sensors import SensorColumns, SensorView, check_signatures, check_snapshot
 from .snapshot import MotionCommand, Pose, PostureEvent, SensorSnapshot, TargetObservation
-from .status import AttentionMode, GripperCommand, StepStatus, TaskStatus
+from .status import AttentionMode, StepStatus, TaskStatus
 from .trace import EventKind, Trace, TraceEvent
+from .view import RuntimeView
 
 REQUESTER = "requester"
 # A sighting without a posture places a user only this near where they were last placed, plus
@@ -48,9 +49,6 @@ REQUESTER = "requester"
 SIGHTING_GATE = 0.6  # m
 WALKING_SPEED = 1.5  # m/s
 SOUND_REQUEST_RECEIVED = "request_received"
-BACK_OFF_CLEARANCE = 0.3  # m of rear sonar range the robot keeps when backing off
-WEDGE_MOVE = 0.15  # m, and
-WEDGE_TURN = 0.35  # rad: moving less than both while driving forward is standing still
 
 Hook = Callable[["Runtime", float], None]
 Navigator = Callable[[Pose, tuple[float, float]], "tuple[float, float] | None"]
@@ -70,9 +68,22 @@ class RuntimeConfig:
     """Load third-party schemas from the `bnet.schemas` entry-point group."""
 
 
-def _room_behind(snapshot: SensorSnapshot) -> bool:
-    """Whether the rear sonar leaves room to back out (without a rear ring, no knowing)."""
-    return bool(snapshot.sonar_ranges.size) and rear_obstacle(snapshot) > BACK_OFF_CLEARANCE
+@dataclass(slots=True)
+class RuntimeState:
+    """The runtime's own memory across ticks (beside its parts' records)."""
+
+    time: float | None = None
+    """Sim time of the last tick (None before the first)."""
+    active_task: str | None = None
+    """The task whose network was last activated."""
+    people: dict[str, tuple[float, float]] = field(default_factory=dict)
+    """The last known map position of each user."""
+    placed_at: dict[str, float] = field(default_factory=dict)
+    """When each user was placed there."""
+    stall: dict[str, float] = field(default_factory=dict)
+    """Per task: running time (s) since any of its steps last changed status."""
+    outcomes: dict[str, TaskStatus] = field(default_factory=dict)
+    """How each task last ended."""
 
 
 class Runtime:
@@ -105,8 +116,8 @@ class Runtime:
         self.columns = SensorColumns(collect_keys(expressions))
         self.conditions = ConditionTable(self.columns.column)
         # Every behavior's schema is built (and so checked), used by a fusion or not.
-        schemas = {b.id: self._build_schema(b, program) for b in program.behaviors}
-        self._fusions = {f.id: self._build_fusion(f, schemas, behaviors) for f in program.fusions}
+        built = {b.id: self._build_schema(b, program) for b in program.behaviors}
+        self._fusions = {f.id: self._build_fusion(f, built, behaviors) for f in program.fusions}
         self.graphs = {
             t.id: TaskGraph(t, networks, fusions, self.conditions.add) for t in program.tasks
         }
@@ -130,22 +141,11 @@ class Runtime:
             FilterConfig(rules.request_after, self.config.posture_gap,
                          self.config.posture_wrong_frames)
         )  # fmt: skip
-        self.people: dict[str, tuple[float, float]] = {}  # last known map position per user
+        self.state = RuntimeState(stall={task: 0.0 for task in self.graphs})
         # Users placed this tick by an event without a posture: (distance, bearing).
         self._sighted: dict[str, tuple[float, float]] = {}
-        self.placed_at: dict[str, float] = {}  # when each user was placed there
-        self.stall: dict[str, float] = {task: 0.0 for task in self.graphs}
-        self.outcomes: dict[str, TaskStatus] = {}  # how each task last ended
-        self.active_task: str | None = None
-        self.time: float | None = None
-        self.last_fusion: FusionOutput | None = None
-        self._driving: FusionPrimitive | None = None  # whose schemas are initialised
-        self.coming_about = False  # turning on the spot toward a heading behind (drive.py)
-        self.was_holding = False  # the gripper held an object at the last tick
-        # Where and when the robot last moved while driving forward, and until when it backs
-        # out of a wedge or of an object it let go (see `_unwedge`).
-        self.moved_at: tuple[float, float, float, float] | None = None  # t, x, y, yaw
-        self.backing_out_until = -math.inf
+        self.motion = motion_chain(self.config.drive, rules, self.trace)
+        self._last_command: MotionCommand | None = None
         self.pre_tick: list[Hook] = []
         self.post_tick: list[Hook] = []
 
@@ -169,7 +169,10 @@ class Runtime:
         return schema_class(behavior.id, {**defaults, **behavior.params})
 
     def _build_fusion(
-        self, fusion: ir.Fusion, schemas: dict[str, MotorSchema], behaviors
+        self,
+        fusion: ir.Fusion,
+        schemas: dict[str, MotorSchema],
+        behaviors: dict[str, ir.Behavior],
     ) -> FusionPrimitive:
         missing = [b for b in fusion.behaviors if b not in schemas]
         if missing:
@@ -204,12 +207,48 @@ class Runtime:
         request = self.scheduler.current_request
         return request.user if request is not None else None
 
+    @property
+    def time(self) -> float | None:
+        """Sim time of the last tick (None before the first)."""
+        return self.state.time
+
+    @property
+    def last_fusion(self) -> FusionOutput | None:
+        """The last tick's fusion step (BAC index, vectors, gripper); None if none drove."""
+        follow = self.motion.arbiters[0]
+        assert isinstance(follow, FollowStep)
+        return follow.last_output
+
+    def view(self) -> RuntimeView:
+        """What the runtime is doing, as of the last tick: a read-only copy for the loop,
+        a status line or a test (see `RuntimeView`)."""
+        task = self.scheduler.current
+        step = None
+        if task is not None:
+            leaf = self.progress[task].current_leaf()
+            step = None if leaf is None else self.graphs[task].steps[leaf]
+        attention = self.attention.state
+        track = self.postures.tracks.get(attention.user) if attention.user else None
+        return RuntimeView(
+            time=self.state.time,
+            task=task,
+            idle_task=self.idle_task,
+            requester=self.requester,
+            step=step,
+            queue=self.scheduler.waiting(),
+            attention=attention.mode,
+            attended=attention.user,
+            attended_bearing=None if track is None else track.bearing,
+            command=self._last_command,
+            fusion=self.last_fusion,
+        )
+
     def task_status(self, task: str) -> TaskStatus:
         if task == self.scheduler.current:
             return TaskStatus.RUNNING
         if task in self.scheduler.waiting():
             return TaskStatus.QUEUED
-        return self.outcomes.get(task, TaskStatus.IDLE)
+        return self.state.outcomes.get(task, TaskStatus.IDLE)
 
     def step_statuses(self, task: str) -> dict[tuple[int, ...], StepStatus]:
         """Status of every metabehavior of `task`, keyed by its path (() is the task)."""
@@ -223,8 +262,8 @@ class Runtime:
         Takes effect at the next tick at or after `time`."""
         if task not in self.graphs:
             raise RuntimeInputError(f"there is no task {task!r} to request")
-        if self.time is None:
-            self.time = time
+        if self.state.time is None:
+            self.state.time = time
             self.scheduler.start(time)
         self.scheduler.request(task, user, None, time)
 
@@ -235,11 +274,11 @@ class Runtime:
     ) -> MotionCommand:
         """Advance the runtime to sim time `time` and answer with this tick's command."""
         self._validate(time, snapshot, postures)  # before anything changes: bad input is inert
-        if self.time is None:
-            self.time = time
+        if self.state.time is None:
+            self.state.time = time
             self.scheduler.start(time)
-        dt = time - self.time
-        self.time = time
+        dt = time - self.state.time
+        self.state.time = time
         for hook in self.pre_tick:
             hook(self, time)
 
@@ -267,9 +306,9 @@ class Runtime:
     ) -> None:
         if not math.isfinite(time):
             raise RuntimeInputError(f"tick time must be a finite number of seconds, got {time}")
-        if self.time is not None and time < self.time:
+        if self.state.time is not None and time < self.state.time:
             raise RuntimeInputError(
-                f"tick time went backwards: {time} s after {self.time} s; sim time must not "
+                f"tick time went backwards: {time} s after {self.state.time} s; sim time must not "
                 "decrease"
             )
         check_snapshot(snapshot)
@@ -304,7 +343,7 @@ class Runtime:
     def _sense(self, time: float, snapshot: SensorSnapshot) -> tuple[SensorView, np.ndarray]:
         targets = dict(snapshot.targets)
         if REQUESTER not in targets:
-            targets[REQUESTER] = self._requester_observation(time, snapshot.pose)
+            targets[REQUESTER] = self.requester_observation(time, snapshot.pose)
         view = self.columns.view(snapshot, targets, check=False)  # validated on entry
         return view, self.conditions.evaluate(self.columns.fill(view))
 
@@ -327,8 +366,8 @@ class Runtime:
                 if not self._plausible(event.user, at, time):
                     continue  # far from where they were just now: something else
                 self._sighted[event.user] = (event.distance, event.bearing)
-            self.people[event.user] = at
-            self.placed_at[event.user] = time
+            self.state.people[event.user] = at
+            self.state.placed_at[event.user] = time
         self.postures.expire(time)
         for track in self.postures.due_requests(self.program.interaction.attention_posture):
             self._request(time, track)
@@ -337,10 +376,10 @@ class Runtime:
         """Whether a sighting without a posture (ranged by the laser along a bearing, which
         may meet a desk before the person) lies where `user` could have walked since they
         were last placed."""
-        last = self.people.get(user)
+        last = self.state.people.get(user)
         if last is None:
             return True
-        reach = SIGHTING_GATE + WALKING_SPEED * (time - self.placed_at[user])
+        reach = SIGHTING_GATE + WALKING_SPEED * (time - self.state.placed_at[user])
         return math.dist(last, at) <= reach
 
     def _request(self, time: float, track: PostureTrack) -> None:
@@ -367,9 +406,11 @@ class Runtime:
             self.trace.emit(TraceEvent(time, EventKind.SOUND_CUE, user=track.user,
                                        request=task, cue=SOUND_REQUEST_RECEIVED))  # fmt: skip
 
-    def _requester_observation(self, time: float, pose: Pose) -> TargetObservation:
+    def requester_observation(self, time: float, pose: Pose) -> TargetObservation:
+        """Where the runtime places the current requester, seen from `pose` at sim `time`:
+        the `requester` target a snapshot without one is given (see docs/runtime.md)."""
         user = self.requester
-        if user is None or user not in self.people:
+        if user is None or user not in self.state.people:
             return TargetObservation(False, math.inf, 0.0)
         track = self.postures.tracks.get(user)
         if track is not None and track.last_frame >= time - 1e-9:
@@ -378,7 +419,7 @@ class Runtime:
             return TargetObservation(True, *self._sighted[user])
         # Not seen this tick: the runtime keeps the requester placed where last seen, and
         # heads there along the way the navigator finds (around walls, through doors).
-        x, y = self.people[user]
+        x, y = self.state.people[user]
         dx, dy = x - pose.x, y - pose.y
         distance = math.hypot(dx, dy)
         if self.navigator is not None:
@@ -390,11 +431,11 @@ class Runtime:
     # -- tasks
 
     def _activate(self, task: str | None) -> None:
-        if self.active_task == task:
+        if self.state.active_task == task:
             return
-        if self.active_task is not None:
-            self.progress[self.active_task].deactivate()
-        self.active_task = task
+        if self.state.active_task is not None:
+            self.progress[self.state.active_task].deactivate()
+        self.state.active_task = task
 
     def _monitor(self, time: float, dt: float, conditions: np.ndarray) -> bool:
         """Monitor the current task's network; True if the task ended (another took over)."""
@@ -406,15 +447,15 @@ class Runtime:
         changes = progress.evaluate(conditions)
         if changes:
             self._report(time, task, changes)
-            self.stall[task] = 0.0
+            self.state.stall[task] = 0.0
         if task == self.idle_task:
             return False
         if progress.achieved:
             self._end(time, task, failed=None)
             return True
         if self.attention.state.mode is AttentionMode.NONE:
-            self.stall[task] += dt
-        if self.stall[task] > self.config.step_timeout:
+            self.state.stall[task] += dt
+        if self.state.stall[task] > self.config.step_timeout:
             self._end(time, task, failed=self._stall_reason(task))
             return True
         return False
@@ -431,10 +472,11 @@ class Runtime:
 
     def _end(self, time: float, task: str, *, failed: str | None) -> None:
         self.progress[task].reset()  # a later request for it starts afresh
-        self.stall[task] = 0.0
-        self.outcomes[task] = TaskStatus.FAILED if failed is not None else TaskStatus.COMPLETED
-        if self.active_task == task:
-            self.active_task = None
+        self.state.stall[task] = 0.0
+        outcome = TaskStatus.FAILED if failed is not None else TaskStatus.COMPLETED
+        self.state.outcomes[task] = outcome
+        if self.state.active_task == task:
+            self.state.active_task = None
         self.scheduler.finish(time, failed=failed)
 
     def _report(self, time: float, task: str, changes: list[StepChange]) -> None:
@@ -461,92 +503,18 @@ class Runtime:
         self, conditions: np.ndarray, view: SensorView, attended: PostureTrack | None
     ) -> MotionCommand:
         task = self.scheduler.current
-        heading: tuple[float, float] = (0.0, 0.0)
-        gripper = GripperCommand.HOLD
-        self.last_fusion = None
-        driving: FusionPrimitive | None = None
+        fusion: FusionPrimitive | None = None
         if task is not None:
             leaf = self.progress[task].current_leaf()
             if leaf is not None:
                 fusion_id = self.graphs[task].fusion_of[leaf]
                 assert fusion_id is not None
-                driving = self._fusions[fusion_id]
-        if driving is not self._driving:  # schema lifecycle: terminate the old, initialise new
-            if self._driving is not None:
-                self._driving.terminate()
-            if driving is not None:
-                driving.initialise()
-            self._driving = driving
-        if driving is not None:
-            output = driving.step(conditions, view)
-            self.last_fusion = output
-            heading, gripper = output.heading, output.gripper
-        self.coming_about = coming_about(heading, self.config.drive, already=self.coming_about)
-        snapshot = view.snapshot
-        if self.was_holding and not snapshot.holding:
-            # Let go (or taken by a person): what was held lies between the open paddles, where
-            # driving on pushes it along and turning catches a paddle on it; back out first.
-            self.backing_out_until = (self.time or 0.0) + self.config.drive.back_out_seconds
-        self.was_holding = snapshot.holding
-        mode = self.attention.state.mode
-        rules = self.program.interaction
-        if mode is AttentionMode.APPROACHING and attended is not None:
-            heading = (math.cos(attended.bearing), math.sin(attended.bearing))
-            forward, turn = drive(heading, self.config.drive)
-            if attended.distance <= rules.approach_distance:
-                forward = 0.0
-        elif mode is AttentionMode.WAITING and attended is not None:
-            if attended.distance <= rules.approach_distance:
-                # Near enough: stop and face them, so that they can see they were noticed
-                # (and the camera sees their posture whole).
-                heading = (math.cos(attended.bearing), math.sin(attended.bearing))
-                _, turn = drive(heading, self.config.drive)
-                forward = 0.0
-            else:
-                forward, turn = drive(
-                    heading, self.config.drive, speed_scale=self.config.drive.attention_speed
-                )
-        else:
-            forward, turn = drive(heading, self.config.drive, about=self.coming_about)
-            forward, turn = self._unwedge(snapshot, forward, turn)
-        return MotionCommand(forward, turn, gripper, heading, mode)
-
-    def _unwedge(
-        self, snapshot: SensorSnapshot, forward: float, turn: float
-    ) -> tuple[float, float]:
-        """The command, or backing out straight (while the rear sonar leaves room) for
-        `back_out_seconds` after letting an object go, or after driving forward for
-        `wedged_after` seconds without moving (a door jamb against the front corner, where
-        the behaviors' fused field stands still)."""
-        config = self.config.drive
-        now = self.time if self.time is not None else 0.0
-        pose = snapshot.pose
-        if now < self.backing_out_until:
-            if _room_behind(snapshot):
-                return -config.back_off_speed, 0.0
-            self.backing_out_until = -math.inf  # no room behind: the behaviors drive
-        anchor = self.moved_at
-        if (
-            forward <= 0.0
-            or anchor is None
-            or math.hypot(pose.x - anchor[1], pose.y - anchor[2]) > WEDGE_MOVE
-            or abs(wrap_angle(pose.yaw - anchor[3])) > WEDGE_TURN
-        ):
-            self.moved_at = (now, pose.x, pose.y, pose.yaw)
-            return forward, turn
-        if now - anchor[0] <= config.wedged_after:
-            return forward, turn
-        self.trace.emit(
-            TraceEvent(
-                now,
-                EventKind.BACKING_OUT,
-                task=self.scheduler.current,
-                detail=f"wedged for {config.wedged_after:g} s",
-            )
-        )
-        if _room_behind(snapshot):
-            self.backing_out_until = now + config.back_out_seconds
-            self.moved_at = None
-            return -config.back_off_speed, 0.0
-        self.moved_at = (now, pose.x, pose.y, pose.yaw)
-        return forward, turn
+                fusion = self._fusions[fusion_id]
+        assert self.state.time is not None  # set by the tick
+        tick = MotionInput(
+            self.state.time, view.snapshot, view, conditions, task, fusion,
+            self.attention.state.mode, attended,
+        )  # fmt: skip
+        command = self.motion.command(tick)
+        self._last_command = command
+        return command

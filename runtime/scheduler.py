@@ -65,6 +65,11 @@ class Scheduler:
     # ------------------------------------------------------------------ queries
 
     @property
+    def policy(self) -> QueuePolicy:
+        """The queue's keys, most significant first."""
+        return self._policy
+
+    @property
     def current(self) -> str | None:
         """The task being executed: a requested one, else the idle task (None if none)."""
         return self.state.current.task if self.state.current is not None else self.idle

@@ -30,7 +30,7 @@ from bnet.robots.simulation import Simulation
 from bnet.robots.walkable import RouteField, WalkableGrid
 from bnet.runtime.runtime import Runtime
 from bnet.runtime.snapshot import Pose, PostureEvent, SensorSnapshot, TargetObservation
-from bnet.runtime.status import GripperCommand, StepStatus
+from bnet.runtime.status import GripperCommand
 from bnet.runtime.trace import EventKind, Trace, TraceEvent
 
 CONTROL_HZ = 10.0
@@ -342,43 +342,27 @@ class ClosedLoop:
         """Keep the person the runtime attends to in the frame: the PTZ head pans to their
         last bearing (robot frame) while the robot turns with its task, and back ahead
         when nobody is attended.  Only the runtime's own belief is used."""
-        attention = self.runtime.attention.state
-        track = self.runtime.postures.tracks.get(attention.user) if attention.user else None
-        pan = 0.0 if track is None else max(-MAX_PAN, min(MAX_PAN, track.bearing))
+        bearing = self.runtime.view().attended_bearing
+        pan = 0.0 if bearing is None else max(-MAX_PAN, min(MAX_PAN, bearing))
         if abs(pan - self._pan) > 0.02:
             self._pan = pan
             self.sim.robot.point_camera(pan, math.radians(self.camera_setup.tilt_deg))
 
     def status(self) -> LoopStatus:
-        runtime = self.runtime
-        current = runtime.current_task
+        view = self.runtime.view()
+        # The step being executed, as "2 visit(target3)" (top-level steps numbered from 1).
+        step = None if view.step is None else f"{view.step.path[0] + 1} {view.step.label}"
         return LoopStatus(
             time=self.sim.time,
-            current=current,
-            step=self._active_step(current),
-            queue=runtime.scheduler.waiting(),
+            current=view.task,
+            step=step,
+            queue=view.queue,
             people=list(self._people),
         )
 
-    def _active_step(self, task: str | None) -> str | None:
-        """The current task's step being executed, as "2 visit(target3)" (top-level steps
-        numbered from 1), or None."""
-        if task is None:
-            return None
-        statuses = self.runtime.step_statuses(task)
-        for step in self.runtime.graphs[task].steps:
-            if step.is_leaf and statuses.get(step.path) is StepStatus.ACTIVE:
-                return f"{step.path[0] + 1} {step.label}"
-        return None
-
     def finished(self) -> bool:
         """Every cue has played and the robot is back to its idle task with nothing queued."""
-        runtime = self.runtime
-        return (
-            self.sim.scenario_finished
-            and runtime.current_task == runtime.idle_task
-            and not runtime.scheduler.waiting()
-        )
+        return self.sim.scenario_finished and self.runtime.view().idle
 
     def run(self, until: float, on_tick: Callable[[ClosedLoop], None] | None = None) -> None:
         """Run until sim time `until`, or until the scenario is over and the robot idle."""

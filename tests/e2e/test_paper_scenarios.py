@@ -144,7 +144,7 @@ def test_the_runtime_serves_the_queue_by_the_scenarios_policy(scenario) -> None:
         camera_enabled=False,
     )
     try:
-        assert loop.runtime.scheduler._policy == chosen.queue
+        assert loop.runtime.scheduler.policy == chosen.queue
         assert chosen.queue.keys == (
             ("priority", "lifo") if scenario == "table_iv" else ("priority", "fifo")
         )

@@ -136,9 +136,9 @@ def test_the_requester_is_placed_from_the_posture_events() -> None:
     frames = script(("user1", "kneeling", 1.0, 4.0, 2.0, math.pi / 2))
     rt, _ = run(frames, until=3.5)
     assert rt.requester == "user1"
-    observation = rt._requester_observation(3.4, snapshot().pose)
+    observation = rt.requester_observation(3.4, snapshot().pose)
     assert observation.visible and observation.distance == 2.0
-    later = rt._requester_observation(10.0, snapshot().pose)  # not seen now: remembered
+    later = rt.requester_observation(10.0, snapshot().pose)  # not seen now: remembered
     assert later.distance == 2.0 and abs(later.bearing - math.pi / 2) < 1e-9
 
 
@@ -153,9 +153,9 @@ def test_an_event_without_a_posture_places_the_person_and_asks_nothing() -> None
     assert [e.request for e in of(rt, EventKind.REQUEST_RECEIVED)] == ["T1"]
     assert of(rt, EventKind.REQUEST_IGNORED) == []
     assert "user1" not in rt.postures.tracks  # no posture seen since 4 s: the track expired
-    seen = rt._requester_observation(7.9, snapshot().pose)
+    seen = rt.requester_observation(7.9, snapshot().pose)
     assert seen.visible and seen.distance == 1.2 and seen.bearing == 0.3
-    later = rt._requester_observation(20.0, snapshot().pose)  # remembered where last placed
+    later = rt.requester_observation(20.0, snapshot().pose)  # remembered where last placed
     assert later.distance == pytest.approx(1.2)
 
 
@@ -166,9 +166,9 @@ def test_a_sighting_far_from_where_the_person_just_was_places_nobody() -> None:
     frames[round(4.0 / DT)] = [PostureEvent("user1", None, 4.0, 0.0, 1.5)]
     frames[round(4.1 / DT)] = [PostureEvent("user1", None, 4.1, 0.0, 2.8)]
     rt, _ = run(frames, until=4.05)
-    assert rt._requester_observation(4.0, snapshot().pose).distance == pytest.approx(3.0)
+    assert rt.requester_observation(4.0, snapshot().pose).distance == pytest.approx(3.0)
     rt, _ = run(frames, until=4.15)
-    assert rt._requester_observation(4.1, snapshot().pose).distance == pytest.approx(2.8)
+    assert rt.requester_observation(4.1, snapshot().pose).distance == pytest.approx(2.8)
 
 
 def test_a_requester_out_of_sight_is_sought_along_the_navigators_way() -> None:
@@ -181,9 +181,9 @@ def test_a_requester_out_of_sight_is_sought_along_the_navigators_way() -> None:
     frames = script(("user1", "kneeling", 1.0, 4.0, 2.0, math.pi / 2))
     rt, _ = run(frames, until=3.5, runtime=Runtime(office_program(), navigator=navigator))
     assert rt.requester == "user1"
-    seen = rt._requester_observation(3.4, snapshot().pose)
+    seen = rt.requester_observation(3.4, snapshot().pose)
     assert abs(seen.bearing - math.pi / 2) < 1e-9 and not asked  # in view: straight at them
-    later = rt._requester_observation(10.0, snapshot().pose)
+    later = rt.requester_observation(10.0, snapshot().pose)
     pose = snapshot().pose
     assert asked and asked[-1] == (
         pytest.approx(pose.x + 2.0 * math.cos(pose.yaw + math.pi / 2)),

@@ -85,7 +85,7 @@ def test_restored_run_gives_the_same_remaining_trace(table_v_run: Runtime) -> No
     remaining = [e.to_json() for e in table_v_run.trace if e.t >= half]
     assert [e.to_json() for e in restored.trace] == remaining
     assert dump_state(restored) == dump_state(table_v_run)
-    assert restored.placed_at == table_v_run.placed_at and restored.placed_at
+    assert restored.state.placed_at == table_v_run.state.placed_at and restored.state.placed_at
 
 
 def test_bad_states_are_refused_with_a_clear_error() -> None:

@@ -142,7 +142,7 @@ def test_unknown_people_and_unranged_people_are_handled() -> None:
         PostureEvent("user2", "standing", 0.0, 0.3, math.inf),
     ]
     runtime.tick(0.0, snapshot(), events)
-    assert "user2" in runtime.postures.tracks and "user2" not in runtime.people
+    assert "user2" in runtime.postures.tracks and "user2" not in runtime.state.people
     restored = Runtime(office_program())
     load_state(restored, dump_state(runtime))
     assert restored.postures.tracks["user2"].distance == math.inf

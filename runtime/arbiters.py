@@ -1,0 +1,249 @@
+"""The arbiters of the motion chain, and their order (`motion_chain`).
+
+1. `FollowStep` — the current step's fusion primitive (eq. 1) proposes a heading and the
+   gripper, turned into wheel speeds; it runs the fusions' lifecycle.
+2. `ComeAbout` — a heading well behind: turn on the spot until it is ahead again.
+3. `Attend` — a person attention is on takes the wheels from the task (settles).
+4. `BackOffAfterRelease` — having let an object go, reverse out of it (settles).
+5. `Unwedge` — driving forward without moving: reverse out of the wedge (settles).
+
+Attention comes before backing out so that a robot attending to someone neither reverses
+nor counts itself wedged; backing out of a released object comes before the wedge watch,
+which does not judge a robot that is reversing anyway.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+from bnet import ir
+from bnet.common.angles import wrap_angle
+
+from .drive import DriveConfig, coming_about, drive
+from .fusion import FusionOutput, FusionPrimitive
+from .motion import Arbiter, MotionChain, MotionInput, Proposal
+from .sensors import rear_obstacle
+from .snapshot import SensorSnapshot
+from .status import AttentionMode
+from .trace import EventKind, Trace, TraceEvent
+
+BACK_OFF_CLEARANCE = 0.3  # m of rear sonar range the robot keeps when backing off
+WEDGE_MOVE = 0.15  # m, and
+WEDGE_TURN = 0.35  # rad: moving less than both while driving forward is standing still
+
+
+def motion_chain(config: DriveConfig, rules: ir.Interaction, trace: Trace) -> MotionChain:
+    """The chain, in its order (see the module docstring for why this order)."""
+    return MotionChain(
+        (
+            FollowStep(config),
+            ComeAbout(config),
+            Attend(config, rules),
+            BackOffAfterRelease(config),
+            Unwedge(config, trace),
+        )
+    )
+
+
+def _room_behind(snapshot: SensorSnapshot) -> bool:
+    """Whether the rear sonar leaves room to back out (without a rear ring, no knowing)."""
+    return bool(snapshot.sonar_ranges.size) and rear_obstacle(snapshot) > BACK_OFF_CLEARANCE
+
+
+def _backing(proposal: Proposal, config: DriveConfig) -> Proposal:
+    """Straight back at `back_off_speed`, for good this tick."""
+    return replace(proposal, forward=-config.back_off_speed, turn=0.0, settled=True)
+
+
+class FollowStep(Arbiter):
+    """The current step drives: its fusion's heading and gripper, and the wheel speeds the
+    heading gives.  A fusion that starts driving is initialised, one that stops terminated
+    (the schemas' lifecycle); which one drives is not state: after a restore the current
+    one is initialised afresh."""
+
+    name = "follow_step"
+
+    def __init__(self, config: DriveConfig) -> None:
+        self.config = config
+        self.driving: FusionPrimitive | None = None
+        self.last_output: FusionOutput | None = None
+
+    def update(self, tick: MotionInput, proposal: Proposal) -> Proposal:
+        fusion = tick.fusion
+        if fusion is not self.driving:
+            if self.driving is not None:
+                self.driving.terminate()
+            if fusion is not None:
+                fusion.initialise()
+            self.driving = fusion
+        if fusion is None:
+            self.last_output = None
+            return proposal
+        output = fusion.step(tick.conditions, tick.view)
+        self.last_output = output
+        forward, turn = drive(output.heading, self.config)
+        return replace(
+            proposal, heading=output.heading, forward=forward, turn=turn, gripper=output.gripper
+        )
+
+
+@dataclass(slots=True)
+class ComingAbout:
+    turning: bool = False
+    """Turning on the spot toward a heading behind (see `drive.coming_about`)."""
+
+
+class ComeAbout(Arbiter):
+    """A heading well behind flips sides with the smallest change, and steering toward
+    whichever side it is on rocks the robot in place: once it is behind, turn left on the
+    spot until it is comfortably ahead (`DriveConfig.behind_error`, `about_done_error`)."""
+
+    name = "come_about"
+
+    def __init__(self, config: DriveConfig) -> None:
+        self.config = config
+        self.state: ComingAbout = ComingAbout()
+
+    def update(self, tick: MotionInput, proposal: Proposal) -> Proposal:
+        state = self.state
+        state.turning = coming_about(proposal.heading, self.config, already=state.turning)
+        if not state.turning:
+            return proposal
+        forward, turn = drive(proposal.heading, self.config, about=True)
+        return replace(proposal, forward=forward, turn=turn)
+
+
+class Attend(Arbiter):
+    """Attention to a person (attention.py) takes the wheels: approaching someone who shows
+    a posture, up to `approach_distance`; waiting for someone standing, at
+    `attention_speed` on the task's heading, and once they are near, stopped and facing
+    them (so that they see they were noticed and the camera sees their posture whole)."""
+
+    name = "attend"
+
+    def __init__(self, config: DriveConfig, rules: ir.Interaction) -> None:
+        self.config = config
+        self.approach_distance = rules.approach_distance
+
+    def update(self, tick: MotionInput, proposal: Proposal) -> Proposal:
+        person = tick.attended
+        if person is None or tick.attention is AttentionMode.NONE:
+            return proposal
+        near = person.distance <= self.approach_distance
+        toward = (math.cos(person.bearing), math.sin(person.bearing))
+        if tick.attention is AttentionMode.APPROACHING:
+            forward, turn = drive(toward, self.config)
+            return Proposal(toward, 0.0 if near else forward, turn, proposal.gripper, True)
+        if near:
+            _, turn = drive(toward, self.config)
+            return Proposal(toward, 0.0, turn, proposal.gripper, True)
+        forward, turn = drive(
+            proposal.heading, self.config, speed_scale=self.config.attention_speed
+        )
+        return replace(proposal, forward=forward, turn=turn, settled=True)
+
+
+@dataclass(slots=True)
+class Release:
+    was_holding: bool = False
+    """The gripper held an object at the last tick."""
+    until: float = -math.inf
+    """Sim time until which the robot backs out of what it let go."""
+
+
+class BackOffAfterRelease(Arbiter):
+    """Let go (or taken by a person): what was held lies between the open paddles, where
+    driving on pushes it along and turning catches a paddle on it.  So the robot backs out
+    straight for `back_out_seconds`, while the rear sonar leaves room (no room: the
+    behaviors drive).  It watches the gripper even while something else has the wheels."""
+
+    name = "back_off_after_release"
+
+    def __init__(self, config: DriveConfig) -> None:
+        self.config = config
+        self.state: Release = Release()
+
+    def update(self, tick: MotionInput, proposal: Proposal) -> Proposal:
+        state = self.state
+        holding = tick.snapshot.holding
+        if state.was_holding and not holding:
+            state.until = tick.time + self.config.back_out_seconds
+        state.was_holding = holding
+        if proposal.settled or tick.time >= state.until:
+            return proposal
+        if _room_behind(tick.snapshot):
+            return _backing(proposal, self.config)
+        state.until = -math.inf
+        return proposal
+
+
+@dataclass(frozen=True, slots=True)
+class Anchor:
+    """Where and when the robot last moved (or last drove anything but forward)."""
+
+    time: float
+    x: float
+    y: float
+    yaw: float
+
+
+@dataclass(slots=True)
+class Wedge:
+    moved_at: Anchor | None = None
+    until: float = -math.inf
+    """Sim time until which the robot backs out of a wedge."""
+
+
+class Unwedge(Arbiter):
+    """Driving forward for `wedged_after` seconds without moving `WEDGE_MOVE` or turning
+    `WEDGE_TURN` (a door jamb against the front corner, where the fused field stands
+    still): back out straight for `back_out_seconds`, while the rear sonar leaves room.
+    The start is marked in the trace (`backing_out`)."""
+
+    name = "unwedge"
+
+    def __init__(self, config: DriveConfig, trace: Trace) -> None:
+        self.config = config
+        self.trace = trace
+        self.state: Wedge = Wedge()
+
+    def update(self, tick: MotionInput, proposal: Proposal) -> Proposal:
+        if proposal.settled:
+            return proposal
+        state = self.state
+        now, snapshot = tick.time, tick.snapshot
+        if now < state.until:
+            if _room_behind(snapshot):
+                return _backing(proposal, self.config)
+            state.until = -math.inf
+        pose = snapshot.pose
+        here = Anchor(now, pose.x, pose.y, pose.yaw)
+        if proposal.forward <= 0.0 or self._moved(state.moved_at, here):
+            state.moved_at = here
+            return proposal
+        assert state.moved_at is not None  # not moved: there is an anchor
+        if now - state.moved_at.time <= self.config.wedged_after:
+            return proposal
+        self.trace.emit(
+            TraceEvent(
+                now,
+                EventKind.BACKING_OUT,
+                task=tick.task,
+                detail=f"wedged for {self.config.wedged_after:g} s",
+            )
+        )
+        if _room_behind(snapshot):
+            state.until = now + self.config.back_out_seconds
+            state.moved_at = None
+            return _backing(proposal, self.config)
+        state.moved_at = here
+        return proposal
+
+    @staticmethod
+    def _moved(anchor: Anchor | None, here: Anchor) -> bool:
+        return (
+            anchor is None
+            or math.hypot(here.x - anchor.x, here.y - anchor.y) > WEDGE_MOVE
+            or abs(wrap_angle(here.yaw - anchor.yaw)) > WEDGE_TURN
+        )
