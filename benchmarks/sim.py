@@ -189,10 +189,10 @@ def frame_costs(
     config = RobotConfig(camera_enabled=False)
     with Simulation(world, config, scenario=SCENARIO, seed=1) as sim:
         sim.advance(2.0)
-        eye, forward, up = sim._camera_pose()
-        k = sim._intrinsics()
+        eye, forward, up = sim.camera_pose()
+        k = sim.robot.camera_intrinsics()
         view, projection = camera_matrices(sim.client, eye, forward, up, k, far=30.0)
-        poses, wheels = snapshot(sim.client, sim._bodies)
+        poses, wheels = snapshot(sim.client, sim.bodies)
         request = RenderRequest(k, eye, forward, up, view, projection, 30.0, poses, wheels)
         mirror = SceneMirror(world, config.drive)
         rgb = mirror.render(request)[0]

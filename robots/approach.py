@@ -84,7 +84,7 @@ class ApproachState:
 
 
 # Where everyone else stands, and the spot each is walking to stand at (or None).
-Claims = Callable[[Person], list[tuple[Point, Point | None]]]
+Claims = Callable[[Person | None], list[tuple[Point, Point | None]]]
 
 
 class Presenter:

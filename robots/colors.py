@@ -10,6 +10,8 @@ import difflib
 from collections.abc import Sequence
 
 RGB = tuple[float, float, float]
+Color = str | Sequence[float]
+"""A color as a spec gives it: a palette name, "#rrggbb", or RGB floats in [0, 1]."""
 
 
 def _hex(code: str) -> RGB:
@@ -81,7 +83,7 @@ def parse_color(value: str | Sequence[float]) -> RGB:
     return (triple[0], triple[1], triple[2])
 
 
-def rgba(value: str | Sequence[float], alpha: float = 1.0) -> list[float]:
+def rgba(value: Color, alpha: float = 1.0) -> list[float]:
     """The pybullet `rgbaColor` list for a color."""
     r, g, b = parse_color(value)
     return [r, g, b, alpha]

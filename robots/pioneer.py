@@ -94,6 +94,11 @@ class Pioneer3DX:
         self._target = (forward, turn)
 
     @property
+    def target(self) -> tuple[float, float]:
+        """The (forward, turn) last asked for, clamped to the limits: what the ramp heads for."""
+        return self._target
+
+    @property
     def commanded(self) -> tuple[float, float]:
         """The ramped (forward, turn) the wheels are being driven at right now."""
         return self._command

@@ -253,11 +253,22 @@ RESORT_DISTANCE = 0.5  # m the camera moves before static bodies are re-ordered
 
 
 class SceneMirror:
-    """A render-only copy of the world in its own DIRECT client."""
+    """A render-only copy of the world in its own DIRECT client.
 
-    def __init__(self, spec: WorldSpec, limits: DriveLimits) -> None:
+    Its static bodies are drawn nearest-first from the eye, re-sorted once the eye has moved
+    `resort_distance` (m) since the last sort (the order changes no pixel, only speed)."""
+
+    def __init__(
+        self, spec: WorldSpec, limits: DriveLimits, *, resort_distance: float = RESORT_DISTANCE
+    ) -> None:
         self.client = BulletClient(connection_mode=pybullet.DIRECT)
+        self.resort_distance = resort_distance
         self.build(spec, limits)
+
+    @property
+    def draw_order(self) -> tuple[int, ...]:
+        """The static bodies' order of creation, as indices into the scene's visuals."""
+        return tuple(self._order)
 
     def build(self, spec: WorldSpec, limits: DriveLimits) -> None:
         client = self.client
@@ -276,11 +287,11 @@ class SceneMirror:
 
     def _resort(self, eye: np.ndarray) -> None:
         """Re-create the static bodies nearest-first (by floor-plane distance from the eye)
-        once the eye has moved `RESORT_DISTANCE` since the last sort."""
+        once the eye has moved `resort_distance` since the last sort."""
         if not self._static:
             return
         xy = eye[:2]
-        if self._sorted_at is not None and np.hypot(*(xy - self._sorted_at)) < RESORT_DISTANCE:
+        if self._sorted_at is not None and np.hypot(*(xy - self._sorted_at)) < self.resort_distance:
             return
         self._sorted_at = xy.copy()
         gap = np.maximum(np.maximum(self._low - xy, xy - self._high), 0.0)
@@ -420,6 +431,7 @@ class ProcessRenderer:
                 self._conns.append(conn)
                 self._processes.append(process)
         for conn, process in zip(self._conns, self._processes, strict=True):
+            assert process.pid is not None  # started above
             send_stderr(conn, process.pid)
         self._mirror = SceneMirror(spec, limits) if share_main else None
         self._pending: list[tuple[int, int, list[list[tuple[int, int]]], list[np.ndarray]]] = []

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
-from .colors import parse_color, rgba
+from .colors import Color, parse_color, rgba
 from .specs import WorldSpec
 
 FLOOR_THICKNESS = 0.05
@@ -50,7 +50,7 @@ def box_body(
     client: BulletClient,
     center: tuple[float, float, float],
     half_extents: tuple[float, float, float],
-    color: object,
+    color: Color,
     *,
     yaw: float = 0.0,
     mass: float = 0.0,
@@ -63,11 +63,11 @@ def box_body(
     if visual:
         shape = client.createVisualShape(
             client.GEOM_BOX, halfExtents=half_extents, rgbaColor=rgba(color)
-        )  # type: ignore[arg-type]
+        )
     else:
         shape = client.createVisualShape(
             client.GEOM_BOX, halfExtents=(0.001,) * 3, rgbaColor=rgba(color)
-        )  # type: ignore[arg-type]
+        )
     collision = (
         client.createCollisionShape(client.GEOM_BOX, halfExtents=half_extents) if collide else -1
     )
@@ -80,8 +80,8 @@ def box_body(
     )
 
 
-def _box_shape(half_extents: tuple[float, float, float], color: object) -> dict[str, object]:
-    return {"shapeType": pybullet.GEOM_BOX, "halfExtents": half_extents, "rgbaColor": rgba(color)}  # type: ignore[arg-type]
+def _box_shape(half_extents: tuple[float, float, float], color: Color) -> dict[str, object]:
+    return {"shapeType": pybullet.GEOM_BOX, "halfExtents": half_extents, "rgbaColor": rgba(color)}
 
 
 def cylinder_body(
@@ -89,11 +89,11 @@ def cylinder_body(
     center: tuple[float, float, float],
     radius: float,
     height: float,
-    color: object,
+    color: Color,
 ) -> int:
     visual = client.createVisualShape(
         client.GEOM_CYLINDER, radius=radius, length=height, rgbaColor=rgba(color)
-    )  # type: ignore[arg-type]
+    )
     collision = client.createCollisionShape(client.GEOM_CYLINDER, radius=radius, height=height)
     return client.createMultiBody(0.0, collision, visual, basePosition=center)
 

@@ -3,7 +3,8 @@
 `Simulation` steps physics at `RobotConfig.physics_hz`, moves people and plays the scenario at
 `people_hz`, and samples each sensor at its own rate.  The runtime gets `Simulation.robot`, a
 `RobotHandle` offering commands and the latest sensor readings only; evaluation gets
-`Simulation.truth`.
+`Simulation.truth`, and tests and evaluation the true camera pose (`camera_pose`) and the
+physics bodies (`bodies`).
 """
 
 from __future__ import annotations
@@ -346,6 +347,21 @@ class Simulation:
         return self.steps * self.dt
 
     @property
+    def bodies(self) -> Bodies:
+        """The physics bodies (scene, robot, people), rebuilt by `reset`: ground truth and
+        direct control for tests and evaluation, never the robot's decision path."""
+        return self._bodies
+
+    def object_holder(self, name: str) -> str | None:
+        """Who holds object `name`: "robot", a person's name, or None when it lies free."""
+        return self._holders.get(name)
+
+    @property
+    def gripper_object(self) -> str | None:
+        """The object between the robot's closed paddles (ground truth), or None."""
+        return self._gripper.held
+
+    @property
     def scenario_finished(self) -> bool:
         """Every cue of the scenario has fired and been played to its end."""
         return len(self._runner.finished_cues) == len(self.scenario.cues)
@@ -411,12 +427,15 @@ class Simulation:
     def _intrinsics(self) -> CameraIntrinsics:
         return intrinsics_for(self.config.camera_width, self.config.camera_height, self._ptz.hfov)
 
-    def _camera_pose(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def camera_pose(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The camera's true optical centre, viewing direction and up vector (world frame,
+        (3,) each): ground truth, body pitch included, for evaluation and tests.  The robot's
+        own belief is the frame's `pan`, `tilt` and `height` (`RobotHandle.camera`)."""
         return camera_pose(self.client, self._bodies.robot, self._ptz.pan, self._ptz.tilt)
 
     def _expose(self, now: float) -> None:
         assert self._renderer is not None
-        eye, forward, up = self._camera_pose()
+        eye, forward, up = self.camera_pose()
         intrinsics = self._intrinsics()
         view, projection = camera_matrices(
             self.client, eye, forward, up, intrinsics, far=CAMERA_FAR

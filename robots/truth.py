@@ -33,36 +33,36 @@ class GroundTruth:
     # ------------------------------------------------------------------ queries
 
     def robot_pose(self) -> Pose2D:
-        return self._sim._bodies.robot.true_pose()
+        return self._sim.bodies.robot.true_pose()
 
     def people(self) -> list[PersonTruth]:
-        return [person.truth() for person in self._sim._bodies.people.values()]
+        return [person.truth() for person in self._sim.bodies.people.values()]
 
     def person(self, name: str) -> PersonTruth:
-        return self._sim._bodies.people[name].truth()
+        return self._sim.bodies.people[name].truth()
 
     def object_position(self, name: str) -> tuple[float, float, float]:
-        body = self._sim._bodies.scene.objects[name]
+        body = self._sim.bodies.scene.objects[name]
         position, _ = self._sim.client.getBasePositionAndOrientation(body)
         return (position[0], position[1], position[2])
 
     def object_holder(self, name: str) -> str | None:
         """ "robot", a person's name, or None for an object lying free."""
-        return self._sim._holders.get(name)
+        return self._sim.object_holder(name)
 
     def in_camera_view(self, name: str) -> bool:
         """True when part of the person projects into the current camera image unoccluded."""
-        return self._visible(self._sim._bodies.people[name])
+        return self._visible(self._sim.bodies.people[name])
 
     def image_box(self, name: str) -> tuple[int, int, int, int] | None:
         """The person's box (x0, y0, x1, y1; x1, y1 exclusive) in the current camera image,
         from the corners of every body part, clipped to the image; None when out of view."""
-        person = self._sim._bodies.people[name]
+        person = self._sim.bodies.people[name]
         if not self._visible(person):
             return None
         sim = self._sim
-        eye, forward, up = sim._camera_pose()
-        intrinsics = sim._intrinsics()
+        eye, forward, up = sim.camera_pose()
+        intrinsics = sim.robot.camera_intrinsics()
         right = np.cross(forward, up)
         corners = []
         for body in person.bodies():
@@ -84,15 +84,15 @@ class GroundTruth:
     def distance_to(self, name: str) -> float:
         """True floor distance from the robot to the person (m)."""
         pose = self.robot_pose()
-        person = self._sim._bodies.people[name]
+        person = self._sim.bodies.people[name]
         return float(np.hypot(person.x - pose.x, person.y - pose.y))
 
     def _visible(self, person: Person) -> bool:
         if not person.present:
             return False
         sim = self._sim
-        eye, forward, up = sim._camera_pose()
-        intrinsics = sim._intrinsics()
+        eye, forward, up = sim.camera_pose()
+        intrinsics = sim.robot.camera_intrinsics()
         right = np.cross(forward, up)
         points = np.asarray(person.key_points())
         rel = points - eye
@@ -123,7 +123,7 @@ class GroundTruth:
     def snapshot(self, now: float) -> None:
         pose = self.robot_pose()
         people = []
-        for person in self._sim._bodies.people.values():
+        for person in self._sim.bodies.people.values():
             truth = person.truth()
             people.append(
                 {
@@ -144,7 +144,7 @@ class GroundTruth:
                 "t": round(now, 6),
                 "kind": "truth",
                 "robot": {"x": round(pose.x, 4), "y": round(pose.y, 4), "yaw": round(pose.yaw, 4)},
-                "holding": self._sim._gripper.held,
+                "holding": self._sim.gripper_object,
                 "people": people,
             }
         )

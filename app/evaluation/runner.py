@@ -79,10 +79,9 @@ def laser_range(scan: LaserScan, bearing: float, distance: float) -> float | Non
 def _camera_xy(sim: Simulation) -> tuple[float, float, float]:
     """The floor point below the camera (and the laser's origin: both sit 0.13 m ahead of
     the axle), and the camera's true pitch (rad, up positive: the PTZ tilt plus the body's
-    own pitch, which the frame's `tilt` leaves out). `GroundTruth` has no public camera
-    pose, and its `robot_pose` is the base's centre of mass, about 2 cm behind the axle, so
-    this asks the simulation directly."""
-    eye, forward, _ = sim._camera_pose()
+    own pitch, which the frame's `tilt` leaves out), from the simulation's true camera pose:
+    `GroundTruth.robot_pose` is the base's centre of mass, about 2 cm behind the axle."""
+    eye, forward, _ = sim.camera_pose()
     return float(eye[0]), float(eye[1]), math.asin(max(-1.0, min(1.0, float(forward[2]))))
 
 

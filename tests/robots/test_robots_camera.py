@@ -18,7 +18,7 @@ def camera_config(**overrides: object):
 
 
 def project(sim, point: tuple[float, float, float]) -> tuple[float, float]:
-    eye, forward, up = sim._camera_pose()
+    eye, forward, up = sim.camera_pose()
     k = sim.robot.camera_intrinsics()
     rel = np.asarray(point) - eye
     right = np.cross(forward, up)
@@ -62,7 +62,7 @@ def test_shirt_color_where_the_person_stands(make_sim):
     sim = make_sim(room(people=(person(shirt="red", at=(4.5, 2.0)),)), camera_config())
     sim.advance(0.2)
     frame = sim.robot.camera()
-    alice = sim._bodies.people["Alice"]
+    alice = sim.bodies.people["Alice"]
     u, v = project(sim, alice.to_world((0.0, 0.0, 1.10)))
     assert 0 <= u < 320 and 0 <= v < 240
     patch = frame.rgb[int(v) - 2 : int(v) + 3, int(u) - 2 : int(u) + 3].reshape(-1, 3)
@@ -78,7 +78,7 @@ def test_regions_stack_in_the_detector_order(make_sim):
     sim.robot.point_camera(0.0, math.radians(8.0))
     sim.advance(0.5)
     frame = sim.robot.camera()
-    alice = sim._bodies.people["Alice"]
+    alice = sim.bodies.people["Alice"]
     names = ["hair_brown", "skin_light", "green", "denim", "black", "wall", "floor"]
     # (part, where on it in the person frame at 1.75 m, expected color)
     probes = [
@@ -111,7 +111,7 @@ def test_postures_change_what_the_camera_sees(make_sim):
     sim = make_sim(room(people=(person(shirt="orange", at=(5.0, 2.0)),)), camera_config())
     sim.robot.point_camera(0.0, math.radians(14.0))
     sim.advance(0.5)
-    alice = sim._bodies.people["Alice"]
+    alice = sim.bodies.people["Alice"]
     u, _ = project(sim, alice.to_world((0.0, 0.0, 1.0)))
     standing_top = top_row_of(sim.robot.camera(), "orange", int(u))
     alice.set_posture(Posture.KNEELING)
@@ -132,7 +132,7 @@ def test_marker_on_the_optical_axis_lands_at_the_principal_point(make_sim):
     sim = make_sim(world, camera_config())
     sim.advance(0.2)
     frame = sim.robot.camera()
-    eye, _, _ = sim._camera_pose()
+    eye, _, _ = sim.camera_pose()
     target = np.array(PALETTE["magenta"]) * 255
     rgb = frame.rgb.astype(float)
     chroma = rgb / np.maximum(rgb.sum(2, keepdims=True), 1)
@@ -159,7 +159,7 @@ def test_a_frame_reports_the_ptz_readings_not_the_bodys_pitch(make_sim):
             assert frame.height == pytest.approx(0.477, abs=1e-6)
             # the head's reading at the exposure, 0.1 s ago
             assert frame.tilt == pytest.approx(min(0.1, math.radians(70.0) * frame.stamp))
-            _, forward_axis, _ = sim._camera_pose()
+            _, forward_axis, _ = sim.camera_pose()
             pitches.append(math.asin(forward_axis[2]) - sim.robot.ptz().tilt)
     assert max(abs(p) for p in pitches) > math.radians(0.05)  # the body did pitch
 
@@ -208,19 +208,18 @@ def test_draw_order_does_not_change_the_pixels(make_sim):
     world = office_world()
     sim = make_sim(world)
     sim.advance(0.1)
-    eye, forward, up = sim._camera_pose()
-    k = sim._intrinsics()
+    eye, forward, up = sim.camera_pose()
+    k = sim.robot.camera_intrinsics()
     view, projection = camera_matrices(sim.client, eye, forward, up, k, far=30.0)
-    poses, wheels = snapshot(sim.client, sim._bodies)
+    poses, wheels = snapshot(sim.client, sim.bodies)
     request = RenderRequest(k, eye, forward, up, view, projection, 30.0, poses, wheels)
     near_first = SceneMirror(world, sim.config.drive)
-    elsewhere = SceneMirror(world, sim.config.drive)
+    elsewhere = SceneMirror(world, sim.config.drive, resort_distance=math.inf)
     try:
         far_eye = np.array([17.0, 9.0, eye[2]])
         elsewhere.render(dataclasses.replace(request, eye=far_eye))  # sorted for another spot
-        elsewhere._sorted_at = eye[:2].copy()  # ...and kept for this one
-        a, b = near_first.render(request)[0], elsewhere.render(request)[0]
-        assert near_first._order != elsewhere._order
+        a, b = near_first.render(request)[0], elsewhere.render(request)[0]  # ...and kept
+        assert near_first.draw_order != elsewhere.draw_order
         assert np.array_equal(a, b)
     finally:
         near_first.close()
@@ -246,10 +245,10 @@ def test_painted_floor_matches_a_rasterised_one(make_sim, lighting):
     sim = make_sim(world)
     sim.robot.point_camera(0.4, -0.2)
     sim.advance(1.0)
-    eye, forward, up = sim._camera_pose()
-    k = sim._intrinsics()
+    eye, forward, up = sim.camera_pose()
+    k = sim.robot.camera_intrinsics()
     view, projection = camera_matrices(sim.client, eye, forward, up, k, far=30.0)
-    poses, wheels = snapshot(sim.client, sim._bodies)
+    poses, wheels = snapshot(sim.client, sim.bodies)
     request = RenderRequest(
         k, eye, forward, up, view, projection, 30.0, poses, wheels, LIGHTING_PRESETS[lighting]
     )

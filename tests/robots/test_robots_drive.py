@@ -24,7 +24,7 @@ def test_straight_line_matches_commanded_speed(make_sim):
     assert math.hypot(end.x - mid.x, end.y - mid.y) == pytest.approx(0.8, abs=0.02)
     assert abs(end.y - start.y) < 0.02
     assert abs(end.yaw - start.yaw) < math.radians(1.0)
-    _, _, left_rate, right_rate = sim._bodies.robot.wheel_states()
+    _, _, left_rate, right_rate = sim.bodies.robot.wheel_states()
     assert left_rate * WHEEL_RADIUS == pytest.approx(0.4, abs=0.01)
     assert right_rate * WHEEL_RADIUS == pytest.approx(0.4, abs=0.01)
     odo = sim.robot.odometry()
@@ -47,7 +47,7 @@ def test_turn_in_place_matches_commanded_rate(make_sim):
     assert turned == pytest.approx(rate * 1.0, abs=math.radians(2.0))
     # Turning on the spot: the centre barely moves.
     assert math.hypot(after.x - before.x, after.y - before.y) < 0.03
-    _, _, left_rate, right_rate = sim._bodies.robot.wheel_states()
+    _, _, left_rate, right_rate = sim.bodies.robot.wheel_states()
     expected_wheel = rate * WHEEL_TRACK / 2 / WHEEL_RADIUS
     assert right_rate == pytest.approx(expected_wheel, rel=0.03)
     assert left_rate == pytest.approx(-expected_wheel, rel=0.03)
@@ -63,7 +63,7 @@ def test_speed_and_acceleration_limits(make_sim):
     # After 1 s at 0.5 m/s^2 the robot can only be doing 0.5 m/s.
     assert sim.robot.odometry().forward == pytest.approx(0.5, abs=0.05)
     sim.robot.set_velocity(0.0, 100.0)
-    assert sim._bodies.robot._target[1] == pytest.approx(math.radians(300.0))
+    assert sim.bodies.robot.target[1] == pytest.approx(math.radians(300.0))
 
 
 def test_odometry_noise_is_proportional_to_distance(make_sim):

@@ -72,7 +72,7 @@ def holding_out_a_cup(make_sim, x: float):
         objects=(cup((x, 2.0), held_by="Alice"),),
     )
     sim = make_sim(world)
-    sim._bodies.people["Alice"].set_posture(Posture.KNEELING_WITH_OBJECT)
+    sim.bodies.people["Alice"].set_posture(Posture.KNEELING_WITH_OBJECT)
     sim.advance(0.2)
     return sim
 
@@ -136,7 +136,7 @@ def test_a_gripper_closed_on_nothing_is_still_handed_the_object(make_sim):
     sim.robot.pick_up()  # nothing between the paddles yet: they close on air
     sim.advance(1.0)
     assert sim.robot.gripper().closed and not sim.robot.gripper().holding
-    sim._bodies.people["Alice"].set_posture(Posture.KNEELING_WITH_OBJECT)
+    sim.bodies.people["Alice"].set_posture(Posture.KNEELING_WITH_OBJECT)
     sim.advance(0.2)
     assert sim.robot.gripper().in_reach
     sim.robot.pick_up()

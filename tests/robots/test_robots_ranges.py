@@ -12,7 +12,7 @@ from bnet.robots import Box, NoiseConfig, Pose2D
 
 
 def laser_origin(sim) -> tuple[float, float]:
-    position, _ = sim._bodies.robot.link_pose("laser_frame")
+    position, _ = sim.bodies.robot.link_pose("laser_frame")
     return position[0], position[1]
 
 
