@@ -117,9 +117,10 @@ class _Lowering:
             inner = self.lower(expr.operand)
             if inner is None:
                 return None
-            mode, literals = inner
+            inner_mode, inner_literals = inner
             # De Morgan: not (a and b) == (not a) or (not b)
-            return ("or" if mode == "and" else "and"), [(a, not n) for a, n in literals]
+            negated = [(a, not n) for a, n in inner_literals]
+            return ("or" if inner_mode == "and" else "and"), negated
         if isinstance(expr, ir.AllOf | ir.AnyOf):
             mode = "and" if isinstance(expr, ir.AllOf) else "or"
             literals: list[_Literal] = []
@@ -137,7 +138,11 @@ class _Lowering:
         return None
 
 
-def interpret(expr: ir.Expr, vector: np.ndarray, columns: dict[SensorKey, int]):
+Value = float | bool | str
+"""What an expression evaluates to: a number, a truth value, or an entity's name."""
+
+
+def interpret(expr: ir.Expr, vector: np.ndarray, columns: dict[SensorKey, int]) -> Value:
     """The value of any expression on a sensor vector (the slow path)."""
     if isinstance(expr, ir.Const):
         return expr.value
@@ -151,13 +156,13 @@ def interpret(expr: ir.Expr, vector: np.ndarray, columns: dict[SensorKey, int]):
         right = interpret(expr.right, vector, columns)
         return bool(_COMPARE[expr.op](left, right))
     if isinstance(expr, ir.Arith):
-        left = interpret(expr.left, vector, columns)
-        right = interpret(expr.right, vector, columns)
+        left = _number(interpret(expr.left, vector, columns), expr)
+        right = _number(interpret(expr.right, vector, columns), expr)
         if expr.op == "/" and right == 0:
             return float("inf") if left > 0 else float("-inf") if left < 0 else float("nan")
         return _ARITH[expr.op](left, right)
     if isinstance(expr, ir.Negate):
-        return -interpret(expr.operand, vector, columns)
+        return -_number(interpret(expr.operand, vector, columns), expr)
     if isinstance(expr, ir.Not):
         return not interpret(expr.operand, vector, columns)
     if isinstance(expr, ir.AllOf):
@@ -165,6 +170,13 @@ def interpret(expr: ir.Expr, vector: np.ndarray, columns: dict[SensorKey, int]):
     if isinstance(expr, ir.AnyOf):
         return any(interpret(o, vector, columns) for o in expr.operands)
     raise ProgramError(f"the runtime cannot evaluate expression kind {expr.kind!r}")
+
+
+def _number(value: Value, expr: ir.Expr) -> float:
+    """`value` as an operand of arithmetic (the compiler's type check makes it one)."""
+    if isinstance(value, str):
+        raise ProgramError(f"{expr.kind!r} needs numbers, got the entity {value!r}")
+    return value
 
 
 class ConditionTable:

@@ -142,7 +142,18 @@ class TaskGraph:
                 )
             )
 
-    def _expand(self, b, network, networks, fusions, condition_row, parent, path, stack, label):
+    def _expand(
+        self,
+        b: _Builder,
+        network: ir.Network,
+        networks: Mapping[str, ir.Network],
+        fusions: Mapping[str, ir.Fusion],
+        condition_row: Callable[[ir.Expr], int],
+        parent: int,
+        path: tuple[int, ...],
+        stack: tuple[str, ...],
+        label: str,
+    ) -> None:
         if network.id in stack:
             cycle = " -> ".join((*stack, network.id))
             raise ProgramError(f"network {network.id!r} contains itself ({cycle})")

@@ -62,29 +62,32 @@ class PostureFilter:
         return self.state.tracks
 
     def observe(self, event: PostureEvent) -> PostureTrack:
-        track = self.tracks.get(event.user)
+        """Take one frame of a known user showing a posture (`user`, `posture` not None)."""
+        user, posture = event.user, event.posture
+        assert user is not None and posture is not None, "only known users' postures"
+        track = self.tracks.get(user)
         if track is None or event.time - track.last_frame > self.config.max_gap:
             track = PostureTrack(
-                event.user, event.posture, event.time, event.time, event.time,
-                event.bearing, event.distance,
+                user, posture, event.time, event.time, event.time, event.bearing,
+                event.distance,
             )  # fmt: skip
-            self.tracks[event.user] = track
+            self.tracks[user] = track
             return track
         track.last_frame = event.time
         track.bearing = event.bearing
         track.distance = event.distance
-        if event.posture == track.posture:
+        if posture == track.posture:
             track.last_seen = event.time
             track.contrary_posture = None
             track.contrary_count = 0
             return track
-        if event.posture != track.contrary_posture:
-            track.contrary_posture = event.posture
+        if posture != track.contrary_posture:
+            track.contrary_posture = posture
             track.contrary_onset = event.time
             track.contrary_count = 0
         track.contrary_count += 1
         if track.contrary_count > self.config.wrong_frames:
-            track.posture = event.posture
+            track.posture = posture
             track.onset = track.contrary_onset
             track.last_seen = event.time
             track.fired = False

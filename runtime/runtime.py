@@ -352,7 +352,9 @@ class Runtime:
     def _hear(self, time: float, pose: Pose, postures: Sequence[PostureEvent]) -> None:
         known = [e for e in postures if e.user is not None]  # unknown people are no one's
         self._sighted = {}
-        for event in sorted(known, key=lambda e: (e.time, e.user, e.posture or "")):
+        for event in sorted(known, key=lambda e: (e.time, e.user or "", e.posture or "")):
+            user = event.user
+            assert user is not None  # known
             if event.posture is not None:
                 self.postures.observe(event)
             if not math.isfinite(event.distance):  # an unranged person cannot be placed
@@ -363,11 +365,11 @@ class Runtime:
                 pose.y + event.distance * math.sin(heading),
             )
             if event.posture is None:
-                if not self._plausible(event.user, at, time):
+                if not self._plausible(user, at, time):
                     continue  # far from where they were just now: something else
-                self._sighted[event.user] = (event.distance, event.bearing)
-            self.state.people[event.user] = at
-            self.state.placed_at[event.user] = time
+                self._sighted[user] = (event.distance, event.bearing)
+            self.state.people[user] = at
+            self.state.placed_at[user] = time
         self.postures.expire(time)
         for track in self.postures.due_requests(self.program.interaction.attention_posture):
             self._request(time, track)

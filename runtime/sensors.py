@@ -45,16 +45,13 @@ class LaserGeometry:
 
 class _GeometryCache:
     def __init__(self) -> None:
-        self._angles: np.ndarray | None = None
-        self._geometry: LaserGeometry | None = None
+        self._cached: tuple[np.ndarray, LaserGeometry] | None = None  # angles, geometry
 
     def get(self, angles: np.ndarray) -> LaserGeometry:
-        if self._geometry is None or (
-            angles is not self._angles and not np.array_equal(angles, self._angles)
-        ):
-            self._angles = angles
-            self._geometry = LaserGeometry(angles)
-        return self._geometry
+        cached = self._cached
+        if cached is None or (angles is not cached[0] and not np.array_equal(angles, cached[0])):
+            cached = self._cached = (angles, LaserGeometry(angles))
+        return cached[1]
 
 
 @dataclass(slots=True)
@@ -177,7 +174,7 @@ class SensorColumns:
                 )
             self.column[key] = column
             self.keys.append(key)
-        self._targets = [(name, *slots) for name, slots in self._per_target.items()]
+        self._targets = [(name, s[0], s[1], s[2]) for name, s in self._per_target.items()]
         self._vector = np.ones(len(self.keys) + 1)
         self._laser = _GeometryCache()
         self._sonar = _GeometryCache()
