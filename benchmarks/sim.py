@@ -107,10 +107,9 @@ def renderer_cpu(sim: Simulation) -> float:
     """CPU seconds the simulation's renderer processes have used so far (0 in-process), read
     from /proc: counted from when they were spawned, interpreter start and imports included,
     so only the difference over a run means anything."""
-    processes = getattr(sim._renderer, "_processes", [])
     total = 0.0
-    for process in processes:
-        with open(f"/proc/{process.pid}/stat") as stat:
+    for pid in sim.renderer_pids():
+        with open(f"/proc/{pid}/stat") as stat:
             # After the ")" closing the command name: fields 3.. of proc(5); utime, stime are
             # fields 14 and 15.
             fields = stat.read().rsplit(")", 1)[1].split()

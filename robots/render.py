@@ -243,6 +243,7 @@ class Renderer(Protocol):
     def collect(self) -> np.ndarray: ...
     def rebuild(self, spec: WorldSpec, limits: DriveLimits) -> None: ...
     def close(self) -> None: ...
+    def pids(self) -> tuple[int, ...]: ...
 
 
 def painter_for(scene: Scene) -> FloorPainter:
@@ -350,6 +351,10 @@ class InlineRenderer:
     def rebuild(self, spec: WorldSpec, limits: DriveLimits) -> None:
         self.mirror.build(spec, limits)
         self._frames.clear()
+
+    def pids(self) -> tuple[int, ...]:
+        """None: it renders in this process."""
+        return ()
 
     def close(self) -> None:
         self._frames.clear()
@@ -482,6 +487,10 @@ class ProcessRenderer:
             for (start, stop), band in zip(shares[-1], own, strict=True):
                 frame[start:stop] = band
         return frame
+
+    def pids(self) -> tuple[int, ...]:
+        """The worker processes' ids."""
+        return tuple(p.pid for p in self._processes if p.pid is not None)
 
     def close(self) -> None:
         try:

@@ -352,6 +352,11 @@ class Simulation:
         direct control for tests and evaluation, never the robot's decision path."""
         return self._bodies
 
+    def renderer_pids(self) -> tuple[int, ...]:
+        """The camera's renderer processes (none when it renders in this process or is
+        off), for measuring what they cost."""
+        return () if self._renderer is None else self._renderer.pids()
+
     def object_holder(self, name: str) -> str | None:
         """Who holds object `name`: "robot", a person's name, or None when it lies free."""
         return self._holders.get(name)
