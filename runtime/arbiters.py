@@ -15,7 +15,7 @@ which does not judge a robot that is reversing anyway.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 from bnet import ir
 from bnet.common.angles import wrap_angle
@@ -53,7 +53,7 @@ def _room_behind(snapshot: SensorSnapshot) -> bool:
 
 def _backing(proposal: Proposal, config: DriveConfig) -> Proposal:
     """Straight back at `back_off_speed`, for good this tick."""
-    return replace(proposal, forward=-config.back_off_speed, turn=0.0, settled=True)
+    return Proposal(proposal.heading, -config.back_off_speed, 0.0, proposal.gripper, True)
 
 
 class FollowStep(Arbiter):
@@ -83,9 +83,7 @@ class FollowStep(Arbiter):
         output = fusion.step(tick.conditions, tick.view)
         self.last_output = output
         forward, turn = drive(output.heading, self.config)
-        return replace(
-            proposal, heading=output.heading, forward=forward, turn=turn, gripper=output.gripper
-        )
+        return Proposal(output.heading, forward, turn, output.gripper, proposal.settled)
 
 
 @dataclass(slots=True)
@@ -111,7 +109,7 @@ class ComeAbout(Arbiter):
         if not state.turning:
             return proposal
         forward, turn = drive(proposal.heading, self.config, about=True)
-        return replace(proposal, forward=forward, turn=turn)
+        return proposal._replace(forward=forward, turn=turn)
 
 
 class Attend(Arbiter):
@@ -141,7 +139,7 @@ class Attend(Arbiter):
         forward, turn = drive(
             proposal.heading, self.config, speed_scale=self.config.attention_speed
         )
-        return replace(proposal, forward=forward, turn=turn, settled=True)
+        return Proposal(proposal.heading, forward, turn, proposal.gripper, True)
 
 
 @dataclass(slots=True)
@@ -178,7 +176,7 @@ class BackOffAfterRelease(Arbiter):
         return proposal
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class Anchor:
     """Where and when the robot last moved (or last drove anything but forward)."""
 

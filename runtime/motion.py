@@ -15,8 +15,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
@@ -27,9 +26,10 @@ from .snapshot import MotionCommand, SensorSnapshot
 from .status import AttentionMode, GripperCommand
 
 
-@dataclass(frozen=True, slots=True)
-class Proposal:
-    """The command under construction: what the robot would do, so far."""
+class Proposal(NamedTuple):
+    """The command under construction: what the robot would do, so far.  (Named tuples, this
+    and `MotionInput`: made several times a tick, they cost a fraction of a frozen
+    dataclass.)"""
 
     heading: tuple[float, float]
     """The unit heading (robot frame) the speeds are made from; (0, 0) for none."""
@@ -46,8 +46,7 @@ STANDING_STILL = Proposal((0.0, 0.0), 0.0, 0.0, GripperCommand.HOLD)
 """Where the chain starts: no heading, no motion, the gripper left as it is."""
 
 
-@dataclass(frozen=True, slots=True)
-class MotionInput:
+class MotionInput(NamedTuple):
     """What the arbiters know of this tick (read-only)."""
 
     time: float

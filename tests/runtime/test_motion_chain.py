@@ -134,14 +134,14 @@ def test_follow_step_drives_the_fusion_heading_and_runs_its_lifecycle() -> None:
 
 def test_come_about_turns_on_the_spot_until_the_heading_is_ahead() -> None:
     come = ComeAbout(CONFIG)
-    aside = replace(AHEAD, heading=(math.cos(2.2), math.sin(2.2)))
+    aside = AHEAD._replace(heading=(math.cos(2.2), math.sin(2.2)))
     assert come.update(tick(), aside) == aside  # not yet past behind_error (3/4 pi)
-    well_behind = replace(AHEAD, heading=(math.cos(-2.6), math.sin(-2.6)))
+    well_behind = AHEAD._replace(heading=(math.cos(-2.6), math.sin(-2.6)))
     turning = come.update(tick(), well_behind)
     assert (turning.forward, turning.turn) == (0.0, CONFIG.max_turn)
     assert come.state.turning
     # On the other side now, still past about_done_error: it keeps turning left.
-    side = replace(AHEAD, heading=(math.cos(2.0), math.sin(2.0)))
+    side = AHEAD._replace(heading=(math.cos(2.0), math.sin(2.0)))
     assert come.update(tick(), side).turn == CONFIG.max_turn
     assert come.update(tick(), AHEAD) == AHEAD
     assert not come.state.turning
@@ -163,7 +163,7 @@ def test_attend_approaches_a_posture_and_stops_near() -> None:
     assert proposal.heading == (math.cos(-0.8), math.sin(-0.8))
     assert proposal.forward > 0 and proposal.turn < 0 and proposal.settled
     near_distance = RULES.approach_distance
-    near = replace(far, attended=person(near_distance, -0.8, "kneeling"))
+    near = far._replace(attended=person(near_distance, -0.8, "kneeling"))
     assert attend.update(near, AHEAD).forward == 0.0
 
 
@@ -173,7 +173,7 @@ def test_attend_waits_slowly_then_faces_a_standing_user() -> None:
     slow = attend.update(far, AHEAD)
     assert slow.heading == AHEAD.heading  # the task's heading, slowed
     assert slow.forward == pytest.approx(CONFIG.max_forward * CONFIG.attention_speed)
-    near = replace(far, attended=person(RULES.approach_distance - 0.1, 0.6))
+    near = far._replace(attended=person(RULES.approach_distance - 0.1, 0.6))
     facing = attend.update(near, AHEAD)
     assert facing.forward == 0.0 and facing.turn > 0 and facing.settled
 
@@ -194,7 +194,7 @@ def test_back_off_after_release_reverses_for_back_out_seconds() -> None:
 def test_back_off_after_release_yields_to_a_settled_command_and_to_a_wall() -> None:
     back = BackOffAfterRelease(CONFIG)
     back.update(tick(0.0, snap=snapshot(holding=True)), AHEAD)
-    settled = replace(AHEAD, settled=True)
+    settled = AHEAD._replace(settled=True)
     assert back.update(tick(0.1), settled) == settled  # attention has the wheels...
     assert not back.state.was_holding  # ...but the release was seen
     wall = tick(0.2, snap=snapshot(sonar=NO_ROOM_BEHIND))
@@ -222,7 +222,7 @@ def test_unwedge_does_not_judge_a_robot_that_moves_or_is_settled() -> None:
     unwedge = Unwedge(CONFIG, Trace())
     for i in range(120):
         assert unwedge.update(still_at(0.1 * i, x=0.03 * i), AHEAD) == AHEAD
-    settled = replace(AHEAD, settled=True)
+    settled = AHEAD._replace(settled=True)
     watched = Unwedge(CONFIG, Trace())
     for i in range(120):
         assert watched.update(still_at(0.1 * i), settled) == settled
