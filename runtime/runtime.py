@@ -145,6 +145,7 @@ class Runtime:
         # Users placed this tick by an event without a posture: (distance, bearing).
         self._sighted: dict[str, tuple[float, float]] = {}
         self.motion = motion_chain(self.config.drive, rules, self.trace)
+        self._follow_step = next(a for a in self.motion.arbiters if isinstance(a, FollowStep))
         self._last_command: MotionCommand | None = None
         self.pre_tick: list[Hook] = []
         self.post_tick: list[Hook] = []
@@ -215,9 +216,7 @@ class Runtime:
     @property
     def last_fusion(self) -> FusionOutput | None:
         """The last tick's fusion step (BAC index, vectors, gripper); None if none drove."""
-        follow = self.motion.arbiters[0]
-        assert isinstance(follow, FollowStep)
-        return follow.last_output
+        return self._follow_step.last_output
 
     def view(self) -> RuntimeView:
         """What the runtime is doing, as of the last tick: a read-only copy for the loop,
