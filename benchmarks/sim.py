@@ -107,10 +107,9 @@ def renderer_cpu(sim: Simulation) -> float:
     """CPU seconds the simulation's renderer processes have used so far (0 in-process), read
     from /proc: counted from when they were spawned, interpreter start and imports included,
     so only the difference over a run means anything."""
-    processes = getattr(sim._renderer, "_processes", [])
     total = 0.0
-    for process in processes:
-        with open(f"/proc/{process.pid}/stat") as stat:
+    for pid in sim.renderer_pids():
+        with open(f"/proc/{pid}/stat") as stat:
             # After the ")" closing the command name: fields 3.. of proc(5); utime, stime are
             # fields 14 and 15.
             fields = stat.read().rsplit(")", 1)[1].split()
@@ -189,10 +188,10 @@ def frame_costs(
     config = RobotConfig(camera_enabled=False)
     with Simulation(world, config, scenario=SCENARIO, seed=1) as sim:
         sim.advance(2.0)
-        eye, forward, up = sim._camera_pose()
-        k = sim._intrinsics()
+        eye, forward, up = sim.camera_pose()
+        k = sim.robot.camera_intrinsics()
         view, projection = camera_matrices(sim.client, eye, forward, up, k, far=30.0)
-        poses, wheels = snapshot(sim.client, sim._bodies)
+        poses, wheels = snapshot(sim.client, sim.bodies)
         request = RenderRequest(k, eye, forward, up, view, projection, 30.0, poses, wheels)
         mirror = SceneMirror(world, config.drive)
         rgb = mirror.render(request)[0]

@@ -11,7 +11,7 @@ held for `request_after` seconds is a request, once per onset.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from .snapshot import PostureEvent
 
@@ -46,35 +46,48 @@ class PostureTrack:
         return self.last_seen - self.onset
 
 
+@dataclass(slots=True)
+class FilterState:
+    tracks: dict[str, PostureTrack] = field(default_factory=dict)
+    """Per user seen lately: what the filter believes."""
+
+
 class PostureFilter:
     def __init__(self, config: FilterConfig) -> None:
         self.config = config
-        self.tracks: dict[str, PostureTrack] = {}
+        self.state = FilterState()
+
+    @property
+    def tracks(self) -> dict[str, PostureTrack]:
+        return self.state.tracks
 
     def observe(self, event: PostureEvent) -> PostureTrack:
-        track = self.tracks.get(event.user)
+        """Take one frame of a known user showing a posture (`user`, `posture` not None)."""
+        user, posture = event.user, event.posture
+        assert user is not None and posture is not None, "only known users' postures"
+        track = self.tracks.get(user)
         if track is None or event.time - track.last_frame > self.config.max_gap:
             track = PostureTrack(
-                event.user, event.posture, event.time, event.time, event.time,
-                event.bearing, event.distance,
+                user, posture, event.time, event.time, event.time, event.bearing,
+                event.distance,
             )  # fmt: skip
-            self.tracks[event.user] = track
+            self.tracks[user] = track
             return track
         track.last_frame = event.time
         track.bearing = event.bearing
         track.distance = event.distance
-        if event.posture == track.posture:
+        if posture == track.posture:
             track.last_seen = event.time
             track.contrary_posture = None
             track.contrary_count = 0
             return track
-        if event.posture != track.contrary_posture:
-            track.contrary_posture = event.posture
+        if posture != track.contrary_posture:
+            track.contrary_posture = posture
             track.contrary_onset = event.time
             track.contrary_count = 0
         track.contrary_count += 1
         if track.contrary_count > self.config.wrong_frames:
-            track.posture = event.posture
+            track.posture = posture
             track.onset = track.contrary_onset
             track.last_seen = event.time
             track.fired = False
