@@ -6,6 +6,7 @@ Runs only on a program without errors, so it asserts instead of reporting.
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Generator
 from pathlib import Path
 
 from bnet import ir
@@ -14,6 +15,7 @@ from bnet.compiler.expressions import Bindings, fold
 from bnet.compiler.fusions import FusionShape, dense_table
 from bnet.compiler.networks import NetworkShape, TaskShape
 from bnet.compiler.scope import ModuleScope, Symbol
+from bnet.compiler.walks import Frame, run_frames
 from bnet.dsl import syntax as s
 
 
@@ -108,17 +110,22 @@ class Lowering:
         return identifier
 
     def network(self, identifier: str, shape: NetworkShape, bindings: Bindings) -> str:
+        return run_frames(self._network_frame(identifier, shape, bindings))
+
+    def _network_frame(
+        self, identifier: str, shape: NetworkShape, bindings: Bindings
+    ) -> Generator[Frame, str, str]:
+        """Lower one network, its child networks first, depth-first in step order."""
         if identifier in self.networks:
             return identifier
         nodes = []
         for index, step in enumerate(shape.steps):
             args = self._arguments(step.use, step.symbol, bindings)
             if step.symbol.kind == "network":
-                child_bindings = Bindings(step.symbol.module, args)
-                child_id = self.network(
+                child_id = yield self._network_frame(
                     self._instance_id(step.symbol, args),
                     self.network_shapes[step.symbol],
-                    child_bindings,
+                    Bindings(step.symbol.module, args),
                 )
                 reference = ir.MetabehaviorRef(kind="network", id=child_id)
             else:

@@ -181,31 +181,30 @@ def _arg_text(value: s.Expr) -> str:
 
 
 def _find_cycle(count: int, links: list[tuple[int, int, str]]) -> list[int] | None:
-    successors: dict[int, list[int]] = {index: [] for index in range(count)}
+    """The first cycle a depth-first search in step order meets, as the steps along it.
+
+    Iterative: a chain of thousands of steps is as deep as it is long."""
+    successors: list[list[int]] = [[] for _ in range(count)]
     for source, target, _ in links:
         successors[source].append(target)
-    state = dict.fromkeys(range(count), 0)  # 0 new, 1 on the path, 2 done
-    path: list[int] = []
-
-    def visit(node: int) -> list[int] | None:
-        state[node] = 1
-        path.append(node)
-        for successor in successors[node]:
-            if state[successor] == 1:
+    state = [0] * count  # 0 new, 1 on the path, 2 done
+    for root in range(count):
+        if state[root] != 0:
+            continue
+        path = [root]
+        pending = [iter(successors[root])]
+        state[root] = 1
+        while pending:
+            successor = next(pending[-1], None)
+            if successor is None:
+                state[path.pop()] = 2
+                pending.pop()
+            elif state[successor] == 1:
                 return path[path.index(successor) :]
-            if state[successor] == 0:
-                found = visit(successor)
-                if found is not None:
-                    return found
-        path.pop()
-        state[node] = 2
-        return None
-
-    for node in range(count):
-        if state[node] == 0:
-            found = visit(node)
-            if found is not None:
-                return found
+            elif state[successor] == 0:
+                state[successor] = 1
+                path.append(successor)
+                pending.append(iter(successors[successor]))
     return None
 
 
@@ -276,27 +275,91 @@ def check_task(ctx: Context, scope: ModuleScope, decl: s.TaskDecl) -> TaskShape 
 
 def check_recursion(ctx: Context, networks: dict[Symbol, NetworkShape]) -> bool:
     """Report networks that contain themselves through their steps; True if none do."""
+    contains = {
+        symbol: [step.symbol for step in shape.steps if step.symbol in networks]
+        for symbol, shape in networks.items()
+    }
     ok = True
-    for start, shape in networks.items():
-        stack = [(step.symbol, [start.name, step.symbol.name]) for step in shape.steps]
-        seen: set[int] = set()
-        while stack:
-            symbol, path = stack.pop()
-            if symbol is start:
-                ctx.error(
-                    start.module,
-                    codes.RECURSIVE_NETWORK,
-                    f"network '{start.name}' contains itself",
-                    start.span,
-                    notes=[" contains ".join(path)],
-                    hint="a behavior network is a finite hierarchy: break the loop",
-                )
-                ok = False
-                break
-            if id(symbol) in seen or symbol not in networks:
-                continue
-            seen.add(id(symbol))
-            stack.extend(
-                (step.symbol, [*path, step.symbol.name]) for step in networks[symbol].steps
-            )
+    for start, component in _cyclic_components(contains).items():
+        path = _path_back(start, contains, component)
+        ctx.error(
+            start.module,
+            codes.RECURSIVE_NETWORK,
+            f"network '{start.name}' contains itself",
+            start.span,
+            notes=[" contains ".join(symbol.name for symbol in path)],
+            hint="a behavior network is a finite hierarchy: break the loop",
+        )
+        ok = False
     return ok
+
+
+def _path_back(
+    start: Symbol, contains: dict[Symbol, list[Symbol]], component: set[Symbol]
+) -> list[Symbol]:
+    """The path by which `start` contains itself that a last-in-first-out search meets first.
+
+    Only the networks of `start`'s component can lead back to it, so the search stays there."""
+    entries: list[tuple[Symbol, int]] = []  # (network, index of the entry it was reached from)
+    stack = [(child, -1) for child in contains[start] if child in component]
+    seen: set[Symbol] = set()
+    while stack:
+        symbol, parent = stack.pop()
+        entries.append((symbol, parent))
+        if symbol is start:
+            path = []
+            index = len(entries) - 1
+            while index >= 0:
+                path.append(entries[index][0])
+                index = entries[index][1]
+            return [start, *reversed(path)]
+        if symbol in seen:
+            continue
+        seen.add(symbol)
+        here = len(entries) - 1
+        stack.extend((child, here) for child in contains[symbol] if child in component)
+    raise AssertionError(f"{start.name} is in a cycle but no path leads back to it")
+
+
+def _cyclic_components(graph: dict[Symbol, list[Symbol]]) -> dict[Symbol, set[Symbol]]:
+    """Each node that lies on a cycle, in the graph's order, with its strongly connected
+    component (Tarjan's algorithm, iterative so that a deep hierarchy cannot overflow)."""
+    index: dict[Symbol, int] = {}
+    low: dict[Symbol, int] = {}
+    on_stack: set[Symbol] = set()
+    stack: list[Symbol] = []
+    component_of: dict[Symbol, set[Symbol]] = {}
+    for root in graph:
+        if root in index:
+            continue
+        index[root] = low[root] = len(index)
+        stack.append(root)
+        on_stack.add(root)
+        work = [(root, iter(graph[root]))]
+        while work:
+            node, children = work[-1]
+            child = next(children, None)
+            if child is not None:
+                if child not in index:
+                    index[child] = low[child] = len(index)
+                    stack.append(child)
+                    on_stack.add(child)
+                    work.append((child, iter(graph[child])))
+                elif child in on_stack:
+                    low[node] = min(low[node], index[child])
+                continue
+            work.pop()
+            if work:
+                parent = work[-1][0]
+                low[parent] = min(low[parent], low[node])
+            if low[node] == index[node]:
+                members: set[Symbol] = set()
+                while True:
+                    member = stack.pop()
+                    on_stack.discard(member)
+                    members.add(member)
+                    if member is node:
+                        break
+                if len(members) > 1 or node in graph[node]:
+                    component_of.update(dict.fromkeys(members, members))
+    return {node: component_of[node] for node in graph if node in component_of}

@@ -7,6 +7,7 @@ different things under one unqualified name are a clash, never a silent shadowin
 
 from __future__ import annotations
 
+from collections.abc import Generator
 from dataclasses import dataclass, field
 from functools import cache
 from importlib import resources
@@ -14,6 +15,7 @@ from pathlib import Path
 
 from bnet.compiler import codes
 from bnet.compiler.diagnostics import Diagnostics, Location, Related, did_you_mean
+from bnet.compiler.walks import Frame, run_frames
 from bnet.dsl import syntax as s
 from bnet.dsl.parser import NestingTooDeep, ParseError, parse
 
@@ -109,6 +111,12 @@ class Program:
         return self._load(text, path, directory=Path(path).parent)
 
     def _load(self, text: str, path: str, directory: Path | None) -> ModuleScope | None:
+        return run_frames(self._load_frame(text, path, directory))
+
+    def _load_frame(
+        self, text: str, path: str, directory: Path | None
+    ) -> Generator[Frame, ModuleScope | None, ModuleScope | None]:
+        """Parse a module, declare its names and load what it imports, imports first."""
         self.sources[path] = text
         self.diagnostics.register_source(path, text)
         try:
@@ -123,18 +131,20 @@ class Program:
         self.modules[path] = scope
         self._loading.append(path)
         self._declare(scope)
-        self._import(scope, directory)
+        yield from self._import(scope, directory)
         self._loading.pop()
         return scope
 
-    def _load_std(self) -> ModuleScope | None:
+    def _load_std(self) -> ModuleScope | Frame:
         if STD_PATH in self.modules:
             return self.modules[STD_PATH]
-        return self._load(std_source(), STD_PATH, directory=None)
+        return self._load_frame(std_source(), STD_PATH, directory=None)
 
     def _resolve_module(
         self, importer: ModuleScope, module: s.String | s.Name, directory: Path | None
-    ) -> ModuleScope | None:
+    ) -> ModuleScope | Frame | None:
+        """The module an import names if it is loaded, the frame that loads it if not, or
+        None (reported)."""
         if isinstance(module, s.Name):
             if module.text == STD_MODULE:
                 return self._load_std()
@@ -148,9 +158,7 @@ class Program:
             )
             return None
         base = directory if directory is not None else Path.cwd()
-        target = base / module.value
-        path = str(target) if not target.is_absolute() else module.value
-        path = str(Path(path))
+        path = str(base / module.value)  # an absolute module path replaces the base
         if path in self._loading:
             cycle = " -> ".join([*self._loading[self._loading.index(path) :], path])
             self.diagnostics.report(
@@ -175,7 +183,7 @@ class Program:
                 notes=[f"looked for {path}"],
             )
             return None
-        return self._load(text, path, directory=Path(path).parent)
+        return self._load_frame(text, path, directory=Path(path).parent)
 
     # ------------------------------------------------------------------ names
 
@@ -202,20 +210,20 @@ class Program:
             return
         scope.declared[name.text] = Symbol(name.text, kind, scope, name.span, decl)
 
-    def _import(self, scope: ModuleScope, directory: Path | None) -> None:
+    def _import(
+        self, scope: ModuleScope, directory: Path | None
+    ) -> Generator[Frame, ModuleScope | None, None]:
         for item in scope.module.items:
-            if isinstance(item, s.ImportModule):
-                target = self._resolve_module(scope, item.module, directory)
+            if isinstance(item, (s.ImportModule, s.ImportNames)):
+                found = self._resolve_module(scope, item.module, directory)
+                target = (yield found) if isinstance(found, Generator) else found
                 if target is None:
                     continue
-                alias = item.alias or _default_alias(item.module)
-                self._bind_alias(scope, alias, target)
-            elif isinstance(item, s.ImportNames):
-                target = self._resolve_module(scope, item.module, directory)
-                if target is None:
-                    continue
-                for name in item.names:
-                    self._bind_imported(scope, name, target)
+                if isinstance(item, s.ImportModule):
+                    self._bind_alias(scope, item.alias or _default_alias(item.module), target)
+                else:
+                    for name in item.names:
+                        self._bind_imported(scope, name, target)
 
     def _bind_alias(self, scope: ModuleScope, alias: s.Name, target: ModuleScope) -> None:
         clash = scope.declared.get(alias.text)
