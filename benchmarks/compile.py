@@ -11,11 +11,18 @@ ratio (b)/(a) speed: of the best times, and the median of each round's ratio (th
 in turns, so a burst of load on this shared machine hits both alike).  The target is a
 ratio of at least 0.7 and a 10k-line program in under a second.  Also times
 `bnet lint tasks/office.bnet` as a whole process, as an editor's on-save hook runs it.
+
+Then the corners that once grew faster than their input (`--corners` sizes them): many
+targets, BAC tables of many rows with and without overlaps, a chain of thousands of steps,
+networks nested thousands deep.  Each large case is timed against a small one of the same
+shape in this process and printed as its size ratio next to its time ratio: a linear compile
+keeps the two about equal.  `--json` ends the output with one JSON object of every figure.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
 import subprocess
 import sys
@@ -111,11 +118,139 @@ def lint_process_seconds(repeat: int) -> float:
     return statistics.median(times)
 
 
+CORNER_PRELUDE = """\
+# bnet: allow-file W101
+# bnet: allow-file W102
+from std import goal_attraction, space_attraction, visible, near, kneeling
+behavior seek(t: target) = goal_attraction(goal: t) when visible(t)
+behavior explore = space_attraction()
+fusion visit(t: target) {
+    uses seek(t)
+    weights { default: 1.0 }
+    goal near(t, 1.0 m)
+}
+fusion wander {
+    uses explore
+    weights { default: 1.0 }
+    goal false
+}
+task T0 { priority low idle wander }
+user ann {
+    clothing { hair: black, skin: tan, shirt: red, trousers: navy, shoes: black }
+    kneeling -> T1
+}
+"""
+TABLE_WIDTH = 16
+
+
+def many_targets(count: int) -> str:
+    names = ", ".join(f"t{index}" for index in range(count))
+    return CORNER_PRELUDE + f"target {names}\ntask T1 {{ priority high visit(t0) }}\n"
+
+
+def big_table(rows: int, *, overlapping: bool) -> str:
+    """A fusion of 16 behaviors with `rows` rows; overlapping: each row's last bit is x,
+    so that it overlaps the row before."""
+    behaviors = "".join(
+        f"behavior b{index} = goal_attraction(goal: t0) when visible(t0)\n"
+        for index in range(TABLE_WIDTH)
+    )
+    weights = ", ".join(["0.1"] * TABLE_WIDTH)
+    lines = []
+    for index in range(rows):
+        bits = format(index, f"0{TABLE_WIDTH - 5}b")
+        pattern = "xxxxx" + (bits[:-1] + "x" if overlapping else bits)
+        lines.append(f"        {pattern}: {weights}\n")
+    uses = ", ".join(f"b{index}" for index in range(TABLE_WIDTH))
+    return (
+        CORNER_PRELUDE
+        + "target t0\n"
+        + behaviors
+        + f"fusion f {{\n    uses {uses}\n    weights {{\n{''.join(lines)}"
+        + f"        default: {weights}\n    }}\n    goal near(t0, 1 m)\n}}\n"
+        + "task T1 { priority high f }\n"
+    )
+
+
+def long_chain(steps: int) -> str:
+    chain = " -> ".join(f"visit(t{index % 3})" for index in range(steps))
+    return (
+        CORNER_PRELUDE
+        + "target t0, t1, t2\n"
+        + f"network tour {{\n    {chain}\n}}\n"
+        + f"task T1 {{\n    priority high\n    tour -> {chain}\n}}\n"
+    )
+
+
+def deep_networks(depth: int) -> str:
+    nested = ["network n0 { visit(t0) }"]
+    nested += [f"network n{index} {{ n{index - 1} }}" for index in range(1, depth)]
+    return (
+        CORNER_PRELUDE
+        + "target t0\n"
+        + "\n".join(nested)
+        + f"\ntask T1 {{ priority high n{depth - 1} }}\n"
+    )
+
+
+CORNERS = {  # name: (program of a size, whether it lowers, whether it has errors)
+    "targets": (many_targets, True, False),
+    "table rows": (lambda rows: big_table(rows, overlapping=False), True, False),
+    "overlapping rows": (lambda rows: big_table(rows, overlapping=True), False, True),
+    "chained steps": (long_chain, True, False),
+    "nested networks": (deep_networks, True, False),
+}
+
+
+def corner_seconds(text: str, *, lower: bool, errors: bool, repeat: int) -> float:
+    def work() -> None:
+        result = compile_source(text, "corner.bnet", lint=not lower, lower=lower)
+        if result.ok == errors:
+            raise SystemExit(f"corner program compiled unexpectedly: {result.diagnostics[:1]}")
+
+    return min(interleaved(repeat, work)[0])
+
+
+def corners(scale: float, repeat: int) -> dict[str, dict[str, float]]:
+    base = {"targets": 1_000, "table rows": 125, "overlapping rows": 125}
+    base |= {"chained steps": 300, "nested networks": 300}
+    large = {"targets": 61_000, "table rows": 2_000, "overlapping rows": 2_000}
+    large |= {"chained steps": 5_000, "nested networks": 5_000}
+    print(f"{'corner':>18} {'small':>7} {'large':>7} {'size x':>7} {'time x':>7} {'large s':>8}")
+    figures = {}
+    for name, (make, lower, errors) in CORNERS.items():
+        small_size, large_size = base[name], max(base[name], round(large[name] * scale))
+        small = corner_seconds(make(small_size), lower=lower, errors=errors, repeat=repeat)
+        big = corner_seconds(make(large_size), lower=lower, errors=errors, repeat=repeat)
+        size_ratio, time_ratio = large_size / small_size, big / small
+        print(
+            f"{name:>18} {small_size:>7} {large_size:>7} {size_ratio:>7.1f} "
+            f"{time_ratio:>7.1f} {big:>8.3f}"
+        )
+        figures[name] = {
+            "small": small_size,
+            "large": large_size,
+            "size_ratio": size_ratio,
+            "time_ratio": time_ratio,
+            "large_seconds": big,
+        }
+    return figures
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[1_000, 10_000, 100_000])
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument(
+        "--corners",
+        type=float,
+        default=1.0,
+        metavar="SCALE",
+        help="size of the large corner cases, as a fraction of the full ones (0 skips them)",
+    )
+    parser.add_argument("--json", action="store_true", help="end with one JSON object")
     args = parser.parse_args()
+    figures: dict[str, object] = {"sizes": {}}
     lark = bare_parser()
     full_compile(generate(200))  # warm caches and lazy model builds
     print(
@@ -134,9 +269,19 @@ def main() -> None:
             f"{count:>8} {count / bare:>10.0f} l/s {count / whole:>10.0f} l/s "
             f"{bare / whole:>6.2f} {median:>7.2f} {whole:>10.3f}"
         )
-    print(
-        f"bnet lint tasks/office.bnet as a process: {lint_process_seconds(5):.3f} s (median of 5)"
-    )
+        figures["sizes"][str(size)] = {  # type: ignore[index]
+            "lines": count,
+            "ratio": bare / whole,
+            "median_ratio": median,
+            "compile_seconds": whole,
+        }
+    lint = lint_process_seconds(5)
+    figures["lint_process_seconds"] = lint
+    print(f"bnet lint tasks/office.bnet as a process: {lint:.3f} s (median of 5)")
+    if args.corners > 0:
+        figures["corners"] = corners(args.corners, max(1, min(args.repeat, 3)))
+    if args.json:
+        print(json.dumps(figures, sort_keys=True))
 
 
 if __name__ == "__main__":

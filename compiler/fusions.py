@@ -20,6 +20,8 @@ from bnet.compiler.scope import ModuleScope, Symbol
 from bnet.dsl import syntax as s
 
 PATTERN_BITS = {"0": "0", "1": "1", "x": "x", "X": "x"}
+# A table with thousands of overlapping rows would bury everything else under its reports.
+MAX_OVERLAPS_REPORTED = 20
 
 
 @dataclass(frozen=True)
@@ -190,24 +192,78 @@ def _check_rows(
         if pattern is not None or row.pattern is None:
             rows.append(TableRow(pattern, values, row))
     # Overlaps are checked even when other rows have errors: every mistake in one run.
-    explicit = [row for row in rows if row.pattern is not None]
-    for index, row in enumerate(explicit):
-        for earlier in explicit[:index]:
-            if _overlap(row.pattern, earlier.pattern):
-                example = _common_vector(row.pattern, earlier.pattern)
-                ctx.error(
-                    scope,
-                    codes.PATTERN_OVERLAP,
-                    f"pattern {row.pattern} overlaps pattern {earlier.pattern}: "
-                    f"both match {example}",
-                    row.row.pattern_span,
-                    related=[
-                        Related(Location(scope.path, earlier.row.pattern_span), "this pattern")
-                    ],
-                    hint="make one of them more specific by replacing an x with 0 or 1",
-                )
-                ok = False
+    ok &= _check_overlaps(ctx, scope, [row for row in rows if row.pattern is not None])
     return tuple(rows) if ok else None
+
+
+def _check_overlaps(ctx: Context, scope: ModuleScope, explicit: list[TableRow]) -> bool:
+    """Report each pattern that matches a vector an earlier one matches; True if none does.
+
+    The vectors the earlier patterns match are kept as one bitset, so finding out whether a
+    row overlaps costs a few operations on a 2**width-bit integer, not a pass over every
+    earlier row.  Only the rows reported one by one are compared pair by pair, and after
+    MAX_OVERLAPS_REPORTED overlaps the rest are counted in one summary."""
+    covered = 0
+    reported = 0
+    unreported: list[TableRow] = []  # rows with overlaps beyond the cap
+    for index, row in enumerate(explicit):
+        assert row.pattern is not None
+        vectors = _vector_set(row.pattern)
+        if covered & vectors:
+            if reported < MAX_OVERLAPS_REPORTED:
+                reported, complete = _report_overlaps(ctx, scope, row, explicit[:index], reported)
+                if not complete:
+                    unreported.append(row)
+            else:
+                unreported.append(row)
+        covered |= vectors
+    if unreported:
+        first = unreported[0]
+        ctx.error(  # "the table ..." sorts after "pattern ..." reported at the same place
+            scope,
+            codes.PATTERN_OVERLAP,
+            f"the table has {len(unreported)} more row(s) that overlap earlier patterns, "
+            f"from pattern {first.pattern} on",
+            first.row.pattern_span,
+            notes=[f"only the first {MAX_OVERLAPS_REPORTED} overlaps are reported one by one"],
+            hint="make the patterns more specific by replacing an x with 0 or 1",
+        )
+    return reported == 0
+
+
+def _report_overlaps(
+    ctx: Context, scope: ModuleScope, row: TableRow, earlier_rows: list[TableRow], reported: int
+) -> tuple[int, bool]:
+    """Report `row`'s overlaps with earlier rows up to the cap: the new count of reported
+    overlaps, and whether every overlap of this row was reported."""
+    assert row.pattern is not None
+    for earlier in earlier_rows:
+        assert earlier.pattern is not None
+        if not _overlap(row.pattern, earlier.pattern):
+            continue
+        if reported == MAX_OVERLAPS_REPORTED:
+            return reported, False
+        example = _common_vector(row.pattern, earlier.pattern)
+        ctx.error(
+            scope,
+            codes.PATTERN_OVERLAP,
+            f"pattern {row.pattern} overlaps pattern {earlier.pattern}: both match {example}",
+            row.row.pattern_span,
+            related=[Related(Location(scope.path, earlier.row.pattern_span), "this pattern")],
+            hint="make one of them more specific by replacing an x with 0 or 1",
+        )
+        reported += 1
+    return reported, True
+
+
+def _vector_set(pattern: str) -> int:
+    """The applicability vectors a pattern matches, as a bitset: bit i is vector i."""
+    width = len(pattern)
+    vectors = 1 << sum(1 << (width - 1 - i) for i, bit in enumerate(pattern) if bit == "1")
+    for i, bit in enumerate(pattern):
+        if bit == "x":
+            vectors |= vectors << (1 << (width - 1 - i))
+    return vectors
 
 
 def _normalise_pattern(

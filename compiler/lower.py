@@ -6,7 +6,8 @@ Runs only on a program without errors, so it asserts instead of reporting.
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Generator
+from collections import Counter
+from collections.abc import Generator, Iterable
 from pathlib import Path
 
 from bnet import ir
@@ -216,10 +217,11 @@ def _module_prefixes(modules, main: ModuleScope) -> dict[ModuleScope, str]:
     when two imported files share a stem, its path from the main file's folder (`a/lib`)."""
     imported = [scope for scope in modules if scope is not main and not scope.path.startswith("<")]
     stems = [Path(scope.path).stem for scope in imported]
+    stem_count = Counter(stems)
     base = Path(main.path).parent
     prefixes = {}
     for scope, stem in zip(imported, stems, strict=True):
-        if stems.count(stem) == 1:
+        if stem_count[stem] == 1:
             prefixes[scope] = stem
             continue
         path = Path(scope.path).with_suffix("")
@@ -227,6 +229,18 @@ def _module_prefixes(modules, main: ModuleScope) -> dict[ModuleScope, str]:
             path = path.relative_to(base)
         prefixes[scope] = path.as_posix()
     return prefixes
+
+
+def declared_names(scopes: Iterable[ModuleScope], kind: str) -> tuple[str, ...]:
+    """Every name of `kind` the modules declare, once, in load and then declaration order."""
+    return tuple(
+        dict.fromkeys(
+            symbol.name
+            for scope in scopes
+            for symbol in scope.declared.values()
+            if symbol.kind == kind
+        )
+    )
 
 
 def source_digest(sources: list[str]) -> str:

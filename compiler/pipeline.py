@@ -422,7 +422,7 @@ def _lint_shadowing(ctx: Context, main: ModuleScope) -> None:
 
 def _lower(ctx: Context, main: ModuleScope, checked: _Checked) -> ir.Program:
     from bnet import ir
-    from bnet.compiler.lower import Lowering, source_digest  # not needed by `bnet lint`
+    from bnet.compiler.lower import Lowering, declared_names, source_digest  # not for lint
 
     lowering = Lowering(ctx, checked.fusions, checked.networks)
     tasks = []
@@ -442,13 +442,6 @@ def _lower(ctx: Context, main: ModuleScope, checked: _Checked) -> ir.Program:
                 ),
             )
         )
-    postures, targets = [], []
-    for scope in ctx.program.modules.values():
-        for symbol in scope.declared.values():
-            if symbol.kind == "posture" and symbol.name not in postures:
-                postures.append(symbol.name)
-            if symbol.kind == "target" and symbol.name not in targets:
-                targets.append(symbol.name)
     used_worlds = {scenario.world for scenario in checked.scenarios}
     worlds = [
         shape.world
@@ -460,8 +453,8 @@ def _lower(ctx: Context, main: ModuleScope, checked: _Checked) -> ir.Program:
         source_sha256=source_digest(list(ctx.program.sources.values())),
         schemas=tuple(lowering.schemas.values()),
         sensors=tuple(sorted(lowering.sensors.values(), key=lambda sensor: sensor.name)),
-        postures=tuple(postures),
-        targets=tuple(targets),
+        postures=declared_names(ctx.program.modules.values(), "posture"),
+        targets=declared_names(ctx.program.modules.values(), "target"),
         behaviors=tuple(lowering.behaviors.values()),
         fusions=tuple(lowering.fusions.values()),
         networks=tuple(lowering.networks.values()),
