@@ -12,6 +12,8 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+from bnet.common import world_rules as rules
+
 from .colors import ColorError, parse_color
 from .errors import WorldError
 
@@ -240,11 +242,6 @@ def _check_color(problems: list[str], what: str, color: Color) -> None:
         problems.append(f"{what}: {error}")
 
 
-def _inside(bounds: tuple[float, float, float, float], p: Point, margin: float = 0.0) -> bool:
-    xmin, ymin, xmax, ymax = bounds
-    return xmin + margin <= p[0] <= xmax - margin and ymin + margin <= p[1] <= ymax - margin
-
-
 def _point_segment_distance(p: Point, a: Point, b: Point) -> float:
     ax, ay = a
     bx, by = b
@@ -284,121 +281,127 @@ def _finite(values: Sequence[float]) -> bool:
 
 
 def validate_world(spec: WorldSpec) -> None:
-    """Raise a `WorldError` listing every problem with `spec`, or return quietly."""
-    problems: list[str] = []
-    xmin, ymin, xmax, ymax = spec.bounds
-    if not _finite(spec.bounds) or xmax <= xmin or ymax <= ymin:
-        problems.append(
-            f"world {spec.name!r}: bounds {spec.bounds} must be (xmin, ymin, xmax, "
-            "ymax) with xmax > xmin and ymax > ymin"
-        )
-        raise WorldError(problems)
-    _check_color(problems, "floor", spec.floor_color)
+    """Raise a `WorldError` listing every problem with `spec`, or return quietly.
 
+    The rules a compiled world already keeps are bnet.common.world_rules, the compiler's
+    own; the rest (finite numbers, colors, what the gripper can hold, the robot's
+    footprint) matter only to a world built directly through this API."""
+    wrong = rules.bounds_problem(spec.bounds)
+    if wrong is not None:
+        raise WorldError(f"world {spec.name!r}: bounds {spec.bounds} {wrong}")
+    problems: list[str] = []
+    _check_color(problems, "floor", spec.floor_color)
     for i, wall in enumerate(spec.walls):
-        what = f"wall {i} from {wall.start} to {wall.end}"
-        if not _finite((*wall.start, *wall.end, wall.thickness, wall.height)):
-            problems.append(f"{what}: coordinates must be finite numbers")
-            continue
-        if math.dist(wall.start, wall.end) < 1e-6:
-            problems.append(f"{what}: has zero length; give it two different end points")
-        if wall.thickness <= 0 or wall.height <= 0:
-            problems.append(f"{what}: thickness and height must be positive")
-        for end in (wall.start, wall.end):
-            if not _inside(spec.bounds, end, -wall.thickness):
-                problems.append(f"{what}: end {end} lies outside the world bounds {spec.bounds}")
-                break
-        _check_color(problems, what, wall.color)
+        problems += _wall_problems(spec, i, wall)
     for i, box in enumerate(spec.boxes):
         what = f"box {box.name or i} at {box.center}"
-        if any(s <= 0 for s in box.size):
-            problems.append(f"{what}: every size must be positive, got {box.size}")
-        if not _inside(spec.bounds, box.center):
-            problems.append(f"{what}: lies outside the world bounds {spec.bounds}")
+        problems += _said(what, rules.size_problem(box.size), f", got {box.size}")
+        problems += _placement(spec, what, box.center)
         _check_color(problems, what, box.color)
     for i, cyl in enumerate(spec.cylinders):
         what = f"cylinder {cyl.name or i} at {cyl.center}"
-        if cyl.radius <= 0 or cyl.height <= 0:
-            problems.append(f"{what}: radius and height must be positive")
-        if not _inside(spec.bounds, cyl.center):
-            problems.append(f"{what}: lies outside the world bounds {spec.bounds}")
+        problems += _said(what, rules.positive_problem(cyl.radius, "its radius"))
+        problems += _said(what, rules.positive_problem(cyl.height, "its height"))
+        problems += _placement(spec, what, cyl.center)
         _check_color(problems, what, cyl.color)
-
-    names: dict[str, str] = {}
-
-    def claim(name: str, kind: str) -> None:
-        if not name:
-            problems.append(f"a {kind} needs a name")
-        elif name in names:
-            problems.append(f"{kind} {name!r}: the name is already used by a {names[name]}")
-        else:
-            names[name] = kind
-
+    taken: set[str] = set()
     for target in spec.targets:
-        claim(target.name, "target")
-        if not _inside(spec.bounds, target.position):
-            problems.append(
-                f"target {target.name!r} at {target.position} lies outside the "
-                f"world bounds {spec.bounds}"
-            )
-        if target.height <= 0 or target.radius <= 0:
-            problems.append(f"target {target.name!r}: height and radius must be positive")
-        _check_color(problems, f"target {target.name!r}", target.color)
-    people = {person.name for person in spec.people}
+        what = f"target {target.name!r}"
+        problems += _claim(taken, target.name, "target")
+        problems += _placement(spec, f"{what} at {target.position}", target.position)
+        problems += _said(what, rules.positive_problem(target.height, "its height"))
+        problems += _said(what, rules.positive_problem(target.radius, "its radius"))
+        _check_color(problems, what, target.color)
     for obj in spec.objects:
-        claim(obj.name, "object")
-        if not _inside(spec.bounds, obj.position):
-            problems.append(
-                f"object {obj.name!r} at {obj.position} lies outside the world bounds {spec.bounds}"
-            )
-        if not 0.01 <= obj.size <= 0.3:
-            problems.append(
-                f"object {obj.name!r}: size {obj.size} m must lie in [0.01, 0.3] to fit the gripper"
-            )
-        if obj.mass <= 0:
-            problems.append(f"object {obj.name!r}: mass must be positive")
-        if obj.held_by is not None and obj.held_by not in people:
-            problems.append(
-                f"object {obj.name!r} is held by {obj.held_by!r}, who is not one of "
-                f"the people in the world ({', '.join(sorted(people)) or 'none'})"
-            )
-        _check_color(problems, f"object {obj.name!r}", obj.color)
-    holders = [obj.held_by for obj in spec.objects if obj.held_by is not None]
-    for holder in set(holders):
-        if holders.count(holder) > 1:
-            problems.append(f"person {holder!r} holds more than one object at the start")
+        problems += _claim(taken, obj.name, "object")
+        problems += _object_problems(spec, obj)
     for person in spec.people:
-        claim(person.name, "person")
-        if not _inside(spec.bounds, person.start):
-            problems.append(
-                f"person {person.name!r} at {person.start} lies outside the world "
-                f"bounds {spec.bounds}"
-            )
-        if not 1.0 <= person.height <= 2.2:
-            problems.append(
-                f"person {person.name!r}: height {person.height} m must lie in [1.0, 2.2]"
-            )
-        for part in ("hair", "skin", "shirt", "trousers", "shoes"):
-            _check_color(problems, f"person {person.name!r} {part}", getattr(person.clothing, part))
+        problems += _claim(taken, person.name, "person")
+        problems += _person_problems(spec, person)
     for exit_point in spec.exits:
-        if not _inside(spec.bounds, exit_point):
-            problems.append(f"exit {exit_point} lies outside the world bounds {spec.bounds}")
+        problems += _placement(spec, f"exit {exit_point}", exit_point)
+    problems += _robot_problems(spec)
+    if problems:
+        raise WorldError(problems, hint="fix the world spec; every problem is listed above")
 
+
+def _said(what: str, problem: str | None, detail: str = "") -> list[str]:
+    """A shared rule's finding about `what`, as one problem line (or none)."""
+    return [] if problem is None else [f"{what}: {problem}{detail}"]
+
+
+def _placement(spec: WorldSpec, what: str, point: Point, margin: float = 0.0) -> list[str]:
+    problem = rules.outside_problem(point, spec.bounds, margin)
+    return [] if problem is None else [f"{what} {problem} {spec.bounds}"]
+
+
+def _claim(taken: set[str], name: str, kind: str) -> list[str]:
+    if not name:
+        return [f"a {kind} needs a name"]
+    problem = rules.duplicate_problem(name, taken)
+    taken.add(name)
+    return [] if problem is None else [f"{kind} {problem}"]
+
+
+def _wall_problems(spec: WorldSpec, index: int, wall: Wall) -> list[str]:
+    what = f"wall {index} from {wall.start} to {wall.end}"
+    if not _finite((*wall.start, *wall.end, wall.thickness, wall.height)):
+        return [f"{what}: coordinates must be finite numbers"]
+    problems = _said(what, rules.length_problem(wall.start, wall.end))
+    problems += _said(what, rules.positive_problem(wall.thickness, "its thickness"))
+    problems += _said(what, rules.positive_problem(wall.height, "its height"))
+    for end in (wall.start, wall.end):
+        outside = _placement(spec, f"{what}: end {end}", end, -wall.thickness)
+        if outside:
+            problems += outside
+            break
+    _check_color(problems, what, wall.color)
+    return problems
+
+
+def _object_problems(spec: WorldSpec, obj: CarryObject) -> list[str]:
+    what = f"object {obj.name!r}"
+    problems = _placement(spec, f"{what} at {obj.position}", obj.position)
+    if not 0.01 <= obj.size <= 0.3:
+        problems.append(f"{what}: size {obj.size} m must lie in [0.01, 0.3] to fit the gripper")
+    problems += _said(what, rules.positive_problem(obj.mass, "its mass"))
+    people = {person.name for person in spec.people}
+    holder = rules.holder_problem(obj.held_by, people)
+    if holder is not None:
+        problems.append(f"{what} {holder} ({', '.join(sorted(people)) or 'no people'})")
+    _check_color(problems, what, obj.color)
+    return problems
+
+
+def _person_problems(spec: WorldSpec, person: PersonSpec) -> list[str]:
+    what = f"person {person.name!r}"
+    problems = _placement(spec, f"{what} at {person.start}", person.start)
+    if not 1.0 <= person.height <= 2.2:
+        problems.append(f"{what}: height {person.height} m must lie in [1.0, 2.2]")
+    for part in ("hair", "skin", "shirt", "trousers", "shoes"):
+        _check_color(problems, f"{what} {part}", getattr(person.clothing, part))
+    held = [obj.name for obj in spec.objects if obj.held_by == person.name]
+    if len(held) > 1:
+        problems.append(f"{what} holds more than one object at the start")
+    return problems
+
+
+def _robot_problems(spec: WorldSpec) -> list[str]:
     start = spec.robot_start
     p = (start.x, start.y)
     if not _finite((start.x, start.y, start.yaw)):
-        problems.append("robot start: coordinates must be finite numbers")
-    elif not _inside(spec.bounds, p, ROBOT_RADIUS):
-        problems.append(f"robot start {p} lies outside the world bounds {spec.bounds}")
-    else:
-        gap = clearance(spec, p)
-        if gap < ROBOT_RADIUS:
-            problems.append(
-                f"robot start {p} overlaps an obstacle (clearance {gap:.2f} m, the "
-                f"robot needs {ROBOT_RADIUS:.2f} m)"
-            )
-        for person in spec.people:
-            if person.present and math.dist(p, person.start) < ROBOT_RADIUS + PERSON_RADIUS:
-                problems.append(f"robot start {p} overlaps person {person.name!r}")
-    if problems:
-        raise WorldError(problems, hint="fix the world spec; every problem is listed above")
+        return ["robot start: coordinates must be finite numbers"]
+    outside = _placement(spec, f"robot start {p}", p, ROBOT_RADIUS)
+    if outside:
+        return outside
+    problems = []
+    gap = clearance(spec, p)
+    if gap < ROBOT_RADIUS:
+        problems.append(
+            f"robot start {p} overlaps an obstacle (clearance {gap:.2f} m, the "
+            f"robot needs {ROBOT_RADIUS:.2f} m)"
+        )
+    for person in spec.people:
+        if person.present and math.dist(p, person.start) < ROBOT_RADIUS + PERSON_RADIUS:
+            problems.append(f"robot start {p} overlaps person {person.name!r}")
+    return problems

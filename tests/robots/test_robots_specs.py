@@ -55,25 +55,28 @@ def test_unknown_builtin_world():
 @pytest.mark.parametrize(
     ("change", "message"),
     [
-        ({"robot_start": Pose2D(0.1, 2.0)}, "outside the world bounds"),
+        ({"robot_start": Pose2D(0.1, 2.0)}, "outside the world's bounds"),
         (
             {"robot_start": Pose2D(3.0, 2.0), "boxes": (Box((3.2, 2.0), (0.5, 0.5, 0.5)),)},
             "overlaps an obstacle",
         ),
-        ({"robot_start": Pose2D(1.0, 0.2)}, "outside the world bounds"),
+        ({"robot_start": Pose2D(1.0, 0.2)}, "outside the world's bounds"),
         ({"targets": (Target("T1", (7.0, 2.0), "red"),)}, "target 'T1' at (7.0, 2.0) lies outside"),
-        ({"walls": (Wall((2.0, 2.0), (2.0, 2.0)),)}, "has zero length"),
+        ({"walls": (Wall((2.0, 2.0), (2.0, 2.0)),)}, "has no length"),
         (
             {"targets": (Target("T1", (4.0, 2.0), "rde"),)},
             "unknown color 'rde'; did you mean 'red'",
         ),
         (
             {"objects": (CarryObject("cup", (3.0, 3.0), "lime", held_by="Zed"),)},
-            "held by 'Zed', who is not one of the people",
+            "held by 'Zed', who is not a person of this world",
         ),
         ({"people": (person(at=(1.2, 2.0)),)}, "overlaps person 'Alice'"),
-        ({"people": (person(at=(4.0, 2.0)), person(at=(5.0, 3.0)))}, "already used"),
-        ({"boxes": (Box((3.0, 3.0), (0.5, 0.0, 0.5)),)}, "every size must be positive"),
+        (
+            {"people": (person(at=(4.0, 2.0)), person(at=(5.0, 3.0)))},
+            "names two elements of this world",
+        ),
+        ({"boxes": (Box((3.0, 3.0), (0.5, 0.0, 0.5)),)}, "size must be positive"),
         ({"bounds": (5.0, 0.0, 1.0, 4.0)}, "must be (xmin, ymin, xmax, ymax)"),
     ],
 )
