@@ -6,10 +6,12 @@ Rooms are lowered to wall segments with a gap at each door; everything else keep
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from types import ModuleType
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
+from bnet.common import world_rules as rules
 from bnet.compiler import codes
 from bnet.compiler.context import Context
 from bnet.compiler.diagnostics import Location, Related, did_you_mean
@@ -69,15 +71,70 @@ class WorldShape:
     people: dict[str, s.Span] = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
+class _Placed:
+    """An element whose kind, name, properties and corners checked out."""
+
+    element: s.WorldElement
+    props: dict[str, Any]
+    at: ir.Point
+    to: ir.Point | None  # given for the kinds that have two corners
+
+    @property
+    def name(self) -> str:
+        return self.element.name.text if self.element.name else ""
+
+    @property
+    def name_node(self) -> s.Name:
+        assert self.element.name is not None  # checked for the kinds that are named
+        return self.element.name
+
+    @property
+    def far(self) -> ir.Point:
+        assert self.to is not None  # checked for the kinds that have two corners
+        return self.to
+
+
+@dataclass
+class _Parts:
+    """What the elements of one world add up to, as they are checked."""
+
+    bounds: list[tuple[s.WorldElement, ir.Rect]] = field(default_factory=list)
+    robots: list[tuple[s.WorldElement, ir.RobotStart]] = field(default_factory=list)
+    walls: list[ir.Wall] = field(default_factory=list)
+    boxes: list[ir.Box] = field(default_factory=list)
+    cylinders: list[ir.Cylinder] = field(default_factory=list)
+    targets: list[ir.TargetPlacement] = field(default_factory=list)
+    objects: list[ir.ObjectPlacement] = field(default_factory=list)
+    places: list[ir.Place] = field(default_factory=list)
+    exits: list[ir.Point] = field(default_factory=list)
+    people: list[ir.PersonPlacement] = field(default_factory=list)
+    holders: dict[str, s.Props] = field(default_factory=dict)  # object -> its properties
+    located: list[tuple[s.Span, ir.Point]] = field(default_factory=list)  # for the bounds
+
+
 class _WorldChecker:
-    def __init__(self, ctx: Context, scope: ModuleScope, decl: s.WorldDecl) -> None:
+    """Checks a world's elements, each kind by its own `add_<kind>` handler: adding a kind
+    of element is an entry in ELEMENTS and one handler."""
+
+    def __init__(
+        self,
+        ctx: Context,
+        scope: ModuleScope,
+        decl: s.WorldDecl,
+        users: dict[str, ir.Clothing | None],
+    ) -> None:
         self.ctx = ctx
         self.ir = ctx.ir
         self.scope = scope
         self.decl = decl
+        self.users = users
         self.ok = True
+        self.parts = _Parts()
+        self.names: dict[str, s.Name] = {}
+        self.shape = WorldShape(world=None)  # type: ignore[arg-type]  # set by finish()
 
-    def error(self, code: codes.Code, message: str, span: s.Span, **extra) -> None:
+    def error(self, code: codes.Code, message: str, span: s.Span, **extra: Any) -> None:
         self.ctx.error(self.scope, code, message, span, **extra)
         self.ok = False
 
@@ -113,228 +170,252 @@ class _WorldChecker:
         y = self.length(value.y, f"the y of {what}")
         return None if x is None or y is None else self.ir.Point(x=x, y=y)
 
-    def check(self, users: dict[str, ir.Clothing | None]) -> WorldShape | None:
-        bounds: list[tuple[s.WorldElement, ir.Rect]] = []
-        robots: list[tuple[s.WorldElement, ir.RobotStart]] = []
-        walls: list[ir.Wall] = []
-        boxes: list[ir.Box] = []
-        cylinders: list[ir.Cylinder] = []
-        targets: list[ir.TargetPlacement] = []
-        objects: list[ir.ObjectPlacement] = []
-        places: list[ir.Place] = []
-        exits: list[ir.Point] = []
-        holders: dict[str, s.Props] = {}
-        people: list[ir.PersonPlacement] = []
-        names: dict[str, s.Name] = {}
-        located: list[tuple[s.Span, ir.Point]] = []
-        shape = WorldShape(world=None)  # type: ignore[arg-type]
+    # ------------------------------------------------------------------ the whole world
 
+    def check(self) -> WorldShape | None:
         for element in self.decl.elements:
-            kind = ELEMENTS.get(element.kind.text)
-            if kind is None:
-                self.error(
-                    codes.UNKNOWN_ELEMENT,
-                    f"'{element.kind.text}' is not a kind of world element",
-                    element.kind.span,
-                    hint=did_you_mean(element.kind.text, ELEMENTS)
-                    or f"the kinds are: {', '.join(ELEMENTS)}",
-                )
-                continue
-            props = self.properties(element, kind)
-            if props is None:
-                continue
-            at = self.point(element.at, f"the position of this {element.kind.text}")
-            to = self.point(element.to, "the far corner") if element.to is not None else None
-            if at is None or (element.to is not None and to is None):
-                continue
-            located.append((element.at.span, at))
-            if to is not None:
-                located.append((element.to.span, to))
-            if element.name is not None:
-                previous = names.get(element.name.text)
-                if previous is not None:
-                    self.error(
-                        codes.DUPLICATE_NAME,
-                        f"'{element.name.text}' names two elements of this world",
-                        element.name.span,
-                        related=[Related(Location(self.scope.path, previous.span), "first here")],
-                    )
-                    continue
-                names[element.name.text] = element.name
-            name = element.name.text if element.name else ""
-            what = element.kind.text
-            if what == "bounds":
-                bounds.append(
-                    (element, self.ir.Rect(min=_min(self.ir, at, to), max=_max(self.ir, at, to)))
-                )
-            elif what == "robot":
-                heading = props.get("heading", 0.0)
-                robots.append((element, self.ir.RobotStart(position=at, heading=heading)))
-            elif what == "wall":
-                if math.dist((at.x, at.y), (to.x, to.y)) < 1e-6:
-                    self.error(codes.BAD_ELEMENT, "this wall has no length", element.span)
-                    continue
-                walls.append(
-                    self.ir.Wall(
-                        start=at,
-                        end=to,
-                        thickness=props.get("thickness", DEFAULT_WALL_THICKNESS),
-                        height=props.get("height", DEFAULT_WALL_HEIGHT),
-                    )
-                )
-            elif what == "room":
-                walls.extend(self.room_walls(element, at, to, props))
-                shape.positions[name] = self.ir.Point(x=(at.x + to.x) / 2, y=(at.y + to.y) / 2)
-            elif what == "box":
-                size = props["size"]
-                if size.x <= 0 or size.y <= 0:
-                    self.error(codes.BAD_ELEMENT, "a box's size must be positive", element.span)
-                    continue
-                boxes.append(
-                    self.ir.Box(
-                        name=name,
-                        center=at,
-                        size=size,
-                        height=props.get("height", 0.75),
-                        yaw=props.get("yaw", 0.0),
-                        color=props.get("color", self.ir.Color(r=150, g=120, b=90)),
-                    )
-                )
-            elif what == "cylinder":
-                cylinders.append(
-                    self.ir.Cylinder(
-                        name=name,
-                        center=at,
-                        radius=props["radius"],
-                        height=props.get("height", 1.0),
-                        color=props.get("color", self.ir.Color(r=128, g=128, b=128)),
-                    )
-                )
-            elif what == "target":
-                symbol = self.ctx.lookup_name(
-                    self.scope, element.name, ("target",), "a declared target"
-                )
-                if symbol is None:
-                    self.ok = False
-                    continue
-                targets.append(
-                    self.ir.TargetPlacement(name=symbol.name, position=at, color=props["color"])
-                )
-                shape.positions[name] = at
-            elif what == "object":
-                objects.append(
-                    self.ir.ObjectPlacement(
-                        name=name,
-                        position=at,
-                        color=props["color"],
-                        size=props.get("size", 0.1),
-                        held_by=props.get("held_by"),
-                    )
-                )
-                holders[name] = element.props
-                shape.positions[name] = at
-            elif what == "exit":
-                exits.append(at)
-            elif what == "place":
-                places.append(self.ir.Place(name=name, position=at))
-                shape.positions[name] = at
-            elif what == "person":
-                clothing = props.get("clothing")
-                if name in users and clothing is not None:
-                    self.error(
-                        codes.BAD_ELEMENT,
-                        f"'{name}' is a user: their clothing is given in the user declaration",
-                        element.name.span,
-                    )
-                    continue
-                if name not in users and clothing is None:
-                    self.error(
-                        codes.BAD_ELEMENT,
-                        f"person '{name}' is not a declared user, so the world must say "
-                        "what they wear",
-                        element.name.span,
-                        hint="add { clothing: { hair: ..., skin: ..., shirt: ..., trousers: ..., "
-                        "shoes: ... } }",
-                    )
-                    continue
-                if clothing is None and users[name] is None:
-                    self.ok = False  # the user's own declaration has the error
-                    continue
-                people.append(
-                    self.ir.PersonPlacement(
-                        name=name,
-                        position=at,
-                        heading=props.get("heading", 0.0),
-                        user=name if name in users else None,
-                        clothing=clothing if clothing is not None else users[name],
-                    )
-                )
-                shape.people[name] = element.name.span
+            placed = self.place(element)
+            if placed is not None:
+                handler: Callable[[_Placed], None] = getattr(self, f"add_{element.kind.text}")
+                handler(placed)
+        self.check_holders()
+        self.check_one_each()
+        if not self.parts.bounds or not self.parts.robots:
+            return None  # the rest is checked even if other elements had errors
+        self.check_placement()
+        return self.finish() if self.ok else None
 
-        written = {element.kind.text for element in self.decl.elements}
-        for obj in objects:
-            if obj.held_by is not None and obj.held_by not in shape.people:
-                prop = next(p for p in holders[obj.name].items if p.name.text == "held_by")
+    def place(self, element: s.WorldElement) -> _Placed | None:
+        """The element's kind, properties, corners and name, checked; None if any is wrong."""
+        kind = ELEMENTS.get(element.kind.text)
+        if kind is None:
+            self.error(
+                codes.UNKNOWN_ELEMENT,
+                f"'{element.kind.text}' is not a kind of world element",
+                element.kind.span,
+                hint=did_you_mean(element.kind.text, ELEMENTS)
+                or f"the kinds are: {', '.join(ELEMENTS)}",
+            )
+            return None
+        props = self.properties(element, kind)
+        if props is None:
+            return None
+        at = self.point(element.at, f"the position of this {element.kind.text}")
+        to = self.point(element.to, "the far corner") if element.to is not None else None
+        if at is None or (element.to is not None and to is None):
+            return None
+        self.parts.located.append((element.at.span, at))
+        if element.to is not None and to is not None:
+            self.parts.located.append((element.to.span, to))
+        if element.name is not None and not self.claim(element.name):
+            return None
+        return _Placed(element, props, at, to)
+
+    def claim(self, name: s.Name) -> bool:
+        previous = self.names.get(name.text)
+        problem = rules.duplicate_problem(name.text, self.names)
+        if previous is not None and problem is not None:
+            self.error(
+                codes.DUPLICATE_NAME,
+                problem,
+                name.span,
+                related=[Related(Location(self.scope.path, previous.span), "first here")],
+            )
+            return False
+        self.names[name.text] = name
+        return True
+
+    def check_holders(self) -> None:
+        for obj in self.parts.objects:
+            problem = rules.holder_problem(obj.held_by, self.shape.people)
+            if obj.held_by is not None and problem is not None:
+                items = self.parts.holders[obj.name].items
+                prop = next(p for p in items if p.name.text == "held_by")
                 self.error(
                     codes.BAD_ELEMENT,
-                    f"object '{obj.name}' is held by '{obj.held_by}', who is not a person "
-                    "of this world",
+                    f"object '{obj.name}' {problem}",
                     prop.value.span,
-                    hint=did_you_mean(obj.held_by, shape.people),
+                    hint=did_you_mean(obj.held_by, self.shape.people),
                 )
-        for found, label in ((bounds, "bounds"), (robots, "robot")):
+
+    def check_one_each(self) -> None:
+        """One bounds and one robot."""
+        written = {element.kind.text for element in self.decl.elements}
+        found: tuple[tuple[list[Any], str, str], ...] = (
+            (self.parts.bounds, "bounds", "add `bounds (0 m, 0 m) to (20 m, 10 m)`"),
+            (self.parts.robots, "robot", "add `robot (1 m, 1 m) { heading: 0 deg }`"),
+        )
+        for elements, label, hint in found:
             if label not in written:  # one with errors was reported where it is written
                 self.error(
                     codes.WORLD_SHAPE,
                     f"world '{self.decl.name.text}' has no {label}",
                     self.decl.name.span,
-                    hint="add `bounds (0 m, 0 m) to (20 m, 10 m)`"
-                    if label == "bounds"
-                    else "add `robot (1 m, 1 m) { heading: 0 deg }`",
+                    hint=hint,
                 )
-            for extra, _ in found[1:]:
+            for extra, _ in elements[1:]:
                 self.error(codes.WORLD_SHAPE, f"a second {label} in this world", extra.span)
-        if not bounds or not robots:  # the rest is checked even if other elements had errors
-            return None
-        rect = bounds[0][1]
-        for span, position in located:
-            if not (
-                rect.min.x - 1e-9 <= position.x <= rect.max.x + 1e-9
-                and rect.min.y - 1e-9 <= position.y <= rect.max.y + 1e-9
-            ):
+
+    def check_placement(self) -> None:
+        """Every point within the bounds, and the robot outside every box."""
+        bounds_element, rect = self.parts.bounds[0]
+        bounds = (rect.min.x, rect.min.y, rect.max.x, rect.max.y)
+        for span, position in self.parts.located:
+            problem = rules.outside_problem((position.x, position.y), bounds)
+            if problem is not None:
                 self.error(
                     codes.OUTSIDE_BOUNDS,
-                    f"({position.x:g} m, {position.y:g} m) lies outside the world's bounds",
+                    f"({position.x:g} m, {position.y:g} m) {problem}",
                     span,
-                    related=[Related(Location(self.scope.path, bounds[0][0].span), "the bounds")],
+                    related=[Related(Location(self.scope.path, bounds_element.span), "the bounds")],
                 )
-        robot = robots[0][1]
-        for box in boxes:
-            if (
-                abs(robot.position.x - box.center.x) < box.size.x / 2
-                and abs(robot.position.y - box.center.y) < box.size.y / 2
-            ):
-                self.error(
-                    codes.BAD_ELEMENT,
-                    f"the robot starts inside box '{box.name}'",
-                    robots[0][0].span,
-                )
-        if not self.ok:
-            return None
-        shape.world = self.ir.World(
+        robot_element, robot = self.parts.robots[0]
+        start = (robot.position.x, robot.position.y)
+        for box in self.parts.boxes:
+            center, size = (box.center.x, box.center.y), (box.size.x, box.size.y)
+            problem = rules.inside_box_problem(start, center, size, box.yaw, box.name)
+            if problem is not None:
+                self.error(codes.BAD_ELEMENT, f"the robot {problem}", robot_element.span)
+
+    def finish(self) -> WorldShape:
+        parts = self.parts
+        self.shape.world = self.ir.World(
             name=self.decl.name.text,
-            bounds=rect,
-            walls=tuple(walls),
-            boxes=tuple(boxes),
-            cylinders=tuple(cylinders),
-            targets=tuple(targets),
-            objects=tuple(objects),
-            places=tuple(places),
-            robot=robot,
-            people=tuple(people),
-            exits=tuple(exits),
+            bounds=parts.bounds[0][1],
+            walls=tuple(parts.walls),
+            boxes=tuple(parts.boxes),
+            cylinders=tuple(parts.cylinders),
+            targets=tuple(parts.targets),
+            objects=tuple(parts.objects),
+            places=tuple(parts.places),
+            robot=parts.robots[0][1],
+            people=tuple(parts.people),
+            exits=tuple(parts.exits),
         )
-        return shape
+        return self.shape
+
+    # ------------------------------------------------------------------ one handler per kind
+
+    def add_bounds(self, e: _Placed) -> None:
+        rect = self.ir.Rect(min=_min(self.ir, e.at, e.far), max=_max(self.ir, e.at, e.far))
+        self.parts.bounds.append((e.element, rect))
+
+    def add_robot(self, e: _Placed) -> None:
+        start = self.ir.RobotStart(position=e.at, heading=e.props.get("heading", 0.0))
+        self.parts.robots.append((e.element, start))
+
+    def add_wall(self, e: _Placed) -> None:
+        problem = rules.length_problem((e.at.x, e.at.y), (e.far.x, e.far.y))
+        if problem is not None:
+            self.error(codes.BAD_ELEMENT, f"this wall {problem}", e.element.span)
+            return
+        self.parts.walls.append(
+            self.ir.Wall(
+                start=e.at,
+                end=e.far,
+                thickness=e.props.get("thickness", DEFAULT_WALL_THICKNESS),
+                height=e.props.get("height", DEFAULT_WALL_HEIGHT),
+            )
+        )
+
+    def add_room(self, e: _Placed) -> None:
+        self.parts.walls.extend(self.room_walls(e.element, e.at, e.far, e.props))
+        center = self.ir.Point(x=(e.at.x + e.far.x) / 2, y=(e.at.y + e.far.y) / 2)
+        self.shape.positions[e.name] = center
+
+    def add_box(self, e: _Placed) -> None:
+        size = e.props["size"]
+        problem = rules.size_problem((size.x, size.y))
+        if problem is not None:
+            self.error(codes.BAD_ELEMENT, f"a box's {problem}", e.element.span)
+            return
+        self.parts.boxes.append(
+            self.ir.Box(
+                name=e.name,
+                center=e.at,
+                size=size,
+                height=e.props.get("height", 0.75),
+                yaw=e.props.get("yaw", 0.0),
+                color=e.props.get("color", self.ir.Color(r=150, g=120, b=90)),
+            )
+        )
+
+    def add_cylinder(self, e: _Placed) -> None:
+        self.parts.cylinders.append(
+            self.ir.Cylinder(
+                name=e.name,
+                center=e.at,
+                radius=e.props["radius"],
+                height=e.props.get("height", 1.0),
+                color=e.props.get("color", self.ir.Color(r=128, g=128, b=128)),
+            )
+        )
+
+    def add_target(self, e: _Placed) -> None:
+        symbol = self.ctx.lookup_name(self.scope, e.name_node, ("target",), "a declared target")
+        if symbol is None:
+            self.ok = False
+            return
+        self.parts.targets.append(
+            self.ir.TargetPlacement(name=symbol.name, position=e.at, color=e.props["color"])
+        )
+        self.shape.positions[e.name] = e.at
+
+    def add_object(self, e: _Placed) -> None:
+        self.parts.objects.append(
+            self.ir.ObjectPlacement(
+                name=e.name,
+                position=e.at,
+                color=e.props["color"],
+                size=e.props.get("size", 0.1),
+                held_by=e.props.get("held_by"),
+            )
+        )
+        assert e.element.props is not None  # an object's color is required
+        self.parts.holders[e.name] = e.element.props
+        self.shape.positions[e.name] = e.at
+
+    def add_exit(self, e: _Placed) -> None:
+        self.parts.exits.append(e.at)
+
+    def add_place(self, e: _Placed) -> None:
+        self.parts.places.append(self.ir.Place(name=e.name, position=e.at))
+        self.shape.positions[e.name] = e.at
+
+    def add_person(self, e: _Placed) -> None:
+        name, users = e.name, self.users
+        clothing = e.props.get("clothing")
+        if name in users and clothing is not None:
+            self.error(
+                codes.BAD_ELEMENT,
+                f"'{name}' is a user: their clothing is given in the user declaration",
+                e.name_node.span,
+            )
+            return
+        if name not in users and clothing is None:
+            self.error(
+                codes.BAD_ELEMENT,
+                f"person '{name}' is not a declared user, so the world must say what they wear",
+                e.name_node.span,
+                hint="add { clothing: { hair: ..., skin: ..., shirt: ..., trousers: ..., "
+                "shoes: ... } }",
+            )
+            return
+        if clothing is None and users[name] is None:
+            self.ok = False  # the user's own declaration has the error
+            return
+        self.parts.people.append(
+            self.ir.PersonPlacement(
+                name=name,
+                position=e.at,
+                heading=e.props.get("heading", 0.0),
+                user=name if name in users else None,
+                clothing=clothing if clothing is not None else users[name],
+            )
+        )
+        self.shape.people[name] = e.name_node.span
+
+    # ------------------------------------------------------------------ properties
 
     def properties(self, element: s.WorldElement, kind: ElementKind) -> dict | None:
         what = element.kind.text
@@ -530,7 +611,7 @@ def _max(models: ModuleType, a: ir.Point, b: ir.Point) -> ir.Point:
 def check_world(
     ctx: Context, scope: ModuleScope, decl: s.WorldDecl, users: dict[str, ir.Clothing | None]
 ) -> WorldShape | None:
-    return _WorldChecker(ctx, scope, decl).check(users)
+    return _WorldChecker(ctx, scope, decl, users).check()
 
 
 def check_targets_placed(
