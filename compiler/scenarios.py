@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from bnet.compiler import codes
 from bnet.compiler.context import Context
@@ -24,7 +25,27 @@ EVENTS = {
     "completed": "task_completed",
     "step": "step_achieved",
 }
-VERBS = ("walk", "approach", "face", "show", "stand", "receive", "wait", "leave", "enter")
+
+
+@dataclass(frozen=True)
+class _Verb:
+    """What a scenario action takes; its handler is `_ScenarioChecker.act_<verb>`."""
+
+    prepositions: tuple[str, ...]
+    takes_object: bool = False  # `face robot`, `show kneeling`, `wait 5 s`
+
+
+VERBS: dict[str, _Verb] = {
+    "walk": _Verb(("to",)),
+    "approach": _Verb(("within",)),
+    "face": _Verb((), takes_object=True),
+    "show": _Verb(("for",), takes_object=True),
+    "stand": _Verb(("for",)),
+    "receive": _Verb(("for",)),
+    "wait": _Verb(("for",), takes_object=True),
+    "leave": _Verb(("to",)),
+    "enter": _Verb(("from",)),
+}
 ROW_WORDS = ("start", "finish", "fail")
 ROW_ACTIONS = ("switch", "continue")
 
@@ -253,9 +274,11 @@ class _ScenarioChecker:
         self.error(codes.BAD_ACTION, "a place is a point (x, y) or the name of one", value.span)
         return None
 
-    def action(self, action: s.Action, world: WorldShape):
+    def action(self, action: s.Action, world: WorldShape) -> Any:
+        """One action of a cue, checked by the handler of its verb (`act_<verb>`)."""
         verb = action.verb.text
-        if verb not in VERBS:
+        grammar = VERBS.get(verb)
+        if grammar is None:
             self.error(
                 codes.BAD_ACTION,
                 f"'{verb}' is not something a person in a scenario can do",
@@ -263,17 +286,19 @@ class _ScenarioChecker:
                 hint=did_you_mean(verb, VERBS) or f"the actions are: {', '.join(VERBS)}",
             )
             return None
-        allowed = {
-            "walk": ("to",),
-            "approach": ("within",),
-            "face": (),
-            "show": ("for",),
-            "stand": ("for",),
-            "receive": ("for",),
-            "wait": ("for",),
-            "leave": ("to",),
-            "enter": ("from",),
-        }[verb]
+        args = self.arguments(action, grammar)
+        if args is None:
+            return None
+        if action.object is not None and not grammar.takes_object:
+            self.error(codes.BAD_ACTION, f"'{verb}' takes no object here", action.object.span)
+            return None
+        handler: Callable[[s.Action, dict[str, s.ActionArg], WorldShape], Any]
+        handler = getattr(self, f"act_{verb}")
+        return handler(action, args, world)
+
+    def arguments(self, action: s.Action, grammar: _Verb) -> dict[str, s.ActionArg] | None:
+        """The action's arguments by preposition, each one the verb takes, none twice."""
+        verb, allowed = action.verb.text, grammar.prepositions
         args: dict[str, s.ActionArg] = {}
         for arg in action.args:
             word = arg.preposition.text
@@ -289,65 +314,74 @@ class _ScenarioChecker:
                 self.error(codes.BAD_ACTION, f"'{word}' is given twice", arg.preposition.span)
                 return None
             args[word] = arg
-        takes_object = {"face": "robot", "show": "a posture", "wait": "a time"}
-        if action.object is not None and verb not in takes_object:
-            self.error(codes.BAD_ACTION, f"'{verb}' takes no object here", action.object.span)
-            return None
+        return args
 
-        def duration(word: str = "for") -> float | None:
-            if word in args:
-                return self.constant(args[word].value, "time", f"how long to {verb}")
-            if verb == "wait" and isinstance(action.object, s.Quantity):
-                return self.constant(action.object, "time", "how long to wait")
-            self.error(codes.BAD_ACTION, f"say how long: {verb} ... for 5 s", action.span)
-            return None
+    def duration(self, action: s.Action, args: dict[str, s.ActionArg]) -> float | None:
+        verb = action.verb.text
+        if "for" in args:
+            return self.constant(args["for"].value, "time", f"how long to {verb}")
+        if verb == "wait" and isinstance(action.object, s.Quantity):
+            return self.constant(action.object, "time", "how long to wait")
+        self.error(codes.BAD_ACTION, f"say how long: {verb} ... for 5 s", action.span)
+        return None
 
-        if verb == "walk":
-            if "to" not in args:
-                self.error(
-                    codes.BAD_ACTION, "say where: walk to (x, y) or walk to a place", action.span
-                )
-                return None
-            place = self.place(args["to"].value, world)
-            return None if place is None else self.ir.WalkTo(to=place[0], place=place[1])
-        if verb == "approach":
-            if "within" in args:
-                distance = self.constant(args["within"].value, "length", "the approach distance")
-            else:
-                distance = self.facts.interaction.approach_distance
-            return None if distance is None else self.ir.Approach(distance=distance)
-        if verb == "face":
-            if not (isinstance(action.object, s.Ref) and action.object.text == "robot"):
-                self.error(codes.BAD_ACTION, "write `face robot`", action.span)
-                return None
-            return self.ir.FaceRobot()
-        if verb in ("show", "stand"):
-            if verb == "stand":
-                posture = self.facts.interaction.attention_posture
-            else:
-                if not isinstance(action.object, s.Ref):
-                    self.error(
-                        codes.BAD_ACTION, "say which posture: show kneeling for 6 s", action.span
-                    )
-                    return None
-                symbol = self.ctx.lookup(self.scope, action.object, ("posture",), "a posture")
-                if symbol is None:
-                    self.ok = False
-                    return None
-                posture = symbol.name
-            time = duration()
-            return None if time is None else self.ir.Show(posture=posture, duration=time)
-        if verb == "receive":
-            time = duration()
-            return None if time is None else self.ir.Receive(duration=time)
-        if verb == "wait":
-            time = duration()
-            return None if time is None else self.ir.Wait(duration=time)
-        if verb == "leave":
-            if "to" not in args:
-                return self.ir.Leave()
-            place = self.place(args["to"].value, world)
-            return None if place is None else self.ir.Leave(to=place[0])
+    # ------------------------------------------------------------------ one handler per verb
+
+    def act_walk(self, action: s.Action, args: dict[str, s.ActionArg], world: WorldShape) -> Any:
+        if "to" not in args:
+            self.error(
+                codes.BAD_ACTION, "say where: walk to (x, y) or walk to a place", action.span
+            )
+            return None
+        place = self.place(args["to"].value, world)
+        return None if place is None else self.ir.WalkTo(to=place[0], place=place[1])
+
+    def act_approach(
+        self, action: s.Action, args: dict[str, s.ActionArg], world: WorldShape
+    ) -> Any:
+        if "within" in args:
+            distance = self.constant(args["within"].value, "length", "the approach distance")
+        else:
+            distance = self.facts.interaction.approach_distance
+        return None if distance is None else self.ir.Approach(distance=distance)
+
+    def act_face(self, action: s.Action, args: dict[str, s.ActionArg], world: WorldShape) -> Any:
+        if not (isinstance(action.object, s.Ref) and action.object.text == "robot"):
+            self.error(codes.BAD_ACTION, "write `face robot`", action.span)
+            return None
+        return self.ir.FaceRobot()
+
+    def act_show(self, action: s.Action, args: dict[str, s.ActionArg], world: WorldShape) -> Any:
+        if not isinstance(action.object, s.Ref):
+            self.error(codes.BAD_ACTION, "say which posture: show kneeling for 6 s", action.span)
+            return None
+        symbol = self.ctx.lookup(self.scope, action.object, ("posture",), "a posture")
+        if symbol is None:
+            self.ok = False
+            return None
+        time = self.duration(action, args)
+        return None if time is None else self.ir.Show(posture=symbol.name, duration=time)
+
+    def act_stand(self, action: s.Action, args: dict[str, s.ActionArg], world: WorldShape) -> Any:
+        posture = self.facts.interaction.attention_posture
+        time = self.duration(action, args)
+        return None if time is None else self.ir.Show(posture=posture, duration=time)
+
+    def act_receive(self, action: s.Action, args: dict[str, s.ActionArg], world: WorldShape) -> Any:
+        time = self.duration(action, args)
+        return None if time is None else self.ir.Receive(duration=time)
+
+    def act_wait(self, action: s.Action, args: dict[str, s.ActionArg], world: WorldShape) -> Any:
+        time = self.duration(action, args)
+        return None if time is None else self.ir.Wait(duration=time)
+
+    def act_leave(self, action: s.Action, args: dict[str, s.ActionArg], world: WorldShape) -> Any:
+        if "to" not in args:
+            return self.ir.Leave()
+        place = self.place(args["to"].value, world)
+        return None if place is None else self.ir.Leave(to=place[0])
+
+    def act_enter(self, action: s.Action, args: dict[str, s.ActionArg], world: WorldShape) -> Any:
         if "from" not in args:
             self.error(codes.BAD_ACTION, "say where from: enter from (x, y)", action.span)
             return None
