@@ -7,8 +7,10 @@ its own, so `visit(t3) -> visit(t1) -> visit(t3)` has three steps.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from itertools import pairwise
+from typing import Any
 
 from bnet.compiler import codes
 from bnet.compiler.context import Context
@@ -48,112 +50,145 @@ def check_network_body(
     ctx: Context,
     scope: ModuleScope,
     owner: s.Name,
-    items: tuple,
+    items: tuple[Any, ...],
     params: dict[str, str | None],
 ) -> NetworkShape | None:
-    labels: dict[str, int] = {}
-    label_spans: dict[str, s.Span] = {}
-    steps: list[Step | None] = []
-    used_labels: set[str] = set()
-    links: list[tuple[int, int, str]] = []
-    goals = [item for item in items if isinstance(item, s.Goal)]
-    ok = True
+    return _BodyChecker(ctx, scope, owner, params).check(items)
 
-    def add_step(label: str, use: s.Use, *, named: bool = False) -> int:
-        symbol = check_use(
-            ctx, scope, use, params, METABEHAVIOR_KINDS, "a fusion primitive or network"
+
+class _BodyChecker:
+    """The steps, links and goal of one network or task body.
+
+    Each kind of body item has its handler: `node` declarations first (a chain may use a
+    node declared below it), then chains, then the goal; the shape of the whole (steps,
+    unlinked nodes, cycles) is checked last."""
+
+    def __init__(
+        self, ctx: Context, scope: ModuleScope, owner: s.Name, params: dict[str, str | None]
+    ) -> None:
+        self.ctx = ctx
+        self.scope = scope
+        self.owner = owner
+        self.params = params
+        self.labels: dict[str, int] = {}
+        self.label_spans: dict[str, s.Span] = {}
+        self.used_labels: set[str] = set()
+        self.steps: list[Step | None] = []
+        self.links: list[tuple[int, int, str]] = []
+        self.ok = True
+
+    def error(self, code: codes.Code, message: str, span: s.Span, **extra: Any) -> None:
+        self.ctx.error(self.scope, code, message, span, **extra)
+        self.ok = False
+
+    def check(self, items: tuple[Any, ...]) -> NetworkShape | None:
+        handlers: tuple[tuple[type, Callable[[Any], None]], ...] = (
+            (s.NodeDecl, self.declare_node),
+            (s.Chain, self.link_chain),
         )
-        steps.append(None if symbol is None else Step(label, use, symbol, named))
-        return len(steps) - 1
+        for kind, handler in handlers:
+            for item in items:
+                if isinstance(item, kind):
+                    handler(item)
+        goal = self.check_goals([item for item in items if isinstance(item, s.Goal)])
+        if not self.steps:
+            self.error(
+                codes.EMPTY_NETWORK,
+                f"'{self.owner.text}' has no steps",
+                self.owner.span,
+                hint="list its steps, e.g. visit(target1) -> visit(target2)",
+            )
+            return None
+        self.check_unlinked_nodes()
+        self.check_cycle()
+        steps = [step for step in self.steps if step is not None]
+        if not self.ok or len(steps) < len(self.steps):
+            return None
+        return NetworkShape(tuple(steps), tuple(dict.fromkeys(self.links)), goal)
 
-    for item in items:
-        if isinstance(item, s.NodeDecl):
-            if item.label.text in labels:
-                ctx.error(
-                    scope,
-                    codes.DUPLICATE_NAME,
-                    f"node '{item.label.text}' is declared twice",
-                    item.label.span,
-                    related=[
-                        Related(Location(scope.path, label_spans[item.label.text]), "first here")
-                    ],
-                )
-                ok = False
-                continue
-            labels[item.label.text] = add_step(item.label.text, item.use, named=True)
-            label_spans[item.label.text] = item.label.span
-    for item in items:
-        if not isinstance(item, s.Chain):
-            continue
+    def add_step(self, label: str, use: s.Use, *, named: bool = False) -> int:
+        symbol = check_use(
+            self.ctx,
+            self.scope,
+            use,
+            self.params,
+            METABEHAVIOR_KINDS,
+            "a fusion primitive or network",
+        )
+        self.steps.append(None if symbol is None else Step(label, use, symbol, named))
+        return len(self.steps) - 1
+
+    def declare_node(self, item: s.NodeDecl) -> None:
+        label = item.label.text
+        if label in self.labels:
+            self.error(
+                codes.DUPLICATE_NAME,
+                f"node '{label}' is declared twice",
+                item.label.span,
+                related=[Related(Location(self.scope.path, self.label_spans[label]), "first here")],
+            )
+            return
+        self.labels[label] = self.add_step(label, item.use, named=True)
+        self.label_spans[label] = item.label.span
+
+    def link_chain(self, item: s.Chain) -> None:
         indices = []
         for use in item.steps:
-            if isinstance(use, s.Ref) and len(use.parts) == 1 and use.parts[0].text in labels:
-                used_labels.add(use.parts[0].text)
-                indices.append(labels[use.parts[0].text])
+            if isinstance(use, s.Ref) and len(use.parts) == 1 and use.parts[0].text in self.labels:
+                self.used_labels.add(use.parts[0].text)
+                indices.append(self.labels[use.parts[0].text])
             else:
-                indices.append(add_step(_label_of(use, len(steps) + 1), use))
+                indices.append(self.add_step(_label_of(use, len(self.steps) + 1), use))
         for link, source, target in zip(item.links, indices, indices[1:], strict=False):
             kind = ARROWS.get(link.arrow)
             if kind is None:
-                ok = False
-                continue
-            if source == target:
-                ctx.error(
-                    scope,
-                    codes.NETWORK_CYCLE,
-                    "a step cannot depend on itself",
-                    link.span,
-                )
-                ok = False
-                continue
-            links.append((source, target, kind))
-    for extra in goals[1:]:
-        ctx.error(
-            scope,
-            codes.TASK_SHAPE,
-            f"a second `goal` in '{owner.text}'",
-            extra.span,
-            related=[Related(Location(scope.path, goals[0].span), "the first one")],
-        )
-        ok = False
-    if goals:
-        ctx.expressions.expect(goals[0].condition, ctx.env(scope, params), "bool", "a goal")
-    if not steps:
-        ctx.error(
-            scope,
-            codes.EMPTY_NETWORK,
-            f"'{owner.text}' has no steps",
-            owner.span,
-            hint="list its steps, e.g. visit(target1) -> visit(target2)",
-        )
-        return None
-    if len(steps) > 1:
-        for label in labels:
-            if label not in used_labels:
-                ctx.error(
-                    scope,
+                self.ok = False  # reported by check_arrows
+            elif source == target:
+                self.error(codes.NETWORK_CYCLE, "a step cannot depend on itself", link.span)
+            else:
+                self.links.append((source, target, kind))
+
+    def check_goals(self, goals: list[s.Goal]) -> s.Goal | None:
+        for extra in goals[1:]:
+            self.error(
+                codes.TASK_SHAPE,
+                f"a second `goal` in '{self.owner.text}'",
+                extra.span,
+                related=[Related(Location(self.scope.path, goals[0].span), "the first one")],
+            )
+        if not goals:
+            return None
+        env = self.ctx.env(self.scope, self.params)
+        self.ctx.expressions.expect(goals[0].condition, env, "bool", "a goal")
+        return goals[0]
+
+    def check_unlinked_nodes(self) -> None:
+        if len(self.steps) <= 1:
+            return
+        for label in self.labels:
+            if label not in self.used_labels:
+                self.error(
                     codes.UNREACHABLE_NODE,
                     f"node '{label}' is declared but never linked to the other steps",
-                    label_spans[label],
+                    self.label_spans[label],
                     hint=f"link it in a chain, e.g. {label} -> ...",
                 )
-                ok = False
-    cycle = _find_cycle(len(steps), links)
-    if cycle is not None:
-        names = [steps[i].label if steps[i] else f"step {i + 1}" for i in cycle]
-        ctx.error(
-            scope,
+
+    def check_cycle(self) -> None:
+        cycle = _find_cycle(len(self.steps), self.links)
+        if cycle is None:
+            return
+        names = []
+        for index in cycle:
+            step = self.steps[index]
+            names.append(step.label if step is not None else f"step {index + 1}")
+        self.error(
             codes.NETWORK_CYCLE,
-            f"the steps of '{owner.text}' depend on each other in a cycle",
-            owner.span,
+            f"the steps of '{self.owner.text}' depend on each other in a cycle",
+            self.owner.span,
             notes=[" -> ".join([*names, names[0]])],
             hint="a network's links must form a graph without cycles",
         )
-        ok = False
-    if not ok or any(step is None for step in steps):
-        return None
-    unique_links = tuple(dict.fromkeys(links))
-    return NetworkShape(tuple(steps), unique_links, goals[0] if goals else None)
 
 
 def check_arrows(ctx: Context, scope: ModuleScope, items: tuple) -> None:
