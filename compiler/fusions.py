@@ -317,15 +317,16 @@ def matching_indices(pattern: str) -> list[int]:
 def _check_coverage(
     ctx: Context, scope: ModuleScope, decl: s.FusionDecl, rows: tuple[TableRow, ...], width: int
 ) -> None:
-    if any(row.pattern is None for row in rows):
-        return
-    covered = sum(2 ** row.pattern.count("x") for row in rows)
+    patterns = [row.pattern for row in rows if row.pattern is not None]
+    if len(patterns) < len(rows):
+        return  # a default row covers the rest
+    covered = sum(2 ** pattern.count("x") for pattern in patterns)
     total = 2**width
     if covered == total:
         return
-    seen = set()
-    for row in rows:
-        seen.update(matching_indices(row.pattern))
+    seen: set[int] = set()
+    for pattern in patterns:
+        seen.update(matching_indices(pattern))
     missing = [format(index, f"0{width}b") for index in range(total) if index not in seen]
     shown = ", ".join(missing[:4]) + (f" and {len(missing) - 4} more" if len(missing) > 4 else "")
     ctx.error(

@@ -7,8 +7,9 @@ from __future__ import annotations
 
 import hashlib
 from collections import Counter
-from collections.abc import Generator, Iterable
+from collections.abc import Generator, Iterable, Iterator
 from pathlib import Path
+from typing import cast
 
 from bnet import ir
 from bnet.compiler.context import Context
@@ -59,8 +60,15 @@ class Lowering:
             if isinstance(expr, (ir.Const, ir.Entity)):
                 values[param.name.text] = expr
             else:
-                values[param.name.text] = ir.Const(type=param.type.text, value=fold(expr))
+                value = fold(expr)
+                assert not isinstance(value, str)  # an entity lowers to ir.Entity
+                values[param.name.text] = ir.Const(type=param.type.text, value=value)
         return values
+
+    def _resolve(self, scope: ModuleScope, ref: s.Ref) -> Symbol:
+        symbol = self.ctx.program.resolve(scope, ref)
+        assert symbol is not None  # lowering runs on programs without errors
+        return symbol
 
     def _instance_id(self, symbol: Symbol, args: dict[str, ir.Const | ir.Entity]) -> str:
         prefix = symbol.name
@@ -72,14 +80,14 @@ class Lowering:
 
     def behavior(self, use: s.Use, bindings: Bindings) -> str:
         callee = use.callee if isinstance(use, s.Call) else use
-        symbol = self.ctx.program.resolve(bindings.scope, callee)
+        symbol = self._resolve(bindings.scope, callee)
         args = self._arguments(use, symbol, bindings)
         identifier = self._instance_id(symbol, args)
         if identifier in self.behaviors:
             return identifier
         decl: s.BehaviorDecl = symbol.decl
         inner = Bindings(symbol.module, args)
-        schema = self.ctx.program.resolve(symbol.module, decl.call.callee)
+        schema = self._resolve(symbol.module, decl.call.callee)
         schema_args = self.expressions.argument_values(decl.call, schema.decl.params, inner)
         params = {name: fold(value) for name, value in schema_args.items()}
         precondition = ir.TRUE if decl.when is None else self.expressions.lower(decl.when, inner)
@@ -172,7 +180,11 @@ class Lowering:
             if param.default is not None:
                 default = fold(self.expressions.lower(param.default, Bindings(schema.module)))
             params.append(
-                ir.ParamSignature(name=param.name.text, type=param.type.text, default=default)
+                ir.ParamSignature(
+                    name=param.name.text,
+                    type=cast("ir.ValueType", param.type.text),
+                    default=default,
+                )
             )
         self.schemas[schema.name] = ir.SchemaSignature(name=schema.name, params=tuple(params))
 
@@ -186,11 +198,11 @@ class Lowering:
                 )
 
 
-def _arg_type(expr: ir.Expr) -> str:
+def _arg_type(expr: ir.Expr) -> ir.ValueType:
     return "bool" if isinstance(expr, (ir.Compare, ir.AllOf, ir.AnyOf, ir.Not)) else expr.type
 
 
-def _sensor_reads(expr: ir.Expr):
+def _sensor_reads(expr: ir.Expr) -> Iterator[ir.SensorRead]:
     if isinstance(expr, ir.SensorRead):
         yield expr
         for arg in expr.args:
@@ -212,7 +224,7 @@ def _step_label(use: s.Use, args: dict[str, ir.Const | ir.Entity]) -> str:
     return f"{name}({', '.join(_format_value(value) for value in args.values())})"
 
 
-def _module_prefixes(modules, main: ModuleScope) -> dict[ModuleScope, str]:
+def _module_prefixes(modules: Iterable[ModuleScope], main: ModuleScope) -> dict[ModuleScope, str]:
     """The prefix of each imported file's instance ids: its stem (`lib.go_to(dock)`), or,
     when two imported files share a stem, its path from the main file's folder (`a/lib`)."""
     imported = [scope for scope in modules if scope is not main and not scope.path.startswith("<")]

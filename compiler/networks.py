@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from itertools import pairwise
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from bnet.compiler import codes
 from bnet.compiler.context import Context
@@ -19,8 +19,16 @@ from bnet.compiler.fusions import check_use
 from bnet.compiler.scope import ModuleScope, Symbol
 from bnet.dsl import syntax as s
 
-ARROWS = {"->": "ordering", "=>": "enabling", "==>": "permanent"}
-PRIORITIES = {"low": "low", "medium": "medium", "regular": "medium", "high": "high"}
+if TYPE_CHECKING:
+    from bnet.ir import LinkKind, Priority
+
+ARROWS: dict[str, LinkKind] = {"->": "ordering", "=>": "enabling", "==>": "permanent"}
+PRIORITIES: dict[str, Priority] = {
+    "low": "low",
+    "medium": "medium",
+    "regular": "medium",
+    "high": "high",
+}
 METABEHAVIOR_KINDS = ("fusion primitive", "network")
 
 
@@ -35,14 +43,14 @@ class Step:
 @dataclass(frozen=True)
 class NetworkShape:
     steps: tuple[Step, ...]
-    links: tuple[tuple[int, int, str], ...]
+    links: tuple[tuple[int, int, LinkKind], ...]
     goal: s.Goal | None
 
 
 @dataclass(frozen=True)
 class TaskShape:
     network: NetworkShape
-    priority: str
+    priority: Priority
     idle: bool
 
 
@@ -74,7 +82,7 @@ class _BodyChecker:
         self.label_spans: dict[str, s.Span] = {}
         self.used_labels: set[str] = set()
         self.steps: list[Step | None] = []
-        self.links: list[tuple[int, int, str]] = []
+        self.links: list[tuple[int, int, LinkKind]] = []
         self.ok = True
 
     def error(self, code: codes.Code, message: str, span: s.Span, **extra: Any) -> None:
@@ -215,7 +223,7 @@ def _arg_text(value: s.Expr) -> str:
     return "..."
 
 
-def _find_cycle(count: int, links: list[tuple[int, int, str]]) -> list[int] | None:
+def _find_cycle(count: int, links: list[tuple[int, int, LinkKind]]) -> list[int] | None:
     """The first cycle a depth-first search in step order meets, as the steps along it.
 
     Iterative: a chain of thousands of steps is as deep as it is long."""

@@ -55,13 +55,13 @@ def color_of(ctx: Context, scope: ModuleScope, value: s.Value) -> ir.Color | Non
         return None
     if isinstance(value, s.Call) and value.callee.text == "rgb":
         components = [arg.value for arg in value.args]
-        if len(components) == 3 and all(
-            isinstance(part, s.Number) and part.value.is_integer() and 0 <= part.value <= 255
+        levels = [
+            int(part.value)
             for part in components
-        ):
-            return ctx.ir.Color(
-                r=int(components[0].value), g=int(components[1].value), b=int(components[2].value)
-            )
+            if isinstance(part, s.Number) and part.value.is_integer() and 0 <= part.value <= 255
+        ]
+        if len(components) == 3 and len(levels) == 3:
+            return ctx.ir.Color(r=levels[0], g=levels[1], b=levels[2])
         ctx.error(
             scope,
             codes.BAD_COLOR,
@@ -242,7 +242,7 @@ def check_interaction(
             ok = False
             continue
         value = ctx.expressions.constant(prop.value, Bindings(scope))
-        if value < 0:
+        if not isinstance(value, str) and value < 0:
             ctx.error(scope, codes.TYPE_MISMATCH, f"'{name}' cannot be negative", prop.value.span)
             ok = False
             continue

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 from bnet.compiler import codes
 from bnet.compiler.context import Context
@@ -70,11 +70,13 @@ class _ScenarioChecker:
         self.facts = facts
         self.ok = True
 
-    def error(self, code: codes.Code, message: str, span: s.Span, **extra) -> None:
+    def error(self, code: codes.Code, message: str, span: s.Span, **extra: Any) -> None:
         self.ctx.error(self.scope, code, message, span, **extra)
         self.ok = False
 
-    def constant(self, expr: s.Expr, type_name: str, what: str) -> float | None:
+    def constant(self, given: s.Expr | s.Point, type_name: str, what: str) -> float | None:
+        # A point where a number belongs is reported by expect(): "a value was expected".
+        expr = cast(s.Expr, given)
         env = self.ctx.env(self.scope)
         if not (
             self.ctx.expressions.expect(expr, env, type_name, what)
@@ -94,7 +96,7 @@ class _ScenarioChecker:
         return symbol
 
     def check(self) -> ir.Scenario | None:
-        settings: dict[type, list] = {
+        settings: dict[type, list[Any]] = {
             s.ScenarioWorld: [],
             s.ScenarioQueue: [],
             s.ScenarioDuration: [],
@@ -102,7 +104,11 @@ class _ScenarioChecker:
         for item in self.decl.items:
             if type(item) in settings:
                 settings[type(item)].append(item)
-        words = {s.ScenarioWorld: "world", s.ScenarioQueue: "queue", s.ScenarioDuration: "duration"}
+        words: dict[type, str] = {
+            s.ScenarioWorld: "world",
+            s.ScenarioQueue: "queue",
+            s.ScenarioDuration: "duration",
+        }
         for kind, found in settings.items():
             for extra in found[1:]:
                 self.error(
@@ -126,7 +132,7 @@ class _ScenarioChecker:
         world = self.facts.worlds.get(world_symbol.name)
         if world is None:
             return None  # the world itself has errors, reported where it is declared
-        queue = self.facts.queue
+        queue: ir.QueuePolicy | None = self.facts.queue
         if settings[s.ScenarioQueue]:
             queue = check_queue(self.ctx, self.scope, settings[s.ScenarioQueue][0].keys)
             self.ok &= queue is not None
@@ -171,7 +177,7 @@ class _ScenarioChecker:
             return None
         return self.ir.Cue(trigger=trigger, person=cue.person.text, actions=tuple(actions))
 
-    def trigger(self, trigger: s.AtTime | s.OnEvent):
+    def trigger(self, trigger: s.AtTime | s.OnEvent) -> Any:
         if isinstance(trigger, s.AtTime):
             time = self.constant(trigger.time, "time", "the time of a cue")
             return None if time is None else self.ir.AtTime(time=time)
@@ -184,14 +190,14 @@ class _ScenarioChecker:
                 )
                 event = None
             events.append(event)
-        delay = 0.0
+        delay: float | None = 0.0
         if trigger.delay is not None:
             delay = self.constant(trigger.delay, "time", "the delay")
         if delay is None or any(event is None for event in events):
             return None
         return self.ir.OnEvent(events=tuple(events), delay=delay)
 
-    def task_event(self, task_event: s.TaskEvent):
+    def task_event(self, task_event: s.TaskEvent) -> Any:
         task = self.task(task_event.task)
         event = EVENTS.get(task_event.event.text)
         if event is None:
@@ -217,7 +223,7 @@ class _ScenarioChecker:
                 return None
             step = int(task_event.step.value)
             steps = self.facts.task_steps.get(task.name) if task else None
-            if steps is not None and not 1 <= step <= steps:
+            if task is not None and steps is not None and not 1 <= step <= steps:
                 self.error(
                     codes.BAD_TRIGGER,
                     f"task {task.name} has {steps} steps, so it has no step {step}",
@@ -233,16 +239,16 @@ class _ScenarioChecker:
 
     def place(self, value: s.Value, world: WorldShape) -> tuple[ir.Point, str | None] | None:
         if isinstance(value, s.Point):
-            coordinates = []
+            coordinates: list[float] = []
             for axis in (value.x, value.y):
-                number = None
                 env = self.ctx.env(self.scope)
                 if self.ctx.expressions.expect(
                     axis, env, "length", "a coordinate"
                 ) and self.ctx.expressions.require_constant(axis, env, "a coordinate"):
-                    number = float(self.ctx.expressions.constant(axis, Bindings(self.scope)))
-                coordinates.append(number)
-            if None in coordinates:
+                    coordinates.append(
+                        float(self.ctx.expressions.constant(axis, Bindings(self.scope)))
+                    )
+            if len(coordinates) < 2:
                 self.ok = False
                 return None
             bounds = world.world.bounds
@@ -397,10 +403,12 @@ class _ScenarioChecker:
             )
         current = self.task(row.current)
         queue = [self.task(name) for name in row.queue]
-        if current is None or any(task is None for task in queue):
+        queued = tuple(task.name for task in queue if task is not None)
+        if current is None or len(queued) < len(queue):
             return None
-        common = {"current": current.name, "queue": tuple(task.name for task in queue)}
+        common = {"current": current.name, "queue": queued}
         if row.request is not None:
+            assert row.action is not None  # the grammar gives a request its action
             user_name, posture_name = row.words
             user = self.ctx.lookup_name(self.scope, user_name, ("user",), "a user")
             posture = self.ctx.lookup_name(self.scope, posture_name, ("posture",), "a posture")

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from functools import cache
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 from bnet.compiler import codes
 from bnet.compiler.diagnostics import Diagnostics, Location, Related, did_you_mean
@@ -22,8 +23,13 @@ from bnet.dsl.parser import NestingTooDeep, ParseError, parse
 STD_MODULE = "std"
 STD_PATH = "<std>/std.bnet"
 
+# Declarations that declare one name.
+NamedDecl = (
+    s.SchemaDecl, s.SensorDecl, s.PredicateDecl, s.BehaviorDecl, s.FusionDecl, s.NetworkDecl,
+    s.TaskDecl, s.UserDecl, s.WorldDecl, s.ScenarioDecl,
+)  # fmt: skip
 # Declaration class -> the kind of name it declares, as users call it in messages.
-KIND_OF = {
+KIND_OF: dict[type, str] = {
     s.SchemaDecl: "schema",
     s.SensorDecl: "sensor",
     s.PredicateDecl: "predicate",
@@ -45,7 +51,9 @@ class Symbol:
     kind: str
     module: ModuleScope
     span: Span
-    decl: object  # the syntax node; for postures and targets the declaring list
+    # The syntax node (for postures and targets the declaring list): its class follows from
+    # `kind`, which every use checks first, so it is not narrowed here.
+    decl: Any
     used: bool = False
 
     @property
@@ -193,7 +201,7 @@ class Program:
                 kind = "posture" if isinstance(item, s.PostureDecl) else "target"
                 for name in item.names:
                     self._add(scope, name, kind, item)
-            elif type(item) in KIND_OF:
+            elif isinstance(item, NamedDecl):
                 self._add(scope, item.name, KIND_OF[type(item)], item)
 
     def _add(self, scope: ModuleScope, name: s.Name, kind: str, decl: object) -> None:
@@ -353,7 +361,7 @@ def std_names() -> frozenset[str]:
     for item in parse(std_source(), STD_PATH).items:
         if isinstance(item, (s.PostureDecl, s.TargetDecl)):
             names.update(name.text for name in item.names)
-        elif hasattr(item, "name"):
+        elif isinstance(item, NamedDecl):
             names.add(item.name.text)
     return frozenset(names)
 

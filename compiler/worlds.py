@@ -30,9 +30,13 @@ DEFAULT_DOOR_WIDTH = 1.0
 
 @dataclass(frozen=True)
 class ElementKind:
+    """What a kind of world element is written with; _WorldChecker.add_<kind> checks the rest."""
+
     named: bool
     has_to: bool
-    props: dict[str, str]  # property -> type: length, angle, color, point, points, clothing
+    # property -> its type, checked by _WorldChecker.value_<type>: length, angle, color,
+    # point, points, clothing, person
+    props: dict[str, str]
     required: tuple[str, ...] = ()
 
 
@@ -417,7 +421,7 @@ class _WorldChecker:
 
     # ------------------------------------------------------------------ properties
 
-    def properties(self, element: s.WorldElement, kind: ElementKind) -> dict | None:
+    def properties(self, element: s.WorldElement, kind: ElementKind) -> dict[str, Any] | None:
         what = element.kind.text
         ok = True
         if kind.named and element.name is None:
@@ -439,7 +443,7 @@ class _WorldChecker:
         if not kind.has_to and element.to is not None:
             self.error(codes.BAD_ELEMENT, f"a {what} has one position, not two", element.to.span)
             ok = False
-        values: dict = {}
+        values: dict[str, Any] = {}
         given = {prop.name.text: prop for prop in element.props.items} if element.props else {}
         if element.props is not None:
             seen: set[str] = set()
@@ -480,44 +484,54 @@ class _WorldChecker:
                 ok = False
         return values if ok else None
 
-    def property_value(self, type_name: str, prop: s.Prop, element: s.WorldElement):
+    def property_value(self, type_name: str, prop: s.Prop, element: s.WorldElement) -> Any:
+        """A property's value, checked by the handler of its type (`value_<type>`)."""
+        handler: Callable[[s.Prop, s.WorldElement], Any] = getattr(self, f"value_{type_name}")
+        return handler(prop, element)
+
+    def value_person(self, prop: s.Prop, element: s.WorldElement) -> str | None:
+        if isinstance(prop.value, s.Ref) and len(prop.value.parts) == 1:
+            return prop.value.text
+        self.error(
+            codes.BAD_ELEMENT, f"'{prop.name.text}' names a person of this world", prop.value.span
+        )
+        return None
+
+    def value_length(self, prop: s.Prop, element: s.WorldElement) -> float | None:
         label = f"'{prop.name.text}'"
-        if type_name == "person":
-            if isinstance(prop.value, s.Ref) and len(prop.value.parts) == 1:
-                return prop.value.text
-            self.error(codes.BAD_ELEMENT, f"{label} names a person of this world", prop.value.span)
+        value = self.length(prop.value, label)
+        problem = None if value is None else rules.positive_problem(value, label)
+        if problem is not None:
+            self.error(codes.BAD_ELEMENT, problem, prop.value.span)
             return None
-        if type_name == "length":
-            value = self.length(prop.value, label)
-            if value is not None and value <= 0:
-                self.error(codes.BAD_ELEMENT, f"{label} must be positive", prop.value.span)
-                return None
-            return value
-        if type_name == "angle":
-            return self.angle(prop.value, label)
-        if type_name == "color":
-            color = color_of(self.ctx, self.scope, prop.value)
-            self.ok &= color is not None
-            return color
-        if type_name == "point":
-            return self.point(prop.value, label)
-        if type_name == "points":
-            if not isinstance(prop.value, s.ListValue):
-                self.error(
-                    codes.BAD_ELEMENT,
-                    f"{label} is a list of points: [(x, y), ...]",
-                    prop.value.span,
-                )
-                return None
-            points = [self.point(item, "a door") for item in prop.value.items]
-            return (
-                None
-                if any(point is None for point in points)
-                else [
-                    (point, item.span) for point, item in zip(points, prop.value.items, strict=True)
-                ]
+        return value
+
+    def value_angle(self, prop: s.Prop, element: s.WorldElement) -> float | None:
+        return self.angle(prop.value, f"'{prop.name.text}'")
+
+    def value_color(self, prop: s.Prop, element: s.WorldElement) -> ir.Color | None:
+        color = color_of(self.ctx, self.scope, prop.value)
+        self.ok &= color is not None
+        return color
+
+    def value_point(self, prop: s.Prop, element: s.WorldElement) -> ir.Point | None:
+        return self.point(prop.value, f"'{prop.name.text}'")
+
+    def value_points(
+        self, prop: s.Prop, element: s.WorldElement
+    ) -> list[tuple[ir.Point, s.Span]] | None:
+        if not isinstance(prop.value, s.ListValue):
+            self.error(
+                codes.BAD_ELEMENT,
+                f"'{prop.name.text}' is a list of points: [(x, y), ...]",
+                prop.value.span,
             )
-        assert type_name == "clothing"
+            return None
+        points = [(self.point(item, "a door"), item.span) for item in prop.value.items]
+        found = [(point, span) for point, span in points if point is not None]
+        return found if len(found) == len(points) else None
+
+    def value_clothing(self, prop: s.Prop, element: s.WorldElement) -> ir.Clothing | None:
         if not isinstance(prop.value, s.Props):
             self.error(
                 codes.BAD_CLOTHING,
@@ -546,7 +560,7 @@ class _WorldChecker:
                 self.error(
                     codes.BAD_ELEMENT,
                     f"door ({door.x:g} m, {door.y:g} m) is not on a wall of room "
-                    f"'{element.name.text}'",
+                    f"'{element.name.text if element.name else ''}'",
                     span,
                 )
                 continue
@@ -575,7 +589,7 @@ class _WorldChecker:
         return walls
 
 
-def _side_of(corners, door: ir.Point, tolerance: float) -> int | None:
+def _side_of(corners: list[tuple[float, float]], door: ir.Point, tolerance: float) -> int | None:
     for side in range(4):
         (x0, y0), (x1, y1) = corners[side], corners[side + 1]
         on_line = (
