@@ -17,6 +17,7 @@ from bnet.compiler.context import Context
 from bnet.compiler.diagnostics import Location, Related, did_you_mean
 from bnet.compiler.fusions import check_use
 from bnet.compiler.scope import ModuleScope, Symbol
+from bnet.compiler.walks import cyclic_components
 from bnet.dsl import syntax as s
 
 if TYPE_CHECKING:
@@ -323,7 +324,7 @@ def check_recursion(ctx: Context, networks: dict[Symbol, NetworkShape]) -> bool:
         for symbol, shape in networks.items()
     }
     ok = True
-    for start, component in _cyclic_components(contains).items():
+    for start, component in cyclic_components(contains).items():
         path = _path_back(start, contains, component)
         ctx.error(
             start.module,
@@ -362,47 +363,3 @@ def _path_back(
         here = len(entries) - 1
         stack.extend((child, here) for child in contains[symbol] if child in component)
     raise AssertionError(f"{start.name} is in a cycle but no path leads back to it")
-
-
-def _cyclic_components(graph: dict[Symbol, list[Symbol]]) -> dict[Symbol, set[Symbol]]:
-    """Each node that lies on a cycle, in the graph's order, with its strongly connected
-    component (Tarjan's algorithm, iterative so that a deep hierarchy cannot overflow)."""
-    index: dict[Symbol, int] = {}
-    low: dict[Symbol, int] = {}
-    on_stack: set[Symbol] = set()
-    stack: list[Symbol] = []
-    component_of: dict[Symbol, set[Symbol]] = {}
-    for root in graph:
-        if root in index:
-            continue
-        index[root] = low[root] = len(index)
-        stack.append(root)
-        on_stack.add(root)
-        work = [(root, iter(graph[root]))]
-        while work:
-            node, children = work[-1]
-            child = next(children, None)
-            if child is not None:
-                if child not in index:
-                    index[child] = low[child] = len(index)
-                    stack.append(child)
-                    on_stack.add(child)
-                    work.append((child, iter(graph[child])))
-                elif child in on_stack:
-                    low[node] = min(low[node], index[child])
-                continue
-            work.pop()
-            if work:
-                parent = work[-1][0]
-                low[parent] = min(low[parent], low[node])
-            if low[node] == index[node]:
-                members: set[Symbol] = set()
-                while True:
-                    member = stack.pop()
-                    on_stack.discard(member)
-                    members.add(member)
-                    if member is node:
-                        break
-                if len(members) > 1 or node in graph[node]:
-                    component_of.update(dict.fromkeys(members, members))
-    return {node: component_of[node] for node in graph if node in component_of}

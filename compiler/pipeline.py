@@ -30,6 +30,7 @@ from bnet.compiler.networks import (
     lint_chains,
 )
 from bnet.compiler.people import UserShape, check_interaction, check_queue, check_user
+from bnet.compiler.predicates import check_predicate_nesting
 from bnet.compiler.scenarios import ProgramFacts, check_scenario
 from bnet.compiler.scope import ModuleScope, Program, Symbol
 from bnet.compiler.worlds import WorldShape, check_targets_placed, check_world
@@ -153,6 +154,7 @@ def _check(ctx: Context, main: ModuleScope) -> _Checked:
         _check_module(ctx, scope, checked, is_main=scope is main)
     _check_runtime_names(ctx)
     check_recursion(ctx, checked.networks)
+    check_predicate_nesting(ctx)
     _check_idle(ctx, main, checked)
     _check_program_rules(ctx, main, checked)
     _check_worlds_and_scenarios(ctx, main, checked)

@@ -121,3 +121,61 @@ def test_a_chain_of_2000_imports_loads(tmp_path: Path) -> None:
     result = bnet("lint", tmp_path / "m0.bnet", cwd=Path(__file__).parent)
     assert_clean_exit(result, 0)
     assert "error[" not in result.stdout + result.stderr
+
+
+def predicates(lines: list[str]) -> str:
+    return (
+        PRELUDE.replace("from std import", "from std import distance_to,")
+        + "\n".join(lines)
+        + "\nbehavior go = goal_attraction(goal: t0) when last(t0)\n"
+        + "fusion trip { uses go weights { default: 1.0 } goal near(t0, 1 m) }\n"
+        + "task T1 { priority high trip }\n"
+    )
+
+
+def test_predicates_chained_5000_deep_are_refused_not_overflowed(tmp_path: Path) -> None:
+    chain = ["predicate p0(t: target) = distance_to(t) <= 1 m"]
+    chain += [
+        f"predicate p{index}(t: target) = p{index - 1}(t) and distance_to(t) < 2 m"
+        for index in range(1, STEPS)
+    ]
+    chain.append(f"predicate last(t: target) = p{STEPS - 1}(t)")
+    source = tmp_path / "chain.bnet"
+    source.write_text(predicates(chain), encoding="utf-8")
+    for command in (("lint", source), ("compile", source, "-o", tmp_path / "chain.ir.json")):
+        result = bnet(*command, cwd=tmp_path)
+        assert_clean_exit(result, 1)
+        output = result.stdout + result.stderr
+        # p0 is two levels deep and each predicate adds one: p99 is the first past 100.
+        assert "error[E307]: predicate 'p99' nests 101 levels deep" in output
+        assert output.count("error[") == 1
+    assert not (tmp_path / "chain.ir.json").exists()
+
+
+def test_predicates_chained_within_the_limit_compile(tmp_path: Path) -> None:
+    chain = ["predicate p0(t: target) = distance_to(t) <= 1 m"]
+    chain += [
+        f"predicate p{index}(t: target) = p{index - 1}(t) and distance_to(t) < 2 m"
+        for index in range(1, 98)
+    ]
+    chain.append("predicate last(t: target) = p97(t)")
+    source = tmp_path / "chain.bnet"
+    source.write_text(predicates(chain), encoding="utf-8")
+    assert_clean_exit(bnet("compile", source, "-o", tmp_path / "chain.ir.json", cwd=tmp_path), 0)
+
+
+def test_a_predicate_that_uses_itself_is_reported(tmp_path: Path) -> None:
+    loop = [
+        "predicate p0(t: target) = p1(t) and distance_to(t) <= 1 m",
+        "predicate p1(t: target) = not p0(t)",
+        "predicate last(t: target) = p0(t)",
+    ]
+    source = tmp_path / "loop.bnet"
+    source.write_text(predicates(loop), encoding="utf-8")
+    result = bnet("compile", source, "-o", tmp_path / "loop.ir.json", cwd=tmp_path)
+    assert_clean_exit(result, 1)
+    output = result.stdout + result.stderr
+    assert "loop.bnet:21:11: error[E307]: predicate 'p0' uses itself" in output
+    assert "note: p0 uses p1 uses p0" in output
+    assert "predicate 'p1' uses itself" in output
+    assert "predicate 'last'" not in output
