@@ -18,6 +18,8 @@ Bounds = tuple[float, float, float, float]  # xmin, ymin, xmax, ymax
 MIN_LENGTH = 1e-6
 # Points on the bounds themselves are inside, whatever the rounding of a unit conversion.
 BOUNDS_TOLERANCE = 1e-9
+# The sizes of object the Pioneer's gripper paddles close on, in metres.
+GRIPPER_MIN, GRIPPER_MAX = 0.01, 0.3
 
 
 def bounds_problem(bounds: Bounds) -> str | None:
@@ -65,6 +67,18 @@ def inside_box_problem(
     if abs(along) < size[0] / 2 and abs(across) < size[1] / 2:
         return f"starts inside box '{name}'"
     return None
+
+
+def gripper_problem(size: float) -> str | None:
+    """An object to carry fits between the gripper's paddles (30 cm is 0.3 m, rounding aside)."""
+    if GRIPPER_MIN - BOUNDS_TOLERANCE <= size <= GRIPPER_MAX + BOUNDS_TOLERANCE:
+        return None
+    return f"must lie in [{GRIPPER_MIN:g} m, {GRIPPER_MAX:g} m] to fit the gripper"
+
+
+def holdings_problem(count: int) -> str | None:
+    """A person holds at most one object at the start."""
+    return "holds more than one object at the start" if count > 1 else None
 
 
 def holder_problem(holder: str | None, people: Container[str]) -> str | None:

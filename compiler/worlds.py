@@ -6,6 +6,7 @@ Rooms are lowered to wall segments with a gap at each door; everything else keep
 from __future__ import annotations
 
 import math
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from types import ModuleType
@@ -230,17 +231,28 @@ class _WorldChecker:
         return True
 
     def check_holders(self) -> None:
+        held: Counter[str] = Counter()
         for obj in self.parts.objects:
+            if obj.held_by is None:
+                continue
+            span = self.property_span(self.parts.holders[obj.name], "held_by")
             problem = rules.holder_problem(obj.held_by, self.shape.people)
-            if obj.held_by is not None and problem is not None:
-                items = self.parts.holders[obj.name].items
-                prop = next(p for p in items if p.name.text == "held_by")
+            if problem is not None:
                 self.error(
                     codes.BAD_ELEMENT,
                     f"object '{obj.name}' {problem}",
-                    prop.value.span,
+                    span,
                     hint=did_you_mean(obj.held_by, self.shape.people),
                 )
+                continue
+            held[obj.held_by] += 1
+            problem = rules.holdings_problem(held[obj.held_by])
+            if problem is not None:
+                self.error(codes.BAD_ELEMENT, f"person '{obj.held_by}' {problem}", span)
+
+    @staticmethod
+    def property_span(props: s.Props, name: str) -> s.Span:
+        return next(prop.value.span for prop in props.items if prop.name.text == name)
 
     def check_one_each(self) -> None:
         """One bounds and one robot."""
@@ -366,16 +378,22 @@ class _WorldChecker:
         self.shape.positions[e.name] = e.at
 
     def add_object(self, e: _Placed) -> None:
+        assert e.element.props is not None  # an object's color is required
+        size = e.props.get("size", 0.1)
+        problem = rules.gripper_problem(size)
+        if problem is not None:
+            span = self.property_span(e.element.props, "size")
+            self.error(codes.BAD_ELEMENT, f"'size' {problem}", span)
+            return
         self.parts.objects.append(
             self.ir.ObjectPlacement(
                 name=e.name,
                 position=e.at,
                 color=e.props["color"],
-                size=e.props.get("size", 0.1),
+                size=size,
                 held_by=e.props.get("held_by"),
             )
         )
-        assert e.element.props is not None  # an object's color is required
         self.parts.holders[e.name] = e.element.props
         self.shape.positions[e.name] = e.at
 

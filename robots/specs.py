@@ -362,8 +362,9 @@ def _wall_problems(spec: WorldSpec, index: int, wall: Wall) -> list[str]:
 def _object_problems(spec: WorldSpec, obj: CarryObject) -> list[str]:
     what = f"object {obj.name!r}"
     problems = _placement(spec, f"{what} at {obj.position}", obj.position)
-    if not 0.01 <= obj.size <= 0.3:
-        problems.append(f"{what}: size {obj.size} m must lie in [0.01, 0.3] to fit the gripper")
+    size = rules.gripper_problem(obj.size)
+    if size is not None:
+        problems.append(f"{what}: size {obj.size:g} m {size}")
     problems += _said(what, rules.positive_problem(obj.mass, "its mass"))
     people = {person.name for person in spec.people}
     holder = rules.holder_problem(obj.held_by, people)
@@ -380,9 +381,9 @@ def _person_problems(spec: WorldSpec, person: PersonSpec) -> list[str]:
         problems.append(f"{what}: height {person.height} m must lie in [1.0, 2.2]")
     for part in ("hair", "skin", "shirt", "trousers", "shoes"):
         _check_color(problems, f"{what} {part}", getattr(person.clothing, part))
-    held = [obj.name for obj in spec.objects if obj.held_by == person.name]
-    if len(held) > 1:
-        problems.append(f"{what} holds more than one object at the start")
+    held = rules.holdings_problem(sum(obj.held_by == person.name for obj in spec.objects))
+    if held is not None:
+        problems.append(f"{what} {held}")
     return problems
 
 

@@ -79,3 +79,18 @@ def test_an_object_is_held_by_a_person_of_the_world() -> None:
 def test_no_two_elements_share_a_name() -> None:
     assert rules.duplicate_problem("desk", {"desk"}) == "'desk' names two elements of this world"
     assert rules.duplicate_problem("desk", set()) is None
+
+
+@pytest.mark.parametrize(("size", "fits"), [(0.08, True), (0.3, True), (30 * 0.01, True)])
+def test_objects_that_fit_the_gripper(size: float, fits: bool) -> None:
+    assert (rules.gripper_problem(size) is None) is fits
+
+
+@pytest.mark.parametrize("size", [0.005, 0.31, 2.0])
+def test_objects_that_do_not_fit_the_gripper(size: float) -> None:
+    assert rules.gripper_problem(size) == "must lie in [0.01 m, 0.3 m] to fit the gripper"
+
+
+def test_a_person_holds_at_most_one_object() -> None:
+    assert rules.holdings_problem(1) is None
+    assert rules.holdings_problem(2) == "holds more than one object at the start"
