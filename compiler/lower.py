@@ -6,7 +6,10 @@ Runs only on a program without errors, so it asserts instead of reporting.
 from __future__ import annotations
 
 import hashlib
+from collections import Counter
+from collections.abc import Generator, Iterable, Iterator
 from pathlib import Path
+from typing import cast
 
 from bnet import ir
 from bnet.compiler.context import Context
@@ -14,6 +17,7 @@ from bnet.compiler.expressions import Bindings, fold
 from bnet.compiler.fusions import FusionShape, dense_table
 from bnet.compiler.networks import NetworkShape, TaskShape
 from bnet.compiler.scope import ModuleScope, Symbol
+from bnet.compiler.walks import Frame, run_frames
 from bnet.dsl import syntax as s
 
 
@@ -56,8 +60,15 @@ class Lowering:
             if isinstance(expr, (ir.Const, ir.Entity)):
                 values[param.name.text] = expr
             else:
-                values[param.name.text] = ir.Const(type=param.type.text, value=fold(expr))
+                value = fold(expr)
+                assert not isinstance(value, str)  # an entity lowers to ir.Entity
+                values[param.name.text] = ir.Const(type=param.type.text, value=value)
         return values
+
+    def _resolve(self, scope: ModuleScope, ref: s.Ref) -> Symbol:
+        symbol = self.ctx.program.resolve(scope, ref)
+        assert symbol is not None  # lowering runs on programs without errors
+        return symbol
 
     def _instance_id(self, symbol: Symbol, args: dict[str, ir.Const | ir.Entity]) -> str:
         prefix = symbol.name
@@ -69,14 +80,14 @@ class Lowering:
 
     def behavior(self, use: s.Use, bindings: Bindings) -> str:
         callee = use.callee if isinstance(use, s.Call) else use
-        symbol = self.ctx.program.resolve(bindings.scope, callee)
+        symbol = self._resolve(bindings.scope, callee)
         args = self._arguments(use, symbol, bindings)
         identifier = self._instance_id(symbol, args)
         if identifier in self.behaviors:
             return identifier
         decl: s.BehaviorDecl = symbol.decl
         inner = Bindings(symbol.module, args)
-        schema = self.ctx.program.resolve(symbol.module, decl.call.callee)
+        schema = self._resolve(symbol.module, decl.call.callee)
         schema_args = self.expressions.argument_values(decl.call, schema.decl.params, inner)
         params = {name: fold(value) for name, value in schema_args.items()}
         precondition = ir.TRUE if decl.when is None else self.expressions.lower(decl.when, inner)
@@ -108,17 +119,22 @@ class Lowering:
         return identifier
 
     def network(self, identifier: str, shape: NetworkShape, bindings: Bindings) -> str:
+        return run_frames(self._network_frame(identifier, shape, bindings))
+
+    def _network_frame(
+        self, identifier: str, shape: NetworkShape, bindings: Bindings
+    ) -> Generator[Frame, str, str]:
+        """Lower one network, its child networks first, depth-first in step order."""
         if identifier in self.networks:
             return identifier
         nodes = []
         for index, step in enumerate(shape.steps):
             args = self._arguments(step.use, step.symbol, bindings)
             if step.symbol.kind == "network":
-                child_bindings = Bindings(step.symbol.module, args)
-                child_id = self.network(
+                child_id = yield self._network_frame(
                     self._instance_id(step.symbol, args),
                     self.network_shapes[step.symbol],
-                    child_bindings,
+                    Bindings(step.symbol.module, args),
                 )
                 reference = ir.MetabehaviorRef(kind="network", id=child_id)
             else:
@@ -164,7 +180,11 @@ class Lowering:
             if param.default is not None:
                 default = fold(self.expressions.lower(param.default, Bindings(schema.module)))
             params.append(
-                ir.ParamSignature(name=param.name.text, type=param.type.text, default=default)
+                ir.ParamSignature(
+                    name=param.name.text,
+                    type=cast("ir.ValueType", param.type.text),
+                    default=default,
+                )
             )
         self.schemas[schema.name] = ir.SchemaSignature(name=schema.name, params=tuple(params))
 
@@ -178,11 +198,11 @@ class Lowering:
                 )
 
 
-def _arg_type(expr: ir.Expr) -> str:
+def _arg_type(expr: ir.Expr) -> ir.ValueType:
     return "bool" if isinstance(expr, (ir.Compare, ir.AllOf, ir.AnyOf, ir.Not)) else expr.type
 
 
-def _sensor_reads(expr: ir.Expr):
+def _sensor_reads(expr: ir.Expr) -> Iterator[ir.SensorRead]:
     if isinstance(expr, ir.SensorRead):
         yield expr
         for arg in expr.args:
@@ -204,15 +224,16 @@ def _step_label(use: s.Use, args: dict[str, ir.Const | ir.Entity]) -> str:
     return f"{name}({', '.join(_format_value(value) for value in args.values())})"
 
 
-def _module_prefixes(modules, main: ModuleScope) -> dict[ModuleScope, str]:
+def _module_prefixes(modules: Iterable[ModuleScope], main: ModuleScope) -> dict[ModuleScope, str]:
     """The prefix of each imported file's instance ids: its stem (`lib.go_to(dock)`), or,
     when two imported files share a stem, its path from the main file's folder (`a/lib`)."""
     imported = [scope for scope in modules if scope is not main and not scope.path.startswith("<")]
     stems = [Path(scope.path).stem for scope in imported]
+    stem_count = Counter(stems)
     base = Path(main.path).parent
     prefixes = {}
     for scope, stem in zip(imported, stems, strict=True):
-        if stems.count(stem) == 1:
+        if stem_count[stem] == 1:
             prefixes[scope] = stem
             continue
         path = Path(scope.path).with_suffix("")
@@ -220,6 +241,18 @@ def _module_prefixes(modules, main: ModuleScope) -> dict[ModuleScope, str]:
             path = path.relative_to(base)
         prefixes[scope] = path.as_posix()
     return prefixes
+
+
+def declared_names(scopes: Iterable[ModuleScope], kind: str) -> tuple[str, ...]:
+    """Every name of `kind` the modules declare, once, in load and then declaration order."""
+    return tuple(
+        dict.fromkeys(
+            symbol.name
+            for scope in scopes
+            for symbol in scope.declared.values()
+            if symbol.kind == kind
+        )
+    )
 
 
 def source_digest(sources: list[str]) -> str:

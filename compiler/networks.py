@@ -7,18 +7,29 @@ its own, so `visit(t3) -> visit(t1) -> visit(t3)` has three steps.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from itertools import pairwise
+from typing import TYPE_CHECKING, Any
 
 from bnet.compiler import codes
 from bnet.compiler.context import Context
 from bnet.compiler.diagnostics import Location, Related, did_you_mean
 from bnet.compiler.fusions import check_use
 from bnet.compiler.scope import ModuleScope, Symbol
+from bnet.compiler.walks import cyclic_components
 from bnet.dsl import syntax as s
 
-ARROWS = {"->": "ordering", "=>": "enabling", "==>": "permanent"}
-PRIORITIES = {"low": "low", "medium": "medium", "regular": "medium", "high": "high"}
+if TYPE_CHECKING:
+    from bnet.ir import LinkKind, Priority
+
+ARROWS: dict[str, LinkKind] = {"->": "ordering", "=>": "enabling", "==>": "permanent"}
+PRIORITIES: dict[str, Priority] = {
+    "low": "low",
+    "medium": "medium",
+    "regular": "medium",
+    "high": "high",
+}
 METABEHAVIOR_KINDS = ("fusion primitive", "network")
 
 
@@ -33,14 +44,14 @@ class Step:
 @dataclass(frozen=True)
 class NetworkShape:
     steps: tuple[Step, ...]
-    links: tuple[tuple[int, int, str], ...]
+    links: tuple[tuple[int, int, LinkKind], ...]
     goal: s.Goal | None
 
 
 @dataclass(frozen=True)
 class TaskShape:
     network: NetworkShape
-    priority: str
+    priority: Priority
     idle: bool
 
 
@@ -48,112 +59,145 @@ def check_network_body(
     ctx: Context,
     scope: ModuleScope,
     owner: s.Name,
-    items: tuple,
+    items: tuple[Any, ...],
     params: dict[str, str | None],
 ) -> NetworkShape | None:
-    labels: dict[str, int] = {}
-    label_spans: dict[str, s.Span] = {}
-    steps: list[Step | None] = []
-    used_labels: set[str] = set()
-    links: list[tuple[int, int, str]] = []
-    goals = [item for item in items if isinstance(item, s.Goal)]
-    ok = True
+    return _BodyChecker(ctx, scope, owner, params).check(items)
 
-    def add_step(label: str, use: s.Use, *, named: bool = False) -> int:
-        symbol = check_use(
-            ctx, scope, use, params, METABEHAVIOR_KINDS, "a fusion primitive or network"
+
+class _BodyChecker:
+    """The steps, links and goal of one network or task body.
+
+    Each kind of body item has its handler: `node` declarations first (a chain may use a
+    node declared below it), then chains, then the goal; the shape of the whole (steps,
+    unlinked nodes, cycles) is checked last."""
+
+    def __init__(
+        self, ctx: Context, scope: ModuleScope, owner: s.Name, params: dict[str, str | None]
+    ) -> None:
+        self.ctx = ctx
+        self.scope = scope
+        self.owner = owner
+        self.params = params
+        self.labels: dict[str, int] = {}
+        self.label_spans: dict[str, s.Span] = {}
+        self.used_labels: set[str] = set()
+        self.steps: list[Step | None] = []
+        self.links: list[tuple[int, int, LinkKind]] = []
+        self.ok = True
+
+    def error(self, code: codes.Code, message: str, span: s.Span, **extra: Any) -> None:
+        self.ctx.error(self.scope, code, message, span, **extra)
+        self.ok = False
+
+    def check(self, items: tuple[Any, ...]) -> NetworkShape | None:
+        handlers: tuple[tuple[type, Callable[[Any], None]], ...] = (
+            (s.NodeDecl, self.declare_node),
+            (s.Chain, self.link_chain),
         )
-        steps.append(None if symbol is None else Step(label, use, symbol, named))
-        return len(steps) - 1
+        for kind, handler in handlers:
+            for item in items:
+                if isinstance(item, kind):
+                    handler(item)
+        goal = self.check_goals([item for item in items if isinstance(item, s.Goal)])
+        if not self.steps:
+            self.error(
+                codes.EMPTY_NETWORK,
+                f"'{self.owner.text}' has no steps",
+                self.owner.span,
+                hint="list its steps, e.g. visit(target1) -> visit(target2)",
+            )
+            return None
+        self.check_unlinked_nodes()
+        self.check_cycle()
+        steps = [step for step in self.steps if step is not None]
+        if not self.ok or len(steps) < len(self.steps):
+            return None
+        return NetworkShape(tuple(steps), tuple(dict.fromkeys(self.links)), goal)
 
-    for item in items:
-        if isinstance(item, s.NodeDecl):
-            if item.label.text in labels:
-                ctx.error(
-                    scope,
-                    codes.DUPLICATE_NAME,
-                    f"node '{item.label.text}' is declared twice",
-                    item.label.span,
-                    related=[
-                        Related(Location(scope.path, label_spans[item.label.text]), "first here")
-                    ],
-                )
-                ok = False
-                continue
-            labels[item.label.text] = add_step(item.label.text, item.use, named=True)
-            label_spans[item.label.text] = item.label.span
-    for item in items:
-        if not isinstance(item, s.Chain):
-            continue
+    def add_step(self, label: str, use: s.Use, *, named: bool = False) -> int:
+        symbol = check_use(
+            self.ctx,
+            self.scope,
+            use,
+            self.params,
+            METABEHAVIOR_KINDS,
+            "a fusion primitive or network",
+        )
+        self.steps.append(None if symbol is None else Step(label, use, symbol, named))
+        return len(self.steps) - 1
+
+    def declare_node(self, item: s.NodeDecl) -> None:
+        label = item.label.text
+        if label in self.labels:
+            self.error(
+                codes.DUPLICATE_NAME,
+                f"node '{label}' is declared twice",
+                item.label.span,
+                related=[Related(Location(self.scope.path, self.label_spans[label]), "first here")],
+            )
+            return
+        self.labels[label] = self.add_step(label, item.use, named=True)
+        self.label_spans[label] = item.label.span
+
+    def link_chain(self, item: s.Chain) -> None:
         indices = []
         for use in item.steps:
-            if isinstance(use, s.Ref) and len(use.parts) == 1 and use.parts[0].text in labels:
-                used_labels.add(use.parts[0].text)
-                indices.append(labels[use.parts[0].text])
+            if isinstance(use, s.Ref) and len(use.parts) == 1 and use.parts[0].text in self.labels:
+                self.used_labels.add(use.parts[0].text)
+                indices.append(self.labels[use.parts[0].text])
             else:
-                indices.append(add_step(_label_of(use, len(steps) + 1), use))
+                indices.append(self.add_step(_label_of(use, len(self.steps) + 1), use))
         for link, source, target in zip(item.links, indices, indices[1:], strict=False):
             kind = ARROWS.get(link.arrow)
             if kind is None:
-                ok = False
-                continue
-            if source == target:
-                ctx.error(
-                    scope,
-                    codes.NETWORK_CYCLE,
-                    "a step cannot depend on itself",
-                    link.span,
-                )
-                ok = False
-                continue
-            links.append((source, target, kind))
-    for extra in goals[1:]:
-        ctx.error(
-            scope,
-            codes.TASK_SHAPE,
-            f"a second `goal` in '{owner.text}'",
-            extra.span,
-            related=[Related(Location(scope.path, goals[0].span), "the first one")],
-        )
-        ok = False
-    if goals:
-        ctx.expressions.expect(goals[0].condition, ctx.env(scope, params), "bool", "a goal")
-    if not steps:
-        ctx.error(
-            scope,
-            codes.EMPTY_NETWORK,
-            f"'{owner.text}' has no steps",
-            owner.span,
-            hint="list its steps, e.g. visit(target1) -> visit(target2)",
-        )
-        return None
-    if len(steps) > 1:
-        for label in labels:
-            if label not in used_labels:
-                ctx.error(
-                    scope,
+                self.ok = False  # reported by check_arrows
+            elif source == target:
+                self.error(codes.NETWORK_CYCLE, "a step cannot depend on itself", link.span)
+            else:
+                self.links.append((source, target, kind))
+
+    def check_goals(self, goals: list[s.Goal]) -> s.Goal | None:
+        for extra in goals[1:]:
+            self.error(
+                codes.TASK_SHAPE,
+                f"a second `goal` in '{self.owner.text}'",
+                extra.span,
+                related=[Related(Location(self.scope.path, goals[0].span), "the first one")],
+            )
+        if not goals:
+            return None
+        env = self.ctx.env(self.scope, self.params)
+        self.ctx.expressions.expect(goals[0].condition, env, "bool", "a goal")
+        return goals[0]
+
+    def check_unlinked_nodes(self) -> None:
+        if len(self.steps) <= 1:
+            return
+        for label in self.labels:
+            if label not in self.used_labels:
+                self.error(
                     codes.UNREACHABLE_NODE,
                     f"node '{label}' is declared but never linked to the other steps",
-                    label_spans[label],
+                    self.label_spans[label],
                     hint=f"link it in a chain, e.g. {label} -> ...",
                 )
-                ok = False
-    cycle = _find_cycle(len(steps), links)
-    if cycle is not None:
-        names = [steps[i].label if steps[i] else f"step {i + 1}" for i in cycle]
-        ctx.error(
-            scope,
+
+    def check_cycle(self) -> None:
+        cycle = _find_cycle(len(self.steps), self.links)
+        if cycle is None:
+            return
+        names = []
+        for index in cycle:
+            step = self.steps[index]
+            names.append(step.label if step is not None else f"step {index + 1}")
+        self.error(
             codes.NETWORK_CYCLE,
-            f"the steps of '{owner.text}' depend on each other in a cycle",
-            owner.span,
+            f"the steps of '{self.owner.text}' depend on each other in a cycle",
+            self.owner.span,
             notes=[" -> ".join([*names, names[0]])],
             hint="a network's links must form a graph without cycles",
         )
-        ok = False
-    if not ok or any(step is None for step in steps):
-        return None
-    unique_links = tuple(dict.fromkeys(links))
-    return NetworkShape(tuple(steps), unique_links, goals[0] if goals else None)
 
 
 def check_arrows(ctx: Context, scope: ModuleScope, items: tuple) -> None:
@@ -180,32 +224,31 @@ def _arg_text(value: s.Expr) -> str:
     return "..."
 
 
-def _find_cycle(count: int, links: list[tuple[int, int, str]]) -> list[int] | None:
-    successors: dict[int, list[int]] = {index: [] for index in range(count)}
+def _find_cycle(count: int, links: list[tuple[int, int, LinkKind]]) -> list[int] | None:
+    """The first cycle a depth-first search in step order meets, as the steps along it.
+
+    Iterative: a chain of thousands of steps is as deep as it is long."""
+    successors: list[list[int]] = [[] for _ in range(count)]
     for source, target, _ in links:
         successors[source].append(target)
-    state = dict.fromkeys(range(count), 0)  # 0 new, 1 on the path, 2 done
-    path: list[int] = []
-
-    def visit(node: int) -> list[int] | None:
-        state[node] = 1
-        path.append(node)
-        for successor in successors[node]:
-            if state[successor] == 1:
+    state = [0] * count  # 0 new, 1 on the path, 2 done
+    for root in range(count):
+        if state[root] != 0:
+            continue
+        path = [root]
+        pending = [iter(successors[root])]
+        state[root] = 1
+        while pending:
+            successor = next(pending[-1], None)
+            if successor is None:
+                state[path.pop()] = 2
+                pending.pop()
+            elif state[successor] == 1:
                 return path[path.index(successor) :]
-            if state[successor] == 0:
-                found = visit(successor)
-                if found is not None:
-                    return found
-        path.pop()
-        state[node] = 2
-        return None
-
-    for node in range(count):
-        if state[node] == 0:
-            found = visit(node)
-            if found is not None:
-                return found
+            elif state[successor] == 0:
+                state[successor] = 1
+                path.append(successor)
+                pending.append(iter(successors[successor]))
     return None
 
 
@@ -276,27 +319,47 @@ def check_task(ctx: Context, scope: ModuleScope, decl: s.TaskDecl) -> TaskShape 
 
 def check_recursion(ctx: Context, networks: dict[Symbol, NetworkShape]) -> bool:
     """Report networks that contain themselves through their steps; True if none do."""
+    contains = {
+        symbol: [step.symbol for step in shape.steps if step.symbol in networks]
+        for symbol, shape in networks.items()
+    }
     ok = True
-    for start, shape in networks.items():
-        stack = [(step.symbol, [start.name, step.symbol.name]) for step in shape.steps]
-        seen: set[int] = set()
-        while stack:
-            symbol, path = stack.pop()
-            if symbol is start:
-                ctx.error(
-                    start.module,
-                    codes.RECURSIVE_NETWORK,
-                    f"network '{start.name}' contains itself",
-                    start.span,
-                    notes=[" contains ".join(path)],
-                    hint="a behavior network is a finite hierarchy: break the loop",
-                )
-                ok = False
-                break
-            if id(symbol) in seen or symbol not in networks:
-                continue
-            seen.add(id(symbol))
-            stack.extend(
-                (step.symbol, [*path, step.symbol.name]) for step in networks[symbol].steps
-            )
+    for start, component in cyclic_components(contains).items():
+        path = _path_back(start, contains, component)
+        ctx.error(
+            start.module,
+            codes.RECURSIVE_NETWORK,
+            f"network '{start.name}' contains itself",
+            start.span,
+            notes=[" contains ".join(symbol.name for symbol in path)],
+            hint="a behavior network is a finite hierarchy: break the loop",
+        )
+        ok = False
     return ok
+
+
+def _path_back(
+    start: Symbol, contains: dict[Symbol, list[Symbol]], component: set[Symbol]
+) -> list[Symbol]:
+    """The path by which `start` contains itself that a last-in-first-out search meets first.
+
+    Only the networks of `start`'s component can lead back to it, so the search stays there."""
+    entries: list[tuple[Symbol, int]] = []  # (network, index of the entry it was reached from)
+    stack = [(child, -1) for child in contains[start] if child in component]
+    seen: set[Symbol] = set()
+    while stack:
+        symbol, parent = stack.pop()
+        entries.append((symbol, parent))
+        if symbol is start:
+            path = []
+            index = len(entries) - 1
+            while index >= 0:
+                path.append(entries[index][0])
+                index = entries[index][1]
+            return [start, *reversed(path)]
+        if symbol in seen:
+            continue
+        seen.add(symbol)
+        here = len(entries) - 1
+        stack.extend((child, here) for child in contains[symbol] if child in component)
+    raise AssertionError(f"{start.name} is in a cycle but no path leads back to it")

@@ -30,6 +30,7 @@ from bnet.compiler.networks import (
     lint_chains,
 )
 from bnet.compiler.people import UserShape, check_interaction, check_queue, check_user
+from bnet.compiler.predicates import check_predicate_nesting
 from bnet.compiler.scenarios import ProgramFacts, check_scenario
 from bnet.compiler.scope import ModuleScope, Program, Symbol
 from bnet.compiler.worlds import WorldShape, check_targets_placed, check_world
@@ -153,6 +154,7 @@ def _check(ctx: Context, main: ModuleScope) -> _Checked:
         _check_module(ctx, scope, checked, is_main=scope is main)
     _check_runtime_names(ctx)
     check_recursion(ctx, checked.networks)
+    check_predicate_nesting(ctx)
     _check_idle(ctx, main, checked)
     _check_program_rules(ctx, main, checked)
     _check_worlds_and_scenarios(ctx, main, checked)
@@ -422,7 +424,7 @@ def _lint_shadowing(ctx: Context, main: ModuleScope) -> None:
 
 def _lower(ctx: Context, main: ModuleScope, checked: _Checked) -> ir.Program:
     from bnet import ir
-    from bnet.compiler.lower import Lowering, source_digest  # not needed by `bnet lint`
+    from bnet.compiler.lower import Lowering, declared_names, source_digest  # not for lint
 
     lowering = Lowering(ctx, checked.fusions, checked.networks)
     tasks = []
@@ -442,13 +444,6 @@ def _lower(ctx: Context, main: ModuleScope, checked: _Checked) -> ir.Program:
                 ),
             )
         )
-    postures, targets = [], []
-    for scope in ctx.program.modules.values():
-        for symbol in scope.declared.values():
-            if symbol.kind == "posture" and symbol.name not in postures:
-                postures.append(symbol.name)
-            if symbol.kind == "target" and symbol.name not in targets:
-                targets.append(symbol.name)
     used_worlds = {scenario.world for scenario in checked.scenarios}
     worlds = [
         shape.world
@@ -460,8 +455,8 @@ def _lower(ctx: Context, main: ModuleScope, checked: _Checked) -> ir.Program:
         source_sha256=source_digest(list(ctx.program.sources.values())),
         schemas=tuple(lowering.schemas.values()),
         sensors=tuple(sorted(lowering.sensors.values(), key=lambda sensor: sensor.name)),
-        postures=tuple(postures),
-        targets=tuple(targets),
+        postures=declared_names(ctx.program.modules.values(), "posture"),
+        targets=declared_names(ctx.program.modules.values(), "target"),
         behaviors=tuple(lowering.behaviors.values()),
         fusions=tuple(lowering.fusions.values()),
         networks=tuple(lowering.networks.values()),

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, cast
 
 from bnet.compiler import codes
 from bnet.compiler.context import Context
@@ -24,7 +25,27 @@ EVENTS = {
     "completed": "task_completed",
     "step": "step_achieved",
 }
-VERBS = ("walk", "approach", "face", "show", "stand", "receive", "wait", "leave", "enter")
+
+
+@dataclass(frozen=True)
+class _Verb:
+    """What a scenario action takes; its handler is `_ScenarioChecker.act_<verb>`."""
+
+    prepositions: tuple[str, ...]
+    takes_object: bool = False  # `face robot`, `show kneeling`, `wait 5 s`
+
+
+VERBS: dict[str, _Verb] = {
+    "walk": _Verb(("to",)),
+    "approach": _Verb(("within",)),
+    "face": _Verb((), takes_object=True),
+    "show": _Verb(("for",), takes_object=True),
+    "stand": _Verb(("for",)),
+    "receive": _Verb(("for",)),
+    "wait": _Verb(("for",), takes_object=True),
+    "leave": _Verb(("to",)),
+    "enter": _Verb(("from",)),
+}
 ROW_WORDS = ("start", "finish", "fail")
 ROW_ACTIONS = ("switch", "continue")
 
@@ -49,11 +70,13 @@ class _ScenarioChecker:
         self.facts = facts
         self.ok = True
 
-    def error(self, code: codes.Code, message: str, span: s.Span, **extra) -> None:
+    def error(self, code: codes.Code, message: str, span: s.Span, **extra: Any) -> None:
         self.ctx.error(self.scope, code, message, span, **extra)
         self.ok = False
 
-    def constant(self, expr: s.Expr, type_name: str, what: str) -> float | None:
+    def constant(self, given: s.Expr | s.Point, type_name: str, what: str) -> float | None:
+        # A point where a number belongs is reported by expect(): "a value was expected".
+        expr = cast(s.Expr, given)
         env = self.ctx.env(self.scope)
         if not (
             self.ctx.expressions.expect(expr, env, type_name, what)
@@ -73,7 +96,7 @@ class _ScenarioChecker:
         return symbol
 
     def check(self) -> ir.Scenario | None:
-        settings: dict[type, list] = {
+        settings: dict[type, list[Any]] = {
             s.ScenarioWorld: [],
             s.ScenarioQueue: [],
             s.ScenarioDuration: [],
@@ -81,7 +104,11 @@ class _ScenarioChecker:
         for item in self.decl.items:
             if type(item) in settings:
                 settings[type(item)].append(item)
-        words = {s.ScenarioWorld: "world", s.ScenarioQueue: "queue", s.ScenarioDuration: "duration"}
+        words: dict[type, str] = {
+            s.ScenarioWorld: "world",
+            s.ScenarioQueue: "queue",
+            s.ScenarioDuration: "duration",
+        }
         for kind, found in settings.items():
             for extra in found[1:]:
                 self.error(
@@ -105,7 +132,7 @@ class _ScenarioChecker:
         world = self.facts.worlds.get(world_symbol.name)
         if world is None:
             return None  # the world itself has errors, reported where it is declared
-        queue = self.facts.queue
+        queue: ir.QueuePolicy | None = self.facts.queue
         if settings[s.ScenarioQueue]:
             queue = check_queue(self.ctx, self.scope, settings[s.ScenarioQueue][0].keys)
             self.ok &= queue is not None
@@ -150,7 +177,7 @@ class _ScenarioChecker:
             return None
         return self.ir.Cue(trigger=trigger, person=cue.person.text, actions=tuple(actions))
 
-    def trigger(self, trigger: s.AtTime | s.OnEvent):
+    def trigger(self, trigger: s.AtTime | s.OnEvent) -> Any:
         if isinstance(trigger, s.AtTime):
             time = self.constant(trigger.time, "time", "the time of a cue")
             return None if time is None else self.ir.AtTime(time=time)
@@ -163,14 +190,14 @@ class _ScenarioChecker:
                 )
                 event = None
             events.append(event)
-        delay = 0.0
+        delay: float | None = 0.0
         if trigger.delay is not None:
             delay = self.constant(trigger.delay, "time", "the delay")
         if delay is None or any(event is None for event in events):
             return None
         return self.ir.OnEvent(events=tuple(events), delay=delay)
 
-    def task_event(self, task_event: s.TaskEvent):
+    def task_event(self, task_event: s.TaskEvent) -> Any:
         task = self.task(task_event.task)
         event = EVENTS.get(task_event.event.text)
         if event is None:
@@ -196,7 +223,7 @@ class _ScenarioChecker:
                 return None
             step = int(task_event.step.value)
             steps = self.facts.task_steps.get(task.name) if task else None
-            if steps is not None and not 1 <= step <= steps:
+            if task is not None and steps is not None and not 1 <= step <= steps:
                 self.error(
                     codes.BAD_TRIGGER,
                     f"task {task.name} has {steps} steps, so it has no step {step}",
@@ -212,16 +239,16 @@ class _ScenarioChecker:
 
     def place(self, value: s.Value, world: WorldShape) -> tuple[ir.Point, str | None] | None:
         if isinstance(value, s.Point):
-            coordinates = []
+            coordinates: list[float] = []
             for axis in (value.x, value.y):
-                number = None
                 env = self.ctx.env(self.scope)
                 if self.ctx.expressions.expect(
                     axis, env, "length", "a coordinate"
                 ) and self.ctx.expressions.require_constant(axis, env, "a coordinate"):
-                    number = float(self.ctx.expressions.constant(axis, Bindings(self.scope)))
-                coordinates.append(number)
-            if None in coordinates:
+                    coordinates.append(
+                        float(self.ctx.expressions.constant(axis, Bindings(self.scope)))
+                    )
+            if len(coordinates) < 2:
                 self.ok = False
                 return None
             bounds = world.world.bounds
@@ -253,9 +280,11 @@ class _ScenarioChecker:
         self.error(codes.BAD_ACTION, "a place is a point (x, y) or the name of one", value.span)
         return None
 
-    def action(self, action: s.Action, world: WorldShape):
+    def action(self, action: s.Action, world: WorldShape) -> Any:
+        """One action of a cue, checked by the handler of its verb (`act_<verb>`)."""
         verb = action.verb.text
-        if verb not in VERBS:
+        grammar = VERBS.get(verb)
+        if grammar is None:
             self.error(
                 codes.BAD_ACTION,
                 f"'{verb}' is not something a person in a scenario can do",
@@ -263,17 +292,19 @@ class _ScenarioChecker:
                 hint=did_you_mean(verb, VERBS) or f"the actions are: {', '.join(VERBS)}",
             )
             return None
-        allowed = {
-            "walk": ("to",),
-            "approach": ("within",),
-            "face": (),
-            "show": ("for",),
-            "stand": ("for",),
-            "receive": ("for",),
-            "wait": ("for",),
-            "leave": ("to",),
-            "enter": ("from",),
-        }[verb]
+        args = self.arguments(action, grammar)
+        if args is None:
+            return None
+        if action.object is not None and not grammar.takes_object:
+            self.error(codes.BAD_ACTION, f"'{verb}' takes no object here", action.object.span)
+            return None
+        handler: Callable[[s.Action, dict[str, s.ActionArg], WorldShape], Any]
+        handler = getattr(self, f"act_{verb}")
+        return handler(action, args, world)
+
+    def arguments(self, action: s.Action, grammar: _Verb) -> dict[str, s.ActionArg] | None:
+        """The action's arguments by preposition, each one the verb takes, none twice."""
+        verb, allowed = action.verb.text, grammar.prepositions
         args: dict[str, s.ActionArg] = {}
         for arg in action.args:
             word = arg.preposition.text
@@ -289,65 +320,74 @@ class _ScenarioChecker:
                 self.error(codes.BAD_ACTION, f"'{word}' is given twice", arg.preposition.span)
                 return None
             args[word] = arg
-        takes_object = {"face": "robot", "show": "a posture", "wait": "a time"}
-        if action.object is not None and verb not in takes_object:
-            self.error(codes.BAD_ACTION, f"'{verb}' takes no object here", action.object.span)
-            return None
+        return args
 
-        def duration(word: str = "for") -> float | None:
-            if word in args:
-                return self.constant(args[word].value, "time", f"how long to {verb}")
-            if verb == "wait" and isinstance(action.object, s.Quantity):
-                return self.constant(action.object, "time", "how long to wait")
-            self.error(codes.BAD_ACTION, f"say how long: {verb} ... for 5 s", action.span)
-            return None
+    def duration(self, action: s.Action, args: dict[str, s.ActionArg]) -> float | None:
+        verb = action.verb.text
+        if "for" in args:
+            return self.constant(args["for"].value, "time", f"how long to {verb}")
+        if verb == "wait" and isinstance(action.object, s.Quantity):
+            return self.constant(action.object, "time", "how long to wait")
+        self.error(codes.BAD_ACTION, f"say how long: {verb} ... for 5 s", action.span)
+        return None
 
-        if verb == "walk":
-            if "to" not in args:
-                self.error(
-                    codes.BAD_ACTION, "say where: walk to (x, y) or walk to a place", action.span
-                )
-                return None
-            place = self.place(args["to"].value, world)
-            return None if place is None else self.ir.WalkTo(to=place[0], place=place[1])
-        if verb == "approach":
-            if "within" in args:
-                distance = self.constant(args["within"].value, "length", "the approach distance")
-            else:
-                distance = self.facts.interaction.approach_distance
-            return None if distance is None else self.ir.Approach(distance=distance)
-        if verb == "face":
-            if not (isinstance(action.object, s.Ref) and action.object.text == "robot"):
-                self.error(codes.BAD_ACTION, "write `face robot`", action.span)
-                return None
-            return self.ir.FaceRobot()
-        if verb in ("show", "stand"):
-            if verb == "stand":
-                posture = self.facts.interaction.attention_posture
-            else:
-                if not isinstance(action.object, s.Ref):
-                    self.error(
-                        codes.BAD_ACTION, "say which posture: show kneeling for 6 s", action.span
-                    )
-                    return None
-                symbol = self.ctx.lookup(self.scope, action.object, ("posture",), "a posture")
-                if symbol is None:
-                    self.ok = False
-                    return None
-                posture = symbol.name
-            time = duration()
-            return None if time is None else self.ir.Show(posture=posture, duration=time)
-        if verb == "receive":
-            time = duration()
-            return None if time is None else self.ir.Receive(duration=time)
-        if verb == "wait":
-            time = duration()
-            return None if time is None else self.ir.Wait(duration=time)
-        if verb == "leave":
-            if "to" not in args:
-                return self.ir.Leave()
-            place = self.place(args["to"].value, world)
-            return None if place is None else self.ir.Leave(to=place[0])
+    # ------------------------------------------------------------------ one handler per verb
+
+    def act_walk(self, action: s.Action, args: dict[str, s.ActionArg], world: WorldShape) -> Any:
+        if "to" not in args:
+            self.error(
+                codes.BAD_ACTION, "say where: walk to (x, y) or walk to a place", action.span
+            )
+            return None
+        place = self.place(args["to"].value, world)
+        return None if place is None else self.ir.WalkTo(to=place[0], place=place[1])
+
+    def act_approach(
+        self, action: s.Action, args: dict[str, s.ActionArg], world: WorldShape
+    ) -> Any:
+        if "within" in args:
+            distance = self.constant(args["within"].value, "length", "the approach distance")
+        else:
+            distance = self.facts.interaction.approach_distance
+        return None if distance is None else self.ir.Approach(distance=distance)
+
+    def act_face(self, action: s.Action, args: dict[str, s.ActionArg], world: WorldShape) -> Any:
+        if not (isinstance(action.object, s.Ref) and action.object.text == "robot"):
+            self.error(codes.BAD_ACTION, "write `face robot`", action.span)
+            return None
+        return self.ir.FaceRobot()
+
+    def act_show(self, action: s.Action, args: dict[str, s.ActionArg], world: WorldShape) -> Any:
+        if not isinstance(action.object, s.Ref):
+            self.error(codes.BAD_ACTION, "say which posture: show kneeling for 6 s", action.span)
+            return None
+        symbol = self.ctx.lookup(self.scope, action.object, ("posture",), "a posture")
+        if symbol is None:
+            self.ok = False
+            return None
+        time = self.duration(action, args)
+        return None if time is None else self.ir.Show(posture=symbol.name, duration=time)
+
+    def act_stand(self, action: s.Action, args: dict[str, s.ActionArg], world: WorldShape) -> Any:
+        posture = self.facts.interaction.attention_posture
+        time = self.duration(action, args)
+        return None if time is None else self.ir.Show(posture=posture, duration=time)
+
+    def act_receive(self, action: s.Action, args: dict[str, s.ActionArg], world: WorldShape) -> Any:
+        time = self.duration(action, args)
+        return None if time is None else self.ir.Receive(duration=time)
+
+    def act_wait(self, action: s.Action, args: dict[str, s.ActionArg], world: WorldShape) -> Any:
+        time = self.duration(action, args)
+        return None if time is None else self.ir.Wait(duration=time)
+
+    def act_leave(self, action: s.Action, args: dict[str, s.ActionArg], world: WorldShape) -> Any:
+        if "to" not in args:
+            return self.ir.Leave()
+        place = self.place(args["to"].value, world)
+        return None if place is None else self.ir.Leave(to=place[0])
+
+    def act_enter(self, action: s.Action, args: dict[str, s.ActionArg], world: WorldShape) -> Any:
         if "from" not in args:
             self.error(codes.BAD_ACTION, "say where from: enter from (x, y)", action.span)
             return None
@@ -363,10 +403,12 @@ class _ScenarioChecker:
             )
         current = self.task(row.current)
         queue = [self.task(name) for name in row.queue]
-        if current is None or any(task is None for task in queue):
+        queued = tuple(task.name for task in queue if task is not None)
+        if current is None or len(queued) < len(queue):
             return None
-        common = {"current": current.name, "queue": tuple(task.name for task in queue)}
+        common = {"current": current.name, "queue": queued}
         if row.request is not None:
+            assert row.action is not None  # the grammar gives a request its action
             user_name, posture_name = row.words
             user = self.ctx.lookup_name(self.scope, user_name, ("user",), "a user")
             posture = self.ctx.lookup_name(self.scope, posture_name, ("posture",), "a posture")
