@@ -15,7 +15,7 @@ from bnet.compiler import codes, compile_source
 from bnet.robots import CarryObject, WorldError, office_world, validate_world
 
 WORLD = Path(__file__).resolve().parents[1] / "golden" / "valid" / "world.bnet"
-CUP = "object cup (2 m, 1 m) { color: rgb(250, 250, 250), size: 8 cm }"
+CUP = "object cup  (2 m, 1 m) { color: rgb(250, 250, 250), size: 8 cm }"
 BALL = "object ball (3 m, 6 m) { color: orange }"
 
 
@@ -38,7 +38,7 @@ def test_objects_the_gripper_can_hold_compile(size: str) -> None:
 @pytest.mark.parametrize("size", ["31 cm", "5 mm", "2 m"])
 def test_an_object_the_gripper_cannot_hold_is_refused_where_its_size_is(size: str) -> None:
     line = WORLD.read_text(encoding="utf-8").splitlines().index(f"    {CUP}") + 1
-    column = len("    object cup (2 m, 1 m) { color: rgb(250, 250, 250), size: ") + 1
+    column = len("    " + CUP[: CUP.index("8 cm")]) + 1
     assert compile_with(CUP, CUP.replace("8 cm", size)) == [
         ("'size' must lie in [0.01 m, 0.3 m] to fit the gripper", line, column)
     ]
