@@ -11,9 +11,10 @@ evaluation and never read here.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 
@@ -22,10 +23,11 @@ from bnet.app.training.models import CameraSetup
 from bnet.app.wiring.camera import ground_camera
 from bnet.app.wiring.mapping import scenario_spec, world_spec
 from bnet.common.angles import wrap_angle
+from bnet.perception.detector import Detection
 from bnet.perception.model import PostureModel
 from bnet.perception.recognizer import PostureRecognizer
 from bnet.robots import specs
-from bnet.robots.readings import LaserScan
+from bnet.robots.readings import CameraFrame, LaserScan
 from bnet.robots.simulation import Simulation
 from bnet.robots.walkable import RouteField, WalkableGrid
 from bnet.runtime.runtime import Runtime
@@ -71,6 +73,16 @@ class FrameLog:
 
     time: float
     detections: list[dict[str, object]] = field(default_factory=list)
+
+
+class LoopObserver(Protocol):
+    """Watches the loop without acting on it (the run's recorder, app/record/)."""
+
+    def frame(self, loop: ClosedLoop, frame: CameraFrame, detections: Sequence[Detection]) -> None:
+        """A camera frame the detector read, with what it found."""
+
+    def tick(self, loop: ClosedLoop) -> None:
+        """A control tick is over: the runtime has decided and the robot was commanded."""
 
 
 # A figure whose box comes this near the frame's top or bottom edge is cut by it.
@@ -154,6 +166,7 @@ class ClosedLoop:
         self.runtime.trace.subscribe(self._forward_event)
         self.recognizer = PostureRecognizer.from_models(models) if models else None
         self.frames: list[FrameLog] = []
+        self.observers: list[LoopObserver] = []
         self._last_frame_stamp: float | None = None
         self._last_seen_anyone = 0.0
         self._pan = 0.0
@@ -304,6 +317,8 @@ class ClosedLoop:
                 )
             )
         self.frames.append(log)
+        for observer in self.observers:
+            observer.frame(self, frame, detections)
         self._pace_camera(frame.stamp, bool(detections))
         self._people = [
             (d.user, d.posture) for d in detections if _whole_figure(d.box, width, height)
@@ -337,6 +352,8 @@ class ClosedLoop:
             robot.pick_up()
         elif command.gripper is GripperCommand.OPEN:
             robot.drop()
+        for observer in self.observers:
+            observer.tick(self)
 
     def _point_camera(self) -> None:
         """Keep the person the runtime attends to in the frame: the PTZ head pans to their

@@ -41,6 +41,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--models", type=Path, help="posture model cache folder")
     parser.add_argument("--check", action="store_true", help="exit 1 if rows differ from expected")
     parser.add_argument("--quiet", action="store_true", help="no live status line")
+    parser.add_argument(
+        "--record",
+        choices=("none", "light", "full"),
+        default="full",
+        help="what run.mcap keeps: full (camera frames too; the default), light (no frames), "
+        "none (no run.mcap); docs/watching.md",
+    )
     add_format_option(parser)
     parser.set_defaults(handler=run)
 
@@ -115,9 +122,12 @@ def _run(args: argparse.Namespace) -> int:
             truth_path=folder / TRUTH,
             gui=args.gui,
         )
+        recorder = _recorder(folder, args.record, loop, meta)
         try:
             _drive(console, loop, until, quiet=args.quiet)
         finally:
+            if recorder is not None:
+                recorder.finish()
             loop.close()
     with (folder / FRAMES).open("w", encoding="utf-8") as frames_file:
         for frame in loop.frames:
@@ -137,6 +147,17 @@ def _run(args: argparse.Namespace) -> int:
             return 1 if args.check else 0
         console.print("[bold green]every row matches the scenario's expected table")
     return 0
+
+
+def _recorder(folder: Path, level: str, loop, meta: dict):
+    """The run's recorder, attached to the loop (None for --record none)."""
+    from bnet.app.record.recorder import RECORDING, RecordLevel, RunRecorder
+
+    if RecordLevel(level) is RecordLevel.NONE:
+        return None
+    recorder = RunRecorder(folder / RECORDING, RecordLevel(level), loop, meta)
+    loop.observers.append(recorder)
+    return recorder
 
 
 def _status_text(loop, started: float) -> str:

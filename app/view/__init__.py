@@ -1,0 +1,1 @@
+"""The browser view of a recorded run: one self-contained HTML page (`bnet view DIR`)."""

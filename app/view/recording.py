@@ -1,0 +1,61 @@
+"""Reading run.mcap back for the browser view: what each channel says, keyed by sim time."""
+
+from __future__ import annotations
+
+import json
+from collections import defaultdict
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from mcap.exceptions import McapError
+from mcap.reader import make_reader
+
+from bnet.app.record.recorder import WORLD_METADATA
+from bnet.common.errors import BnetError
+
+Timed = tuple[float, dict[str, Any]]
+
+
+@dataclass
+class Recording:
+    """The messages of a run.mcap by topic, each as (sim time in s, decoded JSON), in time
+    order, and its metadata records by name."""
+
+    topics: dict[str, list[Timed]] = field(default_factory=lambda: defaultdict(list))
+    metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+    schemas: dict[str, str] = field(default_factory=dict)
+    """topic -> schema name"""
+
+    def world(self) -> dict[str, Any]:
+        geometry = self.metadata.get(WORLD_METADATA, {}).get("geometry")
+        if geometry is None:
+            raise BnetError("run.mcap has no world geometry (it was not written by bnet run)")
+        world: dict[str, Any] = json.loads(geometry)
+        return world
+
+    def end(self) -> float:
+        return max((messages[-1][0] for messages in self.topics.values() if messages), default=0)
+
+
+def read_recording(path: Path) -> Recording:
+    """Every message of `path`; a file cut short (a run that was killed) is read up to its
+    last whole chunk."""
+    recording = Recording()
+    try:
+        with path.open("rb") as stream:
+            reader = make_reader(stream)
+            for schema, channel, message in reader.iter_messages(log_time_order=True):
+                recording.schemas[channel.topic] = schema.name if schema else ""
+                recording.topics[channel.topic].append(
+                    (message.log_time / 1e9, json.loads(message.data))
+                )
+            with path.open("rb") as again:
+                for record in make_reader(again).iter_metadata():
+                    recording.metadata[record.name] = dict(record.metadata)
+    except (McapError, ValueError, EOFError, json.JSONDecodeError) as error:
+        if not recording.topics:
+            raise BnetError(f"not a readable MCAP recording: {error}", path=path) from None
+    except OSError as error:
+        raise BnetError(f"cannot read the recording: {error.strerror}", path=path) from None
+    return recording
