@@ -13,69 +13,29 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
-from enum import StrEnum
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any
 
 from mcap.writer import CompressionType, Writer
 
 from bnet import __version__, ir
-from bnet.perception.detector import Detection
-from bnet.robots.readings import CameraFrame
 from bnet.runtime.trace import TraceEvent
 
 from . import messages
+from .channels import (
+    CAMERA_METADATA,
+    CHUNK_SIZE,
+    RUN_METADATA,
+    WORLD_METADATA,
+    RecordLevel,
+    channels_for,
+)
 from .schemas import schema_bytes
 
 if TYPE_CHECKING:
     from bnet.app.loop.closed_loop import ClosedLoop
-
-RECORDING = "run.mcap"
-# Small chunks: an interrupted run loses at most this much (compressed) of its end.
-CHUNK_SIZE = 256 * 1024
-WORLD_METADATA = "bnet.world"
-RUN_METADATA = "bnet.run"
-
-
-class RecordLevel(StrEnum):
-    """How much `bnet run` records in run.mcap."""
-
-    NONE = "none"
-    """No run.mcap."""
-    LIGHT = "light"
-    """Everything but the camera's frames (their detections are kept)."""
-    FULL = "full"
-    """Everything, the camera's frames as JPEG at the camera's rate."""
-
-
-@dataclass(frozen=True)
-class Channel:
-    topic: str
-    schema: str
-    """What it carries (docs/watching.md lists the channels)."""
-    levels: frozenset[RecordLevel]
-
-
-_BOTH = frozenset({RecordLevel.LIGHT, RecordLevel.FULL})
-CHANNELS: tuple[Channel, ...] = (
-    Channel("/world", "foxglove.SceneUpdate", _BOTH),
-    Channel("/camera/image", "foxglove.CompressedImage", frozenset({RecordLevel.FULL})),
-    Channel("/camera/detections", "foxglove.ImageAnnotations", _BOTH),
-    Channel("/scan", "foxglove.LaserScan", _BOTH),
-    Channel("/sonar", "bnet.Sonar", _BOTH),
-    Channel("/robot/pose", "foxglove.PoseInFrame", _BOTH),
-    Channel("/tf", "foxglove.FrameTransforms", _BOTH),
-    Channel("/people", "foxglove.SceneUpdate", _BOTH),
-    Channel("/robot/heading", "foxglove.PoseInFrame", _BOTH),
-    Channel("/runtime/bac", "bnet.BacRow", _BOTH),
-    Channel("/runtime/state", "bnet.RuntimeState", _BOTH),
-    Channel("/runtime/events", "foxglove.Log", _BOTH),
-)
-
-
-def channels_for(level: RecordLevel) -> list[Channel]:
-    return [channel for channel in CHANNELS if level in channel.levels]
+    from bnet.perception.detector import Detection
+    from bnet.robots.readings import CameraFrame
 
 
 class RunRecorder:
@@ -111,6 +71,10 @@ class RunRecorder:
             WORLD_METADATA, {"geometry": json.dumps(messages.world_geometry(world))}
         )
         self._writer.add_metadata(RUN_METADATA, {key: json.dumps(v) for key, v in run.items()})
+        camera = loop.camera_setup
+        self._writer.add_metadata(
+            CAMERA_METADATA, {"width": str(camera.width), "height": str(camera.height)}
+        )
         self._write("/world", 0.0, messages.world_update(world))
         for event in loop.runtime.trace.events:  # those emitted before the recorder came
             self.event(event)

@@ -11,7 +11,7 @@ from typing import Any
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 
-from bnet.app.record.recorder import WORLD_METADATA
+from bnet.app.record.channels import CAMERA_METADATA, WORLD_METADATA
 from bnet.common.errors import BnetError
 
 Timed = tuple[float, dict[str, Any]]
@@ -33,6 +33,10 @@ class Recording:
             raise BnetError("run.mcap has no world geometry (it was not written by bnet run)")
         world: dict[str, Any] = json.loads(geometry)
         return world
+
+    def camera_size(self) -> tuple[int, int]:
+        camera = self.metadata.get(CAMERA_METADATA, {})
+        return int(camera.get("width", 320)), int(camera.get("height", 240))
 
     def end(self) -> float:
         return max((messages[-1][0] for messages in self.topics.values() if messages), default=0)

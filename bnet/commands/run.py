@@ -151,7 +151,8 @@ def _run(args: argparse.Namespace) -> int:
 
 def _recorder(folder: Path, level: str, loop, meta: dict):
     """The run's recorder, attached to the loop (None for --record none)."""
-    from bnet.app.record.recorder import RECORDING, RecordLevel, RunRecorder
+    from bnet.app.record.channels import RECORDING, RecordLevel
+    from bnet.app.record.recorder import RunRecorder
 
     if RecordLevel(level) is RecordLevel.NONE:
         return None

@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 from mcap.reader import make_reader
 
-from bnet.app.record.recorder import CHANNELS, RecordLevel, channels_for
+from bnet.app.record.channels import CHANNELS, RecordLevel, channels_for
 
 MB = 1_000_000
 TWENTY_MINUTES = 1200.0

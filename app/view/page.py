@@ -1,0 +1,53 @@
+"""`view.html`: one self-contained page (its script, style and camera frames inline) that
+replays a recorded run offline in any browser."""
+
+from __future__ import annotations
+
+import html
+import json
+from dataclasses import dataclass
+from importlib.resources import files
+from pathlib import Path
+
+from .data import view_data
+
+VIEW = "view.html"
+
+
+@dataclass(frozen=True)
+class WrittenView:
+    path: Path
+    size: int
+    """bytes"""
+    frames: int
+    """camera frames embedded"""
+
+
+def _asset(name: str) -> str:
+    return (files("bnet.app.view") / "assets" / name).read_text(encoding="utf-8")
+
+
+def render_view(data: dict[str, object]) -> str:
+    # "</" inside the JSON would end its <script> element early.
+    payload = json.dumps(data, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
+    page = _asset("view.html")
+    for placeholder, text in (
+        ("__TITLE__", html.escape(str(data.get("title", "bnet run")))),
+        ("__CSS__", _asset("view.css")),
+        ("__JS__", _asset("view.js")),
+        ("__DATA__", payload),
+    ):
+        page = page.replace(placeholder, text, 1)
+    return page
+
+
+def write_view(folder: Path) -> WrittenView:
+    """Write FOLDER/view.html from the run's folder (rewriting an earlier view.html, which
+    `bnet view` alone makes)."""
+    data = view_data(folder)
+    path = folder / VIEW
+    text = render_view(data)
+    path.write_text(text, encoding="utf-8")
+    frames = data["frames"]
+    assert isinstance(frames, list)
+    return WrittenView(path, len(text.encode("utf-8")), len(frames))
