@@ -9,6 +9,8 @@ import http.server
 import sys
 from pathlib import Path
 
+from bnet.common.errors import BnetError
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
@@ -24,8 +26,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--serve", action="store_true", help="serve the page on 127.0.0.1 until interrupted"
     )
-    parser.add_argument("--port", type=int, default=0, help="port for --serve (0: any free one)")
+    parser.add_argument("--port", type=_port, default=0, help="port for --serve (0: any free one)")
     parser.set_defaults(handler=run)
+
+
+def _port(text: str) -> int:
+    if not text.isdigit() or int(text) > 65535:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a port (0-65535; 0 picks a free one)")
+    return int(text)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -50,7 +58,14 @@ def serve(page: Path, port: int) -> None:
     """Serve the page's folder on 127.0.0.1 (a free port unless `port`), print its address,
     and stop cleanly on Ctrl-C (or SIGTERM turned into KeyboardInterrupt by the CLI)."""
     handler = functools.partial(_QuietHandler, directory=str(page.parent))
-    with http.server.ThreadingHTTPServer(("127.0.0.1", port), handler) as server:
+    try:
+        server = http.server.ThreadingHTTPServer(("127.0.0.1", port), handler)
+    except OSError as error:
+        raise BnetError(
+            f"cannot serve on 127.0.0.1:{port}: {error.strerror}",
+            hint="leave out --port to get a free one",
+        ) from None
+    with server:
         host, bound = server.server_address[:2]
         print(f"serving http://{host}:{bound}/{page.name} (Ctrl-C stops)", flush=True)
         try:
