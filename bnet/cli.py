@@ -25,6 +25,7 @@ COMMANDS: dict[str, str] = {
     "train": "train",
     "eval-perception": "eval_perception",
     "view": "view",
+    "graph": "graph",
 }
 
 EXIT_INTERNAL_ERROR = 3
