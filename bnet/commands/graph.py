@@ -56,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
             hint="name another file, or pass --force to replace it",
         )
     result = compile_file(args.file)
-    if not result.ok:
+    if not result.ok or result.program is None:
         print_diagnostics(result, args.format)
         return 1
     dot = shutil.which("dot")

@@ -66,8 +66,8 @@ def serve(page: Path, port: int) -> None:
             hint="leave out --port to get a free one",
         ) from None
     with server:
-        host, bound = server.server_address[:2]
-        print(f"serving http://{host}:{bound}/{page.name} (Ctrl-C stops)", flush=True)
+        bound = server.server_address[1]
+        print(f"serving http://127.0.0.1:{bound}/{page.name} (Ctrl-C stops)", flush=True)
         try:
             server.serve_forever()
         except KeyboardInterrupt:

@@ -33,10 +33,13 @@ def test_tasks_come_in_order_stacked_from_the_top(program: ir.Program) -> None:
     # Each task's first step is one rank below the one before: an invisible chain from the
     # users down through T0 ... T6.
     chain = re.findall(r"  (\S+) -> (\S+) \[style=invis, weight=10\];", dot)
-    firsts = [
-        re.search(rf"subgraph cluster_{i} {{\n.*?\n    (n{i}_\d+) ", dot, re.S) for i in range(7)
-    ]
-    assert [a for a, _ in chain[:7]] == ["user_0", *(m.group(1) for m in firsts[:6])]  # type: ignore[union-attr]
+    firsts = []
+    for index in range(7):
+        found = re.search(rf"subgraph cluster_{index} {{\n.*?\n    (n{index}_\d+) ", dot, re.S)
+        assert found is not None
+        firsts.append(found.group(1))
+    assert [a for a, _ in chain[:7]] == ["user_0", *firsts[:6]]
+    assert [b for _, b in chain[:7]] == firsts
 
 
 def test_a_fusion_primitive_is_a_bac_table(program: ir.Program) -> None:
