@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import os
 import re
 import time
 from pathlib import Path
+from typing import TextIO
 
 from bnet.commands.diagnose import add_format_option, print_diagnostics
 from bnet.common.errors import BnetError, UsageError
@@ -70,11 +73,12 @@ def _choose(program, args):
 def run(args: argparse.Namespace) -> int:
     from bnet.common.quiet import native_stdout_silenced
 
-    with native_stdout_silenced():
-        return _run(args)
+    # Descriptor 1 is silenced for pybullet; `--format json` diagnostics go to a copy of it.
+    with os.fdopen(os.dup(1), "w", encoding="utf-8") as stdout, native_stdout_silenced():
+        return _run(args, stdout)
 
 
-def _run(args: argparse.Namespace) -> int:
+def _run(args: argparse.Namespace, stdout: TextIO) -> int:
     from rich.console import Console
     from rich.markup import escape
 
@@ -84,7 +88,8 @@ def _run(args: argparse.Namespace) -> int:
     try:
         program = load_program(args.file)
     except ProgramNotCompiled as failure:
-        print_diagnostics(failure.result, args.format)
+        with contextlib.redirect_stdout(stdout):
+            print_diagnostics(failure.result, args.format)
         return 1
     scenario, world = _choose(program, args)
 
