@@ -19,6 +19,7 @@ from typing import IO, TYPE_CHECKING, Any
 from mcap.writer import CompressionType, Writer
 
 from bnet import __version__, ir
+from bnet.app.live.facts import driving_fusion, table_queue
 from bnet.runtime.trace import TraceEvent
 
 from . import messages
@@ -165,7 +166,7 @@ class RunRecorder:
                     messages.pose_in_frame(now, messages.BODY_FRAME, 0.0, 0.0, yaw),
                 )
         task = runtime.current_task
-        fusion_id = _driving_fusion(loop)
+        fusion_id = driving_fusion(loop)
         bac = None if fusion is None else fusion.bac
         if (fusion_id, bac) != self._last_bac:
             self._last_bac = (fusion_id, bac)
@@ -198,19 +199,3 @@ class RunRecorder:
             "bits": bits,
             "weights": weights,
         }
-
-
-def table_queue(current: str | None, waiting: Sequence[str], idle: str | None) -> tuple[str, ...]:
-    """The queue as the paper's tables print it: the waiting tasks in service order, then the
-    idle task whenever it is not the current one."""
-    return (*waiting, idle) if idle is not None and current != idle else tuple(waiting)
-
-
-def _driving_fusion(loop: ClosedLoop) -> str | None:
-    """The id of the fusion primitive that drove the robot this tick, or None."""
-    runtime = loop.runtime
-    task = runtime.current_task
-    if task is None:
-        return None
-    leaf = runtime.progress[task].current_leaf()
-    return None if leaf is None else runtime.graphs[task].fusion_of[leaf]

@@ -128,6 +128,10 @@ def _run(args: argparse.Namespace, stdout: TextIO) -> int:
             gui=args.gui,
         )
         recorder = _recorder(folder, args.record, loop, meta)
+        if args.gui:
+            from bnet.app.live.gui import GuiOverlay
+
+            loop.observers.append(GuiOverlay(loop.sim.client))
         try:
             _drive(console, loop, until, quiet=args.quiet)
         finally:
@@ -166,16 +170,10 @@ def _recorder(folder: Path, level: str, loop, meta: dict):
     return recorder
 
 
-def _status_text(loop, started: float) -> str:
-    status = loop.status()
-    elapsed = max(time.perf_counter() - started, 1e-9)
-    people = ", ".join(f"{user} {posture}" for user, posture in status.people) or "nobody"
-    queue = ", ".join(status.queue) or "-"
-    return (
-        f"t={status.time:7.1f} s  x{status.time / elapsed:4.1f} real time  "
-        f"task {status.current or '-'}"
-        f"{f' step {status.step}' if status.step else ''}  queue [{queue}]  sees {people}"
-    )
+def _status_text(loop, started: float, until: float) -> str:
+    from bnet.app.live.status import Progress, status_line
+
+    return status_line(loop, Progress(loop.sim.time, until, time.perf_counter() - started))
 
 
 def _drive(console, loop, until: float, *, quiet: bool) -> None:
@@ -184,12 +182,12 @@ def _drive(console, loop, until: float, *, quiet: bool) -> None:
     started = time.perf_counter()
     if quiet or not console.is_terminal:
         loop.run(until)
-        console.print(_status_text(loop, started))
+        console.print(_status_text(loop, started, until))
         return
     with Live(console=console, refresh_per_second=4, transient=False) as live:
 
         def show(current) -> None:
-            live.update(_status_text(current, started))
+            live.update(_status_text(current, started, until))
 
         loop.run(until, show)
 

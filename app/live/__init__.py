@@ -1,0 +1,1 @@
+"""Watching a run while it runs: the status line and the pybullet window's overlay."""
