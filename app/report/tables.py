@@ -13,6 +13,7 @@ from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from bnet.common.errors import BnetError
 from bnet.runtime.trace import EventKind, TableRow, TraceEvent, read_jsonl, table_rows
@@ -201,70 +202,97 @@ def recognition_markdown(rates: dict) -> str:
 # ---------------------------------------------------------------------------- timeline
 
 
+# Runs shorter than this are drawn in seconds, longer ones in minutes.
+SECONDS_AXIS_UNTIL = 120.0
+# A step triangle sits this far (in rows) above its task's line, so that a step achieved
+# with its task's completion is not hidden under the completion's square.
+STEP_LIFT = 0.22
+_MARKERS: dict[str, dict[str, Any]] = {
+    "request": {"marker": "s", "color": "red", "markersize": 8},
+    "finish": {"marker": "s", "color": "green", "markersize": 8},
+    "fail": {"marker": "x", "color": "black", "markersize": 9},
+    "step": {"marker": "^", "color": "royalblue", "markersize": 7},
+}
+_LEGEND = {"request": "request", "finish": "finished", "fail": "failed", "step": "step achieved"}
+
+
+def time_unit(end: float) -> tuple[float, str]:
+    """The timeline's unit for a run ending at `end` s: seconds for short runs."""
+    return (1.0, "s") if end < SECONDS_AXIS_UNTIL else (60.0, "min")
+
+
+def _top(event: TraceEvent) -> bool:
+    """A top-level step of its task (not one inside a sub-network)."""
+    return event.path is not None and len(event.path) == 1
+
+
+def timeline_marks(
+    events: Sequence[TraceEvent], rows: dict[str, int]
+) -> tuple[list[tuple[str, float, float]], list[tuple[str, float, int, int | None]]]:
+    """The task lines (task, start, end) and the marks (kind, time, row, step number)."""
+    segments: list[tuple[str, float, float]] = []
+    marks: list[tuple[str, float, int, int | None]] = []
+    running: tuple[str, float] | None = None
+    ends = (EventKind.TASK_SUSPENDED, EventKind.TASK_COMPLETED, EventKind.TASK_FAILED)
+    kinds = {EventKind.TASK_COMPLETED: "finish", EventKind.TASK_FAILED: "fail"}
+    for event in events:
+        starts = event.event is EventKind.TASK_STARTED and event.task is not None
+        if starts or event.event in ends:
+            if running is not None:
+                segments.append((running[0], running[1], event.t))
+            running = (event.task, event.t) if starts and event.task else None
+        if event.event in kinds and event.task in rows:
+            marks.append((kinds[event.event], event.t, rows[event.task], None))
+        elif event.event is EventKind.REQUEST_RECEIVED and event.request in rows:
+            marks.append(("request", event.t, rows[event.request], None))
+        elif event.event is EventKind.STEP_ACHIEVED and event.task in rows and _top(event):
+            marks.append(("step", event.t, rows[event.task], event.step))
+    if running is not None and events:
+        segments.append((running[0], running[1], events[-1].t))
+    return [s for s in segments if s[0] in rows], marks
+
+
 def timeline_png(
     events: Sequence[TraceEvent], tasks: Sequence[str], path: Path, title: str
 ) -> None:
     """Fig. 8: one line per task while it runs, red squares for requests, green squares
-    for completions, blue triangles numbered with the step achieved."""
+    for completions, blue triangles numbered with the step achieved (just above the line, so
+    that a completion's square never hides them), and a legend; in seconds for short runs."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
 
     rows = {task: index for index, task in enumerate(tasks)}
-    figure, axes = plt.subplots(figsize=(11, 0.55 * len(tasks) + 1.6), dpi=120)
-    running: tuple[str, float] | None = None
     end = events[-1].t if events else 0.0
-
-    def close_segment(until: float) -> None:
-        if running is not None and running[0] in rows:
-            y = rows[running[0]]
-            axes.plot([running[1] / 60, until / 60], [y, y], color="black", linewidth=2)
-
-    for event in events:
-        if event.event is EventKind.TASK_STARTED and event.task:
-            close_segment(event.t)
-            running = (event.task, event.t)
-        elif event.event in (
-            EventKind.TASK_SUSPENDED,
-            EventKind.TASK_COMPLETED,
-            EventKind.TASK_FAILED,
-        ):
-            close_segment(event.t)
-            running = None
-            if event.event is EventKind.TASK_COMPLETED and event.task in rows:
-                axes.plot(event.t / 60, rows[event.task], "s", color="green", markersize=8)
-            if event.event is EventKind.TASK_FAILED and event.task in rows:
-                axes.plot(event.t / 60, rows[event.task], "x", color="black", markersize=9)
-        elif event.event is EventKind.REQUEST_RECEIVED and event.request in rows:
-            axes.plot(event.t / 60, rows[event.request], "s", color="red", markersize=8)
-        elif (
-            event.event is EventKind.STEP_ACHIEVED
-            and event.task in rows
-            and event.path is not None
-            and len(event.path) == 1
-        ):
-            y = rows[event.task]
-            axes.plot(event.t / 60, y, "^", color="royalblue", markersize=7)
-            axes.annotate(
-                str(event.step),
-                (event.t / 60, y),
-                textcoords="offset points",
-                xytext=(0, 7),
-                ha="center",
-                fontsize=8,
-                color="royalblue",
-            )
-    close_segment(end)
+    unit, unit_name = time_unit(end)
+    figure, axes = plt.subplots(figsize=(11, 0.55 * len(tasks) + 2.0), dpi=120)
+    segments, marks = timeline_marks(events, rows)
+    for task, start, stop in segments:
+        axes.plot([start / unit, stop / unit], [rows[task]] * 2, color="black", linewidth=2)
+    for kind, t, row, step in marks:
+        lifted = row + STEP_LIFT if kind == "step" else row
+        axes.plot(t / unit, lifted, linestyle="none", zorder=3 if kind == "step" else 2,
+                  **_MARKERS[kind])  # fmt: skip
+        if step is not None:
+            axes.annotate(str(step), (t / unit, lifted), textcoords="offset points",
+                          xytext=(0, 6), ha="center", fontsize=8, color="royalblue")  # fmt: skip
     axes.set_yticks(
         range(len(tasks)),
         [f"Task {task.lstrip('T')}" if task.startswith("T") else task for task in tasks],
     )
-    axes.set_ylim(-0.7, len(tasks) - 0.3)
-    axes.set_xlabel("time (min)")
+    axes.set_ylim(-0.7, len(tasks) - 0.1)
+    axes.set_xlim(left=0)
+    axes.set_xlabel(f"time ({unit_name})")
     axes.set_title(title)
     axes.grid(axis="x", alpha=0.3)
-    figure.tight_layout()
+    handles = [Line2D([], [], linestyle="none", **style) for style in _MARKERS.values()]
+    handles.append(Line2D([], [], color="black", linewidth=2))
+    labels = [*_LEGEND.values(), "task running"]
+    figure.legend(handles, labels, loc="lower center", ncol=len(labels), frameon=False,
+                  fontsize=9)  # fmt: skip
+    figure.tight_layout(rect=(0, 0.09 if len(tasks) > 3 else 0.14, 1, 1))
     figure.savefig(path)
     plt.close(figure)
 
