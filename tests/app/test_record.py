@@ -143,3 +143,13 @@ def test_an_interrupted_run_keeps_a_whole_recording(
     assert process.returncode != 0 and "Traceback" not in stderr
     topics = _messages(out / "run.mcap")  # finished: it has its summary
     assert topics["/tf"] and topics["/runtime/events"]
+
+
+def test_the_same_run_gives_the_same_recording(
+    run_bnet, errand: Path, posture_models: Path, light_run: Path, tmp_path: Path
+) -> None:
+    again = tmp_path / "again"
+    result = run_bnet("run", str(errand), "--models", str(posture_models), "--out", str(again),
+                      "--quiet", "--record", "light", "--until", "8s")  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert (again / "run.mcap").read_bytes() == (light_run / "run.mcap").read_bytes()
