@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import json
+import struct
 from collections import defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from mcap.exceptions import McapError
-from mcap.reader import make_reader
+from mcap.records import Channel, Message, Metadata, Schema
+from mcap.stream_reader import StreamReader
 
 from bnet.app.record.channels import CAMERA_METADATA, WORLD_METADATA
 from bnet.common.errors import BnetError
@@ -43,23 +45,31 @@ class Recording:
 
 
 def read_recording(path: Path) -> Recording:
-    """Every message of `path`; a file cut short (a run that was killed) is read up to its
-    last whole chunk."""
+    """Every message of `path`, in time order per topic.  One pass over the records, so that
+    a file cut short (a run that was killed: no summary, a last chunk half written) is read
+    up to its last whole chunk."""
     recording = Recording()
+    schemas: dict[int, str] = {}
+    channels: dict[int, str] = {}
     try:
         with path.open("rb") as stream:
-            reader = make_reader(stream)
-            for schema, channel, message in reader.iter_messages(log_time_order=True):
-                recording.schemas[channel.topic] = schema.name if schema else ""
-                recording.topics[channel.topic].append(
-                    (message.log_time / 1e9, json.loads(message.data))
-                )
-            with path.open("rb") as again:
-                for record in make_reader(again).iter_metadata():
+            for record in StreamReader(stream).records:
+                if isinstance(record, Schema):
+                    schemas[record.id] = record.name
+                elif isinstance(record, Channel):
+                    channels[record.id] = record.topic
+                    recording.schemas[record.topic] = schemas.get(record.schema_id, "")
+                elif isinstance(record, Message) and record.channel_id in channels:
+                    recording.topics[channels[record.channel_id]].append(
+                        (record.log_time / 1e9, json.loads(record.data))
+                    )
+                elif isinstance(record, Metadata):
                     recording.metadata[record.name] = dict(record.metadata)
-    except (McapError, ValueError, EOFError, json.JSONDecodeError) as error:
+    except (McapError, ValueError, EOFError, struct.error) as error:
         if not recording.topics:
             raise BnetError(f"not a readable MCAP recording: {error}", path=path) from None
     except OSError as error:
         raise BnetError(f"cannot read the recording: {error.strerror}", path=path) from None
+    for messages in recording.topics.values():
+        messages.sort(key=lambda timed: timed[0])
     return recording

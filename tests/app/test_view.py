@@ -199,3 +199,19 @@ def test_view_of_a_folder_without_recording_says_what_to_do(tmp_path: Path, run_
 def test_chromium_is_where_ci_installs_it() -> None:
     if os.environ.get("CI") == "true":
         assert shutil.which("chromium") == CHROMIUM
+
+
+def test_a_recording_cut_short_is_viewed_up_to_its_last_whole_chunk(
+    full_run: Path, tmp_path: Path, run_bnet
+) -> None:
+    for name in ("run.json", "trace.jsonl"):
+        shutil.copy(full_run / name, tmp_path / name)
+    whole = (full_run / "run.mcap").read_bytes()
+    (tmp_path / "run.mcap").write_bytes(whole[: len(whole) * 2 // 3])  # killed mid-chunk
+    result = run_bnet("view", str(tmp_path))
+    assert result.returncode == 0, result.stderr
+    assert "camera frames" in result.stderr and (tmp_path / "view.html").is_file()
+    (tmp_path / "run.mcap").write_bytes(whole[:40])
+    result = run_bnet("view", str(tmp_path))
+    assert result.returncode == 1 and "Traceback" not in result.stderr
+    assert "run.mcap" in result.stderr
