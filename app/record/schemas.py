@@ -157,24 +157,26 @@ SONAR = _object(
     rear_ranges=_array(NUMBER),
 )
 
+# Foxglove reads one JSON type per field (no ["string", "null"]); a field with nothing to
+# say holds null all the same.
 BAC_ROW = _object(
     "bnet.BacRow",
     timestamp=TIME,
-    task={"type": ["string", "null"]},
-    fusion={"type": ["string", "null"]},
+    task={**STRING, "description": "the current task (null: none)"},
+    fusion={**STRING, "description": "the driving fusion primitive (null: none drives)"},
     behaviors=_array(STRING),
-    bac={"type": ["integer", "null"], "description": "applicability vector, first behavior MSB"},
-    bits={"type": ["string", "null"]},
+    bac={**INTEGER, "description": "the applicability vector's value, first behavior MSB"},
+    bits={**STRING, "description": "the applicability vector, one 0/1 per behavior"},
     weights=_array(NUMBER),
 )
 
 RUNTIME_STATE = _object(
     "bnet.RuntimeState",
     timestamp=TIME,
-    current={"type": ["string", "null"]},
-    step={"type": ["string", "null"], "description": "the active top-level step, as '2 visit'"},
+    current=STRING,
+    step={**STRING, "description": "the active top-level step, as '2 visit(target1)'"},
     queue=_array(STRING),
-    attention=_object("bnet.Attention", mode=STRING, user={"type": ["string", "null"]}),
+    attention=_object("bnet.Attention", mode=STRING, user=STRING),
 )
 
 SCHEMAS: dict[str, Schema] = {
