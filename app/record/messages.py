@@ -19,6 +19,8 @@ from bnet.robots.readings import CameraFrame, LaserScan, SonarReadings
 from bnet.robots.specs import WorldSpec
 
 Message = dict[str, Any]
+# The primitive lists of a foxglove.SceneEntity that bnet leaves empty.
+_UNUSED_PRIMITIVES = ("arrows", "spheres", "lines", "triangles", "models")
 
 WORLD_FRAME = "world"
 BODY_FRAME = "base_link"
@@ -96,6 +98,8 @@ def image_annotations(frame: CameraFrame, detections: Sequence[Detection]) -> Me
                     {"x": x0, "y": y1},
                 ],
                 "outline_color": _BOX_COLOR,
+                "outline_colors": [],
+                "fill_color": _color(0.0, 0.0, 0.0, 0.0),
                 "thickness": 2.0,
             }
         )
@@ -173,6 +177,7 @@ def people_update(time: float, people: Sequence[PersonTruth]) -> Message:
                 "id": f"person/{person.name}",
                 "lifetime": {"sec": 0, "nsec": 0},
                 "frame_locked": False,
+                **{name: [] for name in (*_UNUSED_PRIMITIVES, "cubes")},
                 "metadata": [
                     {"key": "ground_truth", "value": "true"},
                     {"key": "posture", "value": person.posture.value},
@@ -278,6 +283,7 @@ def world_update(world: WorldSpec) -> Message:
         "lifetime": {"sec": 0, "nsec": 0},
         "frame_locked": False,
         "metadata": [],
+        **{name: [] for name in _UNUSED_PRIMITIVES},
         "cubes": cubes,
         "cylinders": cylinders,
         "texts": texts,

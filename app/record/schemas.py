@@ -115,6 +115,13 @@ SCENE_ENTITY = _object(
             top_scale=NUMBER,
         )
     ),
+    # Primitives bnet does not draw: their lists are written empty, as Foxglove's panels
+    # expect every list of an entity to be there.
+    arrows=_array(_object("foxglove.ArrowPrimitive", pose=POSE, color=COLOR)),
+    spheres=_array(_object("foxglove.SpherePrimitive", **_PRIMITIVE_POSE_SIZE_COLOR)),
+    lines=_array(_object("foxglove.LinePrimitive", pose=POSE, color=COLOR)),
+    triangles=_array(_object("foxglove.TriangleListPrimitive", pose=POSE, color=COLOR)),
+    models=_array(_object("foxglove.ModelPrimitive", pose=POSE, color=COLOR)),
     texts=_array(
         _object(
             "foxglove.TextPrimitive",

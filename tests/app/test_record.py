@@ -90,6 +90,33 @@ def test_runtime_state_is_one_message_per_change(full_run: Path) -> None:
         assert int(row["bits"], 2) == row["bac"]
 
 
+def _mismatches(value: object, schema: dict, where: str) -> list[str]:
+    """Where a message strays from its schema: an object's fields must be exactly the
+    schema's properties (Foxglove's panels expect every list to be there)."""
+    if schema.get("type") == "object" and isinstance(value, dict):
+        fields, declared = set(value), set(schema["properties"])
+        if fields != declared:
+            return [
+                f"{where}: missing {sorted(declared - fields)}, extra {sorted(fields - declared)}"
+            ]
+        return [p for k, v in value.items() for p in _mismatches(v, schema["properties"][k],
+                                                                 f"{where}.{k}")]  # fmt: skip
+    if schema.get("type") == "array" and isinstance(value, list):
+        return [
+            p for i, v in enumerate(value) for p in _mismatches(v, schema["items"], f"{where}[{i}]")
+        ]
+    return []
+
+
+def test_every_message_has_exactly_its_schemas_fields(full_run: Path) -> None:
+    from bnet.app.record.schemas import SCHEMAS
+
+    schema_of = {channel.topic: SCHEMAS[channel.schema] for channel in CHANNELS}
+    for topic, messages in _messages(full_run / "run.mcap").items():
+        for index in sorted({0, len(messages) // 2, len(messages) - 1}):
+            assert _mismatches(messages[index][1], schema_of[topic], topic) == []
+
+
 def test_people_are_marked_as_ground_truth(full_run: Path) -> None:
     update = _messages(full_run / "run.mcap")["/people"][0][1]
     (ann,) = update["entities"]
