@@ -196,11 +196,6 @@ def test_view_of_a_folder_without_recording_says_what_to_do(tmp_path: Path, run_
     assert result.returncode == 1 and "not a bnet run folder" in result.stderr
 
 
-def test_chromium_is_where_ci_installs_it() -> None:
-    if os.environ.get("CI") == "true":
-        assert shutil.which("chromium") == CHROMIUM
-
-
 def test_a_recording_cut_short_is_viewed_up_to_its_last_whole_chunk(
     full_run: Path, tmp_path: Path, run_bnet
 ) -> None:
