@@ -14,7 +14,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -23,17 +23,20 @@ from bnet.app.training.models import CameraSetup
 from bnet.app.wiring.camera import ground_camera
 from bnet.app.wiring.mapping import scenario_spec, world_spec
 from bnet.common.angles import wrap_angle
-from bnet.perception.detector import Detection
 from bnet.perception.model import PostureModel
 from bnet.perception.recognizer import PostureRecognizer
 from bnet.robots import specs
-from bnet.robots.readings import CameraFrame, LaserScan
+from bnet.robots.readings import LaserScan
 from bnet.robots.simulation import Simulation
 from bnet.robots.walkable import RouteField, WalkableGrid
 from bnet.runtime.runtime import Runtime
 from bnet.runtime.snapshot import Pose, PostureEvent, SensorSnapshot, TargetObservation
 from bnet.runtime.status import GripperCommand, StepStatus
 from bnet.runtime.trace import EventKind, Trace, TraceEvent
+
+if TYPE_CHECKING:
+    from bnet.perception.detector import Detection
+    from bnet.robots.readings import CameraFrame
 
 CONTROL_HZ = 10.0
 # Physics at 120 Hz: docs/robots.md measured drive accuracy as good as at 240 Hz.
