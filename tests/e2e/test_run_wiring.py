@@ -35,7 +35,9 @@ def test_the_status_names_the_task_and_its_step() -> None:
         loop.tick()
         busy = loop.status()
         assert busy.current == "T1" and busy.step == "1 visit(desk)"
-        assert "task T1 step 1 visit(desk)  queue [-]" in _status_text(loop, started=0.0)
+        # The queue as the table shows it: the idle task waits behind T1.
+        line = _status_text(loop, started=0.0, until=90.0)
+        assert "task T1 step 1 visit(desk)  queue [T0]" in line
     finally:
         loop.close()
 
