@@ -9,10 +9,16 @@ import os
 import re
 import time
 from pathlib import Path
-from typing import TextIO
+from typing import TYPE_CHECKING, Any, TextIO
 
 from bnet.commands.diagnose import add_format_option, print_diagnostics
 from bnet.common.errors import BnetError, UsageError
+
+if TYPE_CHECKING:
+    from rich.console import Console
+
+    from bnet.app.loop.closed_loop import ClosedLoop
+    from bnet.app.record.recorder import RunRecorder
 
 _DURATION = re.compile(r"^\s*(\d+(?:\.\d*)?)\s*(ms|s|min|h)?\s*$")
 
@@ -158,7 +164,9 @@ def _run(args: argparse.Namespace, stdout: TextIO) -> int:
     return 0
 
 
-def _recorder(folder: Path, level: str, loop, meta: dict):
+def _recorder(
+    folder: Path, level: str, loop: ClosedLoop, meta: dict[str, Any]
+) -> RunRecorder | None:
     """The run's recorder, attached to the loop (None for --record none)."""
     from bnet.app.record.channels import RECORDING, RecordLevel
     from bnet.app.record.recorder import RunRecorder
@@ -170,13 +178,13 @@ def _recorder(folder: Path, level: str, loop, meta: dict):
     return recorder
 
 
-def _status_text(loop, started: float, until: float) -> str:
+def _status_text(loop: ClosedLoop, started: float, until: float) -> str:
     from bnet.app.live.status import Progress, status_line
 
     return status_line(loop, Progress(loop.sim.time, until, time.perf_counter() - started))
 
 
-def _drive(console, loop, until: float, *, quiet: bool) -> None:
+def _drive(console: Console, loop: ClosedLoop, until: float, *, quiet: bool) -> None:
     from rich.live import Live
 
     started = time.perf_counter()
@@ -186,7 +194,7 @@ def _drive(console, loop, until: float, *, quiet: bool) -> None:
         return
     with Live(console=console, refresh_per_second=4, transient=False) as live:
 
-        def show(current) -> None:
+        def show(current: ClosedLoop) -> None:
             live.update(_status_text(current, started, until))
 
         loop.run(until, show)
