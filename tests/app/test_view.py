@@ -210,3 +210,12 @@ def test_a_recording_cut_short_is_viewed_up_to_its_last_whole_chunk(
     result = run_bnet("view", str(tmp_path))
     assert result.returncode == 1 and "Traceback" not in result.stderr
     assert "run.mcap" in result.stderr
+
+
+def test_a_light_recording_views_with_boxes_and_no_frames(light_run: Path, run_bnet) -> None:
+    result = run_bnet("view", str(light_run))
+    assert result.returncode == 0, result.stderr
+    assert "0 camera frames" in result.stderr
+    text = (light_run / "view.html").read_text()
+    assert "data:image/jpeg" not in text and '"recorded":false' in text
+    assert '"detections":[[' in text  # the boxes by time, drawn on an empty frame
