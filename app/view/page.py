@@ -9,9 +9,12 @@ from dataclasses import dataclass
 from importlib.resources import files
 from pathlib import Path
 
+from bnet.common.errors import BnetError
+
 from .data import view_data
 
 VIEW = "view.html"
+GENERATOR = '<meta name="generator" content="bnet view">'
 
 
 @dataclass(frozen=True)
@@ -41,13 +44,27 @@ def render_view(data: dict[str, object]) -> str:
     return page
 
 
-def write_view(folder: Path) -> WrittenView:
-    """Write FOLDER/view.html from the run's folder (rewriting an earlier view.html, which
-    `bnet view` alone makes)."""
+def write_view(folder: Path, *, force: bool = False) -> WrittenView:
+    """Write FOLDER/view.html from the run's folder.  An earlier view.html is rewritten only
+    when `bnet view` made it (or with `force`)."""
     data = view_data(folder)
     path = folder / VIEW
+    if path.exists() and not force and not _made_here(path):
+        raise BnetError(
+            "a view.html that bnet view did not write is in the way",
+            path=path,
+            hint="move it, or pass --force to replace it",
+        )
     text = render_view(data)
     path.write_text(text, encoding="utf-8")
     frames = data["frames"]
     assert isinstance(frames, list)
     return WrittenView(path, len(text.encode("utf-8")), len(frames))
+
+
+def _made_here(path: Path) -> bool:
+    try:
+        with path.open(encoding="utf-8") as page:
+            return GENERATOR in page.read(1024)
+    except (OSError, UnicodeDecodeError):
+        return False

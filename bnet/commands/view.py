@@ -26,6 +26,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--serve", action="store_true", help="serve the page on 127.0.0.1 until interrupted"
     )
+    parser.add_argument(
+        "--force", action="store_true", help="replace a view.html bnet view did not write"
+    )
     parser.add_argument("--port", type=_port, default=0, help="port for --serve (0: any free one)")
     parser.set_defaults(handler=run)
 
@@ -39,7 +42,7 @@ def _port(text: str) -> int:
 def run(args: argparse.Namespace) -> int:
     from bnet.app.view.page import write_view
 
-    written = write_view(args.folder)
+    written = write_view(args.folder, force=args.force)
     print(
         f"wrote {written.path} ({written.size / 1e6:.1f} MB, {written.frames} camera frames)",
         file=sys.stderr,

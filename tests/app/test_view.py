@@ -219,3 +219,16 @@ def test_a_light_recording_views_with_boxes_and_no_frames(light_run: Path, run_b
     text = (light_run / "view.html").read_text()
     assert "data:image/jpeg" not in text and '"recorded":false' in text
     assert '"detections":[[' in text  # the boxes by time, drawn on an empty frame
+
+
+def test_view_never_replaces_a_page_it_did_not_write(
+    full_run: Path, tmp_path: Path, run_bnet
+) -> None:
+    for name in ("run.json", "trace.jsonl", "run.mcap"):
+        shutil.copy(full_run / name, tmp_path / name)
+    (tmp_path / "view.html").write_text("<p>my notes</p>")
+    result = run_bnet("view", str(tmp_path))
+    assert result.returncode == 1 and "--force" in result.stderr
+    assert (tmp_path / "view.html").read_text() == "<p>my notes</p>"
+    assert run_bnet("view", str(tmp_path), "--force").returncode == 0
+    assert run_bnet("view", str(tmp_path)).returncode == 0  # its own page: rewritten
