@@ -28,6 +28,8 @@ COMMANDS: dict[str, str] = {
     "eval-perception": "eval_perception",
     "judge": "judge",
     "sweep": "sweep",
+    "view": "view",
+    "graph": "graph",
 }
 
 EXIT_INTERNAL_ERROR = 3

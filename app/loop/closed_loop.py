@@ -11,9 +11,10 @@ evaluation and never read here.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -32,6 +33,10 @@ from bnet.runtime.runtime import Runtime
 from bnet.runtime.snapshot import Pose, PostureEvent, SensorSnapshot, TargetObservation
 from bnet.runtime.status import GripperCommand
 from bnet.runtime.trace import EventKind, Trace, TraceEvent
+
+if TYPE_CHECKING:
+    from bnet.perception.detector import Detection
+    from bnet.robots.readings import CameraFrame
 
 CONTROL_HZ = 10.0
 # Physics at 120 Hz: docs/robots.md measured drive accuracy as good as at 240 Hz.
@@ -71,6 +76,16 @@ class FrameLog:
 
     time: float
     detections: list[dict[str, object]] = field(default_factory=list)
+
+
+class LoopObserver(Protocol):
+    """Watches the loop without acting on it (the run's recorder, app/record/)."""
+
+    def frame(self, loop: ClosedLoop, frame: CameraFrame, detections: Sequence[Detection]) -> None:
+        """A camera frame the detector read, with what it found."""
+
+    def tick(self, loop: ClosedLoop) -> None:
+        """A control tick is over: the runtime has decided and the robot was commanded."""
 
 
 # A figure whose box comes this near the frame's top or bottom edge is cut by it.
@@ -154,6 +169,7 @@ class ClosedLoop:
         self.runtime.trace.subscribe(self._forward_event)
         self.recognizer = PostureRecognizer.from_models(models) if models else None
         self.frames: list[FrameLog] = []
+        self.observers: list[LoopObserver] = []
         self._last_frame_stamp: float | None = None
         self._last_seen_anyone = 0.0
         self._pan = 0.0
@@ -304,6 +320,8 @@ class ClosedLoop:
                 )
             )
         self.frames.append(log)
+        for observer in self.observers:
+            observer.frame(self, frame, detections)
         self._pace_camera(frame.stamp, bool(detections))
         self._people = [
             (d.user, d.posture) for d in detections if _whole_figure(d.box, width, height)
@@ -337,6 +355,8 @@ class ClosedLoop:
             robot.pick_up()
         elif command.gripper is GripperCommand.OPEN:
             robot.drop()
+        for observer in self.observers:
+            observer.tick(self)
 
     def _point_camera(self) -> None:
         """Keep the person the runtime attends to in the frame: the PTZ head pans to their

@@ -3,13 +3,22 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import os
 import re
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, TextIO
 
 from bnet.commands.diagnose import add_format_option, print_diagnostics
 from bnet.common.errors import BnetError, UsageError
+
+if TYPE_CHECKING:
+    from rich.console import Console
+
+    from bnet.app.loop.closed_loop import ClosedLoop
+    from bnet.app.record.recorder import RunRecorder
 
 _DURATION = re.compile(r"^\s*(\d+(?:\.\d*)?)\s*(ms|s|min|h)?\s*$")
 
@@ -41,6 +50,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--models", type=Path, help="posture model cache folder")
     parser.add_argument("--check", action="store_true", help="exit 1 if rows differ from expected")
     parser.add_argument("--quiet", action="store_true", help="no live status line")
+    parser.add_argument(
+        "--record",
+        choices=("none", "light", "full"),
+        default="full",
+        help="what run.mcap keeps: full (camera frames too; the default), light (no frames), "
+        "none (no run.mcap); docs/watching.md",
+    )
     add_format_option(parser)
     parser.set_defaults(handler=run)
 
@@ -63,11 +79,12 @@ def _choose(program, args):
 def run(args: argparse.Namespace) -> int:
     from bnet.common.quiet import native_stdout_silenced
 
-    with native_stdout_silenced():
-        return _run(args)
+    # Descriptor 1 is silenced for pybullet; `--format json` diagnostics go to a copy of it.
+    with os.fdopen(os.dup(1), "w", encoding="utf-8") as stdout, native_stdout_silenced():
+        return _run(args, stdout)
 
 
-def _run(args: argparse.Namespace) -> int:
+def _run(args: argparse.Namespace, stdout: TextIO) -> int:
     from rich.console import Console
     from rich.markup import escape
 
@@ -77,7 +94,8 @@ def _run(args: argparse.Namespace) -> int:
     try:
         program = load_program(args.file)
     except ProgramNotCompiled as failure:
-        print_diagnostics(failure.result, args.format)
+        with contextlib.redirect_stdout(stdout):
+            print_diagnostics(failure.result, args.format)
         return 1
     scenario, world = _choose(program, args)
 
@@ -118,9 +136,16 @@ def _run(args: argparse.Namespace) -> int:
             truth_path=folder / TRUTH,
             gui=args.gui,
         )
+        recorder = _recorder(folder, args.record, loop, meta)
+        if args.gui:
+            from bnet.app.live.gui import GuiOverlay
+
+            loop.observers.append(GuiOverlay(loop.sim.client))
         try:
             _drive(console, loop, until, quiet=args.quiet)
         finally:
+            if recorder is not None:
+                recorder.finish()
             loop.close()
     with (folder / FRAMES).open("w", encoding="utf-8") as frames_file:
         for frame in loop.frames:
@@ -154,30 +179,38 @@ def _judged(figures: dict[str, object]) -> str:
     )
 
 
-def _status_text(loop, started: float) -> str:
-    status = loop.status()
-    elapsed = max(time.perf_counter() - started, 1e-9)
-    people = ", ".join(f"{user} {posture}" for user, posture in status.people) or "nobody"
-    queue = ", ".join(status.queue) or "-"
-    return (
-        f"t={status.time:7.1f} s  x{status.time / elapsed:4.1f} real time  "
-        f"task {status.current or '-'}"
-        f"{f' step {status.step}' if status.step else ''}  queue [{queue}]  sees {people}"
-    )
+def _recorder(
+    folder: Path, level: str, loop: ClosedLoop, meta: dict[str, Any]
+) -> RunRecorder | None:
+    """The run's recorder, attached to the loop (None for --record none)."""
+    from bnet.app.record.channels import RECORDING, RecordLevel
+    from bnet.app.record.recorder import RunRecorder
+
+    if RecordLevel(level) is RecordLevel.NONE:
+        return None
+    recorder = RunRecorder(folder / RECORDING, RecordLevel(level), loop, meta)
+    loop.observers.append(recorder)
+    return recorder
 
 
-def _drive(console, loop, until: float, *, quiet: bool) -> None:
+def _status_text(loop: ClosedLoop, started: float, until: float) -> str:
+    from bnet.app.live.status import Progress, status_line
+
+    return status_line(loop, Progress(loop.sim.time, until, time.perf_counter() - started))
+
+
+def _drive(console: Console, loop: ClosedLoop, until: float, *, quiet: bool) -> None:
     from rich.live import Live
 
     started = time.perf_counter()
     if quiet or not console.is_terminal:
         loop.run(until)
-        console.print(_status_text(loop, started))
+        console.print(_status_text(loop, started, until))
         return
     with Live(console=console, refresh_per_second=4, transient=False) as live:
 
-        def show(current) -> None:
-            live.update(_status_text(current, started))
+        def show(current: ClosedLoop) -> None:
+            live.update(_status_text(current, started, until))
 
         loop.run(until, show)
 
