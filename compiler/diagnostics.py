@@ -26,6 +26,32 @@ class Related:
 
 
 @dataclass(frozen=True)
+class Fix:
+    """An edit that does what the hint says: `replacement` written over `span` (an empty
+    span inserts), for an editor's quick fix.  `replaces` is the text the span is expected
+    to hold, where it is known: an editor offers the fix only if it does."""
+
+    span: Span
+    replacement: str
+    title: str
+    replaces: str | None = None
+
+
+class Suggestion(str):
+    """A "did you mean" hint that remembers the word it would replace and with what, so that
+    the diagnostic can carry the fix without every caller building one."""
+
+    word: str
+    replacement: str
+
+    def __new__(cls, text: str, word: str, replacement: str) -> Suggestion:
+        hint = super().__new__(cls, text)
+        hint.word = word
+        hint.replacement = replacement
+        return hint
+
+
+@dataclass(frozen=True)
 class Diagnostic:
     code: Code
     message: str
@@ -33,6 +59,7 @@ class Diagnostic:
     related: tuple[Related, ...] = ()
     notes: tuple[str, ...] = ()
     hint: str | None = None
+    fix: Fix | None = None
 
     @property
     def severity(self) -> Severity:
@@ -93,13 +120,18 @@ class Diagnostics:
         related: Iterable[Related] = (),
         notes: Iterable[str] = (),
         hint: str | None = None,
+        fix: Fix | None = None,
     ) -> None:
+        if fix is None and isinstance(hint, Suggestion):
+            # The suggestion replaces the word the diagnostic points at, and only that.
+            title = f"replace '{hint.word}' with '{hint.replacement}'"
+            fix = Fix(span, hint.replacement, title, replaces=hint.word)
         if code.severity is Severity.WARNING:
             suppressions = self._suppressions.get(path)
             if suppressions is not None and suppressions.allows(code.code, span.line):
                 return
         self._items.append(
-            Diagnostic(code, message, Location(path, span), tuple(related), tuple(notes), hint)
+            Diagnostic(code, message, Location(path, span), tuple(related), tuple(notes), hint, fix)
         )
 
     @property
@@ -118,4 +150,4 @@ class Diagnostics:
 def did_you_mean(word: str, candidates: Iterable[str]) -> str | None:
     """A hint naming the closest candidate, if one is close enough to be a typo."""
     matches = difflib.get_close_matches(word, sorted(set(candidates)), n=1, cutoff=0.7)
-    return f"did you mean '{matches[0]}'?" if matches else None
+    return Suggestion(f"did you mean '{matches[0]}'?", word, matches[0]) if matches else None

@@ -13,7 +13,7 @@ from types import ModuleType
 from typing import TYPE_CHECKING
 
 from bnet.compiler import codes, ir_plain
-from bnet.compiler.diagnostics import Related, did_you_mean
+from bnet.compiler.diagnostics import Fix, Related, did_you_mean
 from bnet.compiler.scope import ModuleScope, Program, Symbol
 from bnet.compiler.types import NUMERIC_TYPES, PHYSICAL_TYPES, UNITS, VALUE_TYPES, describe
 from bnet.dsl import syntax as s
@@ -114,6 +114,7 @@ class Expressions:
                 f"{what} must be {describe(expected)}, but this number has no unit",
                 expr.span,
                 hint=f"write the unit: {_format_number(expr.value)} {_unit_for(expected)}",
+                fix=_unit_fix(expr, expected),
             )
             return False
         self._error(
@@ -400,6 +401,7 @@ class Expressions:
                 f"this number is compared with {describe(unit_type)} but has no unit",
                 number_side.span,
                 hint=f"write {_format_number(number_side.value)} {_unit_for(unit_type)}",
+                fix=_unit_fix(number_side, unit_type),
             )
             return None
         self._error(
@@ -629,6 +631,13 @@ def _span_of(node) -> s.Span:
 
 def _format_number(value: float) -> str:
     return f"{value:g}"
+
+
+def _unit_fix(number: s.Number, type_name: str) -> Fix:
+    line, column = number.span.end_line, number.span.end_column
+    end = s.Span(line, column, line, column)
+    unit = _unit_for(type_name)
+    return Fix(end, f" {unit}", f"write the unit: {unit}")
 
 
 def _unit_for(type_name: str) -> str:

@@ -10,6 +10,7 @@ are computed only when asked for.
 from __future__ import annotations
 
 import gc
+from collections.abc import Callable
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,6 +38,7 @@ from bnet.dsl import syntax as s
 
 if TYPE_CHECKING:
     from bnet import ir
+    from bnet.compiler.symbols import SymbolIndex
 
 
 @dataclass
@@ -44,6 +46,7 @@ class CompileResult:
     program: ir.Program | None
     diagnostics: list[Diagnostic]
     sources: dict[str, str] = field(default_factory=dict)
+    symbols: SymbolIndex | None = None  # only when asked for
 
     @property
     def ok(self) -> bool:
@@ -68,13 +71,20 @@ class _Checked:
 
 
 def compile_source(
-    text: str, path: str = "<input>", *, lint: bool = False, lower: bool = True
+    text: str,
+    path: str = "<input>",
+    *,
+    lint: bool = False,
+    lower: bool = True,
+    read: Callable[[str], str] | None = None,
+    symbols: bool = False,
 ) -> CompileResult:
     """`lower=False` skips building the IR (the result's program is then always None): the
     checks alone decide every diagnostic, and an editor's on-save lint need not wait for
-    lowering."""
+    lowering.  `read` gives imported modules' texts (by default their files'); `symbols`
+    adds the index of every declared name and its uses (see symbols.py), for an editor."""
     with _collector_paused():
-        return _compile(text, path, lint=lint, lower=lower)
+        return _compile(text, path, lint=lint, lower=lower, read=read, symbols=symbols)
 
 
 @contextmanager
@@ -90,11 +100,24 @@ def _collector_paused():
             gc.enable()
 
 
-def _compile(text: str, path: str, *, lint: bool, lower: bool) -> CompileResult:
+def _compile(
+    text: str,
+    path: str,
+    *,
+    lint: bool,
+    lower: bool,
+    read: Callable[[str], str] | None,
+    symbols: bool,
+) -> CompileResult:
     diagnostics = Diagnostics()
-    program = Program(diagnostics)
+    program = Program(diagnostics, read)
     try:
-        return _run(program, diagnostics, text, path, lint=lint, lower=lower)
+        result = _run(program, diagnostics, text, path, lint=lint, lower=lower)
+        if symbols:
+            from bnet.compiler.symbols import index_program
+
+            result.symbols = index_program(program)
+        return result
     finally:
         program.release()
 

@@ -7,6 +7,7 @@ different things under one unqualified name are a clash, never a silent shadowin
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cache
 from importlib import resources
@@ -80,8 +81,13 @@ class ModuleScope:
 class Program:
     """All loaded modules, the main one first."""
 
-    def __init__(self, diagnostics: Diagnostics) -> None:
+    def __init__(
+        self, diagnostics: Diagnostics, read: Callable[[str], str] | None = None
+    ) -> None:
+        """`read` gives an imported module's text by path (an editor's unsaved buffers);
+        by default the file's."""
         self.diagnostics = diagnostics
+        self._read = read or _read_file
         self.modules: dict[str, ModuleScope] = {}
         self.sources: dict[str, str] = {}
         self._loading: list[str] = []
@@ -164,7 +170,7 @@ class Program:
         if path in self.modules:
             return self.modules[path]
         try:
-            text = Path(path).read_text(encoding="utf-8")
+            text = self._read(path)
         except (OSError, UnicodeDecodeError) as error:
             reason = error.strerror if isinstance(error, OSError) else "not UTF-8 text"
             self.diagnostics.report(
@@ -348,6 +354,10 @@ def std_names() -> frozenset[str]:
         elif hasattr(item, "name"):
             names.add(item.name.text)
     return frozenset(names)
+
+
+def _read_file(path: str) -> str:
+    return Path(path).read_text(encoding="utf-8")
 
 
 def _default_alias(module: s.String | s.Name) -> s.Name:
