@@ -24,6 +24,7 @@ COMMANDS: dict[str, str] = {
     "report": "report",
     "train": "train",
     "eval-perception": "eval_perception",
+    "lsp": "lsp",
 }
 
 EXIT_INTERNAL_ERROR = 3
