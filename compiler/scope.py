@@ -81,9 +81,7 @@ class ModuleScope:
 class Program:
     """All loaded modules, the main one first."""
 
-    def __init__(
-        self, diagnostics: Diagnostics, read: Callable[[str], str] | None = None
-    ) -> None:
+    def __init__(self, diagnostics: Diagnostics, read: Callable[[str], str] | None = None) -> None:
         """`read` gives an imported module's text by path (an editor's unsaved buffers);
         by default the file's."""
         self.diagnostics = diagnostics
@@ -154,9 +152,8 @@ class Program:
             )
             return None
         base = directory if directory is not None else Path.cwd()
-        target = base / module.value
-        path = str(target) if not target.is_absolute() else module.value
-        path = str(Path(path))
+        # Relative to the importing file, wherever that is (an editor gives absolute paths).
+        path = str(base / module.value)
         if path in self._loading:
             cycle = " -> ".join([*self._loading[self._loading.index(path) :], path])
             self.diagnostics.report(
