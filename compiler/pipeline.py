@@ -77,14 +77,16 @@ def compile_source(
     lint: bool = False,
     lower: bool = True,
     read: Callable[[str], str] | None = None,
+    parse: Callable[[str, str], s.Module] | None = None,
     symbols: bool = False,
 ) -> CompileResult:
     """`lower=False` skips building the IR (the result's program is then always None): the
     checks alone decide every diagnostic, and an editor's on-save lint need not wait for
-    lowering.  `read` gives imported modules' texts (by default their files'); `symbols`
-    adds the index of every declared name and its uses (see symbols.py), for an editor."""
+    lowering.  For an editor: `read` gives imported modules' texts (by default their
+    files'), `parse` may reuse earlier trees (see Program), and `symbols` adds the index of
+    every declared name and its uses (see symbols.py)."""
     with _collector_paused():
-        return _compile(text, path, lint=lint, lower=lower, read=read, symbols=symbols)
+        return _compile(text, path, lint=lint, lower=lower, read=read, parse=parse, symbols=symbols)
 
 
 @contextmanager
@@ -107,10 +109,11 @@ def _compile(
     lint: bool,
     lower: bool,
     read: Callable[[str], str] | None,
+    parse: Callable[[str, str], s.Module] | None,
     symbols: bool,
 ) -> CompileResult:
     diagnostics = Diagnostics()
-    program = Program(diagnostics, read)
+    program = Program(diagnostics, read, parse)
     try:
         result = _run(program, diagnostics, text, path, lint=lint, lower=lower)
         if symbols:

@@ -18,6 +18,8 @@ from bnet.compiler.diagnostics import Diagnostics, Location, Related, did_you_me
 from bnet.dsl import syntax as s
 from bnet.dsl.parser import NestingTooDeep, ParseError, parse
 
+_parse = parse  # Program's default parse, by a name its parameter does not hide
+
 STD_MODULE = "std"
 STD_PATH = "<std>/std.bnet"
 
@@ -81,11 +83,18 @@ class ModuleScope:
 class Program:
     """All loaded modules, the main one first."""
 
-    def __init__(self, diagnostics: Diagnostics, read: Callable[[str], str] | None = None) -> None:
-        """`read` gives an imported module's text by path (an editor's unsaved buffers);
-        by default the file's."""
+    def __init__(
+        self,
+        diagnostics: Diagnostics,
+        read: Callable[[str], str] | None = None,
+        parse: Callable[[str, str], s.Module] | None = None,
+    ) -> None:
+        """`read` gives an imported module's text by path (an editor's unsaved buffers),
+        by default the file's; `parse` turns a text and its path into a tree (an editor's
+        reuses the trees of the parts it has parsed before), by default dsl's parse."""
         self.diagnostics = diagnostics
         self._read = read or _read_file
+        self._parse = parse or _parse
         self.modules: dict[str, ModuleScope] = {}
         self.sources: dict[str, str] = {}
         self._loading: list[str] = []
@@ -116,7 +125,7 @@ class Program:
         self.sources[path] = text
         self.diagnostics.register_source(path, text)
         try:
-            module = parse(text, path)
+            module = self._parse(text, path)
         except ParseError as error:
             # Too deep a nesting is refused like a syntax error: every later pass recurses
             # through expressions.

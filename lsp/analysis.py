@@ -36,12 +36,20 @@ class Analysis:
 
 
 def analyse(
-    uri: str, path: str, text: str, version: int | None, read: Callable[[str], str]
+    uri: str,
+    path: str,
+    text: str,
+    version: int | None,
+    read: Callable[[str], str],
+    parse: Callable[[str, str], s.Module] | None = None,
 ) -> Analysis:
-    """Compile `text` as the file at `path`.  A bug in the compiler becomes a diagnostic at
-    the top of the file, never a crash of the server."""
+    """Compile `text` as the file at `path`, with imports read by `read` and every module
+    parsed by `parse`.  A bug in the compiler becomes a diagnostic at the top of the file,
+    never a crash of the server."""
     try:
-        result = compile_source(text, path, lint=True, lower=False, read=read, symbols=True)
+        result = compile_source(
+            text, path, lint=True, lower=False, read=read, parse=parse, symbols=True
+        )
     except Exception as bug:  # an editor keeps its server whatever a half-typed file does
         logger.exception("compiling %s failed", path)
         diagnostics = Diagnostics()

@@ -1,10 +1,10 @@
 """The language server: pygls's protocol machinery, bnet's compiler behind it.
 
 Each open document is compiled on open and, after a change, once the edits have paused
-for `debounce` seconds (a request about a document that is waiting is answered after
-compiling it first, so answers always match the text).  A compile reads imported modules
-from the editor's buffers where they are open, and a change to one file re-checks every
-open document that imports it.
+for `debounce` seconds, reparsing only the declarations the edits touched (reparse.py).
+A request about a document whose change is waiting compiles it first, so that answers
+always match the text.  A compile reads imported modules from the editor's buffers where
+they are open, and a change to one file re-checks every open document that imports it.
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ from bnet.lsp.hover import describe_declaration, describe_diagnostic
 from bnet.lsp.navigation import Navigator, RenameRefused
 from bnet.lsp.outline import outline
 from bnet.lsp.positions import Lines
+from bnet.lsp.reparse import IncrementalParser
 
 logger = logging.getLogger(__name__)
 
@@ -41,6 +42,7 @@ class BnetLanguageServer(LanguageServer):
         self.analyses: dict[str, Analysis] = {}  # uri -> its latest compile
         self.parsed: dict[str, Analysis] = {}  # uri -> its latest compile that parsed
         self.pending: set[str] = set()
+        self.parser = IncrementalParser()
         self._timer: asyncio.TimerHandle | None = None
 
     # ------------------------------------------------------------------ documents
@@ -89,7 +91,8 @@ class BnetLanguageServer(LanguageServer):
         document = self.workspace.text_documents.get(uri)
         if document is None:
             return
-        analysis = analyse(uri, self.path_of(uri), document.source, document.version, self.read)
+        path = self.path_of(uri)
+        analysis = analyse(uri, path, document.source, document.version, self.read, self.parser)
         self.analyses[uri] = analysis
         if analysis.parsed:
             self.parsed[uri] = analysis
@@ -117,6 +120,7 @@ class BnetLanguageServer(LanguageServer):
         return None
 
     def forget(self, uri: str) -> None:
+        self.parser.forget(self.path_of(uri))
         self.pending.discard(uri)
         self.analyses.pop(uri, None)
         self.parsed.pop(uri, None)
