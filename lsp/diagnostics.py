@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from pathlib import Path
 
 from lsprotocol import types as lsp
 
 from bnet.compiler.codes import Severity
 from bnet.compiler.diagnostics import Diagnostic
+from bnet.dsl import syntax as s
 from bnet.lsp.positions import Lines
 
 SOURCE = "bnet"
@@ -66,3 +68,36 @@ def overlaps(a: lsp.Range, b: lsp.Range) -> bool:
         return (position.line, position.character)
 
     return key(a.start) <= key(b.end) and key(b.start) <= key(a.end)
+
+
+def import_summaries(
+    module: s.Module, diagnostics: list[Diagnostic], lines: Lines
+) -> list[lsp.Diagnostic]:
+    """One error on each import of a module that has errors of its own: an editor shows a
+    file's diagnostics only in that file, and the imported one may not be open."""
+    errors: dict[str, list[Diagnostic]] = {}
+    for item in diagnostics:
+        if item.location.path != module.path and item.severity is Severity.ERROR:
+            errors.setdefault(item.location.path, []).append(item)
+    found = []
+    directory = Path(module.path).parent
+    for item in module.items:
+        if not isinstance(item, (s.ImportModule, s.ImportNames)):
+            continue
+        if not isinstance(item.module, s.String):
+            continue
+        theirs = errors.get(str(directory / item.module.value), [])
+        if theirs:
+            first = theirs[0]
+            where = f"{first.location.span.line}:{first.location.span.column}"
+            found.append(
+                lsp.Diagnostic(
+                    range=lines.to_range(item.module.span),
+                    message=f"'{item.module.value}' has {len(theirs)} error(s); the first, "
+                    f"at {where}: {first.message}",
+                    severity=lsp.DiagnosticSeverity.Error,
+                    code=first.code.code,
+                    source=SOURCE,
+                )
+            )
+    return found

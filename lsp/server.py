@@ -23,7 +23,7 @@ from bnet.compiler.symbols import Declaration
 from bnet.dsl import syntax as s
 from bnet.lsp.analysis import Analysis, analyse, path_of
 from bnet.lsp.completion import complete
-from bnet.lsp.diagnostics import fix_action, overlaps, to_protocol
+from bnet.lsp.diagnostics import fix_action, import_summaries, overlaps, to_protocol
 from bnet.lsp.hover import describe_declaration, describe_diagnostic
 from bnet.lsp.navigation import Navigator, RenameRefused
 from bnet.lsp.outline import outline
@@ -105,6 +105,10 @@ class BnetLanguageServer(LanguageServer):
             for item in analysis.diagnostics
             if item.location.path == analysis.path
         ]
+        if analysis.parsed:
+            assert analysis.index is not None
+            module = analysis.index.modules[analysis.path]
+            published += import_summaries(module, analysis.diagnostics, lines)
         self.text_document_publish_diagnostics(
             lsp.PublishDiagnosticsParams(
                 uri=analysis.uri, diagnostics=published, version=analysis.version

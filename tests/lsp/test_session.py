@@ -186,3 +186,19 @@ def test_bad_command_line_is_a_usage_error() -> None:
     )
     assert result.returncode == 2
     assert "--debounce" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_errors_in_an_unopened_import_show_on_the_import(editor: Editor, tmp_path: Path) -> None:
+    library = tmp_path / "lib.bnet"
+    library.write_text(
+        "from std import laser_avoid\nbehavior careful = laser_avoid(safe_distance: 0.5)\n",
+        encoding="utf-8",
+    )
+    main = tmp_path / "main.bnet"
+    text = 'from "lib.bnet" import careful  # bnet: allow W101\n'
+    published = editor.open(main, text)
+    assert [item["code"] for item in published["diagnostics"]] == ["E302"]
+    found = published["diagnostics"][0]
+    assert found["range"]["start"] == position_of(text, '"lib.bnet"')
+    column = len("behavior careful = laser_avoid(safe_distance: ") + 1
+    assert f"'lib.bnet' has 1 error(s); the first, at 2:{column}: " in found["message"]
