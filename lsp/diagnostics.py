@@ -76,10 +76,10 @@ def import_summaries(
     """One error on each import of a module that has errors of its own: an editor shows a
     file's diagnostics only in that file, and the imported one may not be open."""
     errors: dict[str, list[Diagnostic]] = {}
-    for item in diagnostics:
-        if item.location.path != module.path and item.severity is Severity.ERROR:
-            errors.setdefault(item.location.path, []).append(item)
-    found = []
+    for diagnostic in diagnostics:
+        if diagnostic.location.path != module.path and diagnostic.severity is Severity.ERROR:
+            errors.setdefault(diagnostic.location.path, []).append(diagnostic)
+    found: list[lsp.Diagnostic] = []
     directory = Path(module.path).parent
     for item in module.items:
         if not isinstance(item, (s.ImportModule, s.ImportNames)):
