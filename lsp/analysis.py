@@ -9,8 +9,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from bnet.compiler import codes
-from bnet.compiler.diagnostics import Diagnostic, Diagnostics
+from bnet.compiler.diagnostics import Diagnostic
 from bnet.compiler.pipeline import compile_source
 from bnet.compiler.symbols import SymbolIndex
 from bnet.dsl import syntax as s
@@ -29,6 +28,7 @@ class Analysis:
     diagnostics: list[Diagnostic]
     index: SymbolIndex | None  # None when the text did not parse
     sources: frozenset[str] = field(default_factory=frozenset)  # every module it loaded
+    failure: str | None = None  # why the compiler could not check it (a bug in bnet)
 
     @property
     def parsed(self) -> bool:
@@ -44,22 +44,18 @@ def analyse(
     parse: Callable[[str, str], s.Module] | None = None,
 ) -> Analysis:
     """Compile `text` as the file at `path`, with imports read by `read` and every module
-    parsed by `parse`.  A bug in the compiler becomes a diagnostic at the top of the file,
-    never a crash of the server."""
+    parsed by `parse`.  A bug in the compiler is reported as such (`failure`), never a
+    crash of the server."""
     try:
         result = compile_source(
             text, path, lint=True, lower=False, read=read, parse=parse, symbols=True
         )
     except Exception as bug:  # an editor keeps its server whatever a half-typed file does
-        logger.exception("compiling %s failed", path)
-        diagnostics = Diagnostics()
-        diagnostics.report(
-            codes.SYNTAX,
-            f"bnet could not check this file ({type(bug).__name__}); this is a bug in bnet",
-            path,
-            s.NO_SPAN,
+        logger.exception("checking %s failed", path)
+        failure = (
+            f"bnet could not check this file: {type(bug).__name__}: {bug}. This is a bug in bnet."
         )
-        return Analysis(uri, path, version, text, diagnostics.sorted(), None)
+        return Analysis(uri, path, version, text, [], None, failure=failure)
     index = result.symbols if result.symbols is not None and result.symbols.modules else None
     return Analysis(uri, path, version, text, result.diagnostics, index, frozenset(result.sources))
 

@@ -1,15 +1,18 @@
 """Completion: what may be written at the cursor, judged from the text before it.
 
-After a number, its units; inside a call's parentheses, the callee's parameters; after
-`module.`, that module's names; in a user's block, posture names and, after an arrow, tasks;
-elsewhere every name the file sees, with what each is."""
+After a number, its units; inside a call's parentheses, the callee's parameters; in
+`from M import ...`, what M declares; after `module.`, that module's names; in a user's
+block, posture names and, after an arrow, tasks; elsewhere every name the file sees, with
+what each is."""
 
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 from lsprotocol import types as lsp
 
+from bnet.compiler.scope import STD_MODULE, STD_PATH
 from bnet.compiler.symbols import Declaration, SymbolIndex
 from bnet.compiler.types import UNITS
 from bnet.dsl import syntax as s
@@ -20,6 +23,7 @@ _IN_CALL = re.compile(r"([A-Za-z_]\w*(?:\.[A-Za-z_]\w*)?)\(([^()]*)$")
 _QUALIFIED = re.compile(r"([A-Za-z_]\w*)\.\w*$")
 _AFTER_ARROW = re.compile(r"(->|=>|==>)\s*\w*$")
 _LINE_START = re.compile(r"^\s*\w*$")
+_IMPORT_LIST = re.compile(r'^from\s+(\w+|"[^"]*")\s+import\b')
 
 KIND_OF_ITEM: dict[str, lsp.CompletionItemKind] = {
     "schema": lsp.CompletionItemKind.Function,
@@ -49,6 +53,9 @@ def complete(
     call = _IN_CALL.search(prefix)
     if call:
         return _call_parameters(index, path, call[1], call[2])
+    imported = _import_source(index, path, prefix, line)
+    if imported is not None:
+        return _names(_declared_in(index, imported))
     qualified = _QUALIFIED.search(prefix)
     if qualified:
         module = index.aliases.get(path, {}).get(qualified[1])
@@ -58,6 +65,30 @@ def complete(
         if wanted == "task" or _LINE_START.search(prefix):
             return _names(index.visible.get(path, {}), kinds=(wanted,))
     return _names(_in_scope(index, path, line))
+
+
+def _import_source(index: SymbolIndex, path: str, prefix: str, line: int) -> str | None:
+    """The path of the module whose names a `from M import ...` at the cursor lists."""
+    item = _item_at(index, path, line)
+    written: str | None = None
+    if isinstance(item, s.ImportNames):
+        module = item.module
+        written = module.text if isinstance(module, s.Name) else f'"{module.value}"'
+    elif match := _IMPORT_LIST.match(prefix):
+        written = match[1]
+    if written is None:
+        return None
+    if written == STD_MODULE:
+        return STD_PATH
+    return str(Path(path).parent / written.strip('"'))
+
+
+def _declared_in(index: SymbolIndex, module: str) -> dict[str, Declaration]:
+    return {
+        declaration.name: declaration
+        for declaration in index.declarations_in(module)
+        if declaration.container is None
+    }
 
 
 def _units() -> list[lsp.CompletionItem]:

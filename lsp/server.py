@@ -23,7 +23,13 @@ from bnet.compiler.symbols import Declaration
 from bnet.dsl import syntax as s
 from bnet.lsp.analysis import Analysis, analyse, path_of
 from bnet.lsp.completion import complete
-from bnet.lsp.diagnostics import fix_action, import_summaries, overlaps, to_protocol
+from bnet.lsp.diagnostics import (
+    SOURCE,
+    fix_action,
+    import_summaries,
+    overlaps,
+    to_protocol,
+)
 from bnet.lsp.hover import describe_declaration, describe_diagnostic
 from bnet.lsp.navigation import Navigator, RenameRefused
 from bnet.lsp.outline import outline
@@ -105,6 +111,16 @@ class BnetLanguageServer(LanguageServer):
             for item in analysis.diagnostics
             if item.location.path == analysis.path
         ]
+        if analysis.failure is not None:
+            start = lsp.Position(line=0, character=0)
+            published.append(
+                lsp.Diagnostic(
+                    range=lsp.Range(start=start, end=start),
+                    message=analysis.failure,
+                    severity=lsp.DiagnosticSeverity.Error,
+                    source=SOURCE,
+                )
+            )
         if analysis.parsed:
             assert analysis.index is not None
             module = analysis.index.modules[analysis.path]
