@@ -198,6 +198,17 @@ def did_close(ls: BnetLanguageServer, params: lsp.DidCloseTextDocumentParams) ->
     ls.forget(params.text_document.uri)
 
 
+def did_change_watched_files(
+    ls: BnetLanguageServer, params: lsp.DidChangeWatchedFilesParams
+) -> None:
+    """A module changed on disk (a save elsewhere, a checkout): its open importers are
+    checked again."""
+    paths = {ls.path_of(change.uri) for change in params.changes}
+    for uri, analysis in list(ls.analyses.items()):
+        if paths & analysis.sources:
+            ls.schedule(uri)
+
+
 def hover(ls: BnetLanguageServer, params: lsp.HoverParams) -> lsp.Hover | None:
     uri = params.text_document.uri
     parts: list[str] = []
@@ -315,6 +326,7 @@ def create_server(debounce: float = DEFAULT_DEBOUNCE_S) -> BnetLanguageServer:
     server.feature(lsp.TEXT_DOCUMENT_DID_CHANGE)(did_change)
     server.feature(lsp.TEXT_DOCUMENT_DID_SAVE)(did_save)
     server.feature(lsp.TEXT_DOCUMENT_DID_CLOSE)(did_close)
+    server.feature(lsp.WORKSPACE_DID_CHANGE_WATCHED_FILES)(did_change_watched_files)
     server.feature(lsp.TEXT_DOCUMENT_HOVER)(hover)
     server.feature(lsp.TEXT_DOCUMENT_DEFINITION)(definition)
     server.feature(lsp.TEXT_DOCUMENT_REFERENCES)(references)

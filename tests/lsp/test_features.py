@@ -141,6 +141,21 @@ def test_rename_changes_every_use_and_nothing_else(editor: Editor) -> None:
     assert result.diagnostics == []
 
 
+def test_rename_of_a_parameter_stays_inside_its_declaration(editor: Editor) -> None:
+    editor.open(OFFICE)
+    text = editor.texts[URI]
+    edit = editor.client.call(
+        "textDocument/rename", {**editor.at(URI, "t: target) {"), "newName": "spot"}
+    )
+    renamed = apply_edits(text, edit["changes"][URI])
+    fusion = renamed[renamed.index("fusion visit") : renamed.index("fusion take_object")]
+    assert "fusion visit(spot: target)" in fusion
+    assert "seek(spot)" in fusion and "near(spot, 1.0 m)" in fusion
+    # seek's own parameter is another `t`, and stays.
+    assert "behavior seek(t: target) = goal_attraction(goal: t)  when visible(t)" in renamed
+    assert compile_source(renamed, str(OFFICE), lint=True, lower=False).diagnostics == []
+
+
 def test_rename_refuses_std_names_keywords_and_clashes(editor: Editor) -> None:
     editor.open(OFFICE)
     refusals = [

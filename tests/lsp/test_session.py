@@ -202,3 +202,26 @@ def test_errors_in_an_unopened_import_show_on_the_import(editor: Editor, tmp_pat
     assert found["range"]["start"] == position_of(text, '"lib.bnet"')
     column = len("behavior careful = laser_avoid(safe_distance: ") + 1
     assert f"'lib.bnet' has 1 error(s); the first, at 2:{column}: " in found["message"]
+
+
+def test_a_module_changed_on_disk_rechecks_its_open_importers(
+    editor: Editor, tmp_path: Path
+) -> None:
+    library = tmp_path / "lib.bnet"
+    library.write_text(
+        "from std import laser_avoid\nbehavior careful = laser_avoid(safe_distance: 0.5 m)\n",
+        encoding="utf-8",
+    )
+    main = tmp_path / "main.bnet"
+    assert editor.open(main, 'from "lib.bnet" import careful  # bnet: allow W101\n') == {
+        "uri": main.as_uri(),
+        "version": 1,
+        "diagnostics": [],
+    }
+    library.write_text("from std import laser_avoid\n", encoding="utf-8")
+    editor.client.notify(
+        "workspace/didChangeWatchedFiles",
+        {"changes": [{"uri": library.as_uri(), "type": 2}]},
+    )
+    published = editor.diagnostics(main.as_uri())
+    assert [item["code"] for item in published["diagnostics"]] == ["E103"]
