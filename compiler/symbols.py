@@ -55,14 +55,15 @@ class SymbolIndex:
     visible: dict[str, dict[str, Declaration]] = field(default_factory=dict)
     aliases: dict[str, dict[str, str]] = field(default_factory=dict)
 
-    def at(self, path: str, line: int, column: int) -> Declaration | None:
-        """The declaration named at a 1-based position, by its declaration or a use."""
+    def at(self, path: str, line: int, column: int) -> tuple[Declaration, s.Span] | None:
+        """The declaration named at a 1-based position, by its declaration or a use, and
+        the span of the name there."""
         for declaration in self.declarations:
             if declaration.path == path and _contains(declaration.span, line, column):
-                return declaration
+                return declaration, declaration.span
         for reference in self.references:
             if reference.path == path and _contains(reference.span, line, column):
-                return reference.declaration
+                return reference.declaration, reference.span
         return None
 
     def uses_of(self, declaration: Declaration) -> list[Reference]:

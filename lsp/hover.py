@@ -116,9 +116,11 @@ def _behavior(index: SymbolIndex, declaration: Declaration) -> str:
     node = declaration.node
     if not isinstance(node, s.BehaviorDecl):
         return text
-    schema = index.at(declaration.path, node.call.callee.span.line, node.call.callee.span.column)
-    if schema is not None and isinstance(schema.node, s.SchemaDecl):
-        text += f"\n\nruns schema **{schema.name}**:\n" + parameters(schema.node.params)
+    callee = node.call.callee.parts[-1].span
+    found = index.at(declaration.path, callee.line, callee.column)
+    schema = found[0].node if found is not None else None
+    if isinstance(schema, s.SchemaDecl):
+        text += f"\n\nruns schema **{schema.name.text}**:\n" + parameters(schema.params)
     return text
 
 

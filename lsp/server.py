@@ -159,22 +159,12 @@ class BnetLanguageServer(LanguageServer):
         if analysis is None or analysis.index is None:
             return None
         line, column = Lines(analysis.text).from_position(position)
-        index = analysis.index
-        for declaration in index.declarations_in(analysis.path):
-            if _on(declaration.span, line, column):
-                return analysis, declaration, declaration.span
-        for reference in index.references:
-            if reference.path == analysis.path and _on(reference.span, line, column):
-                return analysis, reference.declaration, reference.span
-        return None
+        found = analysis.index.at(analysis.path, line, column)
+        return None if found is None else (analysis, *found)
 
     def navigator(self, analysis: Analysis) -> Navigator:
         assert analysis.index is not None
         return Navigator(analysis.index, self.uri_of)
-
-
-def _on(span: s.Span, line: int, column: int) -> bool:
-    return span.line == line == span.end_line and span.column <= column <= span.end_column
 
 
 # ---------------------------------------------------------------------------- handlers
