@@ -38,6 +38,9 @@ from bnet.lsp.reparse import IncrementalParser
 
 logger = logging.getLogger(__name__)
 
+# Long enough to take a burst of changes sent together (a paste, several cursors, an
+# editor that sends each keystroke of fast typing) in one check, short enough that the
+# diagnostics of an edit arrive well within 50 ms.
 DEFAULT_DEBOUNCE_S = 0.01
 
 
