@@ -51,8 +51,11 @@ def complete(
     if index is None:
         return []
     call = _IN_CALL.search(prefix)
-    if call:
-        return _call_parameters(index, path, call[1], call[2])
+    if call and ":" not in call[2].rsplit(",", 1)[-1]:
+        # An argument's name or, written positionally, its value: the parameters first.
+        return _call_parameters(index, path, call[1], call[2]) + _names(
+            _in_scope(index, path, line), sort_group="1"
+        )
     imported = _import_source(index, path, prefix, line)
     if imported is not None:
         return _names(_declared_in(index, imported))
@@ -99,7 +102,7 @@ def _units() -> list[lsp.CompletionItem]:
 
 
 def _names(
-    names: dict[str, Declaration], kinds: tuple[str, ...] | None = None
+    names: dict[str, Declaration], kinds: tuple[str, ...] | None = None, sort_group: str = "0"
 ) -> list[lsp.CompletionItem]:
     items = []
     for name, declaration in sorted(names.items()):
@@ -111,7 +114,12 @@ def _names(
         if declaration.is_std:
             detail += " from std"
         items.append(
-            lsp.CompletionItem(label=name, kind=KIND_OF_ITEM.get(declaration.kind), detail=detail)
+            lsp.CompletionItem(
+                label=name,
+                kind=KIND_OF_ITEM.get(declaration.kind),
+                detail=detail,
+                sort_text=f"{sort_group}{name}",
+            )
         )
     return items
 
@@ -141,6 +149,7 @@ def _call_parameters(
             + (f" in {units_of(param.type.text)}" if units_of(param.type.text) else ""),
             documentation=parameter_line(param),
             insert_text=f"{param.name.text}: ",
+            sort_text=f"0{param.name.text}",
         )
         for param in params
         if param.name.text not in given

@@ -92,17 +92,24 @@ def test_completion_offers_what_fits_the_place(editor: Editor) -> None:
     editor.open(OFFICE)
     text = editor.texts[URI]
 
+    def items(needle: str, offset: int, occurrence: int = 0) -> list[dict]:
+        where = position_of(text, needle, occurrence, offset)
+        params = {"textDocument": {"uri": URI}, "position": where}
+        return editor.client.call("textDocument/completion", params)["items"]
+
     def labels(needle: str, offset: int, occurrence: int = 0) -> set[str]:
-        params = {
-            "textDocument": {"uri": URI},
-            "position": position_of(text, needle, occurrence, offset),
-        }
-        return {
-            item["label"] for item in editor.client.call("textDocument/completion", params)["items"]
-        }
+        return {item["label"] for item in items(needle, offset, occurrence)}
 
     assert {"m", "cm", "s", "deg"} <= labels("0.45 m", len("0.45 "))
-    assert labels("laser_avoid(safe", len("laser_avoid(")) == {"safe_distance", "gain"}
+    in_call = items("laser_avoid(safe", len("laser_avoid("))
+    first = sorted(in_call, key=lambda item: item["sortText"])[:2]
+    assert {item["label"] for item in first} == {"safe_distance", "gain"}
+    safe_distance = next(item for item in first if item["label"] == "safe_distance")
+    assert safe_distance["insertText"] == "safe_distance: "
+    assert safe_distance["detail"] == "length in m, cm, mm"
+    assert "target1" in {item["label"] for item in in_call}  # a value written positionally
+    in_value = labels("laser_avoid(safe_distance: 0.45", len("laser_avoid(safe_distance: "))
+    assert "safe_distance" not in in_value and "target1" in in_value
     in_user = labels("    arms_up -> T2", 4)
     assert {"kneeling", "arms_up", "standing"} <= in_user and "T1" not in in_user
     after_arrow = labels("    arms_up -> T2", len("    arms_up -> "))
