@@ -7,7 +7,6 @@ from __future__ import annotations
 import re
 from collections.abc import Callable
 
-from bnet.compiler.codes import ALL_CODES
 from bnet.compiler.diagnostics import Diagnostic
 from bnet.compiler.symbols import Declaration, SymbolIndex
 from bnet.compiler.types import UNITS
@@ -29,7 +28,7 @@ def describe_declaration(index: SymbolIndex, declaration: Declaration) -> str:
 
 
 def describe_diagnostic(diagnostic: Diagnostic) -> str:
-    code = ALL_CODES.get(diagnostic.code.code, diagnostic.code)
+    code = diagnostic.code
     lines = [f"**{diagnostic.severity.value}[{code.code}]**: {code.title}", diagnostic.message]
     lines.extend(f"note: {note}" for note in diagnostic.notes)
     if diagnostic.hint:
