@@ -57,7 +57,7 @@ class Editor:
         version = self.versions[uri]
         return self.client.wait_notification(
             "textDocument/publishDiagnostics",
-            lambda params: params["uri"] == uri and params.get("version") in (version, None),
+            lambda params: params["uri"] == uri and params.get("version") == version,
         )
 
     def at(self, uri: str, needle: str, occurrence: int = 0, offset: int = 0) -> dict[str, Any]:
@@ -113,15 +113,26 @@ def start_editor(*extra: str, stderr: Any = None) -> tuple[PipeClient, Editor]:
     return client, Editor(client)
 
 
-@pytest.fixture
-def editor() -> Iterator[Editor]:
-    client, session = start_editor()
+@pytest.fixture(scope="session")
+def server() -> Iterator[PipeClient]:
+    """One server for the whole session, as an editor keeps one: each test's documents are
+    closed after it, so that none sees another's."""
+    client, _ = start_editor()
     try:
-        yield session
-        # Whatever the test did, the server still answers and ends cleanly.
-        assert (
-            client.call("textDocument/documentSymbol", {"textDocument": {"uri": OFFICE.as_uri()}})
-            is not None
-        )
+        yield client
     finally:
         assert client.close() == 0
+
+
+@pytest.fixture
+def editor(server: PipeClient) -> Iterator[Editor]:
+    session = Editor(server)
+    yield session
+    for uri in session.texts:
+        server.notify("textDocument/didClose", {"textDocument": {"uri": uri}})
+    # Whatever the test did, the server still answers; the answer comes after every
+    # notification the closes caused, which are then dropped.
+    assert (
+        server.call("textDocument/documentSymbol", {"textDocument": {"uri": OFFICE.as_uri()}}) == []
+    )
+    server.notifications.clear()
