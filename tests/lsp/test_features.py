@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import re
+
+import pytest
 from conftest import OFFICE, Editor, apply_edits, position_of
 
 from bnet.compiler.pipeline import compile_source
@@ -198,3 +201,36 @@ def test_code_actions_apply_the_suggested_fixes(editor: Editor) -> None:
         edits += actions[0]["edit"]["changes"][URI]
     assert apply_edits(broken, edits) == original
     assert editor.replace(URI, original)["diagnostics"] == []
+
+
+def code_words(text: str, name: str) -> int:
+    """How often `name` appears as a word outside comments and strings."""
+    code = re.sub(r'"[^"\n]*"', '""', re.sub(r"#[^\n]*", "", text))
+    return len(re.findall(rf"\b{re.escape(name)}\b", code))
+
+
+@pytest.mark.parametrize(
+    ("needle", "name", "new_name"),
+    [
+        ("target1, target2", "target1", "post_one"),  # also placed in both worlds
+        ('user1 "User 1"', "user1", "alice"),  # persons, held_by, cues, expected rows
+        ('T3 "Take', "T3", "Fetch"),  # bindings, scenario events, expected rows
+        ("corridor_west (", "corridor_west", "hallway"),  # a place, from the scenarios
+        ("standing", "standing", "upright"),  # std's: refused
+    ],
+)
+def test_rename_reaches_every_kind_of_use(
+    editor: Editor, needle: str, name: str, new_name: str
+) -> None:
+    editor.open(OFFICE)
+    text = editor.texts[URI]
+    response = editor.client.request(
+        "textDocument/rename", {**editor.at(URI, needle), "newName": new_name}
+    )
+    if name == "standing":
+        assert "std" in response["error"]["message"]
+        return
+    renamed = apply_edits(text, response["result"]["changes"][URI])
+    assert code_words(renamed, name) == 0
+    assert code_words(renamed, new_name) == code_words(text, name)
+    assert compile_source(renamed, str(OFFICE), lint=True, lower=False).diagnostics == []
