@@ -5,9 +5,9 @@ file concerns."""
 from __future__ import annotations
 
 import logging
+import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
 
 from bnet.compiler.diagnostics import Diagnostic
 from bnet.compiler.pipeline import compile_source
@@ -63,4 +63,4 @@ def analyse(
 def path_of(uri: str, fs_path: str | None) -> str:
     """The path a document is compiled as: its file's, or its URI for an unsaved one (whose
     relative imports then resolve from the working directory)."""
-    return str(Path(fs_path)) if fs_path else uri
+    return os.path.normpath(fs_path) if fs_path else uri

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import asyncio
 import logging
+import os
 from pathlib import Path
 
 from lsprotocol import types as lsp
@@ -61,14 +62,14 @@ class BnetLanguageServer(LanguageServer):
 
     def uri_of(self, path: str) -> str:
         for uri in self.workspace.text_documents:
-            if self.path_of(uri) == path:
+            if self.path_of(uri) == os.path.normpath(path):
                 return uri
         return from_fs_path(str(Path(path).absolute())) or path
 
     def read(self, path: str) -> str:
         """An imported module's text: the editor's buffer if it is open, else the file."""
         for uri, document in self.workspace.text_documents.items():
-            if self.path_of(uri) == path:
+            if self.path_of(uri) == os.path.normpath(path):
                 return document.source
         return Path(path).read_text(encoding="utf-8")
 
@@ -87,7 +88,7 @@ class BnetLanguageServer(LanguageServer):
             self.check(uri)
         paths = {self.path_of(uri) for uri in changed}
         for uri, analysis in list(self.analyses.items()):
-            if uri not in changed and paths & analysis.sources:
+            if uri not in changed and paths & _normalised(analysis.sources):
                 self.check(uri)
 
     def current(self, uri: str) -> Analysis | None:
@@ -170,6 +171,12 @@ class BnetLanguageServer(LanguageServer):
         return Navigator(analysis.index, self.uri_of)
 
 
+def _normalised(paths: frozenset[str]) -> set[str]:
+    """Paths as an open document's, for comparing: an import of "../lib.bnet" names the
+    file a document opened as lib.bnet beside its parent folder is."""
+    return {os.path.normpath(path) for path in paths}
+
+
 # ---------------------------------------------------------------------------- handlers
 # Module-level functions whose first parameter is named `ls`: pygls passes the server.
 
@@ -198,7 +205,7 @@ def did_change_watched_files(
     checked again."""
     paths = {ls.path_of(change.uri) for change in params.changes}
     for uri, analysis in list(ls.analyses.items()):
-        if paths & analysis.sources:
+        if paths & _normalised(analysis.sources):
             ls.schedule(uri)
 
 

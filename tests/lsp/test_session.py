@@ -225,3 +225,26 @@ def test_a_module_changed_on_disk_rechecks_its_open_importers(
     )
     published = editor.diagnostics(main.as_uri())
     assert [item["code"] for item in published["diagnostics"]] == ["E103"]
+
+
+def test_an_import_through_a_parent_folder_reads_the_open_buffer(
+    editor: Editor, tmp_path: Path
+) -> None:
+    library = tmp_path / "lib.bnet"
+    library.write_text(
+        "from std import laser_avoid\nbehavior careful = laser_avoid(safe_distance: 0.5 m)\n",
+        encoding="utf-8",
+    )
+    (tmp_path / "tasks").mkdir()
+    main = tmp_path / "tasks" / "main.bnet"
+    text = 'from "../lib.bnet" import careful  # bnet: allow W101\n'
+    assert editor.open(main, text)["diagnostics"] == []
+    editor.open(library)
+    editor.client.wait_notification(
+        "textDocument/publishDiagnostics", lambda params: params["uri"] == main.as_uri()
+    )
+    editor.replace(library.as_uri(), "from std import laser_avoid\n")
+    published = editor.client.wait_notification(
+        "textDocument/publishDiagnostics", lambda params: params["uri"] == main.as_uri()
+    )
+    assert [item["code"] for item in published["diagnostics"]] == ["E103"]
