@@ -30,6 +30,7 @@ COMMANDS: dict[str, str] = {
     "sweep": "sweep",
     "view": "view",
     "graph": "graph",
+    "lsp": "lsp",
 }
 
 EXIT_INTERNAL_ERROR = 3

@@ -7,7 +7,7 @@ different things under one unqualified name are a clash, never a silent shadowin
 
 from __future__ import annotations
 
-from collections.abc import Generator
+from collections.abc import Callable, Generator
 from dataclasses import dataclass, field
 from functools import cache
 from importlib import resources
@@ -19,6 +19,8 @@ from bnet.compiler.diagnostics import Diagnostics, Location, Related, did_you_me
 from bnet.compiler.walks import Frame, run_frames
 from bnet.dsl import syntax as s
 from bnet.dsl.parser import NestingTooDeep, ParseError, parse
+
+_parse = parse  # Program's default parse, by a name its parameter does not hide
 
 STD_MODULE = "std"
 STD_PATH = "<std>/std.bnet"
@@ -90,8 +92,18 @@ class ModuleScope:
 class Program:
     """All loaded modules, the main one first."""
 
-    def __init__(self, diagnostics: Diagnostics) -> None:
+    def __init__(
+        self,
+        diagnostics: Diagnostics,
+        read: Callable[[str], str] | None = None,
+        parse: Callable[[str, str], s.Module] | None = None,
+    ) -> None:
+        """`read` gives an imported module's text by path (an editor's unsaved buffers),
+        by default the file's; `parse` turns a text and its path into a tree (an editor's
+        reuses the trees of the parts it has parsed before), by default dsl's parse."""
         self.diagnostics = diagnostics
+        self._read = read or _read_file
+        self._parse = parse or _parse
         self.modules: dict[str, ModuleScope] = {}
         self.sources: dict[str, str] = {}
         self._loading: list[str] = []
@@ -128,7 +140,7 @@ class Program:
         self.sources[path] = text
         self.diagnostics.register_source(path, text)
         try:
-            module = parse(text, path)
+            module = self._parse(text, path)
         except ParseError as error:
             # Too deep a nesting is refused like a syntax error: every later pass recurses
             # through expressions.
@@ -166,7 +178,8 @@ class Program:
             )
             return None
         base = directory if directory is not None else Path.cwd()
-        path = str(base / module.value)  # an absolute module path replaces the base
+        # Relative to the importing file, wherever that is (an editor gives absolute paths).
+        path = str(base / module.value)
         if path in self._loading:
             cycle = " -> ".join([*self._loading[self._loading.index(path) :], path])
             self.diagnostics.report(
@@ -180,7 +193,7 @@ class Program:
         if path in self.modules:
             return self.modules[path]
         try:
-            text = Path(path).read_text(encoding="utf-8")
+            text = self._read(path)
         except (OSError, UnicodeDecodeError) as error:
             reason = error.strerror if isinstance(error, OSError) else "not UTF-8 text"
             self.diagnostics.report(
@@ -364,6 +377,10 @@ def std_names() -> frozenset[str]:
         elif isinstance(item, NamedDecl):
             names.add(item.name.text)
     return frozenset(names)
+
+
+def _read_file(path: str) -> str:
+    return Path(path).read_text(encoding="utf-8")
 
 
 def _default_alias(module: s.String | s.Name) -> s.Name:
