@@ -60,11 +60,11 @@ def read_nothing(path: str) -> str:
 def test_an_import_list_completes_with_what_the_module_declares() -> None:
     text = OFFICE.read_text(encoding="utf-8")
     analysis = analyse("file:///office.bnet", str(OFFICE), text, 1, read_nothing)
-    line = (
-        text.split("\n").index(
-            "                holding, object_in_reach, visible, near, requester,"
-        )
-        + 1
+    # The import list's continuation line that names object_in_reach (bnet fmt refills it).
+    line = next(
+        number
+        for number, content in enumerate(text.split("\n"), 1)
+        if content.startswith("                ") and "object_in_reach," in content
     )
     labels = {
         item.label for item in complete(analysis.index, str(OFFICE), "                ", line)

@@ -24,7 +24,7 @@ def test_office_opens_without_diagnostics(editor: Editor) -> None:
 
 def test_hover_explains_each_kind_of_name(editor: Editor) -> None:
     editor.open(OFFICE)
-    behavior = hover_text(editor, "avoid      =")
+    behavior = hover_text(editor, "avoid ")
     assert "runs schema **laser_avoid**" in behavior
     assert "`safe_distance`: length (in m, cm, mm), default `0.8 m`" in behavior
     schema = hover_text(editor, "wall_follow(")
@@ -162,7 +162,7 @@ def test_rename_of_a_parameter_stays_inside_its_declaration(editor: Editor) -> N
     assert "fusion visit(spot: target)" in fusion
     assert "seek(spot)" in fusion and "near(spot, 1.0 m)" in fusion
     # seek's own parameter is another `t`, and stays.
-    assert "behavior seek(t: target) = goal_attraction(goal: t)  when visible(t)" in renamed
+    assert "behavior seek(t: target) = goal_attraction(goal: t) when visible(t)" in renamed
     assert compile_source(renamed, str(OFFICE), lint=True, lower=False).diagnostics == []
 
 
