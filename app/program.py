@@ -34,3 +34,19 @@ def load_program(path: str | Path) -> ir.Program:
     if result.program is None:
         raise ProgramNotCompiled(result, str(path))
     return result.program
+
+
+def check_runnable(program: ir.Program, scenario: ir.Scenario, world: ir.World) -> None:
+    """Raise the BnetError that running `scenario` in `world` would end in at its start (a
+    bad BAC table or schema in a hand-edited IR, a world the simulator cannot build), so
+    that a command can refuse the run before training models or making its folder.  It
+    builds what the closed loop builds first, without the simulator."""
+    from bnet.app.wiring.mapping import scenario_spec, world_spec
+    from bnet.robots.scenario import validate_scenario
+    from bnet.robots.specs import validate_world
+    from bnet.runtime.runtime import Runtime
+
+    Runtime(program.model_copy(update={"queue": scenario.queue}))
+    spec = world_spec(world)
+    validate_world(spec)
+    validate_scenario(scenario_spec(scenario), spec)

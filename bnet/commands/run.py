@@ -4,14 +4,35 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import re
+import signal
 import time
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from bnet.commands.diagnose import add_format_option, print_diagnostics
+from bnet.commands.shared import (
+    MAX_SEED,
+    check_results_folder,
+    models_for,
+    results_folder,
+    seed,
+)
 from bnet.common.errors import BnetError, UsageError
 
+if TYPE_CHECKING:
+    from rich.console import Console
+
+    from bnet import ir
+    from bnet.app.loop.closed_loop import ClosedLoop
+    from bnet.app.training.models import CameraSetup
+    from bnet.perception.model import PostureModel
+
 _DURATION = re.compile(r"^\s*(\d+(?:\.\d*)?)\s*(ms|s|min|h)?\s*$")
+DEFAULT_UNTIL = 1800.0  # s, for a scenario that gives no duration
 
 
 def parse_duration(text: str) -> float:
@@ -22,6 +43,17 @@ def parse_duration(text: str) -> float:
     return float(match[1]) * factor
 
 
+def stop_time(text: str) -> float:
+    """An argparse type for --until: a duration above zero and finite."""
+    try:
+        value = parse_duration(text)
+    except BnetError as error:
+        raise argparse.ArgumentTypeError(error.message) from None
+    if not (0.0 < value < math.inf):
+        raise argparse.ArgumentTypeError(f"'{text}': the stop time must be above 0 and finite")
+    return value
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "run",
@@ -29,14 +61,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Compile FILE, train any posture model it lacks, build the world and run "
         "the scenario. Writes the trace, the ground truth, the Table IV/V rows, recognition "
         "rates and a Fig. 8-style timeline to a new folder. Exit codes: 0 done, 1 errors "
-        "(or, with --check, rows that differ from the scenario's expected rows), 2 usage.",
+        "(or, with --check, rows that differ from the scenario's expected rows), 2 usage, "
+        "128+N stopped by signal N (130 Ctrl-C, 143 SIGTERM) with what ran written up.",
     )
     parser.add_argument("file", help="the .bnet program, or an IR file bnet compile wrote")
     parser.add_argument("--scenario", help="scenario to run (default: the file's first)")
     parser.add_argument("--world", help="run the scenario in this world instead of its own")
-    parser.add_argument("--seed", type=int, default=0, help="fixes every noise source (0)")
+    parser.add_argument(
+        "--seed", type=seed, default=0, help=f"fixes every noise source, 0..{MAX_SEED} (0)"
+    )
     parser.add_argument("--gui", action="store_true", help="open the pybullet window")
-    parser.add_argument("--until", type=parse_duration, help="stop at this sim time (e.g. 5min)")
+    parser.add_argument(
+        "--until", type=stop_time, help="stop at this sim time, above 0 (e.g. 5min)"
+    )
     parser.add_argument("--out", type=Path, help="new folder for the results (default: runs/...)")
     parser.add_argument("--models", type=Path, help="posture model cache folder")
     parser.add_argument("--check", action="store_true", help="exit 1 if rows differ from expected")
@@ -45,7 +82,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(handler=run)
 
 
-def _choose(program, args):
+def _choose(program: ir.Program, args: argparse.Namespace) -> tuple[ir.Scenario, ir.World]:
     scenarios = {scenario.name: scenario for scenario in program.scenarios}
     if not scenarios:
         raise BnetError(f"{args.file} declares no scenario to run")
@@ -61,17 +98,17 @@ def _choose(program, args):
 
 
 def run(args: argparse.Namespace) -> int:
+    from bnet.commands.termination import terminating_signals_raise
     from bnet.common.quiet import native_stdout_silenced
 
-    with native_stdout_silenced():
+    with terminating_signals_raise(), native_stdout_silenced():
         return _run(args)
 
 
 def _run(args: argparse.Namespace) -> int:
     from rich.console import Console
-    from rich.markup import escape
 
-    from bnet.app.program import ProgramNotCompiled, load_program
+    from bnet.app.program import ProgramNotCompiled, check_runnable, load_program
 
     console = Console(stderr=True)
     try:
@@ -80,17 +117,17 @@ def _run(args: argparse.Namespace) -> int:
         print_diagnostics(failure.result, args.format)
         return 1
     scenario, world = _choose(program, args)
+    # Everything that can be refused is refused before minutes of training and before a
+    # run folder exists: a refused run leaves nothing behind.
+    check_runnable(program, scenario, world)
+    check_results_folder(args.out)
 
-    from bnet.app.loop.closed_loop import ClosedLoop
-    from bnet.app.report.tables import FRAMES, RUN, TRACE, TRUTH, load_run, row_cells, write_report
     from bnet.app.training.models import CameraSetup, default_cache_dir
-    from bnet.commands.shared import models_for, results_folder
-    from bnet.runtime.trace import Trace
 
     camera = CameraSetup()
     models = models_for(console, program, args.models or default_cache_dir(), camera)
     folder = results_folder(args.out, f"{scenario.name}-{world.name}-seed{args.seed}")
-    until = args.until if args.until is not None else (scenario.duration or 1800.0)
+    until = args.until if args.until is not None else (scenario.duration or DEFAULT_UNTIL)
     meta = {
         "source": program.source,
         "source_sha256": program.source_sha256,
@@ -102,31 +139,120 @@ def _run(args: argparse.Namespace) -> int:
         "tasks": [task.id for task in program.tasks],
         "expected": [row.model_dump() for row in scenario.expected],
     }
+    setting = RunSetting(program, scenario, world, models, camera, args.seed, until, args.gui)
+    return _run_in_folder(console, folder, meta, setting, args)
+
+
+@dataclass(frozen=True)
+class RunSetting:
+    program: ir.Program
+    scenario: ir.Scenario
+    world: ir.World
+    models: list[PostureModel]
+    camera: CameraSetup
+    seed: int
+    until: float
+    gui: bool
+
+
+def _write_meta(folder: Path, meta: dict[str, object]) -> None:
+    from bnet.app.report.tables import RUN
+
     (folder / RUN).write_text(json.dumps(meta, indent=2) + "\n", encoding="utf-8")
-    with (folder / TRACE).open("w", encoding="utf-8") as trace_file:
+
+
+def _run_in_folder(
+    console: Console,
+    folder: Path,
+    meta: dict[str, object],
+    setting: RunSetting,
+    args: argparse.Namespace,
+) -> int:
+    """Run the loop, its trace written line by line, then write up what ran: complete,
+    interrupted by a signal (then exit 128+signum), or failed (run.json says why)."""
+    from bnet.app.report.tables import STATUS_COMPLETE, STATUS_FAILED, STATUS_INTERRUPTED
+    from bnet.commands.termination import Terminated, stop_signal
+
+    # "running" until the end: a folder left so was killed (SIGKILL, power loss).
+    _write_meta(folder, {**meta, "status": "running"})
+    try:
+        loop, stop = _simulate(console, folder, setting, quiet=args.quiet)
+        ended_at = loop.sim.time
+        status: dict[str, object] = {"status": STATUS_COMPLETE, "ended_at": ended_at}
+        signum = None if stop is None else stop_signal(stop)
+        if signum is not None:
+            status.update(status=STATUS_INTERRUPTED, signal=signal.Signals(signum).name)
+        _write_frames(folder, loop)
+        _write_meta(folder, {**meta, **status})
+    except (KeyboardInterrupt, Terminated):
+        raise  # a second signal while writing up: stop at once
+    except BaseException as error:
+        reason = error.message if isinstance(error, BnetError) else f"internal error: {error!r}"
+        _write_meta(folder, {**meta, "status": STATUS_FAILED, "reason": reason})
+        raise
+    code = _report(console, folder, setting.scenario, check=args.check)
+    if signum is not None:
+        console.print(
+            f"[bold red]stopped by {signal.Signals(signum).name} at t={ended_at:.1f} s of "
+            f"{setting.until:g} s; the folder holds what ran until then"
+        )
+        return 128 + signum
+    return code
+
+
+def _simulate(
+    console: Console, folder: Path, setting: RunSetting, *, quiet: bool
+) -> tuple[ClosedLoop, BaseException | None]:
+    """The closed loop run to its end, or to a terminating signal (returned, not raised)."""
+    from bnet.app.loop.closed_loop import ClosedLoop
+    from bnet.app.report.tables import TRACE, TRUTH
+    from bnet.commands.termination import Terminated
+    from bnet.runtime.trace import Trace
+
+    stop: BaseException | None = None
+    # Line-buffered: every event is on disk as it happens, so even `kill -9` loses nothing
+    # the runtime decided.
+    with (folder / TRACE).open("w", encoding="utf-8", buffering=1) as trace_file:
         loop = ClosedLoop(
-            program,
-            scenario,
-            world,
-            models,
-            seed=args.seed,
-            camera=camera,
+            setting.program,
+            setting.scenario,
+            setting.world,
+            setting.models,
+            seed=setting.seed,
+            camera=setting.camera,
             trace=Trace(trace_file),
             truth_path=folder / TRUTH,
-            gui=args.gui,
+            gui=setting.gui,
         )
         try:
-            _drive(console, loop, until, quiet=args.quiet)
+            _drive(console, loop, setting.until, quiet=quiet)
+        except (KeyboardInterrupt, Terminated) as signalled:
+            stop = signalled
         finally:
             loop.close()
+    return loop, stop
+
+
+def _write_frames(folder: Path, loop: ClosedLoop) -> None:
+    from bnet.app.report.tables import FRAMES
+
     with (folder / FRAMES).open("w", encoding="utf-8") as frames_file:
         for frame in loop.frames:
             frames_file.write(
                 json.dumps({"time": frame.time, "detections": frame.detections}) + "\n"
             )
+
+
+def _report(console: Console, folder: Path, scenario: ir.Scenario, *, check: bool) -> int:
+    from rich.markup import escape
+
+    from bnet.app.report.tables import load_run, row_cells, write_report
+
     report = write_report(load_run(folder))
     _print_table(console, [row_cells(row) for row in report.rows])
     console.print(f"results in {folder}/")
+    if report.incomplete:
+        console.print(f"[bold red]{escape(report.incomplete)}")
     if scenario.expected:
         if report.differences:
             console.print(
@@ -134,12 +260,12 @@ def _run(args: argparse.Namespace) -> int:
             )
             for difference in report.differences:
                 console.print(f"  - {escape(difference)}")
-            return 1 if args.check else 0
+            return 1 if check else 0
         console.print("[bold green]every row matches the scenario's expected table")
     return 0
 
 
-def _status_text(loop, started: float) -> str:
+def _status_text(loop: ClosedLoop, started: float) -> str:
     status = loop.status()
     elapsed = max(time.perf_counter() - started, 1e-9)
     people = ", ".join(f"{user} {posture}" for user, posture in status.people) or "nobody"
@@ -151,7 +277,7 @@ def _status_text(loop, started: float) -> str:
     )
 
 
-def _drive(console, loop, until: float, *, quiet: bool) -> None:
+def _drive(console: Console, loop: ClosedLoop, until: float, *, quiet: bool) -> None:
     from rich.live import Live
 
     started = time.perf_counter()
@@ -161,13 +287,13 @@ def _drive(console, loop, until: float, *, quiet: bool) -> None:
         return
     with Live(console=console, refresh_per_second=4, transient=False) as live:
 
-        def show(current) -> None:
+        def show(current: ClosedLoop) -> None:
             live.update(_status_text(current, started))
 
         loop.run(until, show)
 
 
-def _print_table(console, cells) -> None:
+def _print_table(console: Console, cells: Sequence[Sequence[str]]) -> None:
     from rich.table import Table
 
     from bnet.app.report.tables import HEADERS

@@ -1,11 +1,90 @@
-"""What the commands that run the simulator share: fresh result folders, and posture models
-trained (once) with a progress bar."""
+"""What the commands that run the simulator share: their numeric options, fresh result
+folders checked before any work starts, and posture models trained (once) with a progress
+bar."""
 
 from __future__ import annotations
 
+import argparse
+import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from bnet.common.errors import BnetError
+
+if TYPE_CHECKING:
+    from rich.console import Console
+
+    from bnet import ir
+    from bnet.app.training.models import CameraSetup
+    from bnet.perception.model import PostureModel
+
+# Seeds are what numpy's and pybullet's generators take without folding: 32 bits, unsigned.
+MAX_SEED = 2**32 - 1
+
+
+def seed(text: str) -> int:
+    """An argparse type: a whole number in 0..2**32-1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a whole number") from None
+    if not 0 <= value <= MAX_SEED:
+        raise argparse.ArgumentTypeError(f"{text} is not a seed; seeds run from 0 to {MAX_SEED}")
+    return value
+
+
+def _existing_ancestor(path: Path) -> Path:
+    """The nearest of `path` and its parents that exists (the current folder at worst)."""
+    for candidate in (path, *path.parents):
+        if candidate.exists():
+            return candidate
+    return Path(".")
+
+
+def _folder_problem(path: Path) -> str | None:
+    """Why a folder cannot be made or written at `path` (a file in the way, a parent that
+    takes no new entries), or None.  Writing is tried with a scratch folder, removed at
+    once: permissions alone do not tell (root, read-only mounts, /proc)."""
+    ancestor = _existing_ancestor(path)
+    where = "it" if ancestor == path else str(ancestor)
+    if not ancestor.is_dir():
+        return f"{where} is a file, not a folder"
+    try:
+        with tempfile.TemporaryDirectory(dir=ancestor, prefix=".bnet-probe-"):
+            pass
+    except OSError as error:
+        return f"{where} is not writable ({error.strerror or error})"
+    return None
+
+
+def check_results_folder(out: Path | None) -> None:
+    """Refuse an `--out` that `results_folder` could not create, before minutes of work."""
+    if out is None:
+        return
+    problem = _folder_problem(out)
+    if problem is not None:
+        raise BnetError(
+            f"cannot make the output folder: {problem}",
+            path=out,
+            hint="name a new folder, or leave out --out to get one under runs/",
+        )
+    if out.is_dir() and any(out.iterdir()):
+        raise BnetError(
+            "the output folder exists and is not empty; bnet never overwrites results",
+            path=out,
+            hint="name a new folder, or leave out --out to get one under runs/",
+        )
+
+
+def _make_folder(folder: Path, *, exist_ok: bool) -> None:
+    """`mkdir -p`, its failures (a file in the way, no permission) as one clear message."""
+    try:
+        folder.mkdir(parents=True, exist_ok=exist_ok)
+    except FileExistsError:
+        raise
+    except OSError as error:
+        problem = _folder_problem(folder) or error.strerror or str(error)
+        raise BnetError(f"cannot make the output folder: {problem}", path=folder) from None
 
 
 def new_run_folder(base: Path, label: str) -> Path:
@@ -13,7 +92,7 @@ def new_run_folder(base: Path, label: str) -> Path:
     for index in range(1, 10_000):
         folder = base / (label if index == 1 else f"{label}-{index}")
         try:
-            folder.mkdir(parents=True, exist_ok=False)
+            _make_folder(folder, exist_ok=False)
             return folder
         except FileExistsError:
             continue
@@ -24,17 +103,26 @@ def results_folder(out: Path | None, label: str) -> Path:
     """`out` if it is new or empty, else a new folder under runs/; never an earlier run's."""
     if out is None:
         return new_run_folder(Path("runs"), label)
-    if out.exists() and (not out.is_dir() or any(out.iterdir())):
-        raise BnetError(
-            "the output folder exists and is not empty; bnet never overwrites results",
-            path=out,
-            hint="name a new folder, or leave out --out to get one under runs/",
-        )
-    out.mkdir(parents=True, exist_ok=True)
+    check_results_folder(out)
+    _make_folder(out, exist_ok=True)
     return out
 
 
-def models_for(console, program, cache: Path, camera):
+def check_models_folder(cache: Path) -> None:
+    """Refuse a model cache that trained models could not be saved in (a file where the
+    folder should be, a folder that cannot be made or written) before training starts."""
+    problem = _folder_problem(cache)
+    if problem is not None:
+        raise BnetError(
+            f"the posture model cache is unusable: {problem}",
+            path=cache,
+            hint="name a writable folder with --models",
+        )
+
+
+def models_for(
+    console: Console, program: ir.Program, cache: Path, camera: CameraSetup
+) -> list[PostureModel]:
     """The program's posture models from the cache, training the missing ones first."""
     from rich.progress import Progress
 
@@ -43,6 +131,7 @@ def models_for(console, program, cache: Path, camera):
     missing = missing_models(program, cache, camera)
     if not missing:
         return ensure_models(program, cache, camera)
+    check_models_folder(cache)
     console.print(
         f"training {len(missing)} posture model(s) in the simulator (once; cached in {cache})"
     )
