@@ -1,7 +1,8 @@
 """The `bnet` command: one entry point, subcommands in `bnet.commands`, errors caught once.
 
 Exit codes: 0 success, 1 errors in the input (diagnostics, bad files, failed checks),
-2 usage errors, 3 internal errors (a bug in bnet; `--debug` shows the traceback).
+2 usage errors, 3 internal errors (a bug in bnet; `--debug` shows the traceback), 128+N
+stopped by signal N (130 Ctrl-C, 129 SIGHUP, 143 SIGTERM).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import traceback
 from collections.abc import Sequence
 
 from bnet import __version__
+from bnet.commands.termination import Terminated
 from bnet.common.errors import BnetError
 
 # Subcommand name -> module under bnet.commands. Modules are imported only when their command
@@ -76,6 +78,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except Terminated as stop:
+        print(f"terminated by {stop.name}", file=sys.stderr)
+        return stop.exit_code
     except SystemExit as exit_request:
         return exit_request.code if isinstance(exit_request.code, int) else 2
     except Exception as bug:  # the one place where a bug becomes a clean report

@@ -16,7 +16,7 @@ that `cv2.createBackgroundSubtractorMOG2()` can be swapped in for comparison.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, Protocol
 
 import cv2
 import numpy as np
@@ -28,7 +28,7 @@ from .images import check_frame
 class BackgroundSubtractor(Protocol):
     """Anything with OpenCV's `apply(frame) -> mask` (e.g. `cv2.createBackgroundSubtractorMOG2`)."""
 
-    def apply(self, image, *args, **kwargs): ...
+    def apply(self, image: np.ndarray, *args: Any, **kwargs: Any) -> np.ndarray: ...
 
 
 def learn(model: BackgroundSubtractor, frame: np.ndarray, rate: float) -> np.ndarray:
@@ -147,7 +147,7 @@ def largest_blob(
     Returns:
         The largest component, or None if there is none of at least `min_area` pixels.
     """
-    raw = (np.asarray(mask) > 0).astype(np.uint8)
+    raw: np.ndarray = (np.asarray(mask) > 0).astype(np.uint8)
     if raw.ndim != 2:
         raise PerceptionError(f"foreground mask has shape {raw.shape}; expected (height, width)")
     if open_radius > 0:

@@ -369,7 +369,7 @@ class PostureDetector:
         p = np.take(self._color, idx).view(np.uint16).reshape(h, -1)  # (H, W * padded M)
         if h * COLOR_MAX < 1 << 24:
             # Sums of at most 2^24 are exact in float32, and OpenCV's reduction is faster.
-            sums = cv2.reduce(p, 0, cv2.REDUCE_SUM, dtype=cv2.CV_32F)
+            sums: np.ndarray = cv2.reduce(p, 0, cv2.REDUCE_SUM, dtype=cv2.CV_32F)
         else:
             sums = p.sum(axis=0, dtype=np.uint32).astype(np.float32)
         sums = sums.reshape(w, self._color_width)
@@ -395,10 +395,10 @@ class PostureDetector:
         order = np.lexsort((-v[xs, ms], ms))
         keep_m: list[int] = []
         keep_x: list[int] = []
-        current, kept = -1, []
+        current, kept = -1, list[int]()
         for x, m in zip(xs[order].tolist(), ms[order].tolist(), strict=True):
             if m != current:
-                current, kept = m, []
+                current, kept = m, list[int]()
             if len(kept) >= self.max_candidates:
                 continue
             if all(abs(x - k) >= self.min_separation for k in kept):
@@ -414,7 +414,9 @@ class PostureDetector:
         c0 = np.minimum(np.maximum(columns - self.column_px // 2, 0), width - n)  # np.clip: slow
         return c0[:, None] + np.arange(n)[None, :]
 
-    def figure_profiles(self, idx: np.ndarray, models: np.ndarray, columns: np.ndarray):
+    def figure_profiles(
+        self, idx: np.ndarray, models: np.ndarray, columns: np.ndarray
+    ) -> np.ndarray:
         """Per row, the fraction of the 16-pixel column in any of the model's regions, in a
         region of the figure's upper half, and in one of its lower half.
 
@@ -684,7 +686,9 @@ class PostureDetector:
             return None
         return camera.height_at(column, float(cands.top[i]), feet[0])
 
-    def _tall_enough(self, cands: Candidates, good: np.ndarray, camera: GroundCamera | None):
+    def _tall_enough(
+        self, cands: Candidates, good: np.ndarray, camera: GroundCamera | None
+    ) -> np.ndarray:
         """The candidates of `good` whose figure height agrees with their model's."""
         if camera is None or self.height_tolerance is None:
             return good
@@ -692,7 +696,11 @@ class PostureDetector:
         for i in good.tolist():
             expected = self.models[int(cands.model[i])].figure_height
             height = self.figure_height(cands, i, camera) if expected else None
-            if height is None or abs(height / expected - 1.0) <= self.height_tolerance:
+            if (
+                height is None
+                or expected is None
+                or abs(height / expected - 1.0) <= self.height_tolerance
+            ):
                 keep.append(i)
         return np.array(keep, np.intp)
 
@@ -747,7 +755,7 @@ class PostureDetector:
                     posture=mod.posture,
                     score=float(cands.score[i]),
                     composition=float(composition[i]),
-                    box=tuple(round(v) for v in box),  # type: ignore[arg-type]
+                    box=tuple(round(v) for v in box),
                     column=float(cands.column[i]),
                     feet_row=float(cands.top[i] + cands.height[i]),
                     regions=regions,
@@ -817,7 +825,9 @@ class PostureDetector:
         top = float(cands.top[i])
         return x + lo * s, top, x + hi * s, top + float(cands.height[i])
 
-    def region_extents(self, idx: np.ndarray, cands: Candidates, which: np.ndarray):
+    def region_extents(
+        self, idx: np.ndarray, cands: Candidates, which: np.ndarray
+    ) -> list[tuple[tuple[int, int] | None, ...]]:
         """Each region's rows (top, bottom exclusive) inside the run of each candidate of
         `which`, from the per-region row sums in its 16-pixel column (None where a region is
         not seen); batched over the candidates."""
@@ -922,7 +932,8 @@ def _sum_by_halving(a: np.ndarray, axis: int, dtype: type | None = None) -> np.n
         a = np.add(a[(*lead, slice(0, pairs, 2))], a[(*lead, slice(1, pairs, 2))], dtype=dtype)
         if odd.size:
             a[(*lead, slice(0, 1))] += odd
-    out = a[(*lead, 0)]
+    last: tuple[slice | int, ...] = (*lead, 0)
+    out = a[last]
     return out if dtype is None else out.astype(dtype, copy=False)
 
 

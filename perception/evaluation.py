@@ -224,7 +224,7 @@ def evaluate(
             ok = d is not None and d.user == p.user and d.posture == p.posture
             ev.correct[key] += ok
             ev.confusion[(f"{p.user}/{p.posture}", f"{d.user}/{d.posture}" if d else NONE)] += 1
-            if ok and d.distance is not None and p.distance:
+            if ok and d is not None and d.distance is not None and p.distance:
                 ev.absolute_errors.append(abs(d.distance - p.distance))
                 ev.distance_errors.append(abs(d.distance - p.distance) / p.distance)
     return ev

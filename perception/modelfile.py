@@ -21,6 +21,7 @@ import json
 import os
 import tempfile
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -41,6 +42,11 @@ _ARRAYS: dict[str, tuple[np.dtype, tuple[int | None, ...]]] = {
     "band_region": (np.dtype(np.int8), (N_BANDS,)),
     "region_reference": (np.dtype(np.float64), (MAX_REGIONS,)),
 }
+
+
+# numpy's stubs type **kwds of savez together with its `allow_pickle: bool`: any dict of
+# arrays spread into it is refused, so the call goes through an untyped alias.
+savez: Callable[..., None] = np.savez
 
 
 def _bytes(text: str) -> np.ndarray:
@@ -80,7 +86,7 @@ def save_model(model: PostureModel, path: str | Path, *, overwrite: bool = False
         fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
         try:
             with os.fdopen(fd, "wb") as fh:
-                np.savez(
+                savez(
                     fh,
                     format=_bytes(FORMAT_TAG),
                     version=np.array(FORMAT_VERSION, np.int64),

@@ -66,7 +66,9 @@ def quantise_blob(blob: Blob, *, axis: float | None = None) -> np.ndarray:
     return blocks > 0.5
 
 
-def column_extent(blob: Blob, *, axis: float, column_px: int = COLUMN_PX, fill: float = 0.25):
+def column_extent(
+    blob: Blob, *, axis: float, column_px: int = COLUMN_PX, fill: float = 0.25
+) -> tuple[float, float] | None:
     """Vertical extent of the blob inside the detector's column, as fractions of its height.
 
     Args:

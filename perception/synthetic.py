@@ -11,11 +11,15 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import cv2
 import numpy as np
 
 from .geometry import GroundCamera
+
+if TYPE_CHECKING:
+    from .evaluation import LabelledFrame
 
 RGB = tuple[int, int, int]
 
@@ -87,7 +91,17 @@ def _pt(x: float, feet: float, h: float, dx: float, up: float) -> tuple[int, int
     return round(x + dx * h), round(feet - up * h)
 
 
-def _rect(img, x, feet, h, x0, x1, u0, u1, color) -> None:
+def _rect(
+    img: np.ndarray,
+    x: float,
+    feet: float,
+    h: float,
+    x0: float,
+    x1: float,
+    u0: float,
+    u1: float,
+    color: tuple[int, int, int],
+) -> None:
     cv2.rectangle(img, _pt(x, feet, h, x0, u1), _pt(x, feet, h, x1, u0), color, thickness=-1)
 
 
@@ -175,7 +189,10 @@ def make_background(width: int = 320, height: int = 240, *, seed: int = 0) -> np
     img[:horizon] = (185, 180, 165)
     img[horizon:] = (125, 115, 100)
     for _ in range(5):
-        w, h = rng.integers(width // 10, width // 4), rng.integers(height // 10, height // 4)
+        w, h = (
+            int(rng.integers(width // 10, width // 4)),
+            int(rng.integers(height // 10, height // 4)),
+        )
         x0, y0 = rng.integers(0, width - w), rng.integers(0, max(1, horizon - h))
         grey = int(rng.integers(120, 210))
         tint = rng.integers(-15, 16, size=3)
@@ -294,7 +311,7 @@ def scripted_stream(
     frames: int,
     seed: int = 0,
     noise: float = 4.0,
-):
+) -> Iterator[LabelledFrame]:
     """Labelled frames of actors walking on the floor in front of `camera`.
 
     Yields:

@@ -143,7 +143,7 @@ class Result:
         worst = min((c for c in cells if c is not None), default=None)
         fr = ev.false_recognition_rate
         de = self.distances.summary()["vs_laser_relative"]
-        out = {
+        out: dict[str, dict[str, Any]] = {
             "every_cell_percent_at_least": {"target": cell_target, "measured": worst},
             "false_recognition_percent_below": {
                 "target": TARGETS["false_recognition_percent"],
@@ -236,9 +236,11 @@ def markdown(result: Result) -> str:
         "|---|---|---:|---:|",
     ]
     for user, postures in views.items():
-        for posture, cells in postures.items():
+        for posture, by_facing in postures.items():
             shown = [
-                f"{cells[v]['percent']:.1f} % ({cells[v]['frames']})" if v in cells else "-"
+                f"{by_facing[v]['percent']:.1f} % ({by_facing[v]['frames']})"
+                if v in by_facing
+                else "-"
                 for v in ("facing", "turned")
             ]
             lines.append(f"| {user} | {posture} | {shown[0]} | {shown[1]} |")

@@ -199,7 +199,7 @@ def _recognize(
                 }
             )
             ok = d is not None and p.user is not None and (d.user, d.posture) == (p.user, p.posture)
-            if not ok or d.distance is None or not p.distance:
+            if d is None or not ok or d.distance is None or not p.distance:
                 continue
             distances.truth.append(abs(d.distance - p.distance) / p.distance)
             distances.truth_m.append(d.distance - p.distance)

@@ -45,12 +45,14 @@ def choose_world(program: ir.Program, users: Sequence[str], name: str | None) ->
             )
         chosen = worlds[name]
     else:
-        chosen = next((w for w in program.worlds if set(users) <= {p.name for p in w.people}), None)
-        if chosen is None:
+        placing = (w for w in program.worlds if set(users) <= {p.name for p in w.people})
+        first = next(placing, None)
+        if first is None:
             raise BnetError(
                 "no world of the program places every user to be filmed: " + ", ".join(users),
                 hint="add a world with a `person` for each user (see tasks/posture_eval.bnet)",
             )
+        chosen = first
     missing = sorted(set(users) - {p.name for p in chosen.people})
     if missing:
         raise BnetError(

@@ -198,7 +198,9 @@ class ClosedLoop:
         assert estimate is not None  # sampled at time 0
         return Pose(estimate.x, estimate.y, estimate.yaw)
 
-    def _targets_seen(self, pose: Pose, laser_angles: np.ndarray, laser_ranges: np.ndarray):
+    def _targets_seen(
+        self, pose: Pose, laser_angles: np.ndarray, laser_ranges: np.ndarray
+    ) -> dict[str, TargetObservation]:
         """Per target: seen by the camera (inside its field of view, the laser beam toward it
         not cut short), with its bearing; else, when the map has a way to it, "seen" through
         that way: the bearing is the one of the farthest point down the planned route in a
@@ -240,6 +242,7 @@ class ClosedLoop:
         robot = self.sim.robot
         laser = robot.laser()
         sonar = robot.sonar()
+        assert laser is not None and sonar is not None  # sampled at time 0
         gripper = robot.gripper()
         pose = self._pose()
         return SensorSnapshot(

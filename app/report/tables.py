@@ -465,7 +465,7 @@ def _not_reached(expected: Sequence[dict[str, Any]], rows: Sequence[TableRow]) -
     return max(0, len(expected) - len(rows))
 
 
-def _write(path: Path, write: Callable[[Path], None]) -> None:
+def _write(path: Path, write: Callable[[Path], object]) -> None:
     try:
         write(path)
     except OSError as error:

@@ -100,7 +100,7 @@ def held_object(program: ir.Program, user: ir.User) -> HeldObject:
 def _studio(user: ir.User, posture: Posture, held_spec: HeldObject) -> specs.WorldSpec:
     """A plain room: the robot at one end looking along +x, the user out of view, holding
     an object if the posture is shown with one."""
-    held = ()
+    held: tuple[specs.CarryObject, ...] = ()
     if posture is Posture.KNEELING_WITH_OBJECT:
         color = held_spec.color
         held = (

@@ -42,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
     if args.file is None:
         raise UsageError("bnet compile needs a .bnet file (only --emit schema works without one)")
     result = compile_file(args.file)
-    if not result.ok:
+    if result.program is None:
         print_diagnostics(result, args.format)
         return 1
     if args.emit == "dot":

@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import TYPE_CHECKING, TextIO
+
+if TYPE_CHECKING:
+    from bnet.compiler import CompileResult
 
 
 def add_format_option(parser: argparse.ArgumentParser) -> None:
@@ -15,7 +19,9 @@ def add_format_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def print_diagnostics(result, output_format: str, *, stream=None) -> None:
+def print_diagnostics(
+    result: CompileResult, output_format: str, *, stream: TextIO | None = None
+) -> None:
     from bnet.compiler.render import render_json, render_text, summary
 
     stream = stream or sys.stderr

@@ -4,8 +4,16 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+from bnet.commands.shared import MAX_SEED, seed
 from bnet.common.errors import BnetError, UsageError
+
+if TYPE_CHECKING:
+    from rich.console import Console
+
+    from bnet import ir
+    from bnet.app.evaluation.results import Result
 
 DEFAULT_PROGRAM = Path("tasks") / "posture_eval.bnet"
 
@@ -48,7 +56,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--world", help="film in this world (default: the first that has every user)"
     )
-    parser.add_argument("--seed", type=int, default=0, help="fixes the script and noise (0)")
+    parser.add_argument(
+        "--seed", type=seed, default=0, help=f"fixes the script and noise, 0..{MAX_SEED} (0)"
+    )
     parser.add_argument("--models", type=Path, help="posture model cache folder")
     parser.add_argument(
         "--moving",
@@ -101,7 +111,7 @@ def _program_path(args: argparse.Namespace) -> Path:
     return DEFAULT_PROGRAM
 
 
-def _choose_users(program, wanted: str | None) -> list[str]:
+def _choose_users(program: ir.Program, wanted: str | None) -> list[str]:
     names = [user.name for user in program.users]
     if not names:
         raise BnetError(f"{program.source} declares no user to film")
@@ -123,7 +133,7 @@ def _run(args: argparse.Namespace) -> int:
 
     from bnet.app.program import ProgramNotCompiled, load_program
     from bnet.commands.diagnose import print_diagnostics
-    from bnet.commands.shared import models_for, results_folder
+    from bnet.commands.shared import check_results_folder, models_for, results_folder
 
     if args.settle < 0:
         raise UsageError("--settle cannot be negative")
@@ -158,6 +168,7 @@ def _run(args: argparse.Namespace) -> int:
     # Standing first: the user walks in standing, then shows the others.
     order = sorted(postures, key=lambda p: (p != program.interaction.attention_posture, p))
     camera = CameraSetup()
+    check_results_folder(args.out)
     cache = args.models or default_cache_dir()
     models = models_for(console, filmed, cache, camera)
     label = (
@@ -198,7 +209,7 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _print_extra(console, result) -> None:
+def _print_extra(console: Console, result: Result) -> None:
     dist = result.distances.summary()
     for key, what in (("vs_truth", "the true distance"), ("vs_laser", "the laser's range")):
         value = dist[f"{key}_relative"]

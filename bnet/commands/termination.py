@@ -46,14 +46,14 @@ def terminating_signals_raise() -> Iterator[None]:
     """Within the block SIGTERM and SIGHUP raise `Terminated`; the previous handlers are
     restored after it.  Outside the main thread (where Python cannot take signals) the
     block runs unchanged."""
-    previous: dict[int, Handler] = {}
+    previous: dict[signal.Signals, Handler] = {}
     try:
-        for signum in TERMINATING:
-            previous[signum] = signal.signal(signum, _raise_terminated)
+        for terminating in TERMINATING:
+            previous[terminating] = signal.signal(terminating, _raise_terminated)
     except ValueError:  # not the main thread
         pass
     try:
         yield
     finally:
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
+        for terminating, handler in previous.items():
+            signal.signal(terminating, handler)

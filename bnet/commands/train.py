@@ -37,25 +37,28 @@ def _run(args: argparse.Namespace) -> int:
         trained_postures,
     )
     from bnet.commands.diagnose import print_diagnostics
+    from bnet.commands.shared import check_models_folder
     from bnet.compiler import compile_file
 
     console = Console(stderr=True)
     result = compile_file(args.file)
-    if not result.ok:
+    program = result.program
+    if program is None:
         print_diagnostics(result, "text")
         return 1
     cache = args.models or default_cache_dir()
+    check_models_folder(cache)
     with console.status("training posture models in the simulator") as status:
 
         def progress(name: str, fraction: float) -> None:
             status.update(f"training {name} ({100 * fraction:.0f} %)")
 
         models = ensure_models(
-            result.program, cache, CameraSetup(), progress=progress, retrain=args.retrain
+            program, cache, CameraSetup(), progress=progress, retrain=args.retrain
         )
-    postures = trained_postures(result.program)
+    postures = trained_postures(program)
     console.print(
         f"{len(models)} posture model(s) ready in {cache}: "
-        f"{len(result.program.users)} user(s) x {', '.join(postures)}"
+        f"{len(program.users)} user(s) x {', '.join(postures)}"
     )
     return 0
