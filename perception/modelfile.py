@@ -21,6 +21,7 @@ import json
 import os
 import tempfile
 import zipfile
+import zlib
 from collections.abc import Callable
 from pathlib import Path
 
@@ -31,6 +32,11 @@ from .errors import ModelFileError
 from .model import PostureModel
 
 FORMAT_TAG = "bnet-posture-model"
+# How to get a good file back, for every refused one: models are a cache of training.
+REPAIR_HINT = (
+    "train the model again with `bnet train PROGRAM --retrain` (and the same --models), "
+    "or delete the file and let `bnet run` retrain it"
+)
 FORMAT_VERSION = 1
 SUFFIX = ".npz"
 
@@ -112,16 +118,27 @@ def load_model(path: str | Path) -> PostureModel:
         ModelFileError: the file is missing, not a bnet posture model, of another format
             version, truncated or corrupt, or holds arrays of the wrong shape or dtype.
     """
-    p = Path(path)
-    if not p.is_file():
-        raise ModelFileError("no such model file", path=p)
     try:
+        return _load_model(Path(path))
+    except ModelFileError as error:
+        error.hint = error.hint or REPAIR_HINT
+        raise
+
+
+def _load_model(p: Path) -> PostureModel:
+    if not p.is_file():
+        what = "a folder, not a model file" if p.is_dir() else "no such model file"
+        raise ModelFileError(what, path=p)
+    # Checked first: np.load reads anything that is not a zip archive as a pickle or .npy,
+    # and its refusals speak of pickles, which says nothing useful about a damaged file.
+    unreadable = "not a readable bnet posture model (truncated or corrupt)"
+    try:
+        if not zipfile.is_zipfile(p):
+            raise ModelFileError(unreadable, path=p)
         with np.load(p, allow_pickle=False) as npz:
             data = {name: npz[name] for name in npz.files}
-    except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError) as err:
-        raise ModelFileError(
-            f"not a readable bnet posture model (truncated or corrupt?): {err}", path=p
-        ) from None
+    except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError, zlib.error):
+        raise ModelFileError(unreadable, path=p) from None
     tag = data.get("format")
     if tag is None or tag.dtype != np.uint8 or tag.tobytes() != FORMAT_TAG.encode():
         raise ModelFileError(
@@ -137,7 +154,7 @@ def load_model(path: str | Path) -> PostureModel:
             f"model format version {int(version)} is not supported (this bnet reads version "
             f"{FORMAT_VERSION})",
             path=p,
-            hint="retrain the posture with this version of bnet",
+            hint=REPAIR_HINT,
         )
     try:
         header = json.loads(data["header"].tobytes().decode("utf-8"))

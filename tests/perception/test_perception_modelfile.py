@@ -145,3 +145,19 @@ def test_the_figure_height_round_trips_and_is_checked(model, tmp_path):
     assert load_model(save_model(model, tmp_path / "unmeasured")).figure_height is None
     with pytest.raises(ModelFileError, match="figure height"):
         load_model(save_model(dataclasses.replace(model, figure_height=-1.0), tmp_path / "bad"))
+
+
+@pytest.mark.parametrize(
+    "content",
+    [bytes(range(256)) * 4, b"\x93NUMPY\x01\x00" + b"\x00" * 64, b"PK\x03\x04" + b"\xff" * 64],
+    ids=["random-bytes", "npy-header", "zip-header"],
+)
+def test_unreadable_files_say_how_to_fix_them_not_what_numpy_thought(tmp_path, content):
+    path = tmp_path / "model.npz"
+    path.write_bytes(content)
+    with pytest.raises(ModelFileError) as info:
+        load_model(path)
+    text = str(info.value)
+    assert "truncated or corrupt" in text and str(path) in text
+    assert "pickle" not in text.lower()
+    assert "bnet train" in text and "--retrain" in text
