@@ -210,7 +210,7 @@ def load_run(folder: str | Path) -> SavedRun:
     if not folder.is_dir():
         raise BnetError("not a bnet run folder: no such folder", path=folder)
     for name in (RUN, TRACE):
-        if not (folder / name).is_file():
+        if not (folder / name).exists():
             raise BnetError(f"not a bnet run folder: it has no {name}", path=folder)
     meta = _read_meta(folder / RUN)
     truth = _read_jsonl(folder / TRUTH, _truth_problem) if (folder / TRUTH).exists() else []

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -35,8 +36,8 @@ def _seconds(text: str) -> float:
         value = parse_duration(text)
     except BnetError as error:
         raise argparse.ArgumentTypeError(error.message) from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError("the time per posture must be positive")
+    if not 0 < value < math.inf:
+        raise argparse.ArgumentTypeError("the time per posture must be positive and finite")
     return value
 
 

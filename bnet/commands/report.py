@@ -33,11 +33,12 @@ def run(args: argparse.Namespace) -> int:
     console = Console()
     report = write_report(load_run(args.folder))
     console.print(escape(table_markdown(report.rows)))
+    # Sentences are not wrapped: a log or a test reads each on one line.
     for difference in report.differences:
-        console.print(f"- {escape(difference)}")
+        console.print(f"- {escape(difference)}", soft_wrap=True)
     if report.differences:
         console.print(f"{len(report.differences)} row(s) differ from the expected table")
     if report.incomplete is not None:
-        console.print(f"[bold red]{escape(report.incomplete)}")
+        console.print(f"[bold red]{escape(report.incomplete)}", soft_wrap=True)
     failed = bool(report.differences) or report.incomplete is not None
     return 1 if args.check and failed else 0

@@ -119,7 +119,11 @@ def _run(args: argparse.Namespace) -> int:
     scenario, world = _choose(program, args)
     # Everything that can be refused is refused before minutes of training and before a
     # run folder exists: a refused run leaves nothing behind.
-    check_runnable(program, scenario, world)
+    try:
+        check_runnable(program, scenario, world)
+    except BnetError as error:
+        error.path = error.path or str(args.file)  # a hand-edited IR: the file to look at
+        raise
     check_results_folder(args.out)
 
     from bnet.app.training.models import CameraSetup, default_cache_dir
@@ -177,7 +181,7 @@ def _run_in_folder(
     _write_meta(folder, {**meta, "status": "running"})
     try:
         loop, stop = _simulate(console, folder, setting, quiet=args.quiet)
-        ended_at = loop.sim.time
+        ended_at = 0.0 if loop is None else loop.sim.time
         status: dict[str, object] = {"status": STATUS_COMPLETE, "ended_at": ended_at}
         signum = None if stop is None else stop_signal(stop)
         if signum is not None:
@@ -202,42 +206,45 @@ def _run_in_folder(
 
 def _simulate(
     console: Console, folder: Path, setting: RunSetting, *, quiet: bool
-) -> tuple[ClosedLoop, BaseException | None]:
-    """The closed loop run to its end, or to a terminating signal (returned, not raised)."""
+) -> tuple[ClosedLoop | None, BaseException | None]:
+    """The closed loop run to its end, or to a terminating signal (returned, not raised);
+    no loop if the signal came while it was being built."""
     from bnet.app.loop.closed_loop import ClosedLoop
     from bnet.app.report.tables import TRACE, TRUTH
     from bnet.commands.termination import Terminated
     from bnet.runtime.trace import Trace
 
+    loop: ClosedLoop | None = None
     stop: BaseException | None = None
     # Line-buffered: every event is on disk as it happens, so even `kill -9` loses nothing
     # the runtime decided.
     with (folder / TRACE).open("w", encoding="utf-8", buffering=1) as trace_file:
-        loop = ClosedLoop(
-            setting.program,
-            setting.scenario,
-            setting.world,
-            setting.models,
-            seed=setting.seed,
-            camera=setting.camera,
-            trace=Trace(trace_file),
-            truth_path=folder / TRUTH,
-            gui=setting.gui,
-        )
         try:
+            loop = ClosedLoop(
+                setting.program,
+                setting.scenario,
+                setting.world,
+                setting.models,
+                seed=setting.seed,
+                camera=setting.camera,
+                trace=Trace(trace_file),
+                truth_path=folder / TRUTH,
+                gui=setting.gui,
+            )
             _drive(console, loop, setting.until, quiet=quiet)
         except (KeyboardInterrupt, Terminated) as signalled:
             stop = signalled
         finally:
-            loop.close()
+            if loop is not None:
+                loop.close()
     return loop, stop
 
 
-def _write_frames(folder: Path, loop: ClosedLoop) -> None:
+def _write_frames(folder: Path, loop: ClosedLoop | None) -> None:
     from bnet.app.report.tables import FRAMES
 
     with (folder / FRAMES).open("w", encoding="utf-8") as frames_file:
-        for frame in loop.frames:
+        for frame in [] if loop is None else loop.frames:
             frames_file.write(
                 json.dumps({"time": frame.time, "detections": frame.detections}) + "\n"
             )

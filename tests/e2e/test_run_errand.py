@@ -20,8 +20,8 @@ def bnet(*args: str) -> subprocess.CompletedProcess[str]:
 
 
 @pytest.fixture(scope="module")
-def models(tmp_path_factory) -> Path:
-    return tmp_path_factory.mktemp("models")
+def models(errand_models: Path) -> Path:
+    return errand_models
 
 
 @pytest.fixture(scope="module")
