@@ -312,6 +312,55 @@ def test_models_must_be_a_folder_that_can_be_written(
         assert "model cache is unusable" in text
 
 
+def _damaged_cache(program: Path, cache: Path, content: Callable[[Path], None]) -> list[Path]:
+    """Every model file `program` needs, each written by `content`: nothing left to train."""
+    from bnet.app.program import load_program
+    from bnet.app.training.models import CameraSetup, model_paths
+
+    paths = [path for _, _, path in model_paths(load_program(program), cache, CameraSetup())]
+    for path in paths:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        content(path)
+    return paths
+
+
+def _random_model(path: Path) -> None:
+    path.write_bytes(RANDOM_BYTES)
+
+
+def _future_model(path: Path) -> None:
+    import numpy as np
+
+    tag = np.frombuffer(b"bnet-posture-model", np.uint8)
+    with path.open("wb") as file:
+        np.savez(file, format=tag, version=np.array(99, np.int64))
+
+
+def _folder_model(path: Path) -> None:
+    path.mkdir()
+
+
+@pytest.mark.parametrize(
+    ("content", "says"),
+    [(_random_model, "truncated or corrupt"), (_future_model, "version 99"),
+     (_folder_model, "a folder, not a model file")],
+    ids=["random-bytes", "future-version", "a-folder"],
+)  # fmt: skip
+@pytest.mark.parametrize("command", ["run", "train", "eval-perception"])
+def test_a_damaged_model_cache_is_refused_with_the_fix(
+    capfd: pytest.CaptureFixture[str],
+    tmp_path: Path,
+    command: str,
+    content: Callable[[Path], None],
+    says: str,
+) -> None:
+    cache = tmp_path / "models"
+    paths = _damaged_cache(SOUND[command], cache, content)
+    text = refused(capfd, [command, str(SOUND[command]), "--models", str(cache)], paths[0])
+    assert says in text and "pickle" not in text.lower()
+    assert "bnet train PROGRAM --retrain" in text
+
+
 def test_run_refuses_unknown_scenario_and_world(capfd: pytest.CaptureFixture[str]) -> None:
     for option in (["--scenario", "nope"], ["--world", "nope"]):
         text = refused(capfd, ["run", str(ERRAND), *option, "--models", NO_MODELS], ERRAND, 2)

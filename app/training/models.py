@@ -209,6 +209,20 @@ def train_model(
     return trainer.finish()
 
 
+def model_paths(
+    program: ir.Program, cache_dir: Path, camera: CameraSetup
+) -> list[tuple[ir.User, str, Path]]:
+    """Each model the program needs, (user, posture, its file in the cache), in the order
+    the detector is given them."""
+    paths = []
+    for user in program.users:
+        held = held_object(program, user)
+        for posture in trained_postures(program):
+            folder = cache_dir / model_key(user, posture, camera, held)
+            paths.append((user, posture, folder / f"{user.name}-{posture}.npz"))
+    return paths
+
+
 def ensure_models(
     program: ir.Program,
     cache_dir: Path,
@@ -218,33 +232,30 @@ def ensure_models(
     retrain: bool = False,
 ) -> list[PostureModel]:
     """Load every model the program needs from the cache, training the missing ones."""
+    wanted = model_paths(program, cache_dir, camera)
+    # Every cached model is read before any is trained: a damaged one is refused at once,
+    # not after minutes of training the others.
+    cached = {path: load_model(path) for _, _, path in wanted if path.exists() and not retrain}
     models = []
-    for user in program.users:
+    for user, posture, path in wanted:
+        if path in cached:
+            models.append(cached[path])
+            continue
         held = held_object(program, user)
-        for posture in trained_postures(program):
-            path = cache_dir / model_key(user, posture, camera, held) / f"{user.name}-{posture}.npz"
-            if path.exists() and not retrain:
-                models.append(load_model(path))
-                continue
-            model = train_model(user, posture, camera, progress=progress, held=held)
-            if path.exists() and not retrain:
-                # Another run trained the same key meanwhile: its model is this one's equal
-                # (same inputs, same seed), and it may already be in use.
-                models.append(load_model(path))
-                continue
-            save_model(model, path, overwrite=retrain)
-            models.append(model)
+        model = train_model(user, posture, camera, progress=progress, held=held)
+        if path.exists() and not retrain:
+            # Another run trained the same key meanwhile: its model is this one's equal
+            # (same inputs, same seed), and it may already be in use.
+            models.append(load_model(path))
+            continue
+        save_model(model, path, overwrite=retrain)
+        models.append(model)
     return models
 
 
 def missing_models(program: ir.Program, cache_dir: Path, camera: CameraSetup) -> Sequence[str]:
     return [
         f"{user.name}/{posture}"
-        for user in program.users
-        for posture in trained_postures(program)
-        if not (
-            cache_dir
-            / model_key(user, posture, camera, held_object(program, user))
-            / f"{user.name}-{posture}.npz"
-        ).exists()
+        for user, posture, path in model_paths(program, cache_dir, camera)
+        if not path.exists()
     ]

@@ -53,7 +53,7 @@ def _folder_problem(path: Path) -> str | None:
         with tempfile.TemporaryDirectory(dir=ancestor, prefix=".bnet-probe-"):
             pass
     except OSError as error:
-        return f"{where} is not writable ({error.strerror or error})"
+        return f"nothing can be written in {ancestor} ({error.strerror or error})"
     return None
 
 
