@@ -559,6 +559,22 @@ def test_report_says_what_an_incomplete_run_lacks(
     assert code == 1 and "Traceback" not in text, text
 
 
+def test_a_killed_runs_half_written_last_lines_are_left_out(
+    capfd: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    folder = write_run(tmp_path / "run", status="running")
+    for name, cut in (("truth.jsonl", b'{"kind": "tru'), ("trace.jsonl", b'{"t":0.1,"ev')):
+        with (folder / name).open("ab") as file:
+            file.write(cut)
+    code, text = bnet(capfd, "report", str(folder))
+    assert code == 0 and "never finished" in text, text
+    # The same bytes in a folder that says it is complete are damage, and are named.
+    write_run(folder, status="complete")
+    with (folder / "trace.jsonl").open("ab") as file:
+        file.write(b'{"t":0.1,"ev')
+    refused(capfd, ["report", str(folder)], f"{folder / 'trace.jsonl'}:3")
+
+
 def test_folders_from_before_run_status_still_report_complete(
     capfd: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:

@@ -67,13 +67,17 @@ _META_FIELDS: dict[str, tuple[type, ...]] = {
 }
 
 
-def _read_text(path: Path) -> str:
+def _read_text(path: Path, *, whole_lines: bool = False) -> str:
     """The file's text; a folder, an unreadable file or bytes that are not UTF-8 are one
-    BnetError naming the file (and the line and column of the first bad byte)."""
+    BnetError naming the file (and the line and column of the first bad byte).  With
+    `whole_lines`, what follows the last newline is left out: a killed run's writers were
+    cut short there."""
     try:
         data = path.read_bytes()
     except OSError as error:
         raise BnetError(f"cannot read the file: {error.strerror or error}", path=path) from None
+    if whole_lines:
+        data = data[: data.rfind(b"\n") + 1]
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as error:
@@ -127,11 +131,11 @@ def _truth_problem(record: dict[str, Any]) -> str | None:
 
 
 def _read_jsonl(
-    path: Path, problem: Callable[[dict[str, Any]], str | None]
+    path: Path, problem: Callable[[dict[str, Any]], str | None], *, killed: bool
 ) -> list[dict[str, Any]]:
     """One JSON object per line (blank lines skipped), each checked by `problem`."""
     records = []
-    for number, line in enumerate(_read_text(path).split("\n"), start=1):
+    for number, line in enumerate(_read_text(path, whole_lines=killed).split("\n"), start=1):
         if not line.strip():
             continue
         try:
@@ -146,9 +150,9 @@ def _read_jsonl(
     return records
 
 
-def _read_trace(path: Path) -> list[TraceEvent]:
+def _read_trace(path: Path, *, killed: bool) -> list[TraceEvent]:
     events = []
-    for number, line in enumerate(_read_text(path).split("\n"), start=1):
+    for number, line in enumerate(_read_text(path, whole_lines=killed).split("\n"), start=1):
         if not line.strip():
             continue
         try:
@@ -213,9 +217,13 @@ def load_run(folder: str | Path) -> SavedRun:
         if not (folder / name).exists():
             raise BnetError(f"not a bnet run folder: it has no {name}", path=folder)
     meta = _read_meta(folder / RUN)
-    truth = _read_jsonl(folder / TRUTH, _truth_problem) if (folder / TRUTH).exists() else []
-    frames = _read_jsonl(folder / FRAMES, _frame_problem) if (folder / FRAMES).exists() else []
-    return SavedRun(folder, meta, _read_trace(folder / TRACE), truth, frames)
+    killed = meta.get("status") == STATUS_RUNNING
+    truth, frames = [], []
+    if (folder / TRUTH).exists():
+        truth = _read_jsonl(folder / TRUTH, _truth_problem, killed=killed)
+    if (folder / FRAMES).exists():
+        frames = _read_jsonl(folder / FRAMES, _frame_problem, killed=killed)
+    return SavedRun(folder, meta, _read_trace(folder / TRACE, killed=killed), truth, frames)
 
 
 # ---------------------------------------------------------------------------- the table

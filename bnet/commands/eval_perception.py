@@ -95,9 +95,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from bnet.commands.termination import terminating_signals_raise
     from bnet.common.quiet import native_stdout_silenced
 
-    with native_stdout_silenced():
+    # SIGTERM unwinds like Ctrl-C: simulators close and renderer processes stop with them.
+    with terminating_signals_raise(), native_stdout_silenced():
         return _run(args)
 
 
