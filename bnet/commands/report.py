@@ -28,7 +28,8 @@ def run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.markup import escape
 
-    from bnet.app.report.tables import load_run, table_markdown, write_report
+    from bnet.app.report.run_folder import load_run
+    from bnet.app.report.tables import table_markdown, write_report
 
     console = Console()
     report = write_report(load_run(args.folder))

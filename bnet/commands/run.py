@@ -160,7 +160,7 @@ class RunSetting:
 
 
 def _write_meta(folder: Path, meta: dict[str, object]) -> None:
-    from bnet.app.report.tables import RUN
+    from bnet.app.report.run_folder import RUN
 
     (folder / RUN).write_text(json.dumps(meta, indent=2) + "\n", encoding="utf-8")
 
@@ -174,11 +174,16 @@ def _run_in_folder(
 ) -> int:
     """Run the loop, its trace written line by line, then write up what ran: complete,
     interrupted by a signal (then exit 128+signum), or failed (run.json says why)."""
-    from bnet.app.report.tables import STATUS_COMPLETE, STATUS_FAILED, STATUS_INTERRUPTED
+    from bnet.app.report.run_folder import (
+        STATUS_COMPLETE,
+        STATUS_FAILED,
+        STATUS_INTERRUPTED,
+        STATUS_RUNNING,
+    )
     from bnet.commands.termination import Terminated, stop_signal
 
     # "running" until the end: a folder left so was killed (SIGKILL, power loss).
-    _write_meta(folder, {**meta, "status": "running"})
+    _write_meta(folder, {**meta, "status": STATUS_RUNNING})
     try:
         loop, stop = _simulate(console, folder, setting, quiet=args.quiet)
         ended_at = 0.0 if loop is None else loop.sim.time
@@ -210,7 +215,7 @@ def _simulate(
     """The closed loop run to its end, or to a terminating signal (returned, not raised);
     no loop if the signal came while it was being built."""
     from bnet.app.loop.closed_loop import ClosedLoop
-    from bnet.app.report.tables import TRACE, TRUTH
+    from bnet.app.report.run_folder import TRACE, TRUTH
     from bnet.commands.termination import Terminated
     from bnet.runtime.trace import Trace
 
@@ -241,7 +246,7 @@ def _simulate(
 
 
 def _write_frames(folder: Path, loop: ClosedLoop | None) -> None:
-    from bnet.app.report.tables import FRAMES
+    from bnet.app.report.run_folder import FRAMES
 
     with (folder / FRAMES).open("w", encoding="utf-8") as frames_file:
         for frame in [] if loop is None else loop.frames:
@@ -253,7 +258,8 @@ def _write_frames(folder: Path, loop: ClosedLoop | None) -> None:
 def _report(console: Console, folder: Path, scenario: ir.Scenario, *, check: bool) -> int:
     from rich.markup import escape
 
-    from bnet.app.report.tables import load_run, row_cells, write_report
+    from bnet.app.report.run_folder import load_run
+    from bnet.app.report.tables import row_cells, write_report
 
     report = write_report(load_run(folder))
     _print_table(console, [row_cells(row) for row in report.rows])
