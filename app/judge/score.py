@@ -114,7 +114,7 @@ def judge_folder(folder: Path) -> Score:
     records = read_run(folder)
     run = json.loads((folder / "run.json").read_text(encoding="utf-8"))
     status = run.get("status")
-    crashed = str(status) if status not in (None, "completed", "finished", "ok") else None
+    crashed = str(status) if status not in (None, "complete") else None
     return Score(
         records=records,
         matching=match(records.spec, records.truth.episodes, records.trace),

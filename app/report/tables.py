@@ -1,64 +1,33 @@
 """A run's report, as the paper reports it: the Table IV/V rows, how they compare with the
 scenario's expected rows, per-frame recognition rates, and a Fig. 8-style timeline.
 
-Everything here reads a saved run folder, so `bnet report DIR` re-makes it later; the
-ground truth is read only here, for evaluation.
+Everything here works from a saved run folder (`run_folder.load_run`), so `bnet report DIR`
+re-makes it later; the ground truth is read only for this, for evaluation.
 """
 
 from __future__ import annotations
 
 import bisect
-import json
 from collections import defaultdict
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from bnet.app.report.run_folder import (
+    NUMBER,
+    STATUS_COMPLETE,
+    STATUS_FAILED,
+    STATUS_INTERRUPTED,
+    STATUS_RUNNING,
+    SavedRun,
+)
 from bnet.common.errors import BnetError
-from bnet.runtime.trace import EventKind, TableRow, TraceEvent, read_jsonl, table_rows
+from bnet.runtime.trace import EventKind, TableRow, TraceEvent, table_rows
 
-TRACE = "trace.jsonl"
-TRUTH = "truth.jsonl"
-FRAMES = "frames.jsonl"
-RUN = "run.json"
 TABLE = "table.md"
 RECOGNITION = "recognition.md"
 TIMELINE = "timeline.png"
-
-
-@dataclass(frozen=True)
-class SavedRun:
-    folder: Path
-    meta: dict
-    events: list[TraceEvent]
-    truth: list[dict]
-    frames: list[dict]
-
-
-def _read_jsonl(path: Path) -> list[dict]:
-    records = []
-    for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1):
-        if line.strip():
-            try:
-                records.append(json.loads(line))
-            except json.JSONDecodeError as error:
-                raise BnetError(f"not JSON Lines: {error.msg}", path=path, line=number) from None
-    return records
-
-
-def load_run(folder: str | Path) -> SavedRun:
-    folder = Path(folder)
-    for name in (RUN, TRACE):
-        if not (folder / name).is_file():
-            raise BnetError(f"not a bnet run folder: it has no {name}", path=folder)
-    try:
-        meta = json.loads((folder / RUN).read_text(encoding="utf-8"))
-    except json.JSONDecodeError as error:
-        raise BnetError(f"corrupt run description: {error.msg}", path=folder / RUN) from None
-    truth = _read_jsonl(folder / TRUTH) if (folder / TRUTH).is_file() else []
-    frames = _read_jsonl(folder / FRAMES) if (folder / FRAMES).is_file() else []
-    return SavedRun(folder, meta, read_jsonl(folder / TRACE), truth, frames)
 
 
 # ---------------------------------------------------------------------------- the table
@@ -304,16 +273,61 @@ def timeline_png(
 class Report:
     rows: list[TableRow]
     differences: list[str]
-    rates: dict
+    rates: dict[str, Any]
+    # Why the table is short, in a sentence (interrupted, failed, killed), or None.
+    incomplete: str | None = None
+
+
+def incompleteness(meta: dict[str, Any], events: Sequence[TraceEvent]) -> str | None:
+    """What run.json says of a run that did not reach its end, as a sentence, or None.
+    Folders written before runs recorded their status are taken as complete."""
+    status = meta.get("status", STATUS_COMPLETE)
+    last = events[-1].t if events else 0.0
+    until = meta.get("until")
+    of = f" of {until:g} s" if isinstance(until, NUMBER) else ""
+    if status == STATUS_INTERRUPTED:
+        ended = meta.get("ended_at", last)
+        by = meta.get("signal", "a signal")
+        return f"the run was stopped by {by} at t={ended:.1f} s{of}"
+    if status == STATUS_FAILED:
+        return f"the run failed: {meta.get('reason', 'no reason recorded')}"
+    if status == STATUS_RUNNING:
+        return (
+            "the run never finished (it was killed, or is still running): its trace ends "
+            f"at t={last:.1f} s{of}"
+        )
+    return None
+
+
+def _not_reached(expected: Sequence[dict[str, Any]], rows: Sequence[TableRow]) -> int:
+    """How many expected rows lie past the last one the run produced (by count)."""
+    return max(0, len(expected) - len(rows))
+
+
+def _write(path: Path, write: Callable[[Path], object]) -> None:
+    try:
+        write(path)
+    except OSError as error:
+        raise BnetError(f"cannot write the report: {error.strerror or error}", path=path) from None
 
 
 def write_report(run: SavedRun) -> Report:
     rows = table_rows(run.events)
     expected = run.meta.get("expected", [])
     differences = compare_rows(expected, rows) if expected else []
-    (run.folder / TABLE).write_text(table_markdown(rows), encoding="utf-8")
+    incomplete = incompleteness(run.meta, run.events)
+    if incomplete is not None and expected:
+        incomplete += (
+            f"; {_not_reached(expected, rows)} of {len(expected)} expected row(s) not reached"
+        )
+    table = table_markdown(rows)
+    if incomplete is not None:
+        table += f"\n**Incomplete**: {incomplete}.\n"
+    _write(run.folder / TABLE, lambda path: path.write_text(table, encoding="utf-8"))
     rates = recognition_rates(run.frames, run.truth)
-    (run.folder / RECOGNITION).write_text(recognition_markdown(rates), encoding="utf-8")
+    recognition = recognition_markdown(rates)
+    _write(run.folder / RECOGNITION, lambda path: path.write_text(recognition, encoding="utf-8"))
     tasks = run.meta.get("tasks") or sorted({e.task for e in run.events if e.task})
-    timeline_png(run.events, tasks, run.folder / TIMELINE, run.meta.get("title", "bnet run"))
-    return Report(rows, differences, rates)
+    title = run.meta.get("title", "bnet run")
+    _write(run.folder / TIMELINE, lambda path: timeline_png(run.events, tasks, path, title))
+    return Report(rows, differences, rates, incomplete)

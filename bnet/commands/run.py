@@ -5,22 +5,37 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import math
 import os
 import re
+import signal
 import time
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
 
 from bnet.commands.diagnose import add_format_option, print_diagnostics
+from bnet.commands.shared import (
+    MAX_SEED,
+    check_results_folder,
+    models_for,
+    results_folder,
+    seed,
+)
 from bnet.common.errors import BnetError, UsageError
 
 if TYPE_CHECKING:
     from rich.console import Console
 
+    from bnet import ir
     from bnet.app.loop.closed_loop import ClosedLoop
     from bnet.app.record.recorder import RunRecorder
+    from bnet.app.training.models import CameraSetup
+    from bnet.perception.model import PostureModel
 
 _DURATION = re.compile(r"^\s*(\d+(?:\.\d*)?)\s*(ms|s|min|h)?\s*$")
+DEFAULT_UNTIL = 1800.0  # s, for a scenario that gives no duration
 
 
 def parse_duration(text: str) -> float:
@@ -31,6 +46,17 @@ def parse_duration(text: str) -> float:
     return float(match[1]) * factor
 
 
+def stop_time(text: str) -> float:
+    """An argparse type for --until: a duration above zero and finite."""
+    try:
+        value = parse_duration(text)
+    except BnetError as error:
+        raise argparse.ArgumentTypeError(error.message) from None
+    if not (0.0 < value < math.inf):
+        raise argparse.ArgumentTypeError(f"'{text}': the stop time must be above 0 and finite")
+    return value
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "run",
@@ -38,14 +64,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Compile FILE, train any posture model it lacks, build the world and run "
         "the scenario. Writes the trace, the ground truth, the Table IV/V rows, recognition "
         "rates and a Fig. 8-style timeline to a new folder. Exit codes: 0 done, 1 errors "
-        "(or, with --check, rows that differ from the scenario's expected rows), 2 usage.",
+        "(or, with --check, rows that differ from the scenario's expected rows), 2 usage, "
+        "128+N stopped by signal N (130 Ctrl-C, 143 SIGTERM) with what ran written up.",
     )
     parser.add_argument("file", help="the .bnet program, or an IR file bnet compile wrote")
     parser.add_argument("--scenario", help="scenario to run (default: the file's first)")
     parser.add_argument("--world", help="run the scenario in this world instead of its own")
-    parser.add_argument("--seed", type=int, default=0, help="fixes every noise source (0)")
+    parser.add_argument(
+        "--seed", type=seed, default=0, help=f"fixes every noise source, 0..{MAX_SEED} (0)"
+    )
     parser.add_argument("--gui", action="store_true", help="open the pybullet window")
-    parser.add_argument("--until", type=parse_duration, help="stop at this sim time (e.g. 5min)")
+    parser.add_argument(
+        "--until", type=stop_time, help="stop at this sim time, above 0 (e.g. 5min)"
+    )
     parser.add_argument("--out", type=Path, help="new folder for the results (default: runs/...)")
     parser.add_argument("--models", type=Path, help="posture model cache folder")
     parser.add_argument("--check", action="store_true", help="exit 1 if rows differ from expected")
@@ -61,7 +92,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(handler=run)
 
 
-def _choose(program, args):
+def _choose(program: ir.Program, args: argparse.Namespace) -> tuple[ir.Scenario, ir.World]:
     scenarios = {scenario.name: scenario for scenario in program.scenarios}
     if not scenarios:
         raise BnetError(f"{args.file} declares no scenario to run")
@@ -77,18 +108,22 @@ def _choose(program, args):
 
 
 def run(args: argparse.Namespace) -> int:
+    from bnet.commands.termination import terminating_signals_raise
     from bnet.common.quiet import native_stdout_silenced
 
     # Descriptor 1 is silenced for pybullet; `--format json` diagnostics go to a copy of it.
-    with os.fdopen(os.dup(1), "w", encoding="utf-8") as stdout, native_stdout_silenced():
+    with (
+        os.fdopen(os.dup(1), "w", encoding="utf-8") as stdout,
+        terminating_signals_raise(),
+        native_stdout_silenced(),
+    ):
         return _run(args, stdout)
 
 
 def _run(args: argparse.Namespace, stdout: TextIO) -> int:
     from rich.console import Console
-    from rich.markup import escape
 
-    from bnet.app.program import ProgramNotCompiled, load_program
+    from bnet.app.program import ProgramNotCompiled, check_runnable, load_program
 
     console = Console(stderr=True)
     try:
@@ -98,19 +133,22 @@ def _run(args: argparse.Namespace, stdout: TextIO) -> int:
             print_diagnostics(failure.result, args.format)
         return 1
     scenario, world = _choose(program, args)
+    # Everything that can be refused is refused before minutes of training and before a
+    # run folder exists: a refused run leaves nothing behind.
+    try:
+        check_runnable(program, scenario, world)
+    except BnetError as error:
+        error.path = error.path or str(args.file)  # a hand-edited IR: the file to look at
+        raise
+    check_results_folder(args.out)
 
-    from bnet.app.judge import judge_folder, write_score
     from bnet.app.judge.spec import JudgeSpec
-    from bnet.app.loop.closed_loop import ClosedLoop
-    from bnet.app.report.tables import FRAMES, RUN, TRACE, TRUTH, load_run, row_cells, write_report
     from bnet.app.training.models import CameraSetup, default_cache_dir
-    from bnet.commands.shared import models_for, results_folder
-    from bnet.runtime.trace import Trace
 
     camera = CameraSetup()
     models = models_for(console, program, args.models or default_cache_dir(), camera)
     folder = results_folder(args.out, f"{scenario.name}-{world.name}-seed{args.seed}")
-    until = args.until if args.until is not None else (scenario.duration or 1800.0)
+    until = args.until if args.until is not None else (scenario.duration or DEFAULT_UNTIL)
     meta = {
         "source": program.source,
         "source_sha256": program.source_sha256,
@@ -123,41 +161,150 @@ def _run(args: argparse.Namespace, stdout: TextIO) -> int:
         "expected": [row.model_dump() for row in scenario.expected],
         "judge": JudgeSpec.from_program(program, scenario).to_dict(),
     }
-    (folder / RUN).write_text(json.dumps(meta, indent=2) + "\n", encoding="utf-8")
-    with (folder / TRACE).open("w", encoding="utf-8") as trace_file:
-        loop = ClosedLoop(
-            program,
-            scenario,
-            world,
-            models,
-            seed=args.seed,
-            camera=camera,
-            trace=Trace(trace_file),
-            truth_path=folder / TRUTH,
-            gui=args.gui,
-        )
-        recorder = _recorder(folder, args.record, loop, meta)
-        if args.gui:
-            from bnet.app.live.gui import GuiOverlay
+    setting = RunSetting(
+        program, scenario, world, models, camera, args.seed, until, args.gui, args.record
+    )
+    return _run_in_folder(console, folder, meta, setting, args)
 
-            loop.observers.append(GuiOverlay(loop.sim.client))
+
+@dataclass(frozen=True)
+class RunSetting:
+    program: ir.Program
+    scenario: ir.Scenario
+    world: ir.World
+    models: list[PostureModel]
+    camera: CameraSetup
+    seed: int
+    until: float
+    gui: bool
+    record: str
+    """What run.mcap keeps: "full", "light" or "none"."""
+
+
+def _write_meta(folder: Path, meta: dict[str, object]) -> None:
+    from bnet.app.report.run_folder import RUN
+
+    (folder / RUN).write_text(json.dumps(meta, indent=2) + "\n", encoding="utf-8")
+
+
+def _run_in_folder(
+    console: Console,
+    folder: Path,
+    meta: dict[str, object],
+    setting: RunSetting,
+    args: argparse.Namespace,
+) -> int:
+    """Run the loop, its trace written line by line, then write up what ran: complete,
+    interrupted by a signal (then exit 128+signum), or failed (run.json says why)."""
+    from bnet.app.report.run_folder import (
+        STATUS_COMPLETE,
+        STATUS_FAILED,
+        STATUS_INTERRUPTED,
+        STATUS_RUNNING,
+    )
+    from bnet.commands.termination import Terminated, stop_signal
+
+    # "running" until the end: a folder left so was killed (SIGKILL, power loss).
+    _write_meta(folder, {**meta, "status": STATUS_RUNNING})
+    try:
+        loop, stop = _simulate(console, folder, setting, meta, quiet=args.quiet)
+        ended_at = 0.0 if loop is None else loop.sim.time
+        status: dict[str, object] = {"status": STATUS_COMPLETE, "ended_at": ended_at}
+        signum = None if stop is None else stop_signal(stop)
+        if signum is not None:
+            status.update(status=STATUS_INTERRUPTED, signal=signal.Signals(signum).name)
+        _write_frames(folder, loop)
+        _write_meta(folder, {**meta, **status})
+    except (KeyboardInterrupt, Terminated):
+        raise  # a second signal while writing up: stop at once
+    except BaseException as error:
+        reason = error.message if isinstance(error, BnetError) else f"internal error: {error!r}"
+        _write_meta(folder, {**meta, "status": STATUS_FAILED, "reason": reason})
+        raise
+    code = _report(console, folder, setting.scenario, check=args.check)
+    if signum is not None:
+        console.print(
+            f"[bold red]stopped by {signal.Signals(signum).name} at t={ended_at:.1f} s of "
+            f"{setting.until:g} s; the folder holds what ran until then"
+        )
+        return 128 + signum
+    return code
+
+
+def _simulate(
+    console: Console,
+    folder: Path,
+    setting: RunSetting,
+    meta: dict[str, object],
+    *,
+    quiet: bool,
+) -> tuple[ClosedLoop | None, BaseException | None]:
+    """The closed loop run to its end, or to a terminating signal (returned, not raised);
+    no loop if the signal came while it was being built."""
+    from bnet.app.loop.closed_loop import ClosedLoop
+    from bnet.app.report.run_folder import TRACE, TRUTH
+    from bnet.commands.termination import Terminated
+    from bnet.runtime.trace import Trace
+
+    loop: ClosedLoop | None = None
+    recorder: RunRecorder | None = None
+    stop: BaseException | None = None
+    # Line-buffered: every event is on disk as it happens, so even `kill -9` loses nothing
+    # the runtime decided.
+    with (folder / TRACE).open("w", encoding="utf-8", buffering=1) as trace_file:
         try:
-            _drive(console, loop, until, quiet=args.quiet)
+            loop = ClosedLoop(
+                setting.program,
+                setting.scenario,
+                setting.world,
+                setting.models,
+                seed=setting.seed,
+                camera=setting.camera,
+                trace=Trace(trace_file),
+                truth_path=folder / TRUTH,
+                gui=setting.gui,
+            )
+            recorder = _recorder(folder, setting.record, loop, meta)
+            if setting.gui:
+                from bnet.app.live.gui import GuiOverlay
+
+                loop.observers.append(GuiOverlay(loop.sim.client))
+            _drive(console, loop, setting.until, quiet=quiet)
+        except (KeyboardInterrupt, Terminated) as signalled:
+            stop = signalled
         finally:
             if recorder is not None:
-                recorder.finish()
-            loop.close()
+                recorder.finish()  # an interrupted run keeps what was recorded
+            if loop is not None:
+                loop.close()
+    return loop, stop
+
+
+def _write_frames(folder: Path, loop: ClosedLoop | None) -> None:
+    from bnet.app.report.run_folder import FRAMES
+
     with (folder / FRAMES).open("w", encoding="utf-8") as frames_file:
-        for frame in loop.frames:
+        for frame in [] if loop is None else loop.frames:
             frames_file.write(
                 json.dumps({"time": frame.time, "detections": frame.detections}) + "\n"
             )
+
+
+def _report(console: Console, folder: Path, scenario: ir.Scenario, *, check: bool) -> int:
+    from rich.markup import escape
+
+    from bnet.app.judge import judge_folder, write_score
+    from bnet.app.report.run_folder import load_run
+    from bnet.app.report.tables import row_cells, write_report
+
     report = write_report(load_run(folder))
     _print_table(console, [row_cells(row) for row in report.rows])
     score = judge_folder(folder)
     write_score(score, folder)
     console.print(_judged(score.figures()))
     console.print(f"results in {folder}/")
+    if report.incomplete:
+        console.print(f"[bold red]{escape(report.incomplete)}")
     if scenario.expected:
         if report.differences:
             console.print(
@@ -165,12 +312,12 @@ def _run(args: argparse.Namespace, stdout: TextIO) -> int:
             )
             for difference in report.differences:
                 console.print(f"  - {escape(difference)}")
-            return 1 if args.check else 0
+            return 1 if check else 0
         console.print("[bold green]every row matches the scenario's expected table")
     return 0
 
 
-def _judged(figures: dict[str, object]) -> str:
+def _judged(figures: dict[str, Any]) -> str:
     return (
         f"judged: {figures['requests_recognised']} of {figures['requests_made']} requests "
         f"recognised, {figures['false_requests']} false, {figures['decision_errors']} decision "
@@ -215,7 +362,7 @@ def _drive(console: Console, loop: ClosedLoop, until: float, *, quiet: bool) -> 
         loop.run(until, show)
 
 
-def _print_table(console, cells) -> None:
+def _print_table(console: Console, cells: Sequence[Sequence[str]]) -> None:
     from rich.table import Table
 
     from bnet.app.report.tables import HEADERS
