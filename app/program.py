@@ -20,15 +20,15 @@ class ProgramNotCompiled(BnetError):
 def load_program(path: str | Path) -> ir.Program:
     """The IR of a .bnet file (compiled now) or of an IR JSON file written by bnet compile.
 
-    Raises ProgramNotCompiled for a .bnet with errors and BnetError for an unreadable,
-    foreign or other-version IR file."""
+    Raises ProgramNotCompiled for a .bnet with errors and BnetError for an IR file that is
+    unreadable, foreign, of another version, malformed or breaking a rule of the compiler."""
     path = Path(path)
     if path.suffix == ".json":
         try:
             return ir.load(path)
         except OSError as error:
             raise BnetError(f"cannot read the IR file: {error.strerror}", path=path) from None
-        except ir.IRVersionError as error:
+        except ir.IRError as error:  # bnet.ir knows nothing of BnetError: converted here
             raise BnetError(str(error)) from None
     result = compile_file(path)
     if result.program is None:

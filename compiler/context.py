@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from types import ModuleType
 
+from bnet import ir as ir_module
 from bnet.compiler import codes
 from bnet.compiler.diagnostics import Diagnostics, Related, did_you_mean
 from bnet.compiler.expressions import Env, Expressions
@@ -16,9 +16,9 @@ from bnet.dsl import syntax as s
 class Context:
     program: Program
     expressions: Expressions
-    # The module whose classes the checks build IR values from: `ir` when the program is
-    # lowered, `ir_plain` (same names and fields, no pydantic) when only diagnostics are.
-    ir: ModuleType
+    # The checks build their IR values as `ctx.ir.Point(...)`: bnet.ir itself, under the name
+    # they use (a class attribute, not a field).
+    ir = ir_module
 
     @property
     def diagnostics(self) -> Diagnostics:

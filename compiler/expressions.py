@@ -9,17 +9,13 @@ from __future__ import annotations
 import math
 import sys
 from dataclasses import dataclass, field
-from types import ModuleType
-from typing import TYPE_CHECKING
 
-from bnet.compiler import codes, ir_plain
+from bnet import ir
+from bnet.compiler import codes
 from bnet.compiler.diagnostics import Related, did_you_mean
 from bnet.compiler.scope import ModuleScope, Program, Symbol
 from bnet.compiler.types import NUMERIC_TYPES, PHYSICAL_TYPES, UNITS, VALUE_TYPES, describe
 from bnet.dsl import syntax as s
-
-if TYPE_CHECKING:  # built from the models given: pydantic's, or their plain twins for lint
-    from bnet import ir
 
 ARITHMETIC = ("+", "-", "*", "/")
 COMPARISONS = ("<", "<=", ">", ">=", "==", "!=")
@@ -43,8 +39,7 @@ class Bindings:
     values: dict[str, ir.Const | ir.Entity] = field(default_factory=dict)
 
 
-# IR expressions are told apart by their `kind`, which the pydantic models and their plain
-# twins (ir_plain.py) share, so that these work on either.
+# The IR expressions that are conditions, by their `kind`; the others carry their `type`.
 BOOL_KINDS = ("compare", "all", "any", "not")
 
 
@@ -55,12 +50,9 @@ def ir_type(expr: ir.Expr) -> str:
 
 
 class Expressions:
-    def __init__(self, program: Program, models: ModuleType) -> None:
-        """`models` is the module whose IR classes `lower` builds: `ir`, or `ir_plain` when
-        only diagnostics are wanted."""
+    def __init__(self, program: Program) -> None:
         self.program = program
         self.diagnostics = program.diagnostics
-        self.ir = models
 
     # ------------------------------------------------------------------ helpers
 
@@ -418,9 +410,12 @@ class Expressions:
 
         Assumes the expression type-checked.  Raises NotConstant for sensor readings;
         `require_constant` reports those first."""
-        # Folded at once, so built from the plain classes: validating IR that is thrown away
-        # costs a compile more than the folding does.
-        return fold(self.lower(expr, bindings, ir_plain))
+        # A literal, as most constants are, folds without building its IR value first.
+        if isinstance(expr, (s.Number, s.Bool)):
+            return expr.value
+        if isinstance(expr, s.Quantity):
+            return expr.value * UNITS[expr.unit][1]
+        return fold(self.lower(expr, bindings))
 
     def sensor_reading(self, expr: s.Value, env: Env) -> s.Ref | s.Call | None:
         """The first use of a sensor or predicate in `expr`: values known only while the
@@ -480,61 +475,57 @@ class Expressions:
 
     # ------------------------------------------------------------------ lowering
 
-    def lower(self, expr: s.Expr, bindings: Bindings, models: ModuleType | None = None) -> ir.Expr:
-        """`expr` as IR, built from `models` (by default this compile's)."""
-        models = models or self.ir
+    def lower(self, expr: s.Expr, bindings: Bindings) -> ir.Expr:
+        """`expr` as IR, parameters replaced by their bound values and predicates inlined."""
         if isinstance(expr, s.Number):
-            return models.Const(type="number", value=expr.value)
+            return ir.Const(type="number", value=expr.value)
         if isinstance(expr, s.Quantity):
             type_name, factor = UNITS[expr.unit]
-            return models.Const(type=type_name, value=expr.value * factor)
+            return ir.Const(type=type_name, value=expr.value * factor)
         if isinstance(expr, s.Bool):
-            return models.Const(type="bool", value=expr.value)
+            return ir.Const(type="bool", value=expr.value)
         if isinstance(expr, s.Ref):
             if len(expr.parts) == 1 and expr.parts[0].text in bindings.values:
                 return bindings.values[expr.parts[0].text]
             symbol = self.program.resolve(bindings.scope, expr)
             assert symbol is not None
             if symbol.kind == "sensor":
-                return models.SensorRead(type=symbol.decl.result_type.text, name=symbol.name)
+                return ir.SensorRead(type=symbol.decl.result_type.text, name=symbol.name)
             if symbol.kind == "predicate":
-                return self.lower(symbol.decl.body, Bindings(symbol.module), models)
-            return models.Entity(type=symbol.kind, name=symbol.name)
+                return self.lower(symbol.decl.body, Bindings(symbol.module))
+            return ir.Entity(type=symbol.kind, name=symbol.name)
         if isinstance(expr, s.Call):
             symbol = self.program.resolve(bindings.scope, expr.callee)
             assert symbol is not None
-            args = self.argument_values(expr, symbol.decl.params, bindings, models)
+            args = self.argument_values(expr, symbol.decl.params, bindings)
             if symbol.kind == "sensor":
-                return models.SensorRead(
+                return ir.SensorRead(
                     type=symbol.decl.result_type.text, name=symbol.name, args=tuple(args.values())
                 )
-            return self.lower(symbol.decl.body, Bindings(symbol.module, args), models)
+            return self.lower(symbol.decl.body, Bindings(symbol.module, args))
         if isinstance(expr, s.Unary):
-            operand = self.lower(expr.operand, bindings, models)
+            operand = self.lower(expr.operand, bindings)
             if expr.op == "not":
-                return models.Not(operand=operand)
-            return models.Negate(type=ir_type(operand), operand=operand)
+                return ir.Not(operand=operand)
+            return ir.Negate(type=ir_type(operand), operand=operand)
         assert isinstance(expr, s.Binary)
-        left = self.lower(expr.left, bindings, models)
-        right = self.lower(expr.right, bindings, models)
+        left = self.lower(expr.left, bindings)
+        right = self.lower(expr.right, bindings)
         if expr.op in ("and", "or"):
             flat = []
-            group, kind = (models.AllOf, "all") if expr.op == "and" else (models.AnyOf, "any")
+            group, kind = (ir.AllOf, "all") if expr.op == "and" else (ir.AnyOf, "any")
             for side in (left, right):
                 flat.extend(side.operands if side.kind == kind else (side,))
             return group(operands=tuple(flat))
         if expr.op in COMPARISONS:
-            return models.Compare(op=expr.op, left=left, right=right)
-        return models.Arith(
-            type=_arith_type(expr.op, left, right), op=expr.op, left=left, right=right
-        )
+            return ir.Compare(op=expr.op, left=left, right=right)
+        return ir.Arith(type=_arith_type(expr.op, left, right), op=expr.op, left=left, right=right)
 
     def argument_values(
         self,
         call: s.Call,
         params: tuple[s.Param, ...],
         bindings: Bindings,
-        models: ModuleType | None = None,
     ) -> dict[str, ir.Expr]:
         """Each parameter's lowered argument, defaults filled in, in declaration order."""
         given: dict[str, s.Expr] = {}
@@ -544,12 +535,10 @@ class Expressions:
         values: dict[str, ir.Expr] = {}
         for param in params:
             if param.name.text in given:
-                values[param.name.text] = self.lower(given[param.name.text], bindings, models)
+                values[param.name.text] = self.lower(given[param.name.text], bindings)
             else:
                 assert param.default is not None
-                values[param.name.text] = self.lower(
-                    param.default, Bindings(bindings.scope), models
-                )
+                values[param.name.text] = self.lower(param.default, Bindings(bindings.scope))
         return values
 
 

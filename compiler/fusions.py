@@ -15,9 +15,9 @@ from dataclasses import dataclass
 from bnet.compiler import codes
 from bnet.compiler.context import Context
 from bnet.compiler.diagnostics import Location, Related
-from bnet.compiler.ir_plain import MAX_FUSION_BEHAVIORS  # ir.py's, without pydantic
 from bnet.compiler.scope import ModuleScope, Symbol
 from bnet.dsl import syntax as s
+from bnet.ir import MAX_FUSION_BEHAVIORS
 
 PATTERN_BITS = {"0": "0", "1": "1", "x": "x", "X": "x"}
 

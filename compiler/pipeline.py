@@ -13,9 +13,8 @@ import gc
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import ModuleType
-from typing import TYPE_CHECKING
 
+from bnet import ir
 from bnet.compiler import codes
 from bnet.compiler.context import Context
 from bnet.compiler.diagnostics import Diagnostic, Diagnostics, Location, Related
@@ -34,9 +33,6 @@ from bnet.compiler.scenarios import ProgramFacts, check_scenario
 from bnet.compiler.scope import ModuleScope, Program, Symbol
 from bnet.compiler.worlds import WorldShape, check_targets_placed, check_world
 from bnet.dsl import syntax as s
-
-if TYPE_CHECKING:
-    from bnet import ir
 
 
 @dataclass
@@ -105,8 +101,7 @@ def _run(
     main = program.load_main(text, path)
     if main is None:
         return CompileResult(None, diagnostics.sorted(), dict(program.sources))
-    models = _models(lower)
-    ctx = Context(program, Expressions(program, models), models)
+    ctx = Context(program, Expressions(program))
     checked = _check(ctx, main)
     if lint:
         _lint(ctx, main, checked)
@@ -116,19 +111,6 @@ def _run(
     return CompileResult(
         result_program, diagnostics.sorted(include_warnings=lint), dict(program.sources)
     )
-
-
-def _models(lower: bool) -> ModuleType:
-    """The IR classes the checks build their values from.  Only a lowered program needs
-    pydantic's; the plain twins spare a diagnostics-only run pydantic's import and model
-    definitions, a third of a whole `bnet lint` (see gen_ir_plain.py)."""
-    if lower:
-        from bnet import ir
-
-        return ir
-    from bnet.compiler import ir_plain
-
-    return ir_plain
 
 
 def compile_file(path: str | Path, *, lint: bool = False, lower: bool = True) -> CompileResult:
@@ -148,7 +130,7 @@ def compile_file(path: str | Path, *, lint: bool = False, lower: bool = True) ->
 
 
 def _check(ctx: Context, main: ModuleScope) -> _Checked:
-    checked = _Checked(interaction=ctx.ir.Interaction(), queue=ctx.ir.QueuePolicy())
+    checked = _Checked(interaction=ir.Interaction(), queue=ir.QueuePolicy())
     for scope in ctx.program.modules.values():
         _check_module(ctx, scope, checked, is_main=scope is main)
     _check_runtime_names(ctx)
@@ -421,7 +403,6 @@ def _lint_shadowing(ctx: Context, main: ModuleScope) -> None:
 
 
 def _lower(ctx: Context, main: ModuleScope, checked: _Checked) -> ir.Program:
-    from bnet import ir
     from bnet.compiler.lower import Lowering, source_digest  # not needed by `bnet lint`
 
     lowering = Lowering(ctx, checked.fusions, checked.networks)
@@ -455,7 +436,8 @@ def _lower(ctx: Context, main: ModuleScope, checked: _Checked) -> ir.Program:
         for name, shape in checked.worlds.items()
         if name in used_worlds or name in main.declared
     ]
-    return ir.Program(
+    # Validated as a file would be read: what runs from source is what runs from its IR.
+    program = ir.Program(
         source=main.path,
         source_sha256=source_digest(list(ctx.program.sources.values())),
         schemas=tuple(lowering.schemas.values()),
@@ -473,3 +455,4 @@ def _lower(ctx: Context, main: ModuleScope, checked: _Checked) -> ir.Program:
         scenarios=tuple(checked.scenarios),
         default_scenario=checked.scenarios[0].name if checked.scenarios else None,
     )
+    return ir.validated(program)

@@ -172,7 +172,7 @@ class ConditionTable:
 
     def __init__(self, columns: dict[SensorKey, int]) -> None:
         self._columns = columns
-        self._rows: dict[str, int] = {}  # expression JSON -> row, so equal conditions share
+        self._rows: dict[ir.Expr, int] = {}  # equal conditions share one row
         self._atoms: dict[_Atom, int] = {}
         self._lowered: list[tuple[str, list[tuple[int, bool]]] | None] = []
         self._fallback: list[tuple[int, ir.Expr]] = []
@@ -182,11 +182,10 @@ class ConditionTable:
         """The row of `expr` (added if new).  All rows must be added before `freeze`."""
         if self._frozen:
             raise RuntimeError("ConditionTable.add after freeze")
-        key = expr.model_dump_json()
-        if key in self._rows:
-            return self._rows[key]
+        if expr in self._rows:
+            return self._rows[expr]
         row = len(self._lowered)
-        self._rows[key] = row
+        self._rows[expr] = row
         lowered = _Lowering(self._columns).lower(expr)
         if lowered is None:
             self._lowered.append(None)

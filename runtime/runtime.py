@@ -154,14 +154,14 @@ class Runtime:
     def _build_schema(self, behavior: ir.Behavior, program: ir.Program) -> MotorSchema:
         """The schema instance of one behavior, its arguments checked against the program's
         signature (defaults filled in, targets declared) and the schema class."""
-        schema_class = self.registry.get(behavior.schema_name)
-        signature = next((s for s in program.schemas if s.name == behavior.schema_name), None)
+        schema_class = self.registry.get(behavior.schema)
+        signature = next((s for s in program.schemas if s.name == behavior.schema), None)
         params = signature.params if signature is not None else ()
         for param in params:
             value = behavior.params.get(param.name)
             if param.type == "target" and value is not None and value not in program.targets:
                 raise ProgramError(
-                    f"behavior {behavior.id!r} aims {behavior.schema_name!r} at "
+                    f"behavior {behavior.id!r} aims {behavior.schema!r} at "
                     f"{value!r}, which is not a target of the program",
                     hint="targets: " + ", ".join(program.targets),
                 )

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -147,7 +147,7 @@ class ClosedLoop:
         )
         # The scenario's queue policy (Table IV is LIFO among equals, Table V FIFO).
         self.runtime = Runtime(
-            program.model_copy(update={"queue": scenario.queue}),
+            replace(program, queue=scenario.queue),
             trace=trace,
             navigator=self._way_to,
         )

@@ -14,7 +14,7 @@ import json
 import math
 import os
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from bnet import ir
@@ -66,13 +66,13 @@ def model_key(
 ) -> str:
     document = {
         "procedure": TRAINING_PROCEDURE,
-        "clothing": user.clothing.model_dump(),
+        "clothing": asdict(user.clothing),
         "posture": posture,
         "camera": [camera.width, camera.height, camera.hfov_deg, camera.tilt_deg],
     }
     if posture == Posture.KNEELING_WITH_OBJECT.value:
         held = held or HeldObject()
-        document["held"] = [held.color.model_dump(), held.size]
+        document["held"] = [asdict(held.color), held.size]
     return hashlib.sha256(json.dumps(document, sort_keys=True).encode()).hexdigest()[:16]
 
 

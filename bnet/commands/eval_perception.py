@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 from pathlib import Path
 
 from bnet.common.errors import BnetError, UsageError
@@ -153,7 +154,7 @@ def _run(args: argparse.Namespace) -> int:
 
     world = choose_world(program, users, args.world)
     check_world(world)
-    filmed = program.model_copy(update={"users": [u for u in program.users if u.name in users]})
+    filmed = replace(program, users=tuple(u for u in program.users if u.name in users))
     postures = trained_postures(filmed)
     # Standing first: the user walks in standing, then shows the others.
     order = sorted(postures, key=lambda p: (p != program.interaction.attention_posture, p))

@@ -6,6 +6,7 @@ import argparse
 import json
 import re
 import time
+from dataclasses import asdict
 from pathlib import Path
 
 from bnet.commands.diagnose import add_format_option, print_diagnostics
@@ -100,7 +101,7 @@ def _run(args: argparse.Namespace) -> int:
         "seed": args.seed,
         "until": until,
         "tasks": [task.id for task in program.tasks],
-        "expected": [row.model_dump() for row in scenario.expected],
+        "expected": [asdict(row) for row in scenario.expected],
     }
     (folder / RUN).write_text(json.dumps(meta, indent=2) + "\n", encoding="utf-8")
     with (folder / TRACE).open("w", encoding="utf-8") as trace_file:

@@ -333,7 +333,7 @@ def test_an_ir_of_another_version_is_rejected_with_a_clear_message(capsys) -> No
     ids=["not-json", "no-version", "not-an-object", "malformed"],
 )
 def test_documents_that_are_not_this_ir_are_rejected(text: str, expected: str) -> None:
-    with pytest.raises(ir.IRVersionError) as error:
+    with pytest.raises(ir.IRError) as error:
         ir.parse_json(text, source="old.ir.json")
     assert str(error.value).startswith(expected)
 

@@ -1,5 +1,6 @@
-"""`bnet lint` checks with plain IR classes and no pydantic: the classes are the IR's, the
-diagnostics are exactly those of a compile, and the process imports only what it needs.
+"""`bnet lint` checks without lowering: its diagnostics are exactly those of a compile, and
+the process imports only what it needs (not pydantic, which only reading or writing an IR
+file needs).
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from bnet.compiler import compile_source, gen_ir_plain
+from bnet.compiler import compile_source
 from bnet.compiler.render import render_json, render_text
 
 REPO = Path(__file__).resolve().parents[2]
@@ -21,11 +22,6 @@ WORD = re.compile(r"[A-Za-z_]\w*")
 NUMBER = re.compile(r"(?<![\w.])\d+(?:\.\d+)?(?:[ \t]*(?:m/s|min|deg|rad|cm|mm|ms|m|s)\b)?")
 NUMBERS = ["0", "1", "2.5", "-1", "300", "256", "1e400", "0 m", "-1 m", "1e400 m", "0.5 s",
            "90 deg", "2 m/s", "40 m", "0.01 m", "7"]  # fmt: skip
-
-
-def test_plain_classes_are_the_irs() -> None:
-    stored = gen_ir_plain.TARGET.read_text(encoding="utf-8")
-    assert stored == gen_ir_plain.source(), "run `python -m bnet.compiler.gen_ir_plain`"
 
 
 def _diagnostics(text: str, *, lower: bool) -> tuple[str, str]:

@@ -5,6 +5,7 @@ restored from its saved state gives the same remaining trace."""
 from __future__ import annotations
 
 import copy
+import dataclasses
 from pathlib import Path
 
 import pytest
@@ -115,7 +116,7 @@ def compiled_office():
 def test_compiled_office_program_plays_table_iv() -> None:
     program = compiled_office()
     scenario = next(s for s in program.scenarios if s.name == "table_iv")
-    runtime = Runtime(program.model_copy(update={"queue": scenario.queue}), config=CONFIG)
+    runtime = Runtime(dataclasses.replace(program, queue=scenario.queue), config=CONFIG)
     driver = Scenario(World(), cues_from_ir(scenario))
     runtime.trace.subscribe(driver.listen)
     run_scenario(runtime, driver, start=0.0, stop=600.0)
