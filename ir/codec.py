@@ -140,4 +140,5 @@ def validated(program: Program) -> Program:
     through this, so that a program run straight from source and one read from its IR file
     are the same values."""
     adapter = _adapter()
-    return adapter.validate_python(adapter.dump_python(program, by_alias=True))
+    # No warnings: loose values (a list for a tuple) are what this is here to convert.
+    return adapter.validate_python(adapter.dump_python(program, by_alias=True, warnings=False))
