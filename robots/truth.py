@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import IO, TYPE_CHECKING
+from typing import IO, TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -17,13 +17,31 @@ from .people import Person, PersonTruth
 from .specs import Pose2D
 
 if TYPE_CHECKING:
-    from .simulation import Simulation
+    from pybullet_utils.bullet_client import BulletClient
+
+    from .readings import CameraIntrinsics
+    from .render import Bodies
+    from .sensors import Gripper
+
+
+class Simulated(Protocol):
+    """What ground truth reads of a `Simulation`, named here so that this module need not
+    import simulation.py, which imports it."""
+
+    client: BulletClient
+    _bodies: Bodies
+    _holders: dict[str, str | None]
+    _gripper: Gripper
+
+    def _camera_pose(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+
+    def _intrinsics(self) -> CameraIntrinsics: ...
 
 
 class GroundTruth:
     """Evaluation-only view of a `Simulation`.  Never hand this to the runtime."""
 
-    def __init__(self, sim: Simulation, path: str | Path | None = None) -> None:
+    def __init__(self, sim: Simulated, path: str | Path | None = None) -> None:
         self._sim = sim
         self.records: list[dict[str, object]] = []
         self._file: IO[str] | None = None

@@ -8,14 +8,11 @@ import json
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from bnet.perception.evaluation import Evaluation
-
-if TYPE_CHECKING:
-    from bnet.app.evaluation.runner import GroupScene
 
 # The targets of the issue (per cell of Table II, and over all frames).
 TARGETS = {
@@ -123,6 +120,32 @@ def by_view(log: Sequence[dict[str, Any]]) -> dict[str, dict[str, dict[str, Any]
             "percent": 100.0 * ok / n,
         }
     return out
+
+
+@dataclass
+class GroupScene:
+    """Fig. 6: up to three users, each in a posture, and the unknown people, all at once.
+
+    Attributes:
+        evaluation: the scene measured from GROUP_SETTLE_FRAMES frames on.
+        shown: {user: posture} as staged.
+        image: the last frame, annotated, (2H, 2W, 3) uint8 BGR for PNG writing.
+    """
+
+    evaluation: Evaluation
+    shown: dict[str, str]
+    image: np.ndarray
+
+    def to_dict(self) -> dict[str, Any]:
+        ev = self.evaluation
+        fr = ev.false_recognition_rate
+        return {
+            "shown": self.shown,
+            "users_percent": {u: ev.percent(u, p) for u, p in self.shown.items()},
+            "unknown_frames": ev.unknown_frames,
+            "unknown_false_percent": None if fr is None else 100.0 * fr,
+            "frames": ev.frames,
+        }
 
 
 @dataclass

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from bnet import ir
-from bnet.app.evaluation.results import DistanceStats, Footage, Plan, Result
+from bnet.app.evaluation.results import DistanceStats, Footage, GroupScene, Plan, Result
 from bnet.app.evaluation.script import (
     SETTLE_SECONDS,
     check_world,
@@ -45,7 +45,7 @@ from bnet.app.wiring.mapping import world_spec
 from bnet.common.angles import wrap_angle
 from bnet.common.errors import BnetError
 from bnet.perception.detector import Detection
-from bnet.perception.evaluation import Evaluation, LabelledFrame, TruthPerson, evaluate, match
+from bnet.perception.evaluation import LabelledFrame, TruthPerson, evaluate, match
 from bnet.perception.model import PostureModel
 from bnet.perception.recognizer import PostureRecognizer
 from bnet.robots import scenario as sim_scenario
@@ -283,32 +283,6 @@ GROUP_SETTLE_FRAMES = 5
 # standing behind them in the gaps.
 GROUP_USER_SPOTS = ((4.6, 0.0), (5.0, 13.0), (4.3, -13.0))
 GROUP_UNKNOWN_SPOTS = ((6.4, 6.5), (6.4, -6.5))
-
-
-@dataclass
-class GroupScene:
-    """Fig. 6: up to three users, each in a posture, and the unknown people, all at once.
-
-    Attributes:
-        evaluation: the scene measured from GROUP_SETTLE_FRAMES frames on.
-        shown: {user: posture} as staged.
-        image: the last frame, annotated, (2H, 2W, 3) uint8 BGR for PNG writing.
-    """
-
-    evaluation: Evaluation
-    shown: dict[str, str]
-    image: np.ndarray
-
-    def to_dict(self) -> dict[str, Any]:
-        ev = self.evaluation
-        fr = ev.false_recognition_rate
-        return {
-            "shown": self.shown,
-            "users_percent": {u: ev.percent(u, p) for u, p in self.shown.items()},
-            "unknown_frames": ev.unknown_frames,
-            "unknown_false_percent": None if fr is None else 100.0 * fr,
-            "frames": ev.frames,
-        }
 
 
 def group_scene(
