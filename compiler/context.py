@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 from bnet import ir as ir_module
 from bnet.compiler import codes
@@ -24,7 +25,9 @@ class Context:
     def diagnostics(self) -> Diagnostics:
         return self.program.diagnostics
 
-    def error(self, scope: ModuleScope, code: codes.Code, message: str, span: s.Span, **extra):
+    def error(
+        self, scope: ModuleScope, code: codes.Code, message: str, span: s.Span, **extra: Any
+    ) -> None:
         self.diagnostics.report(code, message, scope.path, span, **extra)
 
     def lookup(

@@ -7,8 +7,11 @@ instance, with each parameter bound to a concrete IR value, and inlines predicat
 from __future__ import annotations
 
 import math
+import operator
 import sys
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from typing import Any, Literal, cast
 
 from bnet import ir
 from bnet.compiler import codes
@@ -36,17 +39,32 @@ class Bindings:
     """Where an expression is lowered: its module, and each parameter's IR value."""
 
     scope: ModuleScope
-    values: dict[str, ir.Const | ir.Entity] = field(default_factory=dict)
+    values: Mapping[str, ir.Expr] = field(default_factory=dict)
 
 
-# The IR expressions that are conditions, by their `kind`; the others carry their `type`.
-BOOL_KINDS = ("compare", "all", "any", "not")
+# A folded constant: a number or quantity in SI units, a bool, or an entity's name.
+Value = float | bool | str
+
+COMPARE: dict[str, Callable[[Any, Any], bool]] = {
+    "<": operator.lt,
+    "<=": operator.le,
+    ">": operator.gt,
+    ">=": operator.ge,
+    "==": operator.eq,
+    "!=": operator.ne,
+}
 
 
-def ir_type(expr: ir.Expr) -> str:
-    if expr.kind in BOOL_KINDS:
+def ir_type(expr: ir.Expr) -> ir.ValueType:
+    if isinstance(expr, (ir.Compare, ir.AllOf, ir.AnyOf, ir.Not)):
         return "bool"
     return expr.type
+
+
+def value_type(name: str) -> ir.ValueType:
+    """A type name the checks have accepted, as the IR's type."""
+    assert name in VALUE_TYPES, name
+    return cast("ir.ValueType", name)
 
 
 class Expressions:
@@ -56,7 +74,7 @@ class Expressions:
 
     # ------------------------------------------------------------------ helpers
 
-    def _error(self, env: Env, code: codes.Code, message: str, span: s.Span, **extra) -> None:
+    def _error(self, env: Env, code: codes.Code, message: str, span: s.Span, **extra: Any) -> None:
         self.diagnostics.report(code, message, env.scope.path, span, **extra)
 
     def check_params(self, env: Env, params: tuple[s.Param, ...]) -> dict[str, str | None]:
@@ -154,7 +172,8 @@ class Expressions:
         if symbol is None:
             return None
         if symbol.kind == "sensor":
-            decl: s.SensorDecl = symbol.decl
+            decl = symbol.decl
+            assert isinstance(decl, s.SensorDecl)
             if decl.params:
                 self._error(
                     env,
@@ -167,7 +186,8 @@ class Expressions:
                 return None
             return decl.result_type.text
         if symbol.kind == "predicate":
-            decl_p: s.PredicateDecl = symbol.decl
+            decl_p = symbol.decl
+            assert isinstance(decl_p, s.PredicateDecl)
             if decl_p.params:
                 self._error(
                     env,
@@ -180,7 +200,8 @@ class Expressions:
             return "bool"
         if symbol.kind in ("target", "posture", "user", "task"):
             return symbol.kind
-        return self._wrong_kind(symbol, ref, env, "a value")
+        self._wrong_kind(symbol, ref, env, "a value")
+        return None
 
     def resolve(self, ref: s.Ref, env: Env) -> Symbol | None:
         if len(ref.parts) == 1 and ref.parts[0].text not in env.params:
@@ -204,9 +225,10 @@ class Expressions:
         symbol = self.resolve(call.callee, env)
         if symbol is None:
             return None
-        if symbol.kind not in ("sensor", "predicate"):
-            return self._wrong_kind(symbol, call.callee, env, "a sensor or predicate")
         decl = symbol.decl
+        if not isinstance(decl, (s.SensorDecl, s.PredicateDecl)):
+            self._wrong_kind(symbol, call.callee, env, "a sensor or predicate")
+            return None
         if (
             self.bind_arguments(
                 call, decl.params, env, f"{symbol.kind} '{call.callee.text}'", symbol
@@ -214,7 +236,7 @@ class Expressions:
             is None
         ):
             return None
-        return decl.result_type.text if symbol.kind == "sensor" else "bool"
+        return decl.result_type.text if isinstance(decl, s.SensorDecl) else "bool"
 
     def bind_arguments(
         self,
@@ -338,7 +360,8 @@ class Expressions:
             return "bool"
         if op in COMPARISONS:
             if left != right:
-                return self._mismatch(expr, env, left, right)
+                self._mismatch(expr, env, left, right)
+                return None
             if op in ORDERED and left not in NUMERIC_TYPES:
                 self._error(
                     env,
@@ -355,7 +378,10 @@ class Expressions:
             )
             return None
         if op in ("+", "-"):
-            return left if left == right else self._mismatch(expr, env, left, right)
+            if left == right:
+                return left
+            self._mismatch(expr, env, left, right)
+            return None
         if op == "*":
             if left == "number" or right == "number":
                 return right if left == "number" else left
@@ -481,7 +507,7 @@ class Expressions:
             return ir.Const(type="number", value=expr.value)
         if isinstance(expr, s.Quantity):
             type_name, factor = UNITS[expr.unit]
-            return ir.Const(type=type_name, value=expr.value * factor)
+            return ir.Const(type=value_type(type_name), value=expr.value * factor)
         if isinstance(expr, s.Bool):
             return ir.Const(type="bool", value=expr.value)
         if isinstance(expr, s.Ref):
@@ -489,20 +515,25 @@ class Expressions:
                 return bindings.values[expr.parts[0].text]
             symbol = self.program.resolve(bindings.scope, expr)
             assert symbol is not None
-            if symbol.kind == "sensor":
-                return ir.SensorRead(type=symbol.decl.result_type.text, name=symbol.name)
-            if symbol.kind == "predicate":
-                return self.lower(symbol.decl.body, Bindings(symbol.module))
-            return ir.Entity(type=symbol.kind, name=symbol.name)
+            decl = symbol.decl
+            if isinstance(decl, s.SensorDecl):
+                return ir.SensorRead(type=value_type(decl.result_type.text), name=symbol.name)
+            if isinstance(decl, s.PredicateDecl):
+                return self.lower(decl.body, Bindings(symbol.module))
+            return ir.Entity(type=value_type(symbol.kind), name=symbol.name)
         if isinstance(expr, s.Call):
             symbol = self.program.resolve(bindings.scope, expr.callee)
             assert symbol is not None
-            args = self.argument_values(expr, symbol.decl.params, bindings)
-            if symbol.kind == "sensor":
+            callee = symbol.decl
+            assert isinstance(callee, (s.SensorDecl, s.PredicateDecl))
+            args = self.argument_values(expr, callee.params, bindings)
+            if isinstance(callee, s.SensorDecl):
                 return ir.SensorRead(
-                    type=symbol.decl.result_type.text, name=symbol.name, args=tuple(args.values())
+                    type=value_type(callee.result_type.text),
+                    name=symbol.name,
+                    args=tuple(args.values()),
                 )
-            return self.lower(symbol.decl.body, Bindings(symbol.module, args))
+            return self.lower(callee.body, Bindings(symbol.module, args))
         if isinstance(expr, s.Unary):
             operand = self.lower(expr.operand, bindings)
             if expr.op == "not":
@@ -512,14 +543,17 @@ class Expressions:
         left = self.lower(expr.left, bindings)
         right = self.lower(expr.right, bindings)
         if expr.op in ("and", "or"):
-            flat = []
-            group, kind = (ir.AllOf, "all") if expr.op == "and" else (ir.AnyOf, "any")
+            flat: list[ir.Expr] = []
+            group: type[ir.AllOf | ir.AnyOf] = ir.AllOf if expr.op == "and" else ir.AnyOf
             for side in (left, right):
-                flat.extend(side.operands if side.kind == kind else (side,))
+                flat.extend(side.operands if isinstance(side, group) else (side,))
             return group(operands=tuple(flat))
         if expr.op in COMPARISONS:
-            return ir.Compare(op=expr.op, left=left, right=right)
-        return ir.Arith(type=_arith_type(expr.op, left, right), op=expr.op, left=left, right=right)
+            op = cast("Literal['<', '<=', '>', '>=', '==', '!=']", expr.op)
+            return ir.Compare(op=op, left=left, right=right)
+        assert expr.op in ARITHMETIC
+        arith = cast("Literal['+', '-', '*', '/']", expr.op)
+        return ir.Arith(type=_arith_type(arith, left, right), op=arith, left=left, right=right)
 
     def argument_values(
         self,
@@ -559,40 +593,38 @@ class NotConstant(Exception):
     """The expression reads a sensor, so it has no value at compile time."""
 
 
-def fold(expr: ir.Expr) -> float | bool | str:
-    kind = expr.kind
-    if kind == "const":
-        return expr.value
-    if kind == "entity":
-        return expr.name
-    if kind == "neg":
-        return -fold(expr.operand)
-    if kind == "not":
-        return not fold(expr.operand)
-    if kind == "arith":
-        left, right = fold(expr.left), fold(expr.right)
-        if expr.op == "+":
-            return left + right
-        if expr.op == "-":
-            return left - right
-        if expr.op == "*":
-            return left * right
-        return math.inf if right == 0 else left / right
-    if kind == "compare":
-        left, right = fold(expr.left), fold(expr.right)
-        return {
-            "<": left < right,
-            "<=": left <= right,
-            ">": left > right,
-            ">=": left >= right,
-            "==": left == right,
-            "!=": left != right,
-        }[expr.op]
-    if kind == "all":
-        return all(fold(operand) for operand in expr.operands)
-    if kind == "any":
-        return any(fold(operand) for operand in expr.operands)
+def fold(expr: ir.Expr) -> Value:
+    """The value of an expression that reads no sensor; raises NotConstant for one that does."""
+    match expr:
+        case ir.Const():
+            return expr.value
+        case ir.Entity():
+            return expr.name
+        case ir.Negate():
+            return -_number(fold(expr.operand))
+        case ir.Not():
+            return not fold(expr.operand)
+        case ir.Arith():
+            left, right = _number(fold(expr.left)), _number(fold(expr.right))
+            if expr.op == "+":
+                return left + right
+            if expr.op == "-":
+                return left - right
+            if expr.op == "*":
+                return left * right
+            return math.inf if right == 0 else left / right
+        case ir.Compare():
+            return COMPARE[expr.op](fold(expr.left), fold(expr.right))
+        case ir.AllOf():
+            return all(fold(operand) for operand in expr.operands)
+        case ir.AnyOf():
+            return any(fold(operand) for operand in expr.operands)
     raise NotConstant
+
+
+def _number(value: Value) -> float:
+    assert not isinstance(value, str), value  # the checks allow arithmetic on numbers only
+    return value
 
 
 def constant_truth(expr: ir.Expr) -> bool | None:
@@ -603,7 +635,7 @@ def constant_truth(expr: ir.Expr) -> bool | None:
         return None
 
 
-def _arith_type(op: str, left: ir.Expr, right: ir.Expr) -> str:
+def _arith_type(op: str, left: ir.Expr, right: ir.Expr) -> ir.ValueType:
     left_type, right_type = ir_type(left), ir_type(right)
     if op in ("+", "-"):
         return left_type
@@ -612,8 +644,9 @@ def _arith_type(op: str, left: ir.Expr, right: ir.Expr) -> str:
     return "number" if left_type == right_type else left_type
 
 
-def _span_of(node) -> s.Span:
-    return node.span
+def _span_of(node: s.Expr | s.Value) -> s.Span:
+    span: s.Span = node.span
+    return span
 
 
 def _format_number(value: float) -> str:

@@ -10,9 +10,11 @@ are computed only when asked for.
 from __future__ import annotations
 
 import gc
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TypeVar
 
 from bnet import ir
 from bnet.compiler import codes
@@ -33,6 +35,8 @@ from bnet.compiler.scenarios import ProgramFacts, check_scenario
 from bnet.compiler.scope import ModuleScope, Program, Symbol
 from bnet.compiler.worlds import WorldShape, check_targets_placed, check_world
 from bnet.dsl import syntax as s
+
+Item = TypeVar("Item")
 
 
 @dataclass
@@ -74,7 +78,7 @@ def compile_source(
 
 
 @contextmanager
-def _collector_paused():
+def _collector_paused() -> Iterator[None]:
     """A compile allocates many objects that all live until it ends; the cycle collector's
     full passes over them cost a tenth of the compile and free nothing."""
     was_enabled = gc.isenabled()
@@ -161,23 +165,24 @@ def _check_module(ctx: Context, scope: ModuleScope, checked: _Checked, *, is_mai
         elif isinstance(item, s.BehaviorDecl):
             check_behavior(ctx, scope, item)
         elif isinstance(item, s.FusionDecl):
-            shape = check_fusion(ctx, scope, item)
-            if shape is not None:
-                checked.fusions[scope.declared[item.name.text]] = shape
+            fusion = check_fusion(ctx, scope, item)
+            if fusion is not None:
+                checked.fusions[scope.declared[item.name.text]] = fusion
         elif isinstance(item, s.NetworkDecl):
-            shape = check_network(ctx, scope, item)
-            if shape is not None:
-                checked.networks[scope.declared[item.name.text]] = shape
+            network = check_network(ctx, scope, item)
+            if network is not None:
+                checked.networks[scope.declared[item.name.text]] = network
         elif isinstance(item, s.TaskDecl) and is_main:
-            shape = check_task(ctx, scope, item)
-            if shape is not None:
-                checked.tasks[scope.declared[item.name.text]] = shape
+            task = check_task(ctx, scope, item)
+            if task is not None:
+                checked.tasks[scope.declared[item.name.text]] = task
 
 
-def _signature(symbol: Symbol) -> tuple:
+def _signature(symbol: Symbol) -> tuple[object, ...]:
     decl = symbol.decl
+    assert isinstance(decl, (s.SchemaDecl, s.SensorDecl))
     params = tuple((param.name.text, param.type.text) for param in decl.params)
-    return (params, decl.result_type.text) if symbol.kind == "sensor" else params
+    return (params, decl.result_type.text) if isinstance(decl, s.SensorDecl) else params
 
 
 def _check_runtime_names(ctx: Context) -> None:
@@ -202,7 +207,7 @@ def _check_runtime_names(ctx: Context) -> None:
             )
 
 
-def _first(scope: ModuleScope, kind: type) -> list:
+def _first(scope: ModuleScope, kind: type[Item]) -> list[Item]:
     return [item for item in scope.module.items if isinstance(item, kind)]
 
 
@@ -247,12 +252,12 @@ def _check_program_rules(ctx: Context, main: ModuleScope, checked: _Checked) -> 
         queue = check_queue(ctx, main, queues[0].keys)
         if queue is not None:
             checked.queue = queue
-    for extra in queues[1:]:
+    for repeated in queues[1:]:
         ctx.error(
             main,
             codes.BAD_QUEUE_POLICY,
             "a second queue policy",
-            extra.span,
+            repeated.span,
             related=[Related(Location(main.path, queues[0].span), "the first one")],
             hint="a program has one queue policy; a scenario can override it with its own `queue`",
         )
@@ -294,22 +299,22 @@ def _check_worlds_and_scenarios(ctx: Context, main: ModuleScope, checked: _Check
         and not symbol.is_std
     ]
     for scope in ctx.program.modules.values():
-        for decl in _first(scope, s.WorldDecl):
-            shape = check_world(ctx, scope, decl, users)
+        for world in _first(scope, s.WorldDecl):
+            shape = check_world(ctx, scope, world, users)
             if shape is not None:
-                checked.worlds[decl.name.text] = shape
-                check_targets_placed(ctx, scope, decl, shape, placed_targets)
-    steps = {}
-    for symbol, shape in checked.tasks.items():
-        linear = len(shape.network.links) == len(shape.network.steps) - 1
-        steps[symbol.name] = len(shape.network.steps) if linear else None
+                checked.worlds[world.name.text] = shape
+                check_targets_placed(ctx, scope, world, shape, placed_targets)
+    steps: dict[str, int | None] = {}
+    for symbol, task in checked.tasks.items():
+        linear = len(task.network.links) == len(task.network.steps) - 1
+        steps[symbol.name] = len(task.network.steps) if linear else None
     bindings = {
         symbol.name: {posture.name: task.name for posture, task in shape.bindings}
         for symbol, shape in checked.users.items()
     }
     facts = ProgramFacts(checked.worlds, steps, bindings, checked.interaction, checked.queue)
-    for decl in _first(main, s.ScenarioDecl):
-        scenario = check_scenario(ctx, main, decl, facts)
+    for scenario_decl in _first(main, s.ScenarioDecl):
+        scenario = check_scenario(ctx, main, scenario_decl, facts)
         if scenario is not None:
             checked.scenarios.append(scenario)
 
@@ -321,8 +326,9 @@ def _lint(ctx: Context, main: ModuleScope, checked: _Checked) -> None:
     for symbol, shape in checked.fusions.items():
         if symbol.module is main:
             lint_fusion(ctx, main, shape)
-    for decl in _first(main, (s.NetworkDecl, s.TaskDecl)):
-        lint_chains(ctx, main, decl.items)
+    for item in main.module.items:
+        if isinstance(item, (s.NetworkDecl, s.TaskDecl)):
+            lint_chains(ctx, main, item.items)
     # As written, so that a user with an error elsewhere does not make its tasks unrequested.
     requested = {
         item.task.text
@@ -330,8 +336,8 @@ def _lint(ctx: Context, main: ModuleScope, checked: _Checked) -> None:
         for item in decl.items
         if isinstance(item, s.Binding)
     }
-    for symbol, shape in checked.tasks.items():
-        if not shape.idle and symbol.name not in requested:
+    for symbol, task in checked.tasks.items():
+        if not task.idle and symbol.name not in requested:
             ctx.error(
                 main,
                 codes.UNREQUESTED_TASK,
@@ -339,8 +345,8 @@ def _lint(ctx: Context, main: ModuleScope, checked: _Checked) -> None:
                 symbol.span,
                 hint=f"bind it in a user: kneeling -> {symbol.name}",
             )
-        if not shape.idle:
-            _lint_never_achieved(ctx, main, symbol, shape, checked)
+        if not task.idle:
+            _lint_never_achieved(ctx, main, symbol, task, checked)
     for symbol in main.declared.values():
         # Tasks, users, scenarios and worlds are roots: `bnet run --world` may pick any world.
         if symbol.kind in ("task", "user", "scenario", "posture", "world"):
@@ -407,8 +413,8 @@ def _lower(ctx: Context, main: ModuleScope, checked: _Checked) -> ir.Program:
 
     lowering = Lowering(ctx, checked.fusions, checked.networks)
     tasks = []
-    for decl in _first(main, s.TaskDecl):
-        tasks.append(lowering.task(main, decl, checked.tasks[main.declared[decl.name.text]]))
+    for task in _first(main, s.TaskDecl):
+        tasks.append(lowering.task(main, task, checked.tasks[main.declared[task.name.text]]))
     users = []
     for decl in _first(main, s.UserDecl):
         shape = checked.users[main.declared[decl.name.text]]

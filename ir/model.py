@@ -20,7 +20,7 @@ from bnet.ir.record import BY_KIND, Bounds, Record
 # 2: scenario actions gained `receive`, triggers `task_requested`.  3: an `on` trigger waits
 # for several events.  A reader takes only its own version: an older bnet would otherwise fail
 # on a newer file's trigger with a shape error.
-SCHEMA_VERSION = 3
+SCHEMA_VERSION: Literal[3] = 3
 
 # Fusion tables are compiled dense (2**n rows); past this many behaviors the table would
 # stop being a table and become a memory problem.

@@ -59,7 +59,7 @@ class Record:
     def __eq__(self, other: object) -> bool:
         if type(other) is not type(self):
             return NotImplemented
-        return self._values() == other._values()  # type: ignore[attr-defined]
+        return self._values() == other._values()
 
     def __hash__(self) -> int:
         return hash(self._values())
@@ -100,6 +100,6 @@ class Bounds:
     def __get_pydantic_core_schema__(
         self, source: type[Any], handler: GetCoreSchemaHandler
     ) -> CoreSchema:
-        schema = handler(source)
-        schema.update(self.constraints)  # type: ignore[typeddict-item]
+        schema = dict(handler(source))
+        schema.update(self.constraints)
         return schema
