@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import difflib
 import re
 from collections.abc import Iterable
 from dataclasses import dataclass, field
@@ -117,5 +116,7 @@ class Diagnostics:
 
 def did_you_mean(word: str, candidates: Iterable[str]) -> str | None:
     """A hint naming the closest candidate, if one is close enough to be a typo."""
+    import difflib  # only a file with a mistake needs it: a clean lint spares the import
+
     matches = difflib.get_close_matches(word, sorted(set(candidates)), n=1, cutoff=0.7)
     return f"did you mean '{matches[0]}'?" if matches else None
