@@ -18,8 +18,10 @@ from bnet.ir.model import SCHEMA_VERSION, Program
 if TYPE_CHECKING:
     from pydantic import TypeAdapter
 
-# How many broken rules one message lists before it says how many more there are.
+# How many broken rules one message lists before it says how many more there are, and how
+# many steps of a JSON path it shows (a deeply nested expression's path is elided between).
 SHOWN_PROBLEMS = 5
+MAX_PATH_PARTS = 16
 
 
 class IRError(ValueError):
@@ -73,6 +75,10 @@ def parse_json(text: str, *, source: str = "<ir>") -> Program:
             f"{source}: not a bnet IR file (invalid JSON at line {error.lineno}, "
             f"column {error.colno}: {error.msg})"
         ) from None
+    except RecursionError:
+        raise IRVersionError(
+            f"{source}: not a bnet IR file (its JSON is nested too deeply to read)"
+        ) from None
     _check_version(document, source)
     return _checked(_validated(document, source), source)
 
@@ -107,7 +113,7 @@ def _validated(document: Any, source: str) -> Program:
         first = error.errors()[0]
         raise IRError(
             f"{source}: malformed IR ({error.error_count()} problem(s); first at "
-            f"{json_path(first['loc'])}: {first['msg']})"
+            f"{json_path(first['loc'], document)}: {first['msg']})"
         ) from None
 
 
@@ -126,12 +132,38 @@ def _checked(program: Program, source: str) -> Program:
     return program
 
 
-def json_path(location: tuple[int | str, ...]) -> str:
-    """pydantic's error location as a JSON path: ("fusions", 0, "weights") -> fusions[0].weights."""
-    path = ""
+def json_path(location: tuple[int | str, ...], document: object) -> str:
+    """pydantic's error location as a JSON path: ("fusions", 0, "weights") -> fusions[0].weights.
+
+    pydantic puts the member of a union it tried into the location: a tag ("goal", "not",
+    "operand") or a type ("value", "float").  Those are left out: a name is kept only where the
+    document has an object that has, or lacks, that key."""
+    parts: list[int | str] = []
+    node = document
     for part in location:
+        if isinstance(part, str) and not _is_key(node, part):
+            continue
+        parts.append(part)
+        node = _child(node, part)
+    if len(parts) > MAX_PATH_PARTS:
+        parts = [*parts[: MAX_PATH_PARTS // 2], "…", *parts[-MAX_PATH_PARTS // 2 :]]
+    path = ""
+    for part in parts:
         path += f"[{part}]" if isinstance(part, int) else (f".{part}" if path else part)
     return path or "the top level"
+
+
+def _is_key(node: object, part: str) -> bool:
+    """Whether `part` is a key of the object `node`, or a missing one (not its `kind` tag)."""
+    return isinstance(node, dict) and (part in node or node.get("kind") != part)
+
+
+def _child(node: object, part: int | str) -> object:
+    if isinstance(node, dict) and part in node:
+        return node[part]
+    if isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
+        return node[part]
+    return None
 
 
 def validated(program: Program) -> Program:

@@ -222,3 +222,35 @@ def test_bnet_run_refuses_a_non_utf8_ir_with_exit_1(
     assert code == 1
     assert "Traceback" not in captured.out + captured.err
     assert f"{path}: not a bnet IR file (not UTF-8 text" in captured.err
+
+
+def test_a_malformed_value_inside_an_expression_has_the_files_path(tmp_path: Path) -> None:
+    """pydantic names a union member's tag in its location; the path is the file's own."""
+    document = _office()
+    document["fusions"][0]["goal"] = {
+        "kind": "not",
+        "operand": {"kind": "const", "type": "bool", "value": [1]},
+    }
+    message = _refused(_write(tmp_path, document))
+    assert "first at fusions[0].goal.operand.value: " in message, message
+
+
+def test_json_nested_too_deeply_is_refused_by_name(tmp_path: Path) -> None:
+    path = tmp_path / "deep.ir.json"
+    path.write_text('{"schema_version": 3, "x": ' + "[" * 100_000 + "]" * 100_000 + "}")
+    message = _refused(path)
+    assert "nested too deeply" in message
+
+
+def test_an_expression_nested_past_validation_depth_is_refused_with_a_short_path(
+    tmp_path: Path,
+) -> None:
+    text = json.dumps(_office() | {"fusions": "FUSIONS"})
+    goal = '{"kind": "not", "operand": ' * 400 + '{"kind": "const", "type": "bool", "value": true}'
+    fusion = json.loads(GOLDEN_IR.read_text(encoding="utf-8"))["fusions"][0]
+    fusion_text = json.dumps(fusion | {"goal": "GOAL"}).replace('"GOAL"', goal + "}" * 400)
+    path = tmp_path / "deep-goal.ir.json"
+    path.write_text(text.replace('"FUSIONS"', f"[{fusion_text}]"))
+    message = _refused(path)
+    assert "malformed IR" in message and "…" in message
+    assert len(message.splitlines()[0]) < 400
