@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 from bnet import ir
@@ -20,15 +21,15 @@ class ProgramNotCompiled(BnetError):
 def load_program(path: str | Path) -> ir.Program:
     """The IR of a .bnet file (compiled now) or of an IR JSON file written by bnet compile.
 
-    Raises ProgramNotCompiled for a .bnet with errors and BnetError for an unreadable,
-    foreign or other-version IR file."""
+    Raises ProgramNotCompiled for a .bnet with errors and BnetError for an IR file that is
+    unreadable, foreign, of another version, malformed or breaking a rule of the compiler."""
     path = Path(path)
     if path.suffix == ".json":
         try:
             return ir.load(path)
         except OSError as error:
             raise BnetError(f"cannot read the IR file: {error.strerror}", path=path) from None
-        except ir.IRVersionError as error:
+        except ir.IRError as error:  # bnet.ir knows nothing of BnetError: converted here
             raise BnetError(str(error)) from None
     result = compile_file(path)
     if result.program is None:
@@ -46,7 +47,7 @@ def check_runnable(program: ir.Program, scenario: ir.Scenario, world: ir.World) 
     from bnet.robots.specs import validate_world
     from bnet.runtime.runtime import Runtime
 
-    Runtime(program.model_copy(update={"queue": scenario.queue}))
+    Runtime(replace(program, queue=scenario.queue))
     spec = world_spec(world)
     validate_world(spec)
     validate_scenario(scenario_spec(scenario), spec)

@@ -7,19 +7,18 @@ instance, with each parameter bound to a concrete IR value, and inlines predicat
 from __future__ import annotations
 
 import math
+import operator
 import sys
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from types import ModuleType
-from typing import TYPE_CHECKING
+from typing import Any, Literal, cast
 
-from bnet.compiler import codes, ir_plain
+from bnet import ir
+from bnet.compiler import codes
 from bnet.compiler.diagnostics import Fix, Related, did_you_mean
 from bnet.compiler.scope import ModuleScope, Program, Symbol
 from bnet.compiler.types import NUMERIC_TYPES, PHYSICAL_TYPES, UNITS, VALUE_TYPES, describe
 from bnet.dsl import syntax as s
-
-if TYPE_CHECKING:  # built from the models given: pydantic's, or their plain twins for lint
-    from bnet import ir
 
 ARITHMETIC = ("+", "-", "*", "/")
 COMPARISONS = ("<", "<=", ">", ">=", "==", "!=")
@@ -40,31 +39,42 @@ class Bindings:
     """Where an expression is lowered: its module, and each parameter's IR value."""
 
     scope: ModuleScope
-    values: dict[str, ir.Const | ir.Entity] = field(default_factory=dict)
+    values: Mapping[str, ir.Expr] = field(default_factory=dict)
 
 
-# IR expressions are told apart by their `kind`, which the pydantic models and their plain
-# twins (ir_plain.py) share, so that these work on either.
-BOOL_KINDS = ("compare", "all", "any", "not")
+# A folded constant: a number or quantity in SI units, a bool, or an entity's name.
+Value = float | bool | str
+
+COMPARE: dict[str, Callable[[Any, Any], bool]] = {
+    "<": operator.lt,
+    "<=": operator.le,
+    ">": operator.gt,
+    ">=": operator.ge,
+    "==": operator.eq,
+    "!=": operator.ne,
+}
 
 
-def ir_type(expr: ir.Expr) -> str:
-    if expr.kind in BOOL_KINDS:
+def ir_type(expr: ir.Expr) -> ir.ValueType:
+    if isinstance(expr, (ir.Compare, ir.AllOf, ir.AnyOf, ir.Not)):
         return "bool"
     return expr.type
 
 
+def value_type(name: str) -> ir.ValueType:
+    """A type name the checks have accepted, as the IR's type."""
+    assert name in VALUE_TYPES, name
+    return cast("ir.ValueType", name)
+
+
 class Expressions:
-    def __init__(self, program: Program, models: ModuleType) -> None:
-        """`models` is the module whose IR classes `lower` builds: `ir`, or `ir_plain` when
-        only diagnostics are wanted."""
+    def __init__(self, program: Program) -> None:
         self.program = program
         self.diagnostics = program.diagnostics
-        self.ir = models
 
     # ------------------------------------------------------------------ helpers
 
-    def _error(self, env: Env, code: codes.Code, message: str, span: s.Span, **extra) -> None:
+    def _error(self, env: Env, code: codes.Code, message: str, span: s.Span, **extra: Any) -> None:
         self.diagnostics.report(code, message, env.scope.path, span, **extra)
 
     def check_params(self, env: Env, params: tuple[s.Param, ...]) -> dict[str, str | None]:
@@ -163,7 +173,8 @@ class Expressions:
         if symbol is None:
             return None
         if symbol.kind == "sensor":
-            decl: s.SensorDecl = symbol.decl
+            decl = symbol.decl
+            assert isinstance(decl, s.SensorDecl)
             if decl.params:
                 self._error(
                     env,
@@ -176,7 +187,8 @@ class Expressions:
                 return None
             return decl.result_type.text
         if symbol.kind == "predicate":
-            decl_p: s.PredicateDecl = symbol.decl
+            decl_p = symbol.decl
+            assert isinstance(decl_p, s.PredicateDecl)
             if decl_p.params:
                 self._error(
                     env,
@@ -189,7 +201,8 @@ class Expressions:
             return "bool"
         if symbol.kind in ("target", "posture", "user", "task"):
             return symbol.kind
-        return self._wrong_kind(symbol, ref, env, "a value")
+        self._wrong_kind(symbol, ref, env, "a value")
+        return None
 
     def resolve(self, ref: s.Ref, env: Env) -> Symbol | None:
         if len(ref.parts) == 1 and ref.parts[0].text not in env.params:
@@ -213,9 +226,10 @@ class Expressions:
         symbol = self.resolve(call.callee, env)
         if symbol is None:
             return None
-        if symbol.kind not in ("sensor", "predicate"):
-            return self._wrong_kind(symbol, call.callee, env, "a sensor or predicate")
         decl = symbol.decl
+        if not isinstance(decl, (s.SensorDecl, s.PredicateDecl)):
+            self._wrong_kind(symbol, call.callee, env, "a sensor or predicate")
+            return None
         if (
             self.bind_arguments(
                 call, decl.params, env, f"{symbol.kind} '{call.callee.text}'", symbol
@@ -223,7 +237,7 @@ class Expressions:
             is None
         ):
             return None
-        return decl.result_type.text if symbol.kind == "sensor" else "bool"
+        return decl.result_type.text if isinstance(decl, s.SensorDecl) else "bool"
 
     def bind_arguments(
         self,
@@ -347,7 +361,8 @@ class Expressions:
             return "bool"
         if op in COMPARISONS:
             if left != right:
-                return self._mismatch(expr, env, left, right)
+                self._mismatch(expr, env, left, right)
+                return None
             if op in ORDERED and left not in NUMERIC_TYPES:
                 self._error(
                     env,
@@ -364,7 +379,10 @@ class Expressions:
             )
             return None
         if op in ("+", "-"):
-            return left if left == right else self._mismatch(expr, env, left, right)
+            if left == right:
+                return left
+            self._mismatch(expr, env, left, right)
+            return None
         if op == "*":
             if left == "number" or right == "number":
                 return right if left == "number" else left
@@ -420,9 +438,12 @@ class Expressions:
 
         Assumes the expression type-checked.  Raises NotConstant for sensor readings;
         `require_constant` reports those first."""
-        # Folded at once, so built from the plain classes: validating IR that is thrown away
-        # costs a compile more than the folding does.
-        return fold(self.lower(expr, bindings, ir_plain))
+        # A literal, as most constants are, folds without building its IR value first.
+        if isinstance(expr, (s.Number, s.Bool)):
+            return expr.value
+        if isinstance(expr, s.Quantity):
+            return expr.value * UNITS[expr.unit][1]
+        return fold(self.lower(expr, bindings))
 
     def sensor_reading(self, expr: s.Value, env: Env) -> s.Ref | s.Call | None:
         """The first use of a sensor or predicate in `expr`: values known only while the
@@ -482,61 +503,65 @@ class Expressions:
 
     # ------------------------------------------------------------------ lowering
 
-    def lower(self, expr: s.Expr, bindings: Bindings, models: ModuleType | None = None) -> ir.Expr:
-        """`expr` as IR, built from `models` (by default this compile's)."""
-        models = models or self.ir
+    def lower(self, expr: s.Expr, bindings: Bindings) -> ir.Expr:
+        """`expr` as IR, parameters replaced by their bound values and predicates inlined."""
         if isinstance(expr, s.Number):
-            return models.Const(type="number", value=expr.value)
+            return ir.Const(type="number", value=expr.value)
         if isinstance(expr, s.Quantity):
             type_name, factor = UNITS[expr.unit]
-            return models.Const(type=type_name, value=expr.value * factor)
+            return ir.Const(type=value_type(type_name), value=expr.value * factor)
         if isinstance(expr, s.Bool):
-            return models.Const(type="bool", value=expr.value)
+            return ir.Const(type="bool", value=expr.value)
         if isinstance(expr, s.Ref):
             if len(expr.parts) == 1 and expr.parts[0].text in bindings.values:
                 return bindings.values[expr.parts[0].text]
             symbol = self.program.resolve(bindings.scope, expr)
             assert symbol is not None
-            if symbol.kind == "sensor":
-                return models.SensorRead(type=symbol.decl.result_type.text, name=symbol.name)
-            if symbol.kind == "predicate":
-                return self.lower(symbol.decl.body, Bindings(symbol.module), models)
-            return models.Entity(type=symbol.kind, name=symbol.name)
+            decl = symbol.decl
+            if isinstance(decl, s.SensorDecl):
+                return ir.SensorRead(type=value_type(decl.result_type.text), name=symbol.name)
+            if isinstance(decl, s.PredicateDecl):
+                return self.lower(decl.body, Bindings(symbol.module))
+            return ir.Entity(type=value_type(symbol.kind), name=symbol.name)
         if isinstance(expr, s.Call):
             symbol = self.program.resolve(bindings.scope, expr.callee)
             assert symbol is not None
-            args = self.argument_values(expr, symbol.decl.params, bindings, models)
-            if symbol.kind == "sensor":
-                return models.SensorRead(
-                    type=symbol.decl.result_type.text, name=symbol.name, args=tuple(args.values())
+            callee = symbol.decl
+            assert isinstance(callee, (s.SensorDecl, s.PredicateDecl))
+            args = self.argument_values(expr, callee.params, bindings)
+            if isinstance(callee, s.SensorDecl):
+                return ir.SensorRead(
+                    type=value_type(callee.result_type.text),
+                    name=symbol.name,
+                    args=tuple(args.values()),
                 )
-            return self.lower(symbol.decl.body, Bindings(symbol.module, args), models)
+            return self.lower(callee.body, Bindings(symbol.module, args))
         if isinstance(expr, s.Unary):
-            operand = self.lower(expr.operand, bindings, models)
+            operand = self.lower(expr.operand, bindings)
             if expr.op == "not":
-                return models.Not(operand=operand)
-            return models.Negate(type=ir_type(operand), operand=operand)
+                return ir.Not(operand=operand)
+            return ir.Negate(type=ir_type(operand), operand=operand)
         assert isinstance(expr, s.Binary)
-        left = self.lower(expr.left, bindings, models)
-        right = self.lower(expr.right, bindings, models)
+        left = self.lower(expr.left, bindings)
+        right = self.lower(expr.right, bindings)
         if expr.op in ("and", "or"):
-            flat = []
-            group, kind = (models.AllOf, "all") if expr.op == "and" else (models.AnyOf, "any")
+            flat: list[ir.Expr] = []
+            group: type[ir.AllOf | ir.AnyOf] = ir.AllOf if expr.op == "and" else ir.AnyOf
             for side in (left, right):
-                flat.extend(side.operands if side.kind == kind else (side,))
+                flat.extend(side.operands if isinstance(side, group) else (side,))
             return group(operands=tuple(flat))
         if expr.op in COMPARISONS:
-            return models.Compare(op=expr.op, left=left, right=right)
-        return models.Arith(
-            type=_arith_type(expr.op, left, right), op=expr.op, left=left, right=right
-        )
+            op = cast("Literal['<', '<=', '>', '>=', '==', '!=']", expr.op)
+            return ir.Compare(op=op, left=left, right=right)
+        assert expr.op in ARITHMETIC
+        arith = cast("Literal['+', '-', '*', '/']", expr.op)
+        return ir.Arith(type=_arith_type(arith, left, right), op=arith, left=left, right=right)
 
     def argument_values(
         self,
         call: s.Call,
         params: tuple[s.Param, ...],
         bindings: Bindings,
-        models: ModuleType | None = None,
     ) -> dict[str, ir.Expr]:
         """Each parameter's lowered argument, defaults filled in, in declaration order."""
         given: dict[str, s.Expr] = {}
@@ -546,12 +571,10 @@ class Expressions:
         values: dict[str, ir.Expr] = {}
         for param in params:
             if param.name.text in given:
-                values[param.name.text] = self.lower(given[param.name.text], bindings, models)
+                values[param.name.text] = self.lower(given[param.name.text], bindings)
             else:
                 assert param.default is not None
-                values[param.name.text] = self.lower(
-                    param.default, Bindings(bindings.scope), models
-                )
+                values[param.name.text] = self.lower(param.default, Bindings(bindings.scope))
         return values
 
 
@@ -572,40 +595,38 @@ class NotConstant(Exception):
     """The expression reads a sensor, so it has no value at compile time."""
 
 
-def fold(expr: ir.Expr) -> float | bool | str:
-    kind = expr.kind
-    if kind == "const":
-        return expr.value
-    if kind == "entity":
-        return expr.name
-    if kind == "neg":
-        return -fold(expr.operand)
-    if kind == "not":
-        return not fold(expr.operand)
-    if kind == "arith":
-        left, right = fold(expr.left), fold(expr.right)
-        if expr.op == "+":
-            return left + right
-        if expr.op == "-":
-            return left - right
-        if expr.op == "*":
-            return left * right
-        return math.inf if right == 0 else left / right
-    if kind == "compare":
-        left, right = fold(expr.left), fold(expr.right)
-        return {
-            "<": left < right,
-            "<=": left <= right,
-            ">": left > right,
-            ">=": left >= right,
-            "==": left == right,
-            "!=": left != right,
-        }[expr.op]
-    if kind == "all":
-        return all(fold(operand) for operand in expr.operands)
-    if kind == "any":
-        return any(fold(operand) for operand in expr.operands)
+def fold(expr: ir.Expr) -> Value:
+    """The value of an expression that reads no sensor; raises NotConstant for one that does."""
+    match expr:
+        case ir.Const():
+            return expr.value
+        case ir.Entity():
+            return expr.name
+        case ir.Negate():
+            return -_number(fold(expr.operand))
+        case ir.Not():
+            return not fold(expr.operand)
+        case ir.Arith():
+            left, right = _number(fold(expr.left)), _number(fold(expr.right))
+            if expr.op == "+":
+                return left + right
+            if expr.op == "-":
+                return left - right
+            if expr.op == "*":
+                return left * right
+            return math.inf if right == 0 else left / right
+        case ir.Compare():
+            return COMPARE[expr.op](fold(expr.left), fold(expr.right))
+        case ir.AllOf():
+            return all(fold(operand) for operand in expr.operands)
+        case ir.AnyOf():
+            return any(fold(operand) for operand in expr.operands)
     raise NotConstant
+
+
+def _number(value: Value) -> float:
+    assert not isinstance(value, str), value  # the checks allow arithmetic on numbers only
+    return value
 
 
 def constant_truth(expr: ir.Expr) -> bool | None:
@@ -616,7 +637,7 @@ def constant_truth(expr: ir.Expr) -> bool | None:
         return None
 
 
-def _arith_type(op: str, left: ir.Expr, right: ir.Expr) -> str:
+def _arith_type(op: str, left: ir.Expr, right: ir.Expr) -> ir.ValueType:
     left_type, right_type = ir_type(left), ir_type(right)
     if op in ("+", "-"):
         return left_type
@@ -625,8 +646,9 @@ def _arith_type(op: str, left: ir.Expr, right: ir.Expr) -> str:
     return "number" if left_type == right_type else left_type
 
 
-def _span_of(node) -> s.Span:
-    return node.span
+def _span_of(node: s.Expr | s.Value) -> s.Span:
+    span: s.Span = node.span
+    return span
 
 
 def _format_number(value: float) -> str:

@@ -189,12 +189,14 @@ def _read_meta(path: Path) -> dict[str, Any]:
 
 def _expected_row(row: object, index: int, path: Path) -> dict[str, Any]:
     """An expected row checked as the IR checks it (`ExpectedRow`), as a plain dict."""
-    from pydantic import ValidationError
+    from dataclasses import asdict
+
+    from pydantic import TypeAdapter, ValidationError
 
     from bnet import ir
 
     try:
-        return ir.ExpectedRow.model_validate(row).model_dump()
+        return asdict(TypeAdapter(ir.ExpectedRow).validate_python(row))
     except ValidationError as error:
         first = error.errors()[0]
         where = ".".join(str(part) for part in first["loc"]) or "the row"

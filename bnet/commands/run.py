@@ -11,7 +11,7 @@ import re
 import signal
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
 
@@ -158,7 +158,7 @@ def _run(args: argparse.Namespace, stdout: TextIO) -> int:
         "seed": args.seed,
         "until": until,
         "tasks": [task.id for task in program.tasks],
-        "expected": [row.model_dump() for row in scenario.expected],
+        "expected": [asdict(row) for row in scenario.expected],
         "judge": JudgeSpec.from_program(program, scenario).to_dict(),
     }
     setting = RunSetting(
