@@ -19,7 +19,6 @@ from pygls.exceptions import JsonRpcInvalidRequest
 from pygls.lsp.server import LanguageServer
 from pygls.uris import from_fs_path, to_fs_path
 
-from bnet import __version__
 from bnet.compiler.symbols import Declaration
 from bnet.dsl import syntax as s
 from bnet.lsp.analysis import Analysis, analyse, path_of
@@ -45,9 +44,19 @@ logger = logging.getLogger(__name__)
 DEFAULT_DEBOUNCE_S = 0.01
 
 
+def _version() -> str:
+    """bnet's installed version (from the package metadata: `bnet/__init__` is the CLI's)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("bnet")
+    except PackageNotFoundError:
+        return "unknown"
+
+
 class BnetLanguageServer(LanguageServer):
     def __init__(self, debounce: float = DEFAULT_DEBOUNCE_S) -> None:
-        super().__init__("bnet", __version__)
+        super().__init__("bnet", _version())
         self.debounce = debounce
         self.analyses: dict[str, Analysis] = {}  # uri -> its latest compile
         self.parsed: dict[str, Analysis] = {}  # uri -> its latest compile that parsed

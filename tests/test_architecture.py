@@ -33,6 +33,8 @@ ALLOWED: dict[str, set[str] | None] = {
     "runtime": {"ir", "common"},
     "robots": {"common"},
     "perception": {"common"},
+    # The language server is an editor's view of the language: never the runtime or the robot.
+    "lsp": {"ir", "common", "dsl", "compiler"},
     "app": None,
     "cli": None,
 }

@@ -29,7 +29,6 @@ ERRAND = ROOT / "tests" / "e2e" / "errand.bnet"
 SOUND = {"run": ERRAND, "train": ERRAND, "eval-perception": ROOT / "tasks" / "posture_eval.bnet"}
 NO_MODELS = "/proc/bnet-fault-probe-models"  # cannot be made: see the module's docstring
 RANDOM_BYTES = bytes((i * 167 + 13) % 256 for i in range(2048))  # not UTF-8, not a zip
-FIXED_ON_IR = pytest.mark.xfail(strict=True, reason="fixed on branch ir")
 
 
 def bnet(capfd: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str]:
@@ -170,7 +169,7 @@ IR_BYTES: dict[str, bytes] = {
 
 @pytest.mark.parametrize(
     "fault",
-    [pytest.param(name, marks=FIXED_ON_IR) if name == "binary" else name for name in IR_BYTES],
+    list(IR_BYTES),
 )
 def test_run_refuses_a_bad_ir_file(
     capfd: pytest.CaptureFixture[str], tmp_path: Path, fault: str
@@ -183,10 +182,8 @@ def test_run_refuses_a_bad_ir_file(
 @pytest.mark.parametrize(
     "fault",
     [
-        pytest.param(b'{"schema_version": "3"}', id="version-as-string", marks=FIXED_ON_IR),
-        pytest.param(
-            b'{"schema_version": 3, "source": "caf\xe9"}', id="not-utf8", marks=FIXED_ON_IR
-        ),
+        pytest.param(b'{"schema_version": "3"}', id="version-as-string"),
+        pytest.param(b'{"schema_version": 3, "source": "caf\xe9"}', id="not-utf8"),
     ],
 )
 def test_run_refuses_ir_bytes_the_ir_loader_must_check(
@@ -221,9 +218,9 @@ def _unknown_field(document: dict) -> None:
 @pytest.mark.parametrize(
     "change",
     [
-        pytest.param(_nan_weight, id="nan-weight", marks=FIXED_ON_IR),
-        pytest.param(_infinite_weight, id="infinite-weight", marks=FIXED_ON_IR),
-        pytest.param(_negative_weight, id="negative-weight", marks=FIXED_ON_IR),
+        pytest.param(_nan_weight, id="nan-weight"),
+        pytest.param(_infinite_weight, id="infinite-weight"),
+        pytest.param(_negative_weight, id="negative-weight"),
         pytest.param(_short_bac_table, id="short-bac-table"),
         pytest.param(_unknown_field, id="unknown-field"),
     ],
