@@ -21,21 +21,30 @@ if TYPE_CHECKING:
 
     from .readings import CameraIntrinsics
     from .render import Bodies
-    from .sensors import Gripper
+
+
+class SimulatedRobot(Protocol):
+    def camera_intrinsics(self) -> CameraIntrinsics: ...
 
 
 class Simulated(Protocol):
-    """What ground truth reads of a `Simulation`, named here so that this module need not
-    import simulation.py, which imports it."""
+    """What ground truth reads of a `Simulation` (its public surfaces), named here so that
+    this module need not import simulation.py, which imports it."""
 
     client: BulletClient
-    _bodies: Bodies
-    _holders: dict[str, str | None]
-    _gripper: Gripper
 
-    def _camera_pose(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+    @property
+    def robot(self) -> SimulatedRobot: ...
 
-    def _intrinsics(self) -> CameraIntrinsics: ...
+    @property
+    def bodies(self) -> Bodies: ...
+
+    @property
+    def gripper_object(self) -> str | None: ...
+
+    def object_holder(self, name: str) -> str | None: ...
+
+    def camera_pose(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
 
 
 class GroundTruth:
