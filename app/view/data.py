@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from bnet.app.record.channels import RECORDING
-from bnet.app.report.tables import RUN, TRACE
+from bnet.app.report.run_folder import RUN, TRACE
 from bnet.common.errors import BnetError
 from bnet.runtime.trace import EventKind, TraceEvent, read_jsonl
 
