@@ -1,0 +1,463 @@
+"""A renderer of the world's own primitives, faster than TinyRenderer and drawing its colours.
+
+Every visual shape in this world is a box or a cylinder (walls, furniture, target posts,
+carried objects, the people's body parts, the Pioneer's links), so a frame is a few hundred
+flat convex faces.  `RasterScene` reads them once from a physics client built by the same
+`build_bodies` as the simulation; per frame it moves the faces of what moves, culls back faces
+and faces outside the view in bulk, and rasterises the rest one face at a time into a depth
+buffer of inverse depths (affine across a planar face in screen space), writing each pixel's
+face id.  Colours come last, once per pixel: TinyRenderer's shader (ambient, diffuse and its
+specular term, see `lighting.py`) evaluated in float32 as it does, per face where the normal
+is constant (boxes), per pixel on cylinders, whose normals TinyRenderer interpolates from
+vertex normals pointing away from the shape's centre.  The floor is painted as the
+TinyRenderer path paints it (`render.FloorPainter`).
+
+Sampling follows TinyRenderer's, not the intrinsics' pixel centres: column c samples
+NDC x = 2c/W - 1, output row r samples NDC y = 2(H-1-r)/H - 1; a pixel is covered when its
+sample point lies inside a face or on its edge, as TinyRenderer's barycentric test has it.
+
+What it does not draw: spheres (the Pioneer's caster, under its body and never in its own
+camera's view) and the wheels' spin (their cylinders turn about their own axis).  Cylinders
+are drawn as the 32-sided prisms TinyRenderer starts from; TinyRenderer draws the convex hull
+of a few dozen support points of that prism, a little coarser, so a cylinder's outline can
+differ from it by a pixel.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet
+from pybullet_utils.bullet_client import BulletClient
+
+from .lighting import Lighting
+from .render import FloorPainter, RenderRequest, build_bodies, light_direction, painter_for
+from .specs import DriveLimits, WorldSpec
+
+CYLINDER_SIDES = 32  # TinyRenderer's tessellation of a cylinder before taking its hull
+CLEAR = 255  # TinyRenderer clears its colour buffer to white
+
+_BOX_FACES = (  # corner indices of each face (corners: bit 0 x, bit 1 y, bit 2 z)
+    (0, 2, 6, 4),
+    (1, 5, 7, 3),
+    (0, 4, 5, 1),
+    (2, 3, 7, 6),
+    (0, 1, 3, 2),
+    (4, 6, 7, 5),
+)
+
+
+def quaternion_matrices(quaternions: np.ndarray) -> np.ndarray:
+    """Rotation matrices (N x 3 x 3) of quaternions (N x 4, x y z w, unit)."""
+    x, y, z, w = quaternions.T
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+            np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+            np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        axis=1,
+    )
+
+
+def _pose_matrix(position: tuple[float, ...], orientation: tuple[float, ...]) -> np.ndarray:
+    matrix = np.eye(4)
+    matrix[:3, :3] = quaternion_matrices(np.array([orientation], dtype=float))[0]
+    matrix[:3, 3] = position
+    return matrix
+
+
+def box_faces(half: np.ndarray) -> list[np.ndarray]:
+    """The six faces (4 x 3 corners each) of a box of half extents `half` about the origin."""
+    corners = np.array(
+        [[(i & 1) * 2 - 1, (i >> 1 & 1) * 2 - 1, (i >> 2) * 2 - 1] for i in range(8)]
+    )
+    corners = corners * half
+    return [corners[list(face)] for face in _BOX_FACES]
+
+
+def cylinder_faces(radius: float, length: float) -> list[np.ndarray]:
+    """Side quads and the two caps of TinyRenderer's cylinder (axis z, about the origin)."""
+    angles = 2 * math.pi * np.arange(CYLINDER_SIDES) / CYLINDER_SIDES
+    ring = np.stack([radius * np.sin(angles), radius * np.cos(angles)], axis=1)
+    top = np.column_stack([ring, np.full(CYLINDER_SIDES, length / 2)])
+    bottom = np.column_stack([ring, np.full(CYLINDER_SIDES, -length / 2)])
+    faces = [
+        np.array([bottom[i], bottom[i - 1], top[i - 1], top[i]]) for i in range(CYLINDER_SIDES)
+    ]
+    return [*faces, top, bottom]
+
+
+@dataclass
+class FaceGroup:
+    """Faces of one vertex count, in their owner's frame: `owner` -1 is the world (static),
+    otherwise a row of `RenderRequest.poses`."""
+
+    vertices: np.ndarray  # F x n x 3
+    normals: np.ndarray  # F x 3, outward
+    base: np.ndarray  # F x 3 float32: TinyRenderer's uchar(255 * rgb)
+    centers: np.ndarray  # F x 3: the shape's centre (smooth faces), in the owner's frame
+    smooth: np.ndarray  # F bools: normals interpolated (cylinders), not flat
+    owner: np.ndarray  # F ints
+
+
+def _outward(face: np.ndarray, center: np.ndarray) -> np.ndarray:
+    normal = np.cross(face[1] - face[0], face[2] - face[0])
+    normal /= np.linalg.norm(normal)
+    return normal if normal @ (face.mean(axis=0) - center) > 0 else -normal
+
+
+def _visual_faces(kind: int, dimensions: tuple[float, ...]) -> tuple[list[np.ndarray], bool]:
+    if kind == pybullet.GEOM_BOX:
+        return box_faces(np.asarray(dimensions, dtype=float) / 2), False
+    if kind == pybullet.GEOM_CYLINDER:
+        return cylinder_faces(dimensions[1], dimensions[0]), True
+    return [], False
+
+
+class _FaceCollector:
+    def __init__(self) -> None:
+        self.rows: dict[
+            int, list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool, int]]
+        ] = {}
+
+    def add(self, client: BulletClient, body: int, frame: np.ndarray, owner: int) -> None:
+        """Every box and cylinder visual of `body`; `frame` maps the body's link frames (by
+        link index, -1 the base's URDF frame) into the owner's frame."""
+        for visual in client.getVisualShapeData(body):
+            link, kind, dimensions = visual[1], visual[2], visual[3]
+            faces, smooth = _visual_faces(kind, dimensions)
+            if not faces:
+                continue
+            local = frame[link] @ _pose_matrix(visual[5], visual[6])
+            rotation, offset = local[:3, :3], local[:3, 3]
+            rgb = np.asarray(visual[7][:3], dtype=np.float32)
+            base = np.floor(np.float32(255.0) * rgb).astype(np.float32)
+            for face in faces:
+                normal = _outward(face, np.zeros(3))
+                self.rows.setdefault(len(face), []).append(
+                    (face @ rotation.T + offset, rotation @ normal, base, offset, smooth, owner)
+                )
+
+    def groups(self) -> list[FaceGroup]:
+        groups = []
+        for rows in self.rows.values():
+            vertices, normals, base, centers, smooth, owner = zip(*rows, strict=True)
+            groups.append(
+                FaceGroup(
+                    np.array(vertices),
+                    np.array(normals),
+                    np.array(base, dtype=np.float32),
+                    np.array(centers),
+                    np.array(smooth, dtype=bool),
+                    np.array(owner, dtype=int),
+                )
+            )
+        return groups
+
+
+def _link_frames(client: BulletClient, body: int) -> dict[int, np.ndarray]:
+    """Per link (-1 the base), its URDF frame in the frame of the body's reported base pose
+    (which is the base's inertial frame)."""
+    position, orientation = client.getBasePositionAndOrientation(body)
+    base_inertial = _pose_matrix(position, orientation)
+    inertial_position, inertial_orientation = client.getDynamicsInfo(body, -1)[3:5]
+    world_from_base = base_inertial @ np.linalg.inv(
+        _pose_matrix(inertial_position, inertial_orientation)
+    )
+    inverse = np.linalg.inv(base_inertial)
+    frames = {-1: inverse @ world_from_base}
+    for link in range(client.getNumJoints(body)):
+        state = client.getLinkState(body, link, computeForwardKinematics=True)
+        frames[link] = inverse @ _pose_matrix(state[4], state[5])
+    return frames
+
+
+@dataclass
+class _Camera:
+    """The request's view and projection, and the affine maps from column and row to the
+    eye-space ray (X, Y, -1) that TinyRenderer samples there."""
+
+    view: np.ndarray
+    projection: np.ndarray
+    near: float
+    far: float
+    ax: float
+    bx: float
+    ay: float
+    by: float
+
+    @classmethod
+    def of(cls, request: RenderRequest) -> _Camera:
+        view = np.asarray(request.view, dtype=float).reshape(4, 4).T
+        proj = np.asarray(request.projection, dtype=float).reshape(4, 4).T
+        near = proj[2, 3] / (proj[2, 2] - 1.0)
+        far = proj[2, 3] / (proj[2, 2] + 1.0)
+        w, h = request.width, request.height
+        # NDC x = 2c/W - 1 = P00 * x/(-z) - P02, so x/(-z) = (2c/W - 1 + P02) / P00.
+        ax, bx = 2.0 / w / proj[0, 0], (proj[0, 2] - 1.0) / proj[0, 0]
+        # NDC y = 2(H-1-r)/H - 1 for output row r (TinyRenderer flips its image).
+        ay = -2.0 / h / proj[1, 1]
+        by = (2.0 * (h - 1) / h - 1.0 + proj[1, 2]) / proj[1, 1]
+        return cls(view, proj, near, far, ax, bx, ay, by)
+
+    def screen(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Column and row (continuous) of eye-space points in front of the camera."""
+        depth = -points[:, 2]
+        columns = (points[:, 0] / depth - self.bx) / self.ax
+        rows = (points[:, 1] / depth - self.by) / self.ay
+        return columns, rows
+
+
+def clip_near(polygon: np.ndarray, near: float) -> np.ndarray:
+    """The part of a convex eye-space polygon at depth >= `near` (Sutherland-Hodgman)."""
+    kept = []
+    count = len(polygon)
+    for index in range(count):
+        a, b = polygon[index], polygon[(index + 1) % count]
+        inside_a, inside_b = -a[2] >= near, -b[2] >= near
+        if inside_a:
+            kept.append(a)
+        if inside_a != inside_b:
+            t = (-near - a[2]) / (b[2] - a[2])
+            kept.append(a + t * (b - a))
+    return np.array(kept).reshape(-1, 3)
+
+
+class RasterScene:
+    """The faces of a world, ready to be drawn for any `RenderRequest` of its simulation."""
+
+    def __init__(self, spec: WorldSpec, limits: DriveLimits) -> None:
+        self.build(spec, limits)
+
+    def build(self, spec: WorldSpec, limits: DriveLimits) -> None:
+        client = BulletClient(connection_mode=pybullet.DIRECT)
+        try:
+            bodies = build_bodies(client, spec, limits)
+            self.floor: FloorPainter = painter_for(bodies.scene)
+            collector = _FaceCollector()
+            movable = bodies.movable()
+            moving = set(movable)
+            for row, body in enumerate(movable):
+                collector.add(client, body, _link_frames(client, body), row)
+            for body in range(client.getNumBodies()):
+                body_id = client.getBodyUniqueId(body)
+                if body_id in moving:
+                    continue
+                position, orientation = client.getBasePositionAndOrientation(body_id)
+                world = _pose_matrix(position, orientation)
+                frames = {link: world @ m for link, m in _link_frames(client, body_id).items()}
+                collector.add(client, body_id, frames, -1)
+            self.groups = collector.groups()
+        finally:
+            client.disconnect()
+
+    # ------------------------------------------------------------------ per frame
+
+    def _world_faces(self, group: FaceGroup, poses: np.ndarray) -> tuple[np.ndarray, ...]:
+        """The group's vertices, normals and centres in world coordinates for `poses`."""
+        rotations = np.concatenate([np.eye(3)[None], quaternion_matrices(poses[:, 3:])])
+        offsets = np.concatenate([np.zeros((1, 3)), poses[:, :3]])
+        index = group.owner + 1
+        rotation, offset = rotations[index], offsets[index]
+        vertices = np.einsum("fij,fnj->fni", rotation, group.vertices) + offset[:, None]
+        normals = np.einsum("fij,fj->fi", rotation, group.normals)
+        centers = np.einsum("fij,fj->fi", rotation, group.centers) + offset
+        return vertices, normals, centers
+
+    def render(self, request: RenderRequest) -> np.ndarray:
+        """The frame for `request`, H x W x 3 uint8."""
+        camera = _Camera.of(request)
+        h, w = request.height, request.width
+        inverse_depth = np.full((h, w), 1.0 / camera.far)
+        face_id = np.zeros((h, w), dtype=np.int32)
+        normals_seen: list[np.ndarray] = []
+        base_seen: list[np.ndarray] = []
+        centers_seen: list[np.ndarray] = []
+        smooth_seen: list[np.ndarray] = []
+        rotation, translation = camera.view[:3, :3], camera.view[:3, 3]
+        for group in self.groups:
+            vertices, normals, centers = self._world_faces(group, request.poses)
+            eye_vertices = vertices @ rotation.T + translation
+            eye_normals = normals @ rotation.T
+            offsets = np.einsum("fi,fi->f", eye_normals, eye_vertices[:, 0])
+            chosen = np.flatnonzero((offsets < 0) & self._in_view(eye_vertices, camera))
+            first = 1 + sum(len(n) for n in normals_seen)
+            for slot, face in enumerate(chosen):
+                self._draw(
+                    eye_vertices[face],
+                    eye_normals[face],
+                    float(offsets[face]),
+                    first + slot,
+                    camera,
+                    inverse_depth,
+                    face_id,
+                )
+            normals_seen.append(normals[chosen])
+            base_seen.append(group.base[chosen])
+            centers_seen.append(centers[chosen])
+            smooth_seen.append(group.smooth[chosen])
+        return self._colour(
+            request,
+            camera,
+            face_id,
+            inverse_depth,
+            np.concatenate(normals_seen),
+            np.concatenate(base_seen),
+            np.concatenate(centers_seen),
+            np.concatenate(smooth_seen),
+        )
+
+    @staticmethod
+    def _in_view(eye_vertices: np.ndarray, camera: _Camera) -> np.ndarray:
+        """Faces with some vertex inside each side of the view frustum (a conservative
+        test: a face across a corner may pass and then cover no pixel)."""
+        p = camera.projection
+        x = eye_vertices @ p[0, :3] + p[0, 3]
+        y = eye_vertices @ p[1, :3] + p[1, 3]
+        w = -eye_vertices[..., 2]
+        return (
+            (w > camera.near).any(axis=1)
+            & (w < camera.far).any(axis=1)
+            & (x <= w).any(axis=1)
+            & (x >= -w).any(axis=1)
+            & (y <= w).any(axis=1)
+            & (y >= -w).any(axis=1)
+        )
+
+    @staticmethod
+    def _draw(
+        polygon: np.ndarray,
+        normal: np.ndarray,
+        offset: float,
+        ident: int,
+        camera: _Camera,
+        inverse_depth: np.ndarray,
+        face_id: np.ndarray,
+    ) -> None:
+        """Depth-test one face (eye space, outward `normal`, plane normal . p = `offset`)
+        into the buffers."""
+        if (-polygon[:, 2] < camera.near).any():
+            polygon = clip_near(polygon, camera.near)
+            if len(polygon) < 3:
+                return
+        h, w = face_id.shape
+        columns, rows = camera.screen(polygon)
+        c0, c1 = max(0, math.ceil(columns.min())), min(w - 1, math.floor(columns.max()))
+        r0, r1 = max(0, math.ceil(rows.min())), min(h - 1, math.floor(rows.max()))
+        if c0 > c1 or r0 > r1:
+            return
+        # Edge planes through the eye: m . ray >= 0 inside (signs set by the centroid).
+        edges = np.cross(polygon, np.roll(polygon, -1, axis=0))
+        signs = np.sign(edges @ polygon.mean(axis=0))
+        edges *= signs[:, None]
+        a = edges[:, 0] * camera.ax
+        b = edges[:, 1] * camera.ay
+        c = edges[:, 0] * camera.bx + edges[:, 1] * camera.by - edges[:, 2]
+        row_index = np.arange(r0, r1 + 1)
+        values = np.outer(row_index, b) + c  # rows x edges: a * column + value >= 0 inside
+        with np.errstate(divide="ignore", invalid="ignore"):
+            bound = -values / a
+        low = np.where(a > 0, bound, -np.inf).max(axis=1, initial=-np.inf)
+        high = np.where(a < 0, bound, np.inf).min(axis=1, initial=np.inf)
+        blocked = ((a == 0) & (values < 0)).any(axis=1)
+        low = np.maximum(np.ceil(low - 1e-9), c0)
+        high = np.where(blocked, c0 - 1, np.minimum(np.floor(high + 1e-9), c1))
+        if (high < low).all():
+            return
+        column_index = np.arange(c0, c1 + 1)
+        inside = (column_index >= low[:, None]) & (column_index <= high[:, None])
+        # 1 / depth = (normal . (X, Y, -1)) / offset, affine in column and row.
+        depth_c = normal[0] * camera.ax / offset
+        depth_r = normal[1] * camera.ay / offset
+        depth_0 = (normal[0] * camera.bx + normal[1] * camera.by - normal[2]) / offset
+        inverse = depth_c * column_index + (depth_r * row_index + depth_0)[:, None]
+        stored = inverse_depth[r0 : r1 + 1, c0 : c1 + 1]
+        nearer = inside & (inverse >= stored)
+        stored[nearer] = inverse[nearer]
+        face_id[r0 : r1 + 1, c0 : c1 + 1][nearer] = ident
+
+    def _colour(
+        self,
+        request: RenderRequest,
+        camera: _Camera,
+        face_id: np.ndarray,
+        inverse_depth: np.ndarray,
+        normals: np.ndarray,
+        base: np.ndarray,
+        centers: np.ndarray,
+        smooth: np.ndarray,
+    ) -> np.ndarray:
+        light = np.asarray(light_direction(request.forward, request.lighting.direction))
+        light = (light / np.linalg.norm(light)).astype(np.float32)
+        table = np.zeros((len(normals) + 1, 3), dtype=np.uint8)
+        table[0] = CLEAR
+        table[1:] = shade(normals.astype(np.float32), base, light, request.lighting)
+        rgb = table[face_id]
+        if smooth.any():
+            pixels = np.flatnonzero(
+                smooth[np.maximum(face_id.ravel() - 1, 0)] & (face_id.ravel() > 0)
+            )
+            if pixels.size:
+                rows, columns = np.divmod(pixels, face_id.shape[1])
+                depth = 1.0 / inverse_depth.ravel()[pixels]
+                eye_points = np.stack(
+                    [
+                        (camera.ax * columns + camera.bx) * depth,
+                        (camera.ay * rows + camera.by) * depth,
+                        -depth,
+                    ],
+                    axis=1,
+                )
+                rotation, translation = camera.view[:3, :3], camera.view[:3, 3]
+                world = (eye_points - translation) @ rotation
+                faces = face_id.ravel()[pixels] - 1
+                radial = world - centers[faces]
+                radial /= np.linalg.norm(radial, axis=1, keepdims=True)
+                rgb.reshape(-1, 3)[pixels] = shade(
+                    radial.astype(np.float32), base[faces], light, request.lighting
+                )
+        empty = (face_id == 0).astype(np.float32)
+        self.floor.paint(rgb, empty, request)
+        return rgb
+
+
+def shade(
+    normals: np.ndarray, base: np.ndarray, light: np.ndarray, lighting: Lighting
+) -> np.ndarray:
+    """TinyRenderer's shader in float32 (N x 3 unit normals, N x 3 base colours in 0..255,
+    unit direction toward the light): ambient * c + (diffuse * max(0, n.l) + specular *
+    max(0, r_z)^2) * c * light colour, truncated, at most 255; r is l mirrored about n, and
+    TinyRenderer takes its world z (not the view's) for the highlight."""
+    ambient, diffuse, specular = (np.float32(k) for k in lighting.coefficients())
+    facing = normals @ light
+    reflected = normals * (facing * np.float32(2.0))[:, None] - light
+    reflected /= np.linalg.norm(reflected, axis=1, keepdims=True)
+    highlight = np.maximum(reflected[:, 2], np.float32(0.0)) ** np.float32(2.0)
+    lit = diffuse * np.maximum(np.float32(0.0), facing) + specular * highlight
+    colour = np.asarray(lighting.color, dtype=np.float32)
+    value = ambient * base + (lit[:, None] * base) * colour
+    return np.minimum(np.nan_to_num(value), 255).astype(np.uint8)
+
+
+class RasterRenderer:
+    """The `Renderer` of `RasterScene`: renders in-process, at submit time."""
+
+    def __init__(self, spec: WorldSpec, limits: DriveLimits) -> None:
+        self.scene = RasterScene(spec, limits)
+        self._frames: list[np.ndarray] = []
+
+    def submit(self, request: RenderRequest) -> None:
+        self._frames.append(self.scene.render(request))
+
+    def collect(self) -> np.ndarray:
+        return self._frames.pop(0)
+
+    def rebuild(self, spec: WorldSpec, limits: DriveLimits) -> None:
+        self.scene.build(spec, limits)
+        self._frames.clear()
+
+    def close(self) -> None:
+        self._frames.clear()
