@@ -188,6 +188,7 @@ class _Camera:
     bx: float
     ay: float
     by: float
+    size: tuple[int, int]  # height, width
 
     @classmethod
     def of(cls, request: RenderRequest) -> _Camera:
@@ -201,7 +202,7 @@ class _Camera:
         # NDC y = 2(H-1-r)/H - 1 for output row r (TinyRenderer flips its image).
         ay = -2.0 / h / proj[1, 1]
         by = (2.0 * (h - 1) / h - 1.0 + proj[1, 2]) / proj[1, 1]
-        return cls(view, proj, near, far, ax, bx, ay, by)
+        return cls(view, proj, near, far, ax, bx, ay, by, (h, w))
 
     def screen(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Column and row (continuous) of eye-space points in front of the camera."""
@@ -224,6 +225,137 @@ def clip_near(polygon: np.ndarray, near: float) -> np.ndarray:
             t = (-near - a[2]) / (b[2] - a[2])
             kept.append(a + t * (b - a))
     return np.array(kept).reshape(-1, 3)
+
+
+@dataclass
+class _Buffers:
+    inverse_depth: np.ndarray  # H x W float32, 1 / far where nothing is drawn
+    face_id: np.ndarray  # H x W int32: 0 nothing, -1 the floor, else a face's slot + 1
+
+
+@dataclass
+class _Face:
+    """One face set up for filling: its bounding box, its edge functions a * column +
+    b * row + c >= 0 inside, and 1 / depth = dc * column + dr * row + d0."""
+
+    ident: int
+    box: tuple[int, int, int, int]  # first row, last row, first column, last column
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    depth: tuple[float, float, float]
+    nearest: float  # the largest 1 / depth over the face
+
+
+def _prepare(
+    polygons: np.ndarray,
+    normals: np.ndarray,
+    offsets: np.ndarray,
+    slots: np.ndarray,
+    camera: _Camera,
+) -> list[_Face]:
+    """Set up faces (F x n x 3 eye-space polygons, their normals and plane offsets) for
+    `_fill`; faces crossing the near plane are clipped first, one by one."""
+    crossing = (-polygons[..., 2] < camera.near).any(axis=1)
+    faces = _prepare_batch(
+        polygons[~crossing], normals[~crossing], offsets[~crossing], slots[~crossing], camera
+    )
+    for index in np.flatnonzero(crossing):
+        clipped = clip_near(polygons[index], camera.near)
+        if len(clipped) >= 3:
+            faces += _prepare_batch(
+                clipped[None],
+                normals[index : index + 1],
+                offsets[index : index + 1],
+                slots[index : index + 1],
+                camera,
+            )
+    return faces
+
+
+def _prepare_batch(
+    polygons: np.ndarray,
+    normals: np.ndarray,
+    offsets: np.ndarray,
+    slots: np.ndarray,
+    camera: _Camera,
+) -> list[_Face]:
+    if len(polygons) == 0:
+        return []
+    depth = -polygons[..., 2]
+    columns = (polygons[..., 0] / depth - camera.bx) / camera.ax
+    rows = (polygons[..., 1] / depth - camera.by) / camera.ay
+    h, w = camera.size
+    c0 = np.maximum(0, np.ceil(columns.min(axis=1))).astype(int)
+    c1 = np.minimum(w - 1, np.floor(columns.max(axis=1))).astype(int)
+    r0 = np.maximum(0, np.ceil(rows.min(axis=1))).astype(int)
+    r1 = np.minimum(h - 1, np.floor(rows.max(axis=1))).astype(int)
+    # Edge planes through the eye: m . ray >= 0 inside (signs set by the centroid).
+    edges = np.cross(polygons, np.roll(polygons, -1, axis=1))
+    signs = np.sign(np.einsum("fni,fi->fn", edges, polygons.mean(axis=1)))
+    edges *= signs[..., None]
+    a = edges[..., 0] * camera.ax
+    b = edges[..., 1] * camera.ay
+    c = edges[..., 0] * camera.bx + edges[..., 1] * camera.by - edges[..., 2]
+    # 1 / depth = (normal . (X, Y, -1)) / offset, affine in column and row.
+    dc = normals[:, 0] * camera.ax / offsets
+    dr = normals[:, 1] * camera.ay / offsets
+    d0 = (normals[:, 0] * camera.bx + normals[:, 1] * camera.by - normals[:, 2]) / offsets
+    nearest = (1.0 / depth).max(axis=1)
+    return [
+        _Face(
+            int(slots[i]) + 1,
+            (int(r0[i]), int(r1[i]), int(c0[i]), int(c1[i])),
+            a[i],
+            b[i],
+            c[i],
+            (float(dc[i]), float(dr[i]), float(d0[i])),
+            float(nearest[i]),
+        )
+        for i in range(len(polygons))
+        if c0[i] <= c1[i] and r0[i] <= r1[i]
+    ]
+
+
+def _fill(face: _Face, buffers: _Buffers, camera: _Camera, *, empty_only: bool = False) -> None:
+    """Depth-test `face` into the buffers; with `empty_only`, only where nothing is drawn
+    (and nearer than the far plane)."""
+    r0, r1, c0, c1 = face.box
+    stored = buffers.inverse_depth[r0 : r1 + 1, c0 : c1 + 1]
+    if not empty_only and face.nearest < stored.min():
+        return  # wholly behind what is drawn already
+    a = face.a
+    row_index = np.arange(r0, r1 + 1)
+    values = np.outer(row_index, face.b) + face.c  # rows x edges
+    with np.errstate(divide="ignore", invalid="ignore"):
+        bound = -values / a
+    low = np.where(a > 0, bound, -np.inf).max(axis=1, initial=-np.inf)
+    high = np.where(a < 0, bound, np.inf).min(axis=1, initial=np.inf)
+    blocked = ((a == 0) & (values < 0)).any(axis=1)
+    low = np.maximum(np.ceil(low - 1e-9), c0)
+    high = np.where(blocked, c0 - 1, np.minimum(np.floor(high + 1e-9), c1))
+    rows = np.flatnonzero(high >= low)
+    if rows.size == 0:
+        return
+    # Shrink the box to the rows and columns the spans reach.
+    first, last = rows[0], rows[-1] + 1
+    low, high = low[first:last], high[first:last]
+    left, right = int(low.min()), int(high.max())
+    stored = stored[first:last, left - c0 : right - c0 + 1]
+    ids = buffers.face_id[r0 + first : r0 + last, left : right + 1]
+    column_index = np.arange(left, right + 1, dtype=np.float32)
+    inside = (column_index >= low[:, None]) & (column_index <= high[:, None])
+    dc, dr, d0 = face.depth
+    inverse = (
+        np.float32(dc) * column_index
+        + ((dr * row_index[first:last] + d0).astype(np.float32)[:, None])
+    )
+    if empty_only:
+        draw = inside & (ids == 0) & (inverse >= np.float32(1.0 / camera.far))
+    else:
+        draw = inside & (inverse >= stored)
+    np.copyto(stored, inverse, where=draw)
+    np.copyto(ids, np.int32(face.ident), where=draw)
 
 
 class RasterScene:
@@ -271,44 +403,59 @@ class RasterScene:
         """The frame for `request`, H x W x 3 uint8."""
         camera = _Camera.of(request)
         h, w = request.height, request.width
-        inverse_depth = np.full((h, w), 1.0 / camera.far)
-        face_id = np.zeros((h, w), dtype=np.int32)
-        normals_seen: list[np.ndarray] = []
-        base_seen: list[np.ndarray] = []
-        centers_seen: list[np.ndarray] = []
-        smooth_seen: list[np.ndarray] = []
+        buffers = _Buffers(
+            np.full((h, w), np.float32(1.0 / camera.far), dtype=np.float32),
+            np.zeros((h, w), dtype=np.int32),
+        )
+        jobs: list[_Face] = []
+        normals, base, centers, smooth = [], [], [], []
         rotation, translation = camera.view[:3, :3], camera.view[:3, 3]
         for group in self.groups:
-            vertices, normals, centers = self._world_faces(group, request.poses)
+            vertices, world_normals, world_centers = self._world_faces(group, request.poses)
             eye_vertices = vertices @ rotation.T + translation
-            eye_normals = normals @ rotation.T
+            eye_normals = world_normals @ rotation.T
             offsets = np.einsum("fi,fi->f", eye_normals, eye_vertices[:, 0])
             chosen = np.flatnonzero((offsets < 0) & self._in_view(eye_vertices, camera))
-            first = 1 + sum(len(n) for n in normals_seen)
-            for slot, face in enumerate(chosen):
-                self._draw(
-                    eye_vertices[face],
-                    eye_normals[face],
-                    float(offsets[face]),
-                    first + slot,
-                    camera,
-                    inverse_depth,
-                    face_id,
-                )
-            normals_seen.append(normals[chosen])
-            base_seen.append(group.base[chosen])
-            centers_seen.append(centers[chosen])
-            smooth_seen.append(group.smooth[chosen])
+            slots = np.arange(len(chosen)) + sum(len(n) for n in normals)
+            jobs.extend(
+                _prepare(eye_vertices[chosen], eye_normals[chosen], offsets[chosen], slots, camera)
+            )
+            normals.append(world_normals[chosen])
+            base.append(group.base[chosen])
+            centers.append(world_centers[chosen])
+            smooth.append(group.smooth[chosen])
+        # Nearest first, so that faces hidden behind drawn ones are skipped whole.
+        jobs.sort(key=lambda job: -job.nearest)
+        for job in jobs:
+            _fill(job, buffers, camera)
+        floor = self._floor_face(camera)
+        if floor is not None:
+            _fill(floor, buffers, camera, empty_only=True)
         return self._colour(
             request,
             camera,
-            face_id,
-            inverse_depth,
-            np.concatenate(normals_seen),
-            np.concatenate(base_seen),
-            np.concatenate(centers_seen),
-            np.concatenate(smooth_seen),
+            buffers,
+            np.concatenate(normals),
+            np.concatenate(base),
+            np.concatenate(centers),
+            np.concatenate(smooth),
         )
+
+    def _floor_face(self, camera: _Camera) -> _Face | None:
+        """The floor rectangle as a face drawn only where nothing else is, with the id -1:
+        TinyRenderer's path paints it so (`render.FloorPainter`), under everything."""
+        xmin, ymin, xmax, ymax = self.floor.rect
+        corners = np.array(
+            [[xmin, ymin, 0.0], [xmax, ymin, 0.0], [xmax, ymax, 0.0], [xmin, ymax, 0.0]]
+        )
+        rotation, translation = camera.view[:3, :3], camera.view[:3, 3]
+        eye = corners @ rotation.T + translation
+        normal = rotation @ np.array([0.0, 0.0, 1.0])
+        offset = float(normal @ eye[0])
+        if offset >= 0:
+            return None
+        faces = _prepare(eye[None], normal[None], np.array([offset]), np.array([-2]), camera)
+        return faces[0] if faces else None
 
     @staticmethod
     def _in_view(eye_vertices: np.ndarray, camera: _Camera) -> np.ndarray:
@@ -327,100 +474,47 @@ class RasterScene:
             & (y >= -w).any(axis=1)
         )
 
-    @staticmethod
-    def _draw(
-        polygon: np.ndarray,
-        normal: np.ndarray,
-        offset: float,
-        ident: int,
-        camera: _Camera,
-        inverse_depth: np.ndarray,
-        face_id: np.ndarray,
-    ) -> None:
-        """Depth-test one face (eye space, outward `normal`, plane normal . p = `offset`)
-        into the buffers."""
-        if (-polygon[:, 2] < camera.near).any():
-            polygon = clip_near(polygon, camera.near)
-            if len(polygon) < 3:
-                return
-        h, w = face_id.shape
-        columns, rows = camera.screen(polygon)
-        c0, c1 = max(0, math.ceil(columns.min())), min(w - 1, math.floor(columns.max()))
-        r0, r1 = max(0, math.ceil(rows.min())), min(h - 1, math.floor(rows.max()))
-        if c0 > c1 or r0 > r1:
-            return
-        # Edge planes through the eye: m . ray >= 0 inside (signs set by the centroid).
-        edges = np.cross(polygon, np.roll(polygon, -1, axis=0))
-        signs = np.sign(edges @ polygon.mean(axis=0))
-        edges *= signs[:, None]
-        a = edges[:, 0] * camera.ax
-        b = edges[:, 1] * camera.ay
-        c = edges[:, 0] * camera.bx + edges[:, 1] * camera.by - edges[:, 2]
-        row_index = np.arange(r0, r1 + 1)
-        values = np.outer(row_index, b) + c  # rows x edges: a * column + value >= 0 inside
-        with np.errstate(divide="ignore", invalid="ignore"):
-            bound = -values / a
-        low = np.where(a > 0, bound, -np.inf).max(axis=1, initial=-np.inf)
-        high = np.where(a < 0, bound, np.inf).min(axis=1, initial=np.inf)
-        blocked = ((a == 0) & (values < 0)).any(axis=1)
-        low = np.maximum(np.ceil(low - 1e-9), c0)
-        high = np.where(blocked, c0 - 1, np.minimum(np.floor(high + 1e-9), c1))
-        if (high < low).all():
-            return
-        column_index = np.arange(c0, c1 + 1)
-        inside = (column_index >= low[:, None]) & (column_index <= high[:, None])
-        # 1 / depth = (normal . (X, Y, -1)) / offset, affine in column and row.
-        depth_c = normal[0] * camera.ax / offset
-        depth_r = normal[1] * camera.ay / offset
-        depth_0 = (normal[0] * camera.bx + normal[1] * camera.by - normal[2]) / offset
-        inverse = depth_c * column_index + (depth_r * row_index + depth_0)[:, None]
-        stored = inverse_depth[r0 : r1 + 1, c0 : c1 + 1]
-        nearer = inside & (inverse >= stored)
-        stored[nearer] = inverse[nearer]
-        face_id[r0 : r1 + 1, c0 : c1 + 1][nearer] = ident
-
     def _colour(
         self,
         request: RenderRequest,
         camera: _Camera,
-        face_id: np.ndarray,
-        inverse_depth: np.ndarray,
+        buffers: _Buffers,
         normals: np.ndarray,
         base: np.ndarray,
         centers: np.ndarray,
         smooth: np.ndarray,
     ) -> np.ndarray:
+        """Shade every pixel once: per face where it is flat, per pixel on cylinders."""
         light = np.asarray(light_direction(request.forward, request.lighting.direction))
         light = (light / np.linalg.norm(light)).astype(np.float32)
-        table = np.zeros((len(normals) + 1, 3), dtype=np.uint8)
+        # Rows: nothing (white), the faces by slot, the floor last (face id -1).
+        table = np.empty((len(normals) + 2, 3), dtype=np.uint8)
         table[0] = CLEAR
-        table[1:] = shade(normals.astype(np.float32), base, light, request.lighting)
+        table[1:-1] = shade(normals.astype(np.float32), base, light, request.lighting)
+        table[-1] = self.floor.color(request.lighting)
+        face_id = buffers.face_id
         rgb = table[face_id]
         if smooth.any():
-            pixels = np.flatnonzero(
-                smooth[np.maximum(face_id.ravel() - 1, 0)] & (face_id.ravel() > 0)
+            flat_ids = face_id.ravel()
+            pixels = np.flatnonzero(np.concatenate([[False], smooth, [False]])[flat_ids])
+            rows, columns = np.divmod(pixels, face_id.shape[1])
+            depth = 1.0 / buffers.inverse_depth.ravel()[pixels].astype(float)
+            eye_points = np.stack(
+                [
+                    (camera.ax * columns + camera.bx) * depth,
+                    (camera.ay * rows + camera.by) * depth,
+                    -depth,
+                ],
+                axis=1,
             )
-            if pixels.size:
-                rows, columns = np.divmod(pixels, face_id.shape[1])
-                depth = 1.0 / inverse_depth.ravel()[pixels]
-                eye_points = np.stack(
-                    [
-                        (camera.ax * columns + camera.bx) * depth,
-                        (camera.ay * rows + camera.by) * depth,
-                        -depth,
-                    ],
-                    axis=1,
-                )
-                rotation, translation = camera.view[:3, :3], camera.view[:3, 3]
-                world = (eye_points - translation) @ rotation
-                faces = face_id.ravel()[pixels] - 1
-                radial = world - centers[faces]
-                radial /= np.linalg.norm(radial, axis=1, keepdims=True)
-                rgb.reshape(-1, 3)[pixels] = shade(
-                    radial.astype(np.float32), base[faces], light, request.lighting
-                )
-        empty = (face_id == 0).astype(np.float32)
-        self.floor.paint(rgb, empty, request)
+            rotation, translation = camera.view[:3, :3], camera.view[:3, 3]
+            world = (eye_points - translation) @ rotation
+            faces = flat_ids[pixels] - 1
+            radial = world - centers[faces]
+            radial /= np.linalg.norm(radial, axis=1, keepdims=True)
+            rgb.reshape(-1, 3)[pixels] = shade(
+                radial.astype(np.float32), base[faces], light, request.lighting
+            )
         return rgb
 
 
