@@ -189,6 +189,7 @@ class _Camera:
     ay: float
     by: float
     size: tuple[int, int]  # height, width
+    columns: np.ndarray  # 0 .. W-1 as float32
 
     @classmethod
     def of(cls, request: RenderRequest) -> _Camera:
@@ -202,7 +203,8 @@ class _Camera:
         # NDC y = 2(H-1-r)/H - 1 for output row r (TinyRenderer flips its image).
         ay = -2.0 / h / proj[1, 1]
         by = (2.0 * (h - 1) / h - 1.0 + proj[1, 2]) / proj[1, 1]
-        return cls(view, proj, near, far, ax, bx, ay, by, (h, w))
+        columns = np.arange(w, dtype=np.float32)
+        return cls(view, proj, near, far, ax, bx, ay, by, (h, w), columns)
 
     def screen(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Column and row (continuous) of eye-space points in front of the camera."""
@@ -235,15 +237,15 @@ class _Buffers:
 
 @dataclass
 class _Face:
-    """One face set up for filling: its bounding box, its edge functions a * column +
-    b * row + c >= 0 inside, and 1 / depth = dc * column + dr * row + d0."""
+    """One face set up for filling: per row of its box, the span of columns inside it
+    [low, high], and 1 / depth = dc * column + row_depth (float32)."""
 
     ident: int
     box: tuple[int, int, int, int]  # first row, last row, first column, last column
-    a: np.ndarray
-    b: np.ndarray
-    c: np.ndarray
-    depth: tuple[float, float, float]
+    low: np.ndarray
+    high: np.ndarray
+    row_depth: np.ndarray
+    dc: np.float32
     nearest: float  # the largest 1 / depth over the face
 
 
@@ -257,20 +259,62 @@ def _prepare(
     """Set up faces (F x n x 3 eye-space polygons, their normals and plane offsets) for
     `_fill`; faces crossing the near plane are clipped first, one by one."""
     crossing = (-polygons[..., 2] < camera.near).any(axis=1)
-    faces = _prepare_batch(
-        polygons[~crossing], normals[~crossing], offsets[~crossing], slots[~crossing], camera
-    )
+    keep = ~crossing
+    faces = _prepare_batch(polygons[keep], normals[keep], offsets[keep], slots[keep], camera)
     for index in np.flatnonzero(crossing):
         clipped = clip_near(polygons[index], camera.near)
         if len(clipped) >= 3:
-            faces += _prepare_batch(
-                clipped[None],
-                normals[index : index + 1],
-                offsets[index : index + 1],
-                slots[index : index + 1],
-                camera,
-            )
+            one = slice(index, index + 1)
+            faces += _prepare_batch(clipped[None], normals[one], offsets[one], slots[one], camera)
     return faces
+
+
+def _boxes(polygons: np.ndarray, camera: _Camera) -> np.ndarray:
+    """Per polygon, the rows and columns of the sample points its projection may cover
+    (F x 4: first row, last row, first column, last column)."""
+    depth = -polygons[..., 2]
+    columns = (polygons[..., 0] / depth - camera.bx) / camera.ax
+    rows = (polygons[..., 1] / depth - camera.by) / camera.ay
+    h, w = camera.size
+    return np.stack(
+        [
+            np.maximum(0, np.ceil(rows.min(axis=1))),
+            np.minimum(h - 1, np.floor(rows.max(axis=1))),
+            np.maximum(0, np.ceil(columns.min(axis=1))),
+            np.minimum(w - 1, np.floor(columns.max(axis=1))),
+        ],
+        axis=1,
+    ).astype(int)
+
+
+def _spans(
+    polygons: np.ndarray, box: np.ndarray, camera: _Camera
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """For every row of every polygon's box (concatenated), the first and last column
+    inside the polygon (empty when last < first), with the row numbers and the index of
+    each polygon's first row."""
+    # Edge planes through the eye: m . ray >= 0 inside (signs set by the centroid).
+    edges = np.cross(polygons, np.roll(polygons, -1, axis=1))
+    signs = np.sign(np.einsum("fni,fi->fn", edges, polygons.mean(axis=1)))
+    edges *= signs[..., None]
+    a = edges[..., 0] * camera.ax
+    b = edges[..., 1] * camera.ay
+    c = edges[..., 0] * camera.bx + edges[..., 1] * camera.by - edges[..., 2]
+    counts = box[:, 1] - box[:, 0] + 1
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    owner = np.repeat(np.arange(len(polygons)), counts)
+    rows = box[owner, 0] + np.arange(len(owner)) - starts[owner]
+    values = b[owner] * rows[:, None] + c[owner]  # rows x edges: a * column + value >= 0
+    edge_a = a[owner]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        bound = -values / edge_a
+    low = np.where(edge_a > 0, bound, -np.inf).max(axis=1, initial=-np.inf)
+    high = np.where(edge_a < 0, bound, np.inf).min(axis=1, initial=np.inf)
+    blocked = ((edge_a == 0) & (values < 0)).any(axis=1)
+    low = np.maximum(np.ceil(low - 1e-9), box[owner, 2])
+    high = np.minimum(np.floor(high + 1e-9), box[owner, 3])
+    high[blocked] = low[blocked] - 1
+    return low, high, rows, starts
 
 
 def _prepare_batch(
@@ -282,39 +326,41 @@ def _prepare_batch(
 ) -> list[_Face]:
     if len(polygons) == 0:
         return []
-    depth = -polygons[..., 2]
-    columns = (polygons[..., 0] / depth - camera.bx) / camera.ax
-    rows = (polygons[..., 1] / depth - camera.by) / camera.ay
-    h, w = camera.size
-    c0 = np.maximum(0, np.ceil(columns.min(axis=1))).astype(int)
-    c1 = np.minimum(w - 1, np.floor(columns.max(axis=1))).astype(int)
-    r0 = np.maximum(0, np.ceil(rows.min(axis=1))).astype(int)
-    r1 = np.minimum(h - 1, np.floor(rows.max(axis=1))).astype(int)
-    # Edge planes through the eye: m . ray >= 0 inside (signs set by the centroid).
-    edges = np.cross(polygons, np.roll(polygons, -1, axis=1))
-    signs = np.sign(np.einsum("fni,fi->fn", edges, polygons.mean(axis=1)))
-    edges *= signs[..., None]
-    a = edges[..., 0] * camera.ax
-    b = edges[..., 1] * camera.ay
-    c = edges[..., 0] * camera.bx + edges[..., 1] * camera.by - edges[..., 2]
+    box = _boxes(polygons, camera)
+    seen = (box[:, 0] <= box[:, 1]) & (box[:, 2] <= box[:, 3])
+    if not seen.any():
+        return []
+    polygons, normals, offsets, slots, box = (
+        polygons[seen],
+        normals[seen],
+        offsets[seen],
+        slots[seen],
+        box[seen],
+    )
+    low, high, rows, starts = _spans(polygons, box, camera)
     # 1 / depth = (normal . (X, Y, -1)) / offset, affine in column and row.
     dc = normals[:, 0] * camera.ax / offsets
     dr = normals[:, 1] * camera.ay / offsets
     d0 = (normals[:, 0] * camera.bx + normals[:, 1] * camera.by - normals[:, 2]) / offsets
-    nearest = (1.0 / depth).max(axis=1)
-    return [
-        _Face(
-            int(slots[i]) + 1,
-            (int(r0[i]), int(r1[i]), int(c0[i]), int(c1[i])),
-            a[i],
-            b[i],
-            c[i],
-            (float(dc[i]), float(dr[i]), float(d0[i])),
-            float(nearest[i]),
+    owner = np.repeat(np.arange(len(polygons)), box[:, 1] - box[:, 0] + 1)
+    row_depth = (dr[owner] * rows + d0[owner]).astype(np.float32)
+    nearest = (-1.0 / polygons[..., 2]).max(axis=1)
+    ends = np.append(starts[1:], len(rows))
+    faces = []
+    for i in range(len(polygons)):
+        s, e = starts[i], ends[i]
+        faces.append(
+            _Face(
+                int(slots[i]) + 1,
+                (int(box[i, 0]), int(box[i, 1]), int(box[i, 2]), int(box[i, 3])),
+                low[s:e].astype(np.float32),
+                high[s:e].astype(np.float32),
+                row_depth[s:e],
+                np.float32(dc[i]),
+                float(nearest[i]),
+            )
         )
-        for i in range(len(polygons))
-        if c0[i] <= c1[i] and r0[i] <= r1[i]
-    ]
+    return faces
 
 
 def _fill(face: _Face, buffers: _Buffers, camera: _Camera, *, empty_only: bool = False) -> None:
@@ -324,32 +370,10 @@ def _fill(face: _Face, buffers: _Buffers, camera: _Camera, *, empty_only: bool =
     stored = buffers.inverse_depth[r0 : r1 + 1, c0 : c1 + 1]
     if not empty_only and face.nearest < stored.min():
         return  # wholly behind what is drawn already
-    a = face.a
-    row_index = np.arange(r0, r1 + 1)
-    values = np.outer(row_index, face.b) + face.c  # rows x edges
-    with np.errstate(divide="ignore", invalid="ignore"):
-        bound = -values / a
-    low = np.where(a > 0, bound, -np.inf).max(axis=1, initial=-np.inf)
-    high = np.where(a < 0, bound, np.inf).min(axis=1, initial=np.inf)
-    blocked = ((a == 0) & (values < 0)).any(axis=1)
-    low = np.maximum(np.ceil(low - 1e-9), c0)
-    high = np.where(blocked, c0 - 1, np.minimum(np.floor(high + 1e-9), c1))
-    rows = np.flatnonzero(high >= low)
-    if rows.size == 0:
-        return
-    # Shrink the box to the rows and columns the spans reach.
-    first, last = rows[0], rows[-1] + 1
-    low, high = low[first:last], high[first:last]
-    left, right = int(low.min()), int(high.max())
-    stored = stored[first:last, left - c0 : right - c0 + 1]
-    ids = buffers.face_id[r0 + first : r0 + last, left : right + 1]
-    column_index = np.arange(left, right + 1, dtype=np.float32)
-    inside = (column_index >= low[:, None]) & (column_index <= high[:, None])
-    dc, dr, d0 = face.depth
-    inverse = (
-        np.float32(dc) * column_index
-        + ((dr * row_index[first:last] + d0).astype(np.float32)[:, None])
-    )
+    ids = buffers.face_id[r0 : r1 + 1, c0 : c1 + 1]
+    column_index = camera.columns[c0 : c1 + 1]
+    inside = (column_index >= face.low[:, None]) & (column_index <= face.high[:, None])
+    inverse = face.dc * column_index + face.row_depth[:, None]
     if empty_only:
         draw = inside & (ids == 0) & (inverse >= np.float32(1.0 / camera.far))
     else:
@@ -493,7 +517,10 @@ class RasterScene:
         table[1:-1] = shade(normals.astype(np.float32), base, light, request.lighting)
         table[-1] = self.floor.color(request.lighting)
         face_id = buffers.face_id
-        rgb = table[face_id]
+        packed = np.zeros((len(table), 4), dtype=np.uint8)
+        packed[:, :3] = table
+        rgba = np.take(packed.view(np.uint32).ravel(), face_id).view(np.uint8)
+        rgb = np.ascontiguousarray(rgba.reshape(*face_id.shape, 4)[:, :, :3])
         if smooth.any():
             flat_ids = face_id.ravel()
             pixels = np.flatnonzero(np.concatenate([[False], smooth, [False]])[flat_ids])
