@@ -26,6 +26,7 @@ from .lighting import LIGHTING_PRESETS, Lighting, resolve_lighting
 from .noise import generator
 from .people import HIDDEN_AT, PUT_AWAY_AT, RECEIVE_REACH
 from .pioneer import PoseEstimator, WheelOdometry
+from .raster import RasterRenderer
 from .readings import (
     CameraFrame,
     CameraIntrinsics,
@@ -284,13 +285,7 @@ class Simulation:
         )
         if cfg.camera_enabled:
             if self._renderer is None:
-                self._renderer = (
-                    ProcessRenderer(
-                        self.world, cfg.drive, cfg.render_workers, share_main=cfg.render_in_main
-                    )
-                    if cfg.async_render
-                    else InlineRenderer(self.world, cfg.drive)
-                )
+                self._renderer = self._new_renderer()
             else:
                 self._renderer.rebuild(self.world, cfg.drive)
         self._place_held_objects()
@@ -298,6 +293,16 @@ class Simulation:
             0.0, self._gripper.candidate(self._free_objects()) is not None
         )
         self._sample_sensors()
+
+    def _new_renderer(self) -> Renderer:
+        cfg = self.config
+        if cfg.renderer == "raster":
+            return RasterRenderer(self.world, cfg.drive)
+        if cfg.async_render:
+            return ProcessRenderer(
+                self.world, cfg.drive, cfg.render_workers, share_main=cfg.render_in_main
+            )
+        return InlineRenderer(self.world, cfg.drive)
 
     @property
     def lighting(self) -> Lighting:

@@ -20,6 +20,8 @@ Point = tuple[float, float]
 
 # Footprint radius of the Pioneer 3DX (half its 45 x 38 cm diagonal) used for overlap checks.
 ROBOT_RADIUS = 0.30
+# Who draws camera frames (`RobotConfig.renderer`).
+RENDERERS = ("tiny", "raster")
 # Footprint radius of a standing person, for overlap checks.
 PERSON_RADIUS = 0.25
 
@@ -178,6 +180,9 @@ class RobotConfig:
     core is free — on a loaded machine in-process rendering wins, see docs/robots.md; a
     script using it needs the usual ``if __name__ == "__main__":`` guard, since workers are
     spawned); with `render_in_main` this process renders one band in three too.
+    `renderer` picks who draws the frames: "tiny" (pybullet's TinyRenderer, the default, which
+    every posture model and paper run so far was made with) or "raster" (`raster.py`: the
+    world's own boxes and cylinders, same colours, several times faster, in-process only).
     """
 
     physics_hz: float = 240.0
@@ -195,6 +200,7 @@ class RobotConfig:
     async_render: bool = False
     render_workers: int = 1
     render_in_main: bool = True
+    renderer: str = "tiny"
     laser_max_range: float = 8.0
     sonar_max_range: float = 5.0
     gripper_reach: float = 0.4
@@ -224,6 +230,16 @@ class RobotConfig:
             problems.append("robot config: camera_hfov_deg must lie in [1, 120]")
         if self.render_workers < 1:
             problems.append("robot config: render_workers must be at least 1")
+        if self.renderer not in RENDERERS:
+            problems.append(
+                f"robot config: renderer must be one of {', '.join(RENDERERS)}, "
+                f"got {self.renderer!r}"
+            )
+        elif self.renderer == "raster" and self.async_render:
+            problems.append(
+                "robot config: async_render needs the tiny renderer; the raster renderer "
+                "draws in-process"
+            )
         if self.camera_latency < 0:
             problems.append("robot config: camera_latency cannot be negative")
         if problems:
