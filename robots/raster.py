@@ -123,7 +123,9 @@ class _FaceCollector:
             int, list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool, int]]
         ] = {}
 
-    def add(self, client: BulletClient, body: int, frame: np.ndarray, owner: int) -> None:
+    def add(
+        self, client: BulletClient, body: int, frame: dict[int, np.ndarray], owner: int
+    ) -> None:
         """Every box and cylinder visual of `body`; `frame` maps the body's link frames (by
         link index, -1 the base's URDF frame) into the owner's frame."""
         for visual in client.getVisualShapeData(body):
@@ -432,7 +434,10 @@ class RasterScene:
             np.zeros((h, w), dtype=np.int32),
         )
         jobs: list[_Face] = []
-        normals, base, centers, smooth = [], [], [], []
+        normals: list[np.ndarray] = []
+        base: list[np.ndarray] = []
+        centers: list[np.ndarray] = []
+        smooth: list[np.ndarray] = []
         rotation, translation = camera.view[:3, :3], camera.view[:3, 3]
         for group in self.groups:
             vertices, world_normals, world_centers = self._world_faces(group, request.poses)
@@ -440,7 +445,7 @@ class RasterScene:
             eye_normals = world_normals @ rotation.T
             offsets = np.einsum("fi,fi->f", eye_normals, eye_vertices[:, 0])
             chosen = np.flatnonzero((offsets < 0) & self._in_view(eye_vertices, camera))
-            slots = np.arange(len(chosen)) + sum(len(n) for n in normals)
+            slots = np.arange(len(chosen)) + sum(map(len, normals))
             jobs.extend(
                 _prepare(eye_vertices[chosen], eye_normals[chosen], offsets[chosen], slots, camera)
             )
