@@ -16,6 +16,7 @@ ratio of at least 0.7 and a 10k-line program in under a second.  Also times
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
 import subprocess
 import sys
@@ -115,7 +116,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[1_000, 10_000, 100_000])
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument(
+        "--json", action="store_true", help="also print the figures as one JSON object, last"
+    )
     args = parser.parse_args()
+    figures: dict[str, dict[str, float]] = {}
     lark = bare_parser()
     full_compile(generate(200))  # warm caches and lazy model builds
     print(
@@ -134,9 +139,18 @@ def main() -> None:
             f"{count:>8} {count / bare:>10.0f} l/s {count / whole:>10.0f} l/s "
             f"{bare / whole:>6.2f} {median:>7.2f} {whole:>10.3f}"
         )
-    print(
-        f"bnet lint tasks/office.bnet as a process: {lint_process_seconds(5):.3f} s (median of 5)"
-    )
+        figures[f"{count} lines"] = {
+            "bare_lark_lines_per_s": round(count / bare),
+            "compile_lines_per_s": round(count / whole),
+            "ratio": round(bare / whole, 3),
+            "median_ratio": round(median, 3),
+            "compile_s": round(whole, 4),
+        }
+    lint_s = lint_process_seconds(5)
+    print(f"bnet lint tasks/office.bnet as a process: {lint_s:.3f} s (median of 5)")
+    figures["lint process"] = {"seconds": round(lint_s, 4)}
+    if args.json:
+        print(json.dumps(figures))
 
 
 if __name__ == "__main__":

@@ -15,6 +15,7 @@ each posture for 10 + 200 frames while walking, with unknown people in view).
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import time
 from collections.abc import Callable
@@ -223,6 +224,9 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--profile", action="store_true", help="time each detection step")
     ap.add_argument("--table", action="store_true", help="also run the Table II protocol")
+    ap.add_argument(
+        "--json", action="store_true", help="also print the figures as one JSON object, last"
+    )
     args = ap.parse_args()
     cv2.setNumThreads(1)
     console = Console(width=110)
@@ -257,9 +261,15 @@ def main() -> None:
         "strangers taken",
     ):
         table.add_column(col, justify="right")
+    figures: dict[str, dict[str, float]] = {}
     for m, det in detectors.items():
         sec = best[f"detect{m}"]
         acc, false = accuracy(det, frames, truths)
+        figures[f"detect {m} models"] = {
+            "ms_per_frame": round(1e3 * sec, 3),
+            "correct_pct": round(acc, 2),
+            "strangers_taken": false,
+        }
         table.add_row(
             "bnet detect (whole)",
             str(m),
@@ -270,6 +280,7 @@ def main() -> None:
             str(false),
         )
     bp = best["backproject15"]
+    figures["backproject 15"] = {"ms_per_frame": round(1e3 * bp, 3)}
     table.add_row("cv2.calcBackProject x15", "15", f"{1e3 * bp:.2f}", f"{1 / bp:.0f}", "", "", "")
     console.print(table)
     d15 = best["detect15"]
@@ -287,6 +298,8 @@ def main() -> None:
 
     if args.table:
         table_ii(models, console, args.seed)
+    if args.json:
+        print(json.dumps(figures))
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """Wall time and real-time factor of the paper's full scenarios, the detector in the loop.
 
-    python benchmarks/run.py [--program tasks/office.bnet] [--world office] [--seed 0]
+    python benchmarks/run.py [--program tasks/office.bnet] [--world office] [--seed 0] [--json]
 
 Runs every scenario of the program (Table IV and Table V for tasks/office.bnet) in one
 process, as `bnet run` would, and prints for each: simulated time, wall time, the
@@ -13,6 +13,7 @@ minutes of robot time in the paper) in under 4 minutes of wall time on this 2-co
 from __future__ import annotations
 
 import argparse
+import json
 import time
 from pathlib import Path
 
@@ -44,7 +45,11 @@ def main() -> None:
     parser.add_argument("--world", help="run every scenario in this world")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--models", type=Path, default=None)
+    parser.add_argument(
+        "--json", action="store_true", help="also print the figures as one JSON object, last"
+    )
     args = parser.parse_args()
+    figures: dict[str, dict[str, object]] = {}
     result = compile_file(args.program)
     if not result.ok:
         raise SystemExit(f"{args.program} does not compile: {result.diagnostics[0].message}")
@@ -69,6 +74,14 @@ def main() -> None:
                 f"{scenario.name:<12} {world.name:<10} {mode:<14} {sim_s:>8.0f} {wall:>8.1f} "
                 f"{sim_s / wall:>7.1f}  {rows}"
             )
+            figures[f"{scenario.name} {world.name} {mode}"] = {
+                "sim_s": round(sim_s, 1),
+                "wall_s": round(wall, 2),
+                "real_time_factor": round(sim_s / wall, 2),
+                "rows_differ": len(mismatches),
+            }
+    if args.json:
+        print(json.dumps(figures))
 
 
 if __name__ == "__main__":

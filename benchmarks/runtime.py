@@ -22,6 +22,7 @@ magnitude.  Nothing here is asserted.
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import statistics
 import sys
@@ -74,7 +75,7 @@ def office_ir() -> tuple[ir.Program, str]:
     return office_program(), "hand-built office IR"
 
 
-def bench_office(quick: bool) -> None:
+def bench_office(quick: bool) -> dict[str, float]:
     from test_closed_loop import table_v_cues
 
     program, origin = office_ir()
@@ -106,6 +107,11 @@ def bench_office(quick: bool) -> None:
     print(f"office program ({origin}), {len(recorded)} recorded ticks of Table V:")
     print(f"  whole tick: median {min(per_tick) * 1e6:7.1f} us   mean {min(means) * 1e6:7.1f} us"
           f"   p99 {min(p99) * 1e6:7.1f} us   (target < 100 us)")  # fmt: skip
+    return {
+        "median_tick_us": round(min(per_tick) * 1e6, 2),
+        "mean_tick_us": round(min(means) * 1e6, 2),
+        "p99_tick_us": round(min(p99) * 1e6, 2),
+    }
 
 
 # ---------------------------------------------------------------------------- generated
@@ -194,8 +200,8 @@ def py_trees_tick_cost(branches: int, branch_length: int, repeats: int) -> float
     return best_time(tree.tick, repeats, 2)
 
 
-def measure(size: int, branch_length: int, quick: bool) -> str:
-    """One row of the generated-network table."""
+def measure(size: int, branch_length: int, quick: bool) -> tuple[str, dict[str, float]]:
+    """One row of the generated-network table, and its figures."""
     program = generated_program(size, branch_length)
     runtime = Runtime(program, config=RuntimeConfig(load_plugins=False))
     progress = runtime.progress["T"]
@@ -232,29 +238,46 @@ def measure(size: int, branch_length: int, quick: bool) -> str:
     else:
         tail = (f"{baseline * 1e6:12.0f} us {baseline / nodes * 1e6:7.2f} us "
                 f"{baseline / cost:6.0f}x")  # fmt: skip
+    figures = {
+        "metabehaviors": nodes,
+        "changing_tick_us": round(cost * 1e6, 2),
+        "network_only_us": round(network_cost * 1e6, 2),
+        "steady_tick_us": round(steady_cost * 1e6, 2),
+    }
+    if baseline is not None:
+        figures["py_trees_tick_us"] = round(baseline * 1e6, 2)
+        figures["py_trees_ratio"] = round(baseline / cost, 2)
     return (f"  {nodes:>13,} {cost * 1e6:11.0f} us {cost / nodes * 1e6:7.3f} us "
             f"{network_cost * 1e6:10.0f} us {network_cost / nodes * 1e6:7.3f} us "
-            f"{steady_cost * 1e6:9.0f} us {tail}")  # fmt: skip
+            f"{steady_cost * 1e6:9.0f} us {tail}"), figures  # fmt: skip
 
 
-def bench_generated(quick: bool) -> None:
+def bench_generated(quick: bool) -> dict[str, dict[str, float]]:
     print("generated networks, every metabehavior monitored every tick:")
     print(f"  {'metabehaviors':>13} {'changing tick':>14} {'per node':>10} "
           f"{'network only':>13} {'per node':>10} {'steady tick':>12} "
           f"{'py_trees tick':>14} {'per node':>10} {'ratio':>7}")  # fmt: skip
+    figures = {}
     for size in (100, 1_000, 10_000):
-        print(measure(size, 9, quick))
+        row, figures[f"generated {size}"] = measure(size, 9, quick)
+        print(row)
     print("  changing: condition bits flip every tick (full evaluation); steady: nothing the")
     print("  network reads changed (incremental skip).  Ratio: py_trees tick / changing tick.")
     print("  (target: 0.3 us per node per tick or less; py_trees measured 10-15 us per node)")
+    return figures
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats")
+    parser.add_argument(
+        "--json", action="store_true", help="also print the figures as one JSON object, last"
+    )
     args = parser.parse_args()
-    bench_office(args.quick)
-    bench_generated(args.quick)
+    figures: dict[str, object] = {"office": bench_office(args.quick)}
+    figures.update(bench_generated(args.quick))
+    if args.json:
+        print(json.dumps(figures))
 
 
 if __name__ == "__main__":

@@ -1,16 +1,19 @@
 """Real-time factor of the office world: physics 240 Hz, laser 10 Hz, camera 10 Hz 320x240.
 
     python benchmarks/sim.py [--seconds 20] [--latency 0.1] [--repeat 3] [--workers 2]
-                             [--no-detector]
+                             [--no-detector] [--json]
 
 Runs the same drive through the office corridor, with User1 and User2 walking ahead of the
 robot inside the camera's view, several ways in one process: camera off; camera rendered
 in-process; camera rendered in `--workers` renderer processes; camera shared between this
 process and one renderer process (the `async_render` default layout); and the last two again
-with the posture detector run on every frame, as `bnet run` runs it.  Prints sim seconds per
-wall second and CPU milliseconds per sim second for each (the detector's apart), and how long
-a frame takes to render and to detect.  Timings on a shared machine are noisy: use --repeat
-and read the best, and the CPU columns.
+with the posture detector run on every frame, as `bnet run` runs it; and camera and camera +
+detector again with the raster renderer (`RobotConfig.renderer="raster"`, robots/raster.py).
+Prints sim seconds per wall second and CPU milliseconds per sim second for each (the
+detector's apart), how long a frame takes to render with either renderer and to detect, and
+the raster renderer's speed-up over TinyRenderer measured in this process.  Timings on a
+shared machine are noisy: use --repeat and read the best, and the CPU columns.  With --json
+the figures are printed once more as one JSON object, the last line, keyed by configuration.
 
 The detector's models are those `bnet run tasks/office.bnet` uses
 (`bnet.app.training.models.ensure_models`, the same cache; trained once, a minute or so, if
@@ -22,6 +25,8 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
+import math
 import os
 import sys
 import time
@@ -40,6 +45,7 @@ from bnet.robots import (
     WorldSpec,
     office_world,
 )
+from bnet.robots.raster import RasterScene
 from bnet.robots.render import RenderRequest, SceneMirror, snapshot
 from bnet.robots.sensors import camera_matrices
 
@@ -183,9 +189,10 @@ def program_users() -> tuple[list[PostureModel], WorldSpec]:
 
 def frame_costs(
     world: WorldSpec, models: list[PostureModel] | None, frames: int = 50
-) -> tuple[float, float]:
-    """Milliseconds per TinyRenderer frame of the office view with both users in it, and per
-    detector run on that frame (0 without models), in this process."""
+) -> tuple[float, float, float]:
+    """Milliseconds per frame of the office view with both users in it, rendered by
+    TinyRenderer and by the raster renderer (best of `frames` interleaved rounds, so both
+    see the same load), and per detector run on that frame (0 without models)."""
     config = RobotConfig(camera_enabled=False)
     with Simulation(world, config, scenario=SCENARIO, seed=1) as sim:
         sim.advance(2.0)
@@ -195,20 +202,26 @@ def frame_costs(
         poses, wheels = snapshot(sim.client, sim._bodies)
         request = RenderRequest(k, eye, forward, up, view, projection, 30.0, poses, wheels)
         mirror = SceneMirror(world, config.drive)
+        raster = RasterScene(world, config.drive)
         rgb = mirror.render(request)[0]
-        start = time.perf_counter()
+        tiny_best = raster_best = math.inf
         for _ in range(frames):
+            start = time.perf_counter()
             mirror.render(request)
-        render = (time.perf_counter() - start) / frames * 1000.0
+            middle = time.perf_counter()
+            raster.render(request)
+            tiny_best = min(tiny_best, middle - start)
+            raster_best = min(raster_best, time.perf_counter() - middle)
         mirror.close()
+    tiny_ms, raster_ms = tiny_best * 1000.0, raster_best * 1000.0
     if not models:
-        return render, 0.0
+        return tiny_ms, raster_ms, 0.0
     detector = Detector(models)
     frame = CameraFrame(0.0, rgb, k, 0.0, 0.0, float(eye[2]))
     start = time.process_time()
     for index in range(frames):
         detector.look(dataclasses.replace(frame, stamp=float(index)))
-    return render, (time.process_time() - start) / frames * 1000.0
+    return tiny_ms, raster_ms, (time.process_time() - start) / frames * 1000.0
 
 
 def main() -> None:
@@ -235,6 +248,11 @@ def main() -> None:
         action="store_true",
         help="leave out the runs with the posture detector (no models needed)",
     )
+    parser.add_argument(
+        "--json",
+        action="store_true",
+        help="also print the figures as one JSON object, the last line of output",
+    )
     args = parser.parse_args()
     base = RobotConfig(
         physics_hz=240.0, laser_hz=10.0, camera_hz=10.0, camera_width=320, camera_height=240
@@ -252,34 +270,46 @@ def main() -> None:
         f"{args.seconds:.0f} sim s per run"
     )
     start_load = os.getloadavg()[0]
-    render_ms, detect_ms = frame_costs(world, models)
+    tiny_ms, raster_ms, detect_ms = frame_costs(world, models)
     print(
-        f"TinyRenderer frame: {render_ms:.1f} ms"
+        f"frame: TinyRenderer {tiny_ms:.1f} ms, raster {raster_ms:.1f} ms "
+        f"({tiny_ms / raster_ms:.1f}x faster, best of interleaved rounds)"
         + ("" if models is None else f"; detector ({len(models)} models): {detect_ms:.1f} ms CPU")
     )
+    figures: dict[str, dict[str, object]] = {
+        "frame": {
+            "tiny_ms": round(tiny_ms, 2),
+            "raster_ms": round(raster_ms, 2),
+            "raster_speedup": round(tiny_ms / raster_ms, 2),
+            "detector_ms": round(detect_ms, 2),
+        }
+    }
     in_process = dataclasses.replace(base, async_render=False)
+    raster = dataclasses.replace(in_process, renderer="raster")
     shared = dataclasses.replace(base, async_render=True, render_workers=1, render_in_main=True)
     runs: dict[str, tuple[RobotConfig, bool]] = {
         "camera off": (dataclasses.replace(base, camera_enabled=False), False),
-        "camera, rendered in-process": (in_process, False),
-        f"camera, {args.workers} renderer processes": (
+        "camera tiny, in-process": (in_process, False),
+        f"camera tiny, {args.workers} renderer processes": (
             dataclasses.replace(base, async_render=True, render_workers=args.workers),
             False,
         ),
-        "camera, 1 renderer process + main": (shared, False),
+        "camera tiny, 1 renderer process + main": (shared, False),
+        "camera raster, in-process": (raster, False),
     }
     if models is not None:
-        runs["+ detector, rendered in-process"] = (in_process, True)
-        runs["+ detector, 1 renderer process + main"] = (shared, True)
+        runs["camera+detector tiny, in-process"] = (in_process, True)
+        runs["camera+detector tiny, 1 renderer process + main"] = (shared, True)
         # This process now also detects: the renderer process may take the whole frame.
-        runs["+ detector, 1 renderer process"] = (
+        runs["camera+detector tiny, 1 renderer process"] = (
             dataclasses.replace(shared, render_in_main=False),
             True,
         )
+        runs["camera+detector raster, in-process"] = (raster, True)
     detector = None if models is None else Detector(models)
-    print(f"  {'':38s} {'real-time factor':>17s} {'CPU ms per sim s':>33s}")
+    print(f"  {'':48s} {'real-time factor':>17s} {'CPU ms per sim s':>33s}")
     print(
-        f"  {'':38s} {'best':>8s} {'median':>8s} {'main':>10s} {'detector':>10s} {'renderers':>11s}"
+        f"  {'':48s} {'best':>8s} {'median':>8s} {'main':>10s} {'detector':>10s} {'renderers':>11s}"
     )
     loads = []
     for label, (config, detecting) in runs.items():
@@ -295,15 +325,26 @@ def main() -> None:
             for user, count in sorted(best.detected.items())
         )
         print(
-            f"  {label:38s} {best.factor:7.1f}x {median.factor:7.1f}x "
+            f"  {label:48s} {best.factor:7.1f}x {median.factor:7.1f}x "
             f"{best.main_cpu_ms:10.0f} {best.detector_cpu_ms:10.0f} "
             f"{best.worker_cpu_ms:11.0f}   (in view: {seen}{found})"
         )
+        figures[label] = {
+            "real_time_factor": round(best.factor, 2),
+            "median_real_time_factor": round(median.factor, 2),
+            "main_cpu_ms_per_sim_s": round(best.main_cpu_ms, 1),
+            "detector_cpu_ms_per_sim_s": round(best.detector_cpu_ms, 1),
+            "renderer_cpu_ms_per_sim_s": round(best.worker_cpu_ms, 1),
+            "frames": best.frames,
+            "detected": dict(sorted(best.detected.items())),
+        }
     print(
         f"1-minute load average: {start_load:.2f} at the start, {min(loads):.2f}-"
         f"{max(loads):.2f} after each run, this benchmark's own processes included (this "
         f"machine has {os.cpu_count()} cores; other jobs slow the renderer processes most)"
     )
+    if args.json:
+        print(json.dumps(figures))
 
 
 def python_output_only() -> None:
