@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
@@ -263,11 +264,25 @@ def _prepare(
     crossing = (-polygons[..., 2] < camera.near).any(axis=1)
     keep = ~crossing
     faces = _prepare_batch(polygons[keep], normals[keep], offsets[keep], slots[keep], camera)
-    for index in np.flatnonzero(crossing):
-        clipped = clip_near(polygons[index], camera.near)
-        if len(clipped) >= 3:
-            one = slice(index, index + 1)
-            faces += _prepare_batch(clipped[None], normals[one], offsets[one], slots[one], camera)
+    clipped = [clip_near(polygons[index], camera.near) for index in np.flatnonzero(crossing)]
+    kept = [index for index, polygon in enumerate(clipped) if len(polygon) >= 3]
+    if kept:
+        # Padded to one vertex count by repeating the last vertex: a zero-length edge
+        # constrains nothing.
+        count = max(len(clipped[index]) for index in kept)
+        padded = np.array(
+            [
+                np.concatenate(
+                    [
+                        clipped[index],
+                        np.repeat(clipped[index][-1:], count - len(clipped[index]), axis=0),
+                    ]
+                )
+                for index in kept
+            ]
+        )
+        chosen = np.flatnonzero(crossing)[kept]
+        faces += _prepare_batch(padded, normals[chosen], offsets[chosen], slots[chosen], camera)
     return faces
 
 
@@ -348,6 +363,7 @@ def _prepare_batch(
     row_depth = (dr[owner] * rows + d0[owner]).astype(np.float32)
     nearest = (-1.0 / polygons[..., 2]).max(axis=1)
     ends = np.append(starts[1:], len(rows))
+    low, high = low.astype(np.float32), high.astype(np.float32)
     faces = []
     for i in range(len(polygons)):
         s, e = starts[i], ends[i]
@@ -355,8 +371,8 @@ def _prepare_batch(
             _Face(
                 int(slots[i]) + 1,
                 (int(box[i, 0]), int(box[i, 1]), int(box[i, 2]), int(box[i, 3])),
-                low[s:e].astype(np.float32),
-                high[s:e].astype(np.float32),
+                low[s:e],
+                high[s:e],
                 row_depth[s:e],
                 np.float32(dc[i]),
                 float(nearest[i]),
@@ -525,7 +541,7 @@ class RasterScene:
         packed = np.zeros((len(table), 4), dtype=np.uint8)
         packed[:, :3] = table
         rgba = np.take(packed.view(np.uint32).ravel(), face_id).view(np.uint8)
-        rgb = np.ascontiguousarray(rgba.reshape(*face_id.shape, 4)[:, :, :3])
+        rgb = cv2.cvtColor(rgba.reshape(*face_id.shape, 4), cv2.COLOR_RGBA2RGB)
         if smooth.any():
             flat_ids = face_id.ravel()
             pixels = np.flatnonzero(np.concatenate([[False], smooth, [False]])[flat_ids])
