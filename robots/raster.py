@@ -232,6 +232,13 @@ def clip_near(polygon: np.ndarray, near: float) -> np.ndarray:
     return np.array(kept).reshape(-1, 3)
 
 
+# Faces whose box covers at most this many pixels are filled in bulk (`_fill_fragments`):
+# each one alone would cost more in numpy calls than in pixels.
+SMALL_FACE_AREA = 2000
+# Flat pixel index, 1 / depth (float32), face id, per covered pixel of such faces.
+_Fragments = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
 @dataclass
 class _Buffers:
     inverse_depth: np.ndarray  # H x W float32, 1 / far where nothing is drawn
@@ -258,12 +265,15 @@ def _prepare(
     offsets: np.ndarray,
     slots: np.ndarray,
     camera: _Camera,
-) -> list[_Face]:
+    *,
+    bulk: bool = True,
+) -> tuple[list[_Face], list[_Fragments]]:
     """Set up faces (F x n x 3 eye-space polygons, their normals and plane offsets) for
-    `_fill`; faces crossing the near plane are clipped first, one by one."""
+    `_fill`, and with `bulk` the small ones as fragments for `_fill_fragments`; faces
+    crossing the near plane are clipped first."""
     crossing = (-polygons[..., 2] < camera.near).any(axis=1)
     keep = ~crossing
-    faces = _prepare_batch(polygons[keep], normals[keep], offsets[keep], slots[keep], camera)
+    batches = [(polygons[keep], normals[keep], offsets[keep], slots[keep])]
     clipped = [clip_near(polygons[index], camera.near) for index in np.flatnonzero(crossing)]
     kept = [index for index, polygon in enumerate(clipped) if len(polygon) >= 3]
     if kept:
@@ -282,8 +292,15 @@ def _prepare(
             ]
         )
         chosen = np.flatnonzero(crossing)[kept]
-        faces += _prepare_batch(padded, normals[chosen], offsets[chosen], slots[chosen], camera)
-    return faces
+        batches.append((padded, normals[chosen], offsets[chosen], slots[chosen]))
+    faces: list[_Face] = []
+    fragments: list[_Fragments] = []
+    for batch in batches:
+        more, pieces = _prepare_batch(*batch, camera, bulk=bulk)
+        faces += more
+        if pieces is not None:
+            fragments.append(pieces)
+    return faces, fragments
 
 
 def _boxes(polygons: np.ndarray, camera: _Camera) -> np.ndarray:
@@ -340,13 +357,15 @@ def _prepare_batch(
     offsets: np.ndarray,
     slots: np.ndarray,
     camera: _Camera,
-) -> list[_Face]:
+    *,
+    bulk: bool,
+) -> tuple[list[_Face], _Fragments | None]:
     if len(polygons) == 0:
-        return []
+        return [], None
     box = _boxes(polygons, camera)
     seen = (box[:, 0] <= box[:, 1]) & (box[:, 2] <= box[:, 3])
     if not seen.any():
-        return []
+        return [], None
     polygons, normals, offsets, slots, box = (
         polygons[seen],
         normals[seen],
@@ -359,26 +378,68 @@ def _prepare_batch(
     dc = normals[:, 0] * camera.ax / offsets
     dr = normals[:, 1] * camera.ay / offsets
     d0 = (normals[:, 0] * camera.bx + normals[:, 1] * camera.by - normals[:, 2]) / offsets
-    owner = np.repeat(np.arange(len(polygons)), box[:, 1] - box[:, 0] + 1)
+    heights = box[:, 1] - box[:, 0] + 1
+    owner = np.repeat(np.arange(len(polygons)), heights)
     row_depth = (dr[owner] * rows + d0[owner]).astype(np.float32)
     nearest = (-1.0 / polygons[..., 2]).max(axis=1)
     ends = np.append(starts[1:], len(rows))
     low, high = low.astype(np.float32), high.astype(np.float32)
-    faces = []
-    for i in range(len(polygons)):
-        s, e = starts[i], ends[i]
-        faces.append(
-            _Face(
-                int(slots[i]) + 1,
-                (int(box[i, 0]), int(box[i, 1]), int(box[i, 2]), int(box[i, 3])),
-                low[s:e],
-                high[s:e],
-                row_depth[s:e],
-                np.float32(dc[i]),
-                float(nearest[i]),
-            )
+    small = heights * (box[:, 3] - box[:, 2] + 1) <= SMALL_FACE_AREA
+    if not bulk:
+        small[:] = False
+    fragments = None
+    if small.any():
+        spans = np.flatnonzero(small[owner])
+        fragments = _fragments(
+            low[spans], high[spans], rows[spans], row_depth[spans], dc[owner[spans]],
+            slots[owner[spans]] + 1, camera,
+        )  # fmt: skip
+    faces = [
+        _Face(
+            int(slots[i]) + 1,
+            (int(box[i, 0]), int(box[i, 1]), int(box[i, 2]), int(box[i, 3])),
+            low[starts[i] : ends[i]],
+            high[starts[i] : ends[i]],
+            row_depth[starts[i] : ends[i]],
+            np.float32(dc[i]),
+            float(nearest[i]),
         )
-    return faces
+        for i in np.flatnonzero(~small)
+    ]
+    return faces, fragments
+
+
+def _fragments(
+    low: np.ndarray,
+    high: np.ndarray,
+    rows: np.ndarray,
+    row_depth: np.ndarray,
+    dc: np.ndarray,
+    ident: np.ndarray,
+    camera: _Camera,
+) -> _Fragments:
+    """Every covered pixel of the given row spans: flat pixel index, 1 / depth, face id."""
+    lengths = np.maximum(high - low + 1, 0).astype(np.int64)
+    span = np.repeat(np.arange(len(lengths)), lengths)
+    first = np.cumsum(lengths) - lengths
+    columns = low.astype(np.int64)[span] + (np.arange(len(span)) - first[span])
+    inverse = dc.astype(np.float32)[span] * columns.astype(np.float32) + row_depth[span]
+    pixels = rows[span] * camera.size[1] + columns
+    return pixels, inverse, ident[span].astype(np.int32)
+
+
+def _fill_fragments(fragments: list[_Fragments], buffers: _Buffers) -> None:
+    """Depth-test fragments in bulk: a positive float32's bits order as the float does, so
+    the nearest per pixel is a `maximum.at` over them as uint32."""
+    if not fragments:
+        return
+    pixels = np.concatenate([f[0] for f in fragments])
+    keys = np.concatenate([f[1] for f in fragments]).view(np.uint32)
+    ident = np.concatenate([f[2] for f in fragments])
+    depth = buffers.inverse_depth.reshape(-1).view(np.uint32)
+    np.maximum.at(depth, pixels, keys)
+    won = keys == depth[pixels]
+    buffers.face_id.reshape(-1)[pixels[won]] = ident[won]
 
 
 def _fill(face: _Face, buffers: _Buffers, camera: _Camera, *, empty_only: bool = False) -> None:
@@ -450,6 +511,7 @@ class RasterScene:
             np.zeros((h, w), dtype=np.int32),
         )
         jobs: list[_Face] = []
+        fragments: list[_Fragments] = []
         normals: list[np.ndarray] = []
         base: list[np.ndarray] = []
         centers: list[np.ndarray] = []
@@ -462,9 +524,11 @@ class RasterScene:
             offsets = np.einsum("fi,fi->f", eye_normals, eye_vertices[:, 0])
             chosen = np.flatnonzero((offsets < 0) & self._in_view(eye_vertices, camera))
             slots = np.arange(len(chosen)) + sum(map(len, normals))
-            jobs.extend(
-                _prepare(eye_vertices[chosen], eye_normals[chosen], offsets[chosen], slots, camera)
+            faces, pieces = _prepare(
+                eye_vertices[chosen], eye_normals[chosen], offsets[chosen], slots, camera
             )
+            jobs += faces
+            fragments += pieces
             normals.append(world_normals[chosen])
             base.append(group.base[chosen])
             centers.append(world_centers[chosen])
@@ -473,6 +537,7 @@ class RasterScene:
         jobs.sort(key=lambda job: -job.nearest)
         for job in jobs:
             _fill(job, buffers, camera)
+        _fill_fragments(fragments, buffers)
         floor = self._floor_face(camera)
         if floor is not None:
             _fill(floor, buffers, camera, empty_only=True)
@@ -499,7 +564,9 @@ class RasterScene:
         offset = float(normal @ eye[0])
         if offset >= 0:
             return None
-        faces = _prepare(eye[None], normal[None], np.array([offset]), np.array([-2]), camera)
+        faces, _ = _prepare(
+            eye[None], normal[None], np.array([offset]), np.array([-2]), camera, bulk=False
+        )
         return faces[0] if faces else None
 
     @staticmethod
