@@ -328,7 +328,7 @@ def _spans(
     inside the polygon (empty when last < first), with the row numbers and the index of
     each polygon's first row."""
     # Edge planes through the eye: m . ray >= 0 inside (signs set by the centroid).
-    edges = np.cross(polygons, np.roll(polygons, -1, axis=1))
+    edges = np.cross(polygons, polygons[:, np.r_[1 : polygons.shape[1], 0]])
     signs = np.sign(np.einsum("fni,fi->fn", edges, polygons.mean(axis=1)))
     edges *= signs[..., None]
     a = edges[..., 0] * camera.ax
@@ -338,16 +338,26 @@ def _spans(
     starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
     owner = np.repeat(np.arange(len(polygons)), counts)
     rows = box[owner, 0] + np.arange(len(owner)) - starts[owner]
-    values = b[owner] * rows[:, None] + c[owner]  # rows x edges: a * column + value >= 0
-    edge_a = a[owner]
+    # a * column + b * row + c >= 0: a lower bound on the column where a > 0, an upper one
+    # where a < 0, as slope and intercept in the row; other edges bound nothing (-inf, inf).
     with np.errstate(divide="ignore", invalid="ignore"):
-        bound = -values / edge_a
-    low = np.where(edge_a > 0, bound, -np.inf).max(axis=1, initial=-np.inf)
-    high = np.where(edge_a < 0, bound, np.inf).min(axis=1, initial=np.inf)
-    blocked = ((edge_a == 0) & (values < 0)).any(axis=1)
+        slope, intercept = -b / a, -c / a
+    rising, falling = a > 0, a < 0
+    low = (
+        np.where(rising, slope, 0.0)[owner] * rows[:, None]
+        + np.where(rising, intercept, -np.inf)[owner]
+    ).max(axis=1)
+    high = (
+        np.where(falling, slope, 0.0)[owner] * rows[:, None]
+        + np.where(falling, intercept, np.inf)[owner]
+    ).min(axis=1)
     low = np.maximum(np.ceil(low - 1e-9), box[owner, 2])
     high = np.minimum(np.floor(high + 1e-9), box[owner, 3])
-    high[blocked] = low[blocked] - 1
+    level = a == 0
+    if level.any():  # an edge along a row: the rows on its outer side are empty
+        values = b[owner] * rows[:, None] + c[owner]
+        blocked = (level[owner] & (values < 0)).any(axis=1)
+        high[blocked] = low[blocked] - 1
     return low, high, rows, starts
 
 
