@@ -121,7 +121,7 @@ def _visual_faces(kind: int, dimensions: tuple[float, ...]) -> tuple[list[np.nda
 class _FaceCollector:
     def __init__(self) -> None:
         self.rows: dict[
-            int, list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool, int]]
+            tuple[int, bool], list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool, int]]
         ] = {}
 
     def add(
@@ -140,7 +140,7 @@ class _FaceCollector:
             base = np.floor(np.float32(255.0) * rgb).astype(np.float32)
             for face in faces:
                 normal = _outward(face, np.zeros(3))
-                self.rows.setdefault(len(face), []).append(
+                self.rows.setdefault((len(face), owner < 0), []).append(
                     (face @ rotation.T + offset, rotation @ normal, base, offset, smooth, owner)
                 )
 
@@ -503,6 +503,8 @@ class RasterScene:
 
     def _world_faces(self, group: FaceGroup, poses: np.ndarray) -> tuple[np.ndarray, ...]:
         """The group's vertices, normals and centres in world coordinates for `poses`."""
+        if (group.owner < 0).all():
+            return group.vertices, group.normals, group.centers  # static: kept in the world
         rotations = np.concatenate([np.eye(3)[None], quaternion_matrices(poses[:, 3:])])
         offsets = np.concatenate([np.zeros((1, 3)), poses[:, :3]])
         index = group.owner + 1
