@@ -3,14 +3,17 @@
 Every visual shape in this world is a box or a cylinder (walls, furniture, target posts,
 carried objects, the people's body parts, the Pioneer's links), so a frame is a few hundred
 flat convex faces.  `RasterScene` reads them once from a physics client built by the same
-`build_bodies` as the simulation; per frame it moves the faces of what moves, culls back faces
-and faces outside the view in bulk, and rasterises the rest one face at a time into a depth
+`build_bodies` as the simulation, and keeps their vertex arrays and colours (static ones in
+world coordinates).  Per frame it poses the faces of what moves, culls back faces and faces
+outside the view in bulk, clips those crossing the near plane, and depth-tests the rest into a
 buffer of inverse depths (affine across a planar face in screen space), writing each pixel's
-face id.  Colours come last, once per pixel: TinyRenderer's shader (ambient, diffuse and its
-specular term, see `lighting.py`) evaluated in float32 as it does, per face where the normal
-is constant (boxes), per pixel on cylinders, whose normals TinyRenderer interpolates from
-vertex normals pointing away from the shape's centre.  The floor is painted as the
-TinyRenderer path paints it (`render.FloorPainter`).
+face id: large faces one at a time, nearest first, skipping any wholly behind what is drawn;
+small ones (the people's parts) all at once, as fragments.  Colours come last, once per pixel:
+TinyRenderer's shader (ambient, diffuse and its specular term, see `lighting.py`) evaluated in
+float32 as it does, per face where the normal is constant (boxes), per pixel on cylinders,
+whose normals TinyRenderer interpolates from vertex normals pointing away from the shape's
+centre.  The floor is a face drawn only where nothing else is, in the colour the TinyRenderer
+path paints it (`render.FloorPainter`).
 
 Sampling follows TinyRenderer's, not the intrinsics' pixel centres: column c samples
 NDC x = 2c/W - 1, output row r samples NDC y = 2(H-1-r)/H - 1; a pixel is covered when its
