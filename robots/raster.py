@@ -504,12 +504,14 @@ class RasterScene:
 
     # ------------------------------------------------------------------ per frame
 
-    def _world_faces(self, group: FaceGroup, poses: np.ndarray) -> tuple[np.ndarray, ...]:
-        """The group's vertices, normals and centres in world coordinates for `poses`."""
+    def _world_faces(
+        self, group: FaceGroup, poses: tuple[np.ndarray, np.ndarray]
+    ) -> tuple[np.ndarray, ...]:
+        """The group's vertices, normals and centres in world coordinates, given the
+        rotations and offsets of the world (row 0) and of each pose (rows 1...)."""
         if (group.owner < 0).all():
             return group.vertices, group.normals, group.centers  # static: kept in the world
-        rotations = np.concatenate([np.eye(3)[None], quaternion_matrices(poses[:, 3:])])
-        offsets = np.concatenate([np.zeros((1, 3)), poses[:, :3]])
+        rotations, offsets = poses
         index = group.owner + 1
         rotation, offset = rotations[index], offsets[index]
         vertices = np.einsum("fij,fnj->fni", rotation, group.vertices) + offset[:, None]
@@ -525,29 +527,46 @@ class RasterScene:
             np.full((h, w), np.float32(1.0 / camera.far), dtype=np.float32),
             np.zeros((h, w), dtype=np.int32),
         )
-        jobs: list[_Face] = []
-        fragments: list[_Fragments] = []
         normals: list[np.ndarray] = []
         base: list[np.ndarray] = []
         centers: list[np.ndarray] = []
         smooth: list[np.ndarray] = []
+        # Per vertex count, the faces that face the camera inside the view, in eye space.
+        seen: dict[int, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {}
         rotation, translation = camera.view[:3, :3], camera.view[:3, 3]
+        poses = (
+            np.concatenate([np.eye(3)[None], quaternion_matrices(request.poses[:, 3:])]),
+            np.concatenate([np.zeros((1, 3)), request.poses[:, :3]]),
+        )
         for group in self.groups:
-            vertices, world_normals, world_centers = self._world_faces(group, request.poses)
+            vertices, world_normals, world_centers = self._world_faces(group, poses)
             eye_vertices = vertices @ rotation.T + translation
             eye_normals = world_normals @ rotation.T
             offsets = np.einsum("fi,fi->f", eye_normals, eye_vertices[:, 0])
             chosen = np.flatnonzero((offsets < 0) & self._in_view(eye_vertices, camera))
             slots = np.arange(len(chosen)) + sum(map(len, normals))
-            faces, pieces = _prepare(
-                eye_vertices[chosen], eye_normals[chosen], offsets[chosen], slots, camera
+            seen.setdefault(vertices.shape[1], []).append(
+                (
+                    eye_vertices[chosen],
+                    eye_normals[chosen],
+                    np.column_stack([offsets[chosen], slots]),
+                )
             )
-            jobs += faces
-            fragments += pieces
             normals.append(world_normals[chosen])
             base.append(group.base[chosen])
             centers.append(world_centers[chosen])
             smooth.append(group.smooth[chosen])
+        jobs: list[_Face] = []
+        fragments: list[_Fragments] = []
+        for parts in seen.values():
+            polygons, eye_normals, offsets_slots = (
+                np.concatenate(p) for p in zip(*parts, strict=True)
+            )
+            faces, pieces = _prepare(
+                polygons, eye_normals, offsets_slots[:, 0], offsets_slots[:, 1].astype(int), camera
+            )
+            jobs += faces
+            fragments += pieces
         # Nearest first, so that faces hidden behind drawn ones are skipped whole.
         jobs.sort(key=lambda job: -job.nearest)
         for job in jobs:
