@@ -275,35 +275,28 @@ def _prepare(
     `_fill`, and with `bulk` the small ones as fragments for `_fill_fragments`; faces
     crossing the near plane are clipped first."""
     crossing = (-polygons[..., 2] < camera.near).any(axis=1)
-    keep = ~crossing
-    batches = [(polygons[keep], normals[keep], offsets[keep], slots[keep])]
-    clipped = [clip_near(polygons[index], camera.near) for index in np.flatnonzero(crossing)]
-    kept = [index for index, polygon in enumerate(clipped) if len(polygon) >= 3]
-    if kept:
-        # Padded to one vertex count by repeating the last vertex: a zero-length edge
-        # constrains nothing.
-        count = max(len(clipped[index]) for index in kept)
-        padded = np.array(
-            [
-                np.concatenate(
-                    [
-                        clipped[index],
-                        np.repeat(clipped[index][-1:], count - len(clipped[index]), axis=0),
-                    ]
-                )
-                for index in kept
-            ]
+    if crossing.any():
+        clipped = [clip_near(polygons[index], camera.near) for index in np.flatnonzero(crossing)]
+        count = max(polygons.shape[1], *(len(polygon) for polygon in clipped))
+        # All padded to one vertex count by repeating the last vertex, to be set up together:
+        # a zero-length edge constrains nothing.
+        polygons = _pad(polygons[~crossing], count)
+        normals, offsets, slots = (
+            np.concatenate([x[~crossing], x[crossing][[len(p) >= 3 for p in clipped]]])
+            for x in (normals, offsets, slots)
         )
-        chosen = np.flatnonzero(crossing)[kept]
-        batches.append((padded, normals[chosen], offsets[chosen], slots[chosen]))
-    faces: list[_Face] = []
-    fragments: list[_Fragments] = []
-    for batch in batches:
-        more, pieces = _prepare_batch(*batch, camera, bulk=bulk)
-        faces += more
-        if pieces is not None:
-            fragments.append(pieces)
-    return faces, fragments
+        kept = [_pad(p[None], count) for p in clipped if len(p) >= 3]
+        polygons = np.concatenate([polygons, *kept])
+    faces, pieces = _prepare_batch(polygons, normals, offsets, slots, camera, bulk=bulk)
+    return faces, [] if pieces is None else [pieces]
+
+
+def _pad(polygons: np.ndarray, count: int) -> np.ndarray:
+    """Polygons (F x n x 3) with their last vertex repeated up to `count` vertices."""
+    extra = count - polygons.shape[1]
+    if extra <= 0:
+        return polygons
+    return np.concatenate([polygons, np.repeat(polygons[:, -1:], extra, axis=1)], axis=1)
 
 
 def _boxes(polygons: np.ndarray, camera: _Camera) -> np.ndarray:
