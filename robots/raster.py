@@ -212,13 +212,6 @@ class _Camera:
         columns = np.arange(w, dtype=np.float32)
         return cls(view, proj, near, far, ax, bx, ay, by, (h, w), columns)
 
-    def screen(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Column and row (continuous) of eye-space points in front of the camera."""
-        depth = -points[:, 2]
-        columns = (points[:, 0] / depth - self.bx) / self.ax
-        rows = (points[:, 1] / depth - self.by) / self.ay
-        return columns, rows
-
 
 def clip_near(polygon: np.ndarray, near: float) -> np.ndarray:
     """The part of a convex eye-space polygon at depth >= `near` (Sutherland-Hodgman)."""
