@@ -68,7 +68,10 @@ def people_mask(render, sim: Simulation, request: RenderRequest) -> np.ndarray:
     return (render(request) != render(without_people(sim, request))).any(axis=2)
 
 
-def assert_matches(world: WorldSpec, requests: list[RenderRequest], sim: Simulation) -> None:
+def assert_matches(
+    world: WorldSpec, requests: list[RenderRequest], sim: Simulation, *, people: bool = False
+) -> None:
+    """Every request's frames agree; with `people`, each view must show some of them."""
     mirror = SceneMirror(world, sim.config.drive)
     raster = RasterScene(world, sim.config.drive)
     try:
@@ -77,6 +80,7 @@ def assert_matches(world: WorldSpec, requests: list[RenderRequest], sim: Simulat
             close = (np.abs(tiny.astype(int) - drawn).max(axis=2) <= WITHIN).mean()
             assert close >= MIN_SHARE, f"only {close:.3%} of pixels within {WITHIN} levels"
             expected = people_mask(lambda r: mirror.render(r)[0], sim, request)
+            assert expected.sum() >= 50 or not people, "nobody in view"
             if expected.sum() < 50:
                 continue
             got = people_mask(raster.render, sim, request)
@@ -97,7 +101,8 @@ def test_office_drive_matches_tinyrenderer():
             requests.append(request_of(sim))
         sim._ptz.pan, sim._ptz.tilt, sim._ptz.hfov = 0.0, math.radians(-20.0), math.radians(20.0)
         requests.append(request_of(sim))
-        assert_matches(world, requests, sim)
+        assert_matches(world, requests[:1], sim, people=True)
+        assert_matches(world, requests[1:], sim)
 
 
 @pytest.mark.parametrize("posture", list(Posture))
@@ -111,7 +116,7 @@ def test_people_in_every_posture_match(posture):
             request_of(sim),
             request_of(sim, eye=np.array([5.5, 3.5, 1.2]), target=np.array([3.5, 2.0, 0.8])),
         ]
-        assert_matches(world, requests, sim)
+        assert_matches(world, requests, sim, people=True)
 
 
 def test_cylinders_and_lighting_presets_match():
