@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Literal
 
 from .colors import ColorError, parse_color
 from .errors import WorldError
@@ -182,7 +183,8 @@ class RobotConfig:
     spawned); with `render_in_main` this process renders one band in three too.
     `renderer` picks who draws the frames: "tiny" (pybullet's TinyRenderer, the default, which
     every posture model and paper run so far was made with) or "raster" (`raster.py`: the
-    world's own boxes and cylinders, same colours, several times faster, in-process only).
+    world's own boxes and cylinders in TinyRenderer's colours, nearly every pixel identical,
+    several times faster, in-process only; docs/robots.md, "Two renderers").
     """
 
     physics_hz: float = 240.0
@@ -200,7 +202,7 @@ class RobotConfig:
     async_render: bool = False
     render_workers: int = 1
     render_in_main: bool = True
-    renderer: str = "tiny"
+    renderer: Literal["tiny", "raster"] = "tiny"
     laser_max_range: float = 8.0
     sonar_max_range: float = 5.0
     gripper_reach: float = 0.4
