@@ -8,6 +8,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from bnet.compiler.codes import Code, Severity
+from bnet.dsl.lines import split_lines
 from bnet.dsl.syntax import Span
 
 
@@ -56,7 +57,7 @@ class Suppressions:
     @classmethod
     def scan(cls, source: str) -> Suppressions:
         found = cls()
-        for number, line in enumerate(source.splitlines(), start=1):
+        for number, line in enumerate(split_lines(source), start=1):
             for match in _ALLOW.finditer(line):
                 codes = {code.strip() for code in match[2].split(",")}
                 if match[1]:

@@ -6,6 +6,7 @@ import json
 from collections.abc import Callable, Sequence
 
 from bnet.compiler.diagnostics import Diagnostic, Location
+from bnet.dsl.lines import printable, split_lines
 
 SourceLookup = Callable[[str], str | None]
 
@@ -13,11 +14,11 @@ SourceLookup = Callable[[str], str | None]
 def _excerpt(location: Location, label: str, source: str | None, gutter: int) -> list[str]:
     if source is None:
         return []
-    lines = source.splitlines()
+    lines = split_lines(source)
     span = location.span
     if not 1 <= span.line <= len(lines):
         return []
-    text = lines[span.line - 1].expandtabs(1)
+    text = printable(lines[span.line - 1])
     start = max(span.column, 1)
     end = span.end_column if span.end_line == span.line else len(text) + 1
     width = max(end - start, 1)

@@ -113,11 +113,14 @@ class Program:
         self.diagnostics.register_source(path, text)
         try:
             module = parse(text, path)
-        except ParseError as error:
-            # Too deep a nesting is refused like a syntax error: every later pass recurses
-            # through expressions.
-            code = codes.TOO_DEEP if isinstance(error, NestingTooDeep) else codes.SYNTAX
-            self.diagnostics.report(code, error.message, path, error.span, hint=error.hint)
+        except ParseError as failure:
+            # Every syntax error of the file, and only those: past one, the tree lacks what
+            # the error swallowed, and later passes would report that as mistakes of their
+            # own.  Too deep a nesting is refused like a syntax error: every later pass
+            # recurses through expressions.
+            for error in failure.all_errors:
+                code = codes.TOO_DEEP if isinstance(error, NestingTooDeep) else codes.SYNTAX
+                self.diagnostics.report(code, error.message, path, error.span, hint=error.hint)
             return None
         scope = ModuleScope(path, module)
         self.modules[path] = scope

@@ -19,9 +19,9 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 from lark.lexer import PatternStr
 from lark.parsers.lalr_analysis import Shift
 
-from bnet.dsl import lalr
+from bnet.dsl import lalr, lines
 from bnet.dsl import syntax as s
-from bnet.dsl.parser import ParseError, builder_callbacks
+from bnet.dsl.parser import UNIT_LIST, ParseError, builder_callbacks
 
 _IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
@@ -145,6 +145,52 @@ def parse_with_lark(text: str) -> tuple:
         raise _to_parse_error(error, text, parser) from None
 
 
+MAX_SYNTAX_ERRORS = 20
+
+# A line that starts with a declaration keyword: where the parse resumes after an error.
+# Strings and comments end with their line, so such a line never lies inside one.
+_DECLARATION_LINE = re.compile(
+    r"^(?:import|from|schema|sensor|predicate|posture|target|behavior|fusion|network|task"
+    r"|user|interaction|queue|world|scenario)(?![A-Za-z0-9_])",
+    re.MULTILINE,
+)
+
+
+def parse_recovering(text: str) -> tuple[tuple, list[ParseError]]:
+    """The module's items and no errors, or every syntax error, up to MAX_SYNTAX_ERRORS.
+
+    After an error the parse starts afresh at the next line that begins with a declaration
+    keyword (the error's own line, if the error is such a keyword: a block left open),
+    with everything before that line blanked so that positions stay.  The declaration the
+    error is in is skipped whole, so nothing it leaves half-read is reported again.  `text`
+    has only "\n" line ends (see `lines.with_newlines_only`).
+    """
+    errors: list[ParseError] = []
+    starts = lines.line_starts(text)
+    resume = 0
+    while len(errors) < MAX_SYNTAX_ERRORS:
+        try:
+            items = parse_with_lark(_blanked_before(text, resume))
+        except ParseError as error:
+            errors.append(error)
+        else:
+            return (items if not errors else ()), errors
+        span = errors[-1].span
+        offset = lines.offset_of(starts, span.line, span.column)
+        following = _DECLARATION_LINE.search(text, max(offset, resume + 1))
+        if following is None:
+            break
+        resume = following.start()
+    return (), errors
+
+
+def _blanked_before(text: str, offset: int) -> str:
+    """`text` with each character before `offset` but its line ends made a space."""
+    if offset == 0:
+        return text
+    return re.sub(r"[^\n]", " ", text[:offset]) + text[offset:]
+
+
 # ---------------------------------------------------------------------------- errors
 
 _TOKEN_WORDS = {
@@ -162,8 +208,6 @@ _TOKEN_WORDS = {
     "MUL_OP": "'*' or '/'",
     "$END": "the end of the file",
 }
-
-_UNITS = "m, cm, mm, s, ms, min, deg, rad and m/s"
 
 
 def _describe(token_type: str, parser: Lark) -> str:
@@ -198,8 +242,9 @@ def _found(token: Token) -> str:
 
 def _token_span(token: Token, text: str) -> s.Span:
     if token.type == "$END" or token.line is None:
-        lines = text.split("\n")
-        return s.Span(len(lines), len(lines[-1]) + 1, len(lines), len(lines[-1]) + 1)
+        last = lines.line_count(text)
+        column = len(text) - lines.line_starts(text)[-1] + 1
+        return s.Span(last, column, last, column)
     return _tspan(token)
 
 
@@ -231,7 +276,7 @@ def _to_parse_error(error: UnexpectedInput, text: str, parser: Lark) -> ParseErr
         return ParseError(
             f"unknown unit '{token}'",
             span,
-            f"units are {_UNITS}; write the unit after the number, like 0.8 m",
+            f"units are {UNIT_LIST}; write the unit after the number, like 0.8 m",
         )
     if previous_type == "SIGNED_NUMBER" and token.type == "SIGNED_NUMBER":
         return ParseError(

@@ -12,11 +12,13 @@ the callbacks below.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from contextvars import ContextVar
+from dataclasses import dataclass, field, replace
 from functools import cache
 
 from bnet.dsl import syntax as s
 from bnet.dsl.lalr import Parser, Rejected, Token, stored_tables
+from bnet.dsl.lines import with_newlines_only
 
 
 @dataclass
@@ -26,6 +28,13 @@ class ParseError(Exception):
     message: str
     span: s.Span
     hint: str | None = None
+    # The errors after this one, found by resuming the parse at later declarations.
+    following: tuple[ParseError, ...] = field(default=(), repr=False)
+
+    @property
+    def all_errors(self) -> tuple[ParseError, ...]:
+        """This error and every one after it, in the order of their positions."""
+        return (self, *self.following)
 
     def __str__(self) -> str:
         return f"{self.span.line}:{self.span.column}: {self.message}"
@@ -84,7 +93,22 @@ def _string_value(token: Token) -> str:
 
 
 _NOT_RULES = ("callbacks", "terminals")
-_QUANTITY = re.compile(r"([0-9.eE+-]+)[ \t]*(.+)")
+_QUANTITY = re.compile(r"((?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?)[ \t]*(.+)")
+UNITS = frozenset(("m", "cm", "mm", "s", "ms", "min", "deg", "rad", "m/s"))
+UNIT_LIST = "m, cm, mm, s, ms, min, deg, rad and m/s"
+
+# The unknown units of the parse under way: the grammar takes any name after a number for a
+# unit, and the parse reports those it does not know once it is done (see `parse`).
+_unknown_units: ContextVar[list[ParseError] | None] = ContextVar("_unknown_units", default=None)
+
+
+def _unknown_unit(unit: str, span: s.Span) -> ParseError:
+    """The unit ends its token, which never spans lines."""
+    return ParseError(
+        f"unknown unit '{unit}'",
+        s.Span(span.line, span.end_column - len(unit), span.line, span.end_column),
+        f"units are {UNIT_LIST}; write the unit after the number, like 0.8 m",
+    )
 
 
 class _Builder:
@@ -176,7 +200,12 @@ class _Builder:
     def QUANTITY(self, token: Token) -> s.Quantity:
         match = _QUANTITY.match(token.text)
         assert match is not None  # the terminal's own pattern guarantees it
-        return s.Quantity(float(match[1]), match[2], token.span)
+        unit = match[2]
+        if unit not in UNITS:
+            found = _unknown_units.get()
+            if found is not None:
+                found.append(_unknown_unit(unit, token.span))
+        return s.Quantity(float(match[1]), unit, token.span)
 
     def NUMBER(self, token: Token) -> s.Number:
         return s.Number(float(token.text), token.span)
@@ -391,15 +420,32 @@ def builder_callbacks() -> tuple[dict, dict]:
 
 
 def parse(text: str, path: str = "<input>") -> s.Module:
-    """Parse .bnet source text.  Raises ParseError at the first syntax error."""
-    try:
-        items = _driver().parse(text)
-    except Rejected:
-        # Lark finds the same first error and knows what it expected there; loaded only
-        # now, since a file with a syntax error is the rare case.
-        from bnet.dsl.lark_frontend import parse_with_lark
+    """Parse .bnet source text.
 
-        items = parse_with_lark(text)
+    Raises ParseError at the first syntax error, carrying the ones after it in `following`:
+    past an error the parse resumes at the next line that starts with a declaration keyword
+    (see `lark_frontend.parse_recovering`).  A number followed by a name the language has
+    no unit for parses, and is one of these errors too.
+    """
+    lexed = with_newlines_only(text)
+    unknown_units: list[ParseError] = []
+    context = _unknown_units.set(unknown_units)
+    try:
+        try:
+            items = _driver().parse(lexed)
+            errors: list[ParseError] = []
+        except (Rejected, ParseError):
+            # Lark finds the same first error and knows what it expected there; loaded only
+            # now, since a file with a syntax error is the rare case.
+            from bnet.dsl.lark_frontend import parse_recovering
+
+            unknown_units.clear()  # lark reads them again
+            items, errors = parse_recovering(lexed)
+    finally:
+        _unknown_units.reset(context)
+    if errors or unknown_units:
+        first, *rest = sorted([*errors, *unknown_units], key=lambda error: error.span[:2])
+        raise replace(first, following=tuple(rest))
     return s.Module(path=path, source=text, items=items)
 
 
