@@ -10,6 +10,8 @@ are computed only when asked for.
 from __future__ import annotations
 
 import gc
+import re
+from collections import Counter
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -359,11 +361,12 @@ def _lint(ctx: Context, main: ModuleScope, checked: _Checked) -> None:
             )
         if not shape.idle:
             _lint_never_achieved(ctx, main, symbol, shape, checked)
+    knock_on = _maybe_used(ctx, main)
     for symbol in main.declared.values():
         # Tasks, users, scenarios and worlds are roots: `bnet run --world` may pick any world.
         if symbol.kind in ("task", "user", "scenario", "posture", "world"):
             continue
-        if not symbol.used:
+        if not symbol.used and symbol.name not in knock_on:
             ctx.error(
                 main,
                 codes.UNUSED,
@@ -372,7 +375,7 @@ def _lint(ctx: Context, main: ModuleScope, checked: _Checked) -> None:
                 hint=f"remove it, or silence this with `# bnet: allow {codes.UNUSED.code}`",
             )
     for name, (_, name_node) in main.imported.items():
-        if name not in main.used_names:
+        if name not in main.used_names and name not in knock_on:
             ctx.error(main, codes.UNUSED, f"'{name}' is imported but never used", name_node.span)
     for alias, (_, name_node) in main.aliases.items():
         if alias not in main.used_names:
@@ -380,6 +383,39 @@ def _lint(ctx: Context, main: ModuleScope, checked: _Checked) -> None:
                 main, codes.UNUSED, f"module '{alias}' is imported but never used", name_node.span
             )
     _lint_shadowing(ctx, main)
+
+
+_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+def _maybe_used(ctx: Context, main: ModuleScope) -> frozenset[str]:
+    """Names not to call unused, because an error may be why no use of them was seen: the
+    names errors mention (`did you mean 'seek'?`), and, when the file has errors, every
+    name written somewhere other than where it is declared (a check that stopped at an
+    error records no uses).  Errors at a declaration itself say nothing about its uses."""
+    errors = [
+        item
+        for item in ctx.diagnostics.sorted(include_warnings=False)
+        if item.location.path == main.path
+    ]
+    if not errors:
+        return frozenset()
+    declarations = Counter[str]()
+    declared_at: set[tuple[str, s.Span]] = set()
+    for item in main.module.items:
+        for name in getattr(item, "names", None) or [getattr(item, "name", None)]:
+            if isinstance(name, s.Name):
+                declarations[name.text] += 1
+                declared_at.add((name.text, name.span))
+    mentioned = {
+        word
+        for item in errors
+        for text in (item.message, item.hint or "")
+        for word in re.findall(r"'([A-Za-z_][A-Za-z0-9_]*)'", text)
+        if (word, item.location.span) not in declared_at
+    }
+    written = Counter(_WORD.findall(main.module.source))
+    return frozenset(mentioned | {word for word in written if written[word] > declarations[word]})
 
 
 def _lint_never_achieved(
