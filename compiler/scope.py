@@ -151,9 +151,9 @@ class Program:
             )
             return None
         base = directory if directory is not None else Path.cwd()
-        target = base / module.value
-        path = str(target) if not target.is_absolute() else module.value
-        path = str(Path(path))
+        # An absolute module path replaces `base`; a relative one is read beside the importer
+        # wherever the importer was named from (a relative or an absolute path).
+        path = str(base / module.value)
         if path in self._loading:
             cycle = " -> ".join([*self._loading[self._loading.index(path) :], path])
             self.diagnostics.report(

@@ -53,15 +53,7 @@ def grammar_digest(text: str) -> str:
 def build_tables(lark_parser: Any, grammar_sha256: str) -> dict:
     """Everything the driver needs, as plain data, from a `Lark(parser="lalr",
     maybe_placeholders=True)` instance built without a transformer or a cache."""
-    from functools import partial
-
-    from lark.lexer import PatternStr, UnlessCallback
-    from lark.parse_tree_builder import (
-        ChildFilterLALR,
-        ChildFilterLALR_NoPlaceholders,
-        ExpandSingleChild,
-    )
-    from lark.parsers.lalr_analysis import Shift
+    from lark.lexer import PatternStr
 
     frontend = lark_parser.parser
     table = frontend.parser.parser.parse_table
@@ -69,7 +61,41 @@ def build_tables(lark_parser: Any, grammar_sha256: str) -> dict:
     assert lark_parser.options.maybe_placeholders and not lark_parser.options.transformer
     assert lark_parser.lexer_conf.g_regex_flags == 0 and not lark_parser.lexer_conf.use_bytes
 
-    rule_index = {rule: index for index, rule in enumerate(lark_parser.rules)}
+    order, actions = _numbered_actions(table, lark_parser.rules)
+    regexps, lexers, lexer_of_state = _lexer_tables(contextual, order)
+    keyword_types = sorted(
+        str(terminal.name)
+        for terminal in lark_parser.terminals
+        if isinstance(terminal.pattern, PatternStr)
+        and re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", terminal.pattern.value)
+    )
+    root = contextual.root_lexer
+    return {
+        "grammar_sha256": grammar_sha256,
+        "start": 0,
+        "end": order.index(table.end_states["start"]),
+        "rules": _rule_shapes(lark_parser),
+        "actions": actions,
+        "regexps": dict(sorted(regexps.items())),
+        "lexers": lexers,
+        "lexer_of_state": lexer_of_state,
+        "newline_types": sorted(map(str, root.newline_types)),
+        "ignore_types": sorted(map(str, root.ignore_types)),
+        "keyword_types": keyword_types,
+    }
+
+
+def _rule_shapes(lark_parser: Any) -> list[tuple]:
+    """Per rule, in lark's order: its origin, length, callback name and how lark's wrappers
+    shape its children (`expand1`, the children kept, the placeholders appended)."""
+    from functools import partial
+
+    from lark.parse_tree_builder import (
+        ChildFilterLALR,
+        ChildFilterLALR_NoPlaceholders,
+        ExpandSingleChild,
+    )
+
     rules = []
     for rule, chain in lark_parser._parse_tree_builder.rule_builders:
         include, append_none, expand1 = None, 0, False
@@ -87,9 +113,17 @@ def build_tables(lark_parser: Any, grammar_sha256: str) -> dict:
         origin = str(rule.origin.name)
         rules.append((origin, len(rule.expansion), name, expand1, include, append_none))
     assert [rule for rule, _ in lark_parser._parse_tree_builder.rule_builders] == lark_parser.rules
+    return rules
 
-    # Lark numbers its states differently in every process: number them in the order a walk
-    # from the start state meets them, so that the stored tables compare equal to fresh ones.
+
+def _numbered_actions(table: Any, lark_rules: list) -> tuple[list, list[dict[str, int]]]:
+    """Lark's states in the order a walk from the start state meets them, and each one's
+    actions: a state number to shift to, or ~rule to reduce by.  Lark numbers its states
+    differently in every process; numbered so, the stored tables compare equal to fresh
+    ones."""
+    from lark.parsers.lalr_analysis import Shift
+
+    rule_index = {rule: index for index, rule in enumerate(lark_rules)}
     start = table.start_states["start"]
     order, number = [start], {start: 0}
     for state in order:
@@ -105,7 +139,12 @@ def build_tables(lark_parser: Any, grammar_sha256: str) -> dict:
         for symbol, (action, argument) in sorted(table.states[state].items()):
             row[str(symbol)] = number[argument] if action is Shift else ~rule_index[argument]
         actions.append(row)
+    return order, actions
 
+
+def _lexer_tables(contextual: Any, order: list) -> tuple[dict[str, str], list, list[int]]:
+    """The contextual lexer's tables: every terminal's regexp, each distinct per-state lexer
+    as its groups of terminals and keyword maps, and which lexer each state uses."""
     regexps: dict[str, str] = {}
     lexers: list = []
     lexer_ids: dict[int, int] = {}
@@ -125,38 +164,25 @@ def build_tables(lark_parser: Any, grammar_sha256: str) -> dict:
                 assert _alternation(names, regexps) == compiled.pattern
                 groups.append(names)
             assert first == len(scanner.terminals)
-            keywords = {}
-            for terminal_name, callback in sorted(basic.callback.items()):
-                assert isinstance(callback, UnlessCallback), callback
-                words = {}
-                for terminal in callback.scanner.terminals:
-                    assert isinstance(terminal.pattern, PatternStr) and not terminal.pattern.flags
-                    words[str(terminal.pattern.value)] = str(terminal.name)
-                keywords[str(terminal_name)] = dict(sorted(words.items()))
             lexer_ids[id(basic)] = len(lexers)
-            lexers.append((groups, keywords))
+            lexers.append((groups, _keywords(basic)))
         lexer_of_state.append(lexer_ids[id(basic)])
+    return regexps, lexers, lexer_of_state
 
-    keyword_types = sorted(
-        str(terminal.name)
-        for terminal in lark_parser.terminals
-        if isinstance(terminal.pattern, PatternStr)
-        and re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", terminal.pattern.value)
-    )
-    root = contextual.root_lexer
-    return {
-        "grammar_sha256": grammar_sha256,
-        "start": number[start],
-        "end": number[table.end_states["start"]],
-        "rules": rules,
-        "actions": actions,
-        "regexps": dict(sorted(regexps.items())),
-        "lexers": lexers,
-        "lexer_of_state": lexer_of_state,
-        "newline_types": sorted(map(str, root.newline_types)),
-        "ignore_types": sorted(map(str, root.ignore_types)),
-        "keyword_types": keyword_types,
-    }
+
+def _keywords(basic: Any) -> dict[str, dict[str, str]]:
+    """Per terminal (NAME), the keywords lark's lexer turns its matches into."""
+    from lark.lexer import PatternStr, UnlessCallback
+
+    keywords = {}
+    for terminal_name, callback in sorted(basic.callback.items()):
+        assert isinstance(callback, UnlessCallback), callback
+        words = {}
+        for terminal in callback.scanner.terminals:
+            assert isinstance(terminal.pattern, PatternStr) and not terminal.pattern.flags
+            words[str(terminal.pattern.value)] = str(terminal.name)
+        keywords[str(terminal_name)] = dict(sorted(words.items()))
+    return keywords
 
 
 def _alternation(names: list[str], regexps: dict[str, str]) -> str:
@@ -267,6 +293,8 @@ class Parser:
             for origin, size, name, expand1, include, append_none in tables["rules"]
         ]
 
+    # Over C901's 15 on purpose: one loop lexes, shifts and reduces, as it runs once per
+    # token and per reduction; split into functions, it would pay a call for each.
     def parse(self, text: str) -> Any:
         """The start rule's value for `text`; raises Rejected where lark would raise."""
         actions = self.actions
@@ -281,13 +309,14 @@ class Parser:
         value_stack: list = []
         pos, line, line_start, end = 0, 1, 0, len(text)
         at_end = False
+        token: Token | None = None
         while True:
             if pos < end:
                 lexer = lexers[state_stack[-1]]
                 match = lexer.match(text, pos)
                 if match is None:
                     raise Rejected
-                token_type = match.lastgroup
+                token_type = match.lastgroup or ""  # every alternative is a named group
                 start, pos = pos, match.end()
                 start_line, start_column = line, start - line_start + 1
                 if token_type in newline_types:
@@ -328,7 +357,9 @@ class Parser:
                         raise Rejected
                     state_stack.append(action)
                     convert = terminals.get(token_type)
-                    value_stack.append(token if convert is None else convert(token))
+                    value_stack.append(
+                        token if convert is None or token is None else convert(token)
+                    )
                     break
                 origin, size, reduce = rules[~action]
                 if reduce is None:
@@ -378,15 +409,34 @@ def _reducer(
     if callback is None and not name.startswith("_") and not expand1:
         raise ValueError(f"no callback for rule {name!r}")
     if include is None:
-        if expand1 and size == 1:
-            return None
-        if callback is None:
-            return _identity  # an inlined rule's children, for its parent to take in
-        if not expand1:
-            return callback
-        return lambda children: children[0] if len(children) == 1 else callback(children)
+        return _unfiltered(expand1, size, callback)
     if not append_none and not any(expand or nones for _, expand, nones in include):
         return _picking(name, expand1, [index for index, _, _ in include], callback)
+    return _shaping(name, expand1, include, append_none, callback)
+
+
+def _unfiltered(
+    expand1: bool, size: int, callback: Callable[[list], Any] | None
+) -> Callable[[list], Any] | None:
+    """A rule whose children all stay: None where it passes its one child on."""
+    if expand1 and size == 1:
+        return None
+    if callback is None:
+        return _identity  # an inlined rule's children, for its parent to take in
+    if not expand1:
+        return callback
+    return lambda children: children[0] if len(children) == 1 else callback(children)
+
+
+def _shaping(
+    name: str,
+    expand1: bool,
+    include: list[tuple[int, bool, int]],
+    append_none: int,
+    callback: Callable[[list], Any] | None,
+) -> Callable[[list], Any]:
+    """The general shape: children kept, inlined rules' children spliced in, and
+    placeholders for what was left out."""
 
     def reduce(children: list) -> Any:
         shaped: list = []

@@ -10,9 +10,10 @@ from __future__ import annotations
 import os
 import re
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from functools import cache
 from types import SimpleNamespace
+from typing import Any
 
 from lark import Lark, Token
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
@@ -40,11 +41,11 @@ class _ContextualKeywords:
     can, the token is a name.
     """
 
-    def __init__(self, inner, keyword_types: frozenset[str]) -> None:
+    def __init__(self, inner: Any, keyword_types: frozenset[str]) -> None:
         self._inner = inner
         self._keyword_types = keyword_types
 
-    def lex(self, lexer_state, parser_state) -> Iterator[Token]:
+    def lex(self, lexer_state: Any, parser_state: Any) -> Iterator[Token]:
         for token in self._inner.lex(lexer_state, parser_state):
             if (
                 token.type in self._keyword_types
@@ -55,7 +56,7 @@ class _ContextualKeywords:
             yield token
 
 
-def _can_shift(parser_state, token_type: str) -> bool:
+def _can_shift(parser_state: Any, token_type: str) -> bool:
     states = parser_state.parse_conf.parse_table.states
     stack = list(parser_state.state_stack)
     while True:
@@ -111,18 +112,20 @@ def bare_parser() -> Lark:
     return Lark.open("bnet.lark", rel_to=__file__, parser="lalr", maybe_placeholders=True)
 
 
-def _with_lark_tokens(callbacks: tuple[dict, dict]) -> SimpleNamespace:
+def _with_lark_tokens(
+    callbacks: tuple[dict[str, Callable[[list[Any]], Any]], dict[str, Callable[[lalr.Token], Any]]],
+) -> SimpleNamespace:
     """The builder's callbacks, for lark: its tokens become the driver's, and literals
     become nodes, as the driver pushes them."""
     rules, terminals = callbacks
 
-    def token(child: Token):
+    def token(child: Token) -> Any:
         token = lalr.Token(child.type, str(child), _tspan(child))
         convert = terminals.get(child.type)
         return token if convert is None else convert(token)
 
-    def adapt(callback):
-        def adapted(children):
+    def adapt(callback: Callable[[list[Any]], Any]) -> Callable[[list[Any]], Any]:
+        def adapted(children: list[Any]) -> Any:
             return callback(
                 [token(child) if isinstance(child, Token) else child for child in children]
             )
@@ -133,6 +136,9 @@ def _with_lark_tokens(callbacks: tuple[dict, dict]) -> SimpleNamespace:
 
 
 def _tspan(token: Token) -> s.Span:
+    # Lark leaves positions unset only on tokens it makes up (the end), never on one read.
+    assert token.line is not None and token.column is not None
+    assert token.end_line is not None and token.end_column is not None
     return s.Span(token.line, token.column, token.end_line, token.end_column)
 
 
@@ -140,19 +146,23 @@ def parse_with_lark(text: str) -> tuple:
     """The module's items as lark parses them; raises ParseError at a syntax error."""
     parser = _lark()
     try:
-        return parser.parse(text)
+        items: Any = parser.parse(text)  # the `start` callback's tuple, not a tree
+        return tuple(items)
     except UnexpectedInput as error:
         raise _to_parse_error(error, text, parser) from None
 
 
 MAX_SYNTAX_ERRORS = 20
 
-# A line that starts with a declaration keyword: where the parse resumes after an error.
+# The words that begin a top-level declaration: finding one inside a block means the block
+# was not closed, and a line that starts with one is where the parse resumes after an error.
 # Strings and comments end with their line, so such a line never lies inside one.
+_DECLARATION_WORDS = frozenset(
+    ("import", "from", "schema", "sensor", "predicate", "posture", "target", "behavior",
+     "fusion", "network", "task", "user", "interaction", "queue", "world", "scenario")
+)  # fmt: skip
 _DECLARATION_LINE = re.compile(
-    r"^(?:import|from|schema|sensor|predicate|posture|target|behavior|fusion|network|task"
-    r"|user|interaction|queue|world|scenario)(?![A-Za-z0-9_])",
-    re.MULTILINE,
+    rf"^(?:{'|'.join(sorted(_DECLARATION_WORDS))})(?![A-Za-z0-9_])", re.MULTILINE
 )
 
 
@@ -248,24 +258,31 @@ def _token_span(token: Token, text: str) -> s.Span:
     return _tspan(token)
 
 
+def _unexpected_character(error: UnexpectedCharacters, text: str) -> ParseError:
+    position = error.pos_in_stream or 0
+    character = text[position] if position < len(text) else ""
+    span = s.Span(error.line, error.column, error.line, error.column + 1)
+    hint = None
+    if character == "'":
+        hint = 'strings use double quotes: "like this"'
+    elif character == ";":
+        hint = "statements need no separator; start each on its own line"
+    elif character and character in lines.NOT_LINE_BREAKS:
+        hint = "bnet ends lines only at \\n, \\r\\n or \\r; delete this character"
+    return ParseError(f"unexpected character {character!r}", span, hint)
+
+
 def _to_parse_error(error: UnexpectedInput, text: str, parser: Lark) -> ParseError:
     if isinstance(error, UnexpectedCharacters):
-        character = text[error.pos_in_stream] if error.pos_in_stream < len(text) else ""
-        span = s.Span(error.line, error.column, error.line, error.column + 1)
-        hint = None
-        if character == "'":
-            hint = 'strings use double quotes: "like this"'
-        elif character == ";":
-            hint = "statements need no separator; start each on its own line"
-        return ParseError(f"unexpected character {character!r}", span, hint)
+        return _unexpected_character(error, text)
     if isinstance(error, UnexpectedEOF):
         span = _token_span(Token("$END", ""), text)
-        expected = _expected_words(set(error.expected), parser)
-        return ParseError(f"the file ends here, but {expected} was expected", span)
+        expected_words = _expected_words(set(error.expected), parser)
+        return ParseError(f"the file ends here, but {expected_words} was expected", span)
     assert isinstance(error, UnexpectedToken)
     token = error.token
     span = _token_span(token, text)
-    expected = set(error.expected) - {"COMMENT"}
+    expected: set[str] = set(error.expected) - {"COMMENT"}
     if error.state is not None:
         # LALR merges states, so lark's set names tokens this parse could never take.
         expected = {kind for kind in expected if _can_shift(error.state, kind)} or expected
@@ -303,15 +320,7 @@ def _to_parse_error(error: UnexpectedInput, text: str, parser: Lark) -> ParseErr
     return ParseError(message, span, hint)
 
 
-# The words that begin a top-level declaration: finding one inside a block means the block
-# was not closed.
-_DECLARATION_WORDS = frozenset(
-    ("import", "from", "schema", "sensor", "predicate", "posture", "target", "behavior",
-     "fusion", "network", "task", "user", "interaction", "queue", "world", "scenario")
-)  # fmt: skip
-
-
-def _unclosed_brace(value_stack) -> Token | None:
+def _unclosed_brace(value_stack: list[Any]) -> Token | None:
     """The innermost '{' still open: blocks that were closed are reduced to nodes."""
     for value in reversed(value_stack):
         if isinstance(value, Token) and value.type == "LBRACE":

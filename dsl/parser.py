@@ -12,13 +12,18 @@ the callbacks below.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from contextvars import ContextVar
 from dataclasses import dataclass, field, replace
 from functools import cache
+from typing import TYPE_CHECKING, Any
 
 from bnet.dsl import syntax as s
 from bnet.dsl.lalr import Parser, Rejected, Token, stored_tables
 from bnet.dsl.lines import with_newlines_only
+
+if TYPE_CHECKING:
+    from lark import Lark
 
 
 @dataclass
@@ -53,7 +58,7 @@ class NestingTooDeep(ParseError):
     """An expression nests operators and calls deeper than every later pass can recurse."""
 
 
-def _nested(span: s.Span, *operands) -> int:
+def _nested(span: s.Span, *operands: object) -> int:
     """The depth of a new operator or call node over `operands`, refused past the limit."""
     depth = 1 + max((getattr(operand, "depth", 0) for operand in operands), default=0)
     if depth > MAX_EXPRESSION_DEPTH:
@@ -66,7 +71,7 @@ def _nested(span: s.Span, *operands) -> int:
     return depth
 
 
-def _span_of_children(children: list | tuple) -> s.Span | None:
+def _span_of_children(children: list[Any] | tuple[Any, ...]) -> s.Span | None:
     """From the first to the last child that has a position: tokens and syntax nodes have a
     span, tuples (name lists, parameter lists, expect-row parts) those of their items, and
     placeholders for what was left out none.  Called for every reduction, hence inlined."""
@@ -93,6 +98,10 @@ def _string_value(token: Token) -> str:
 
 
 _NOT_RULES = ("callbacks", "terminals")
+# What a rule's callback gets (named, since `_Builder.list` hides the builtin in its body).
+_Children = list[Any]
+# An expect row's words, request and action: see `expect_row`.
+_ExpectWords = tuple[tuple[s.Name, ...], s.Name | None, s.Name | None]
 _QUANTITY = re.compile(r"((?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?)[ \t]*(.+)")
 UNITS = frozenset(("m", "cm", "mm", "s", "ms", "min", "deg", "rad", "m/s"))
 UNIT_LIST = "m, cm, mm, s, ms, min, deg, rad and m/s"
@@ -121,11 +130,11 @@ class _Builder:
 
     _TERMINALS = ("QUANTITY", "NUMBER", "SIGNED_NUMBER", "STRING", "TRUE", "FALSE")
 
-    def callbacks(self) -> dict:
+    def callbacks(self) -> dict[str, Callable[[_Children], Any]]:
         """One callback per rule name: its shaped children in, syntax node out."""
 
-        def wrap(method):
-            def callback(children):
+        def wrap(method: Callable[[s.Span, _Children], Any]) -> Callable[[_Children], Any]:
+            def callback(children: _Children) -> Any:
                 return method(_span_of_children(children) or s.NO_SPAN, children)
 
             return callback
@@ -136,32 +145,32 @@ class _Builder:
             if name.islower() and not name.startswith("_") and name not in _NOT_RULES
         }
 
-    def terminals(self) -> dict:
+    def terminals(self) -> dict[str, Callable[[Token], Any]]:
         """The tokens that become syntax nodes as soon as they are read: literals."""
         return {name: getattr(self, name) for name in self._TERMINALS}
 
     # ---- expressions
-    def qualified(self, span, names):
+    def qualified(self, span: s.Span, names: _Children) -> s.Ref:
         return s.Ref(tuple(_name(name) for name in names), span)
 
-    def call(self, span, children):
-        callee, *args = children
-        args = tuple(arg for arg in args if arg is not None)
+    def call(self, span: s.Span, children: _Children) -> s.Call:
+        callee, *written = children
+        args = tuple(arg for arg in written if arg is not None)
         return s.Call(callee, args, span, _nested(span, *(arg.value for arg in args)))
 
-    def arg(self, span, children):
+    def arg(self, span: s.Span, children: _Children) -> s.Arg:
         name, value = children
         return s.Arg(None if name is None else _name(name), value, span)
 
-    def negate(self, span, children):
+    def negate(self, span: s.Span, children: _Children) -> s.Unary:
         _, operand = children
         return s.Unary("-", operand, span, _nested(span, operand))
 
-    def not_op(self, span, children):
+    def not_op(self, span: s.Span, children: _Children) -> s.Unary:
         operand = children[-1]  # the span starts at the NOT keyword
         return s.Unary("not", operand, span, _nested(span, operand))
 
-    def _binary_chain(self, span, children) -> s.Binary:
+    def _binary_chain(self, span: s.Span, children: _Children) -> s.Expr:
         left = children[0]
         for op, right in zip(children[1::2], children[2::2], strict=True):
             left = s.Binary(op.text, left, right, span, _nested(span, left, right))
@@ -171,28 +180,28 @@ class _Builder:
     product = _binary_chain
     comparison = _binary_chain
 
-    def and_expr(self, span, children):
+    def and_expr(self, span: s.Span, children: _Children) -> s.Expr:
         return self._logic("and", span, children)
 
-    def or_expr(self, span, children):
+    def or_expr(self, span: s.Span, children: _Children) -> s.Expr:
         return self._logic("or", span, children)
 
-    def _logic(self, op, span, children):
+    def _logic(self, op: str, span: s.Span, children: _Children) -> s.Expr:
         left = children[0]
         for right in children[1:]:
             left = s.Binary(op, left, right, span, _nested(span, left, right))
         return left
 
-    def point(self, span, children):
+    def point(self, span: s.Span, children: _Children) -> s.Point:
         return s.Point(children[0], children[1], span)
 
-    def props(self, span, children):
+    def props(self, span: s.Span, children: _Children) -> s.Props:
         return s.Props(tuple(child for child in children if isinstance(child, s.Prop)), span)
 
-    def prop(self, span, children):
+    def prop(self, span: s.Span, children: _Children) -> s.Prop:
         return s.Prop(_name(children[0]), children[1], span)
 
-    def list(self, span, children):
+    def list(self, span: s.Span, children: _Children) -> s.ListValue:
         items = children[1:-1]  # between the brackets
         return s.ListValue(tuple(child for child in items if child is not None), span)
 
@@ -222,176 +231,176 @@ class _Builder:
         return s.Bool(False, token.span)
 
     # ---- modules and std declarations
-    def start(self, span, items):
+    def start(self, span: s.Span, items: _Children) -> tuple[s.Item, ...]:
         return tuple(items)
 
-    def module_name(self, span, children):
+    def module_name(self, span: s.Span, children: _Children) -> s.String | s.Name:
         (module,) = children
         return module if isinstance(module, s.String) else _name(module)
 
-    def name_list(self, span, names):
+    def name_list(self, span: s.Span, names: _Children) -> tuple[s.Name, ...]:
         return tuple(_name(name) for name in names)
 
-    def import_module(self, span, children):
+    def import_module(self, span: s.Span, children: _Children) -> s.ImportModule:
         module, alias = children
         return s.ImportModule(module, None if alias is None else _name(alias), span)
 
-    def import_names(self, span, children):
+    def import_names(self, span: s.Span, children: _Children) -> s.ImportNames:
         _, module, names = children
         return s.ImportNames(module, names, span)
 
-    def params(self, span, children):
+    def params(self, span: s.Span, children: _Children) -> tuple[s.Param, ...]:
         return tuple(child for child in children if child is not None)
 
-    def param(self, span, children):
+    def param(self, span: s.Span, children: _Children) -> s.Param:
         name, type_name, default = children
         return s.Param(_name(name), _name(type_name), default, span)
 
-    def schema_decl(self, span, children):
+    def schema_decl(self, span: s.Span, children: _Children) -> s.SchemaDecl:
         name, params = children
         return s.SchemaDecl(_name(name), params or (), span)
 
-    def sensor_decl(self, span, children):
+    def sensor_decl(self, span: s.Span, children: _Children) -> s.SensorDecl:
         name, params, result = children
         return s.SensorDecl(_name(name), params or (), _name(result), span)
 
-    def predicate_decl(self, span, children):
+    def predicate_decl(self, span: s.Span, children: _Children) -> s.PredicateDecl:
         name, params, body = children
         return s.PredicateDecl(_name(name), params or (), body, span)
 
-    def posture_decl(self, span, children):
+    def posture_decl(self, span: s.Span, children: _Children) -> s.PostureDecl:
         return s.PostureDecl(children[0], span)
 
-    def target_decl(self, span, children):
+    def target_decl(self, span: s.Span, children: _Children) -> s.TargetDecl:
         return s.TargetDecl(children[0], span)
 
     # ---- behaviors and fusion
-    def behavior_decl(self, span, children):
+    def behavior_decl(self, span: s.Span, children: _Children) -> s.BehaviorDecl:
         name, params, call, when = children
         return s.BehaviorDecl(_name(name), params or (), call, when, span)
 
-    def fusion_decl(self, span, children):
+    def fusion_decl(self, span: s.Span, children: _Children) -> s.FusionDecl:
         name, params, *sections = children
         return s.FusionDecl(_name(name), params or (), tuple(sections), span)
 
-    def uses(self, span, items):
+    def uses(self, span: s.Span, items: _Children) -> s.Uses:
         return s.Uses(tuple(items), span)
 
-    def weights(self, span, children):
+    def weights(self, span: s.Span, children: _Children) -> s.Weights:
         return s.Weights(tuple(children[1:]), span)
 
-    def weight_row(self, span, children):
+    def weight_row(self, span: s.Span, children: _Children) -> s.WeightRow:
         pattern, *weights = children
         is_default = pattern.type == "DEFAULT"
         return s.WeightRow(None if is_default else pattern.text, pattern.span, tuple(weights), span)
 
-    def goal(self, span, children):
+    def goal(self, span: s.Span, children: _Children) -> s.Goal:
         return s.Goal(children[0], span)
 
     # ---- networks and tasks
-    def network_decl(self, span, children):
+    def network_decl(self, span: s.Span, children: _Children) -> s.NetworkDecl:
         name, params, *items = children
         return s.NetworkDecl(_name(name), params or (), tuple(items), span)
 
-    def node_decl(self, span, children):
+    def node_decl(self, span: s.Span, children: _Children) -> s.NodeDecl:
         label, use = children
         return s.NodeDecl(_name(label), use, span)
 
-    def chain(self, span, children):
+    def chain(self, span: s.Span, children: _Children) -> s.Chain:
         steps = tuple(children[0::2])
         links = tuple(s.LinkToken(link.text, link.span) for link in children[1::2])
         return s.Chain(steps, links, span)
 
-    def task_decl(self, span, children):
+    def task_decl(self, span: s.Span, children: _Children) -> s.TaskDecl:
         name, title, *items = children
         return s.TaskDecl(_name(name), title, tuple(items), span)
 
-    def priority(self, span, children):
+    def priority(self, span: s.Span, children: _Children) -> s.PriorityItem:
         return s.PriorityItem(_name(children[0]), span)
 
-    def idle(self, span, children):
+    def idle(self, span: s.Span, children: _Children) -> s.IdleItem:
         return s.IdleItem(span)
 
     # ---- users and rules
-    def user_decl(self, span, children):
+    def user_decl(self, span: s.Span, children: _Children) -> s.UserDecl:
         name, title, *items = children
         return s.UserDecl(_name(name), title, tuple(items), span)
 
-    def clothing(self, span, children):
+    def clothing(self, span: s.Span, children: _Children) -> s.ClothingItem:
         return s.ClothingItem(children[0], span)
 
-    def binding(self, span, children):
+    def binding(self, span: s.Span, children: _Children) -> s.Binding:
         posture, arrow, task = children
         link = s.LinkToken(arrow.text, arrow.span)
         return s.Binding(_name(posture), link, _name(task), span)
 
-    def interaction_decl(self, span, children):
+    def interaction_decl(self, span: s.Span, children: _Children) -> s.InteractionDecl:
         return s.InteractionDecl(children[0], span)
 
-    def queue_decl(self, span, keys):
+    def queue_decl(self, span: s.Span, keys: _Children) -> s.QueueDecl:
         return s.QueueDecl(tuple(_name(key) for key in keys), span)
 
     # ---- worlds
-    def world_decl(self, span, children):
+    def world_decl(self, span: s.Span, children: _Children) -> s.WorldDecl:
         name, *elements = children
         return s.WorldDecl(_name(name), tuple(elements), span)
 
-    def world_element(self, span, children):
+    def world_element(self, span: s.Span, children: _Children) -> s.WorldElement:
         kind, name, at, _to_keyword, to, props = children
         return s.WorldElement(
             _name(kind), None if name is None else _name(name), at, to, props, span
         )
 
     # ---- scenarios
-    def scenario_decl(self, span, children):
+    def scenario_decl(self, span: s.Span, children: _Children) -> s.ScenarioDecl:
         name, title, *items = children
         return s.ScenarioDecl(_name(name), title, tuple(items), span)
 
-    def scenario_world(self, span, children):
+    def scenario_world(self, span: s.Span, children: _Children) -> s.ScenarioWorld:
         return s.ScenarioWorld(_name(children[0]), span)
 
-    def scenario_queue(self, span, keys):
+    def scenario_queue(self, span: s.Span, keys: _Children) -> s.ScenarioQueue:
         return s.ScenarioQueue(tuple(_name(key) for key in keys), span)
 
-    def scenario_duration(self, span, children):
+    def scenario_duration(self, span: s.Span, children: _Children) -> s.ScenarioDuration:
         return s.ScenarioDuration(children[0], span)
 
-    def cue(self, span, children):
+    def cue(self, span: s.Span, children: _Children) -> s.Cue:
         trigger, person, *actions = children
         return s.Cue(trigger, _name(person), tuple(actions), span)
 
-    def at_time(self, span, children):
+    def at_time(self, span: s.Span, children: _Children) -> s.AtTime:
         return s.AtTime(children[0], span)
 
-    def on_event(self, span, children):
+    def on_event(self, span: s.Span, children: _Children) -> s.OnEvent:
         *events, _plus, delay = children
         return s.OnEvent(tuple(events), delay, span)
 
-    def task_event(self, span, children):
+    def task_event(self, span: s.Span, children: _Children) -> s.TaskEvent:
         task, event, step = children
         step_number = None if step is None else s.Number(float(step.text), step.span)
         return s.TaskEvent(_name(task), _name(event), step_number, span)
 
-    def action(self, span, children):
+    def action(self, span: s.Span, children: _Children) -> s.Action:
         verb, obj, *args = children
         return s.Action(_name(verb), obj, tuple(args), span)
 
-    def action_arg(self, span, children):
+    def action_arg(self, span: s.Span, children: _Children) -> s.ActionArg:
         preposition, value = children
         return s.ActionArg(_name(preposition), value, span)
 
-    def expect(self, span, children):
+    def expect(self, span: s.Span, children: _Children) -> s.Expect:
         return s.Expect(tuple(children[1:]), span)
 
-    def expect_request(self, span, children):
+    def expect_request(self, span: s.Span, children: _Children) -> _ExpectWords:
         user, posture, task, action = children
         return (_name(user), _name(posture)), _name(task), _name(action)
 
-    def expect_plain(self, span, children):
+    def expect_plain(self, span: s.Span, children: _Children) -> _ExpectWords:
         words = tuple(_name(word) for word in children if word is not None)
         return words, None, None
 
-    def expect_row(self, span, children):
+    def expect_row(self, span: s.Span, children: _Children) -> s.ExpectRow:
         (words, request, action), arrow, current, *queue = children
         return s.ExpectRow(
             words,
@@ -413,7 +422,9 @@ def _driver() -> Parser:
     return Parser(stored_tables(), builder.callbacks(), builder.terminals())
 
 
-def builder_callbacks() -> tuple[dict, dict]:
+def builder_callbacks() -> tuple[
+    dict[str, Callable[[list[Any]], Any]], dict[str, Callable[[Token], Any]]
+]:
     """The tree-building callbacks for rules and for terminals, for lark's own parse."""
     builder = _Builder()
     return builder.callbacks(), builder.terminals()
@@ -449,7 +460,7 @@ def parse(text: str, path: str = "<input>") -> s.Module:
     return s.Module(path=path, source=text, items=items)
 
 
-def bare_parser():
+def bare_parser() -> Lark:
     """The grammar alone in lark, for benchmarks that compare against lark's own parse."""
     from bnet.dsl.lark_frontend import bare_parser
 

@@ -1,136 +1,124 @@
 """The compiler never raises: any text gives either an IR or diagnostics inside the source.
 
-Inputs are tasks/office.bnet mutated token- and line-wise (deleted, duplicated, swapped,
-random characters inserted) and random text over the language's own vocabulary.  Each
-compile also renders its diagnostics, as `bnet lint` would.
+The fast slice of the fuzzing in benchmarks/fuzz.py, a few hundred inputs with fixed seeds:
+programs derived from the grammar (hypothesis's `from_lark` over dsl/bnet.lark), token- and
+byte-level mutants of every valid golden program, random text over the language's own
+vocabulary, and arbitrary text.  Each compile also renders its diagnostics, as `bnet lint`
+would (see fuzz_inputs.check).
 """
 
 from __future__ import annotations
 
-import re
-from pathlib import Path
+import random
 
+import pytest
+from fuzz_inputs import (
+    GENERATORS,
+    REPO,
+    VOCABULARY,
+    _grammar,
+    check,
+    decoded,
+    grammar_program,
+    inputs,
+    mutate_bytes,
+    mutate_tokens,
+    seed_programs,
+    terminal_choices,
+)
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from hypothesis.extra.lark import from_lark
+from lark import Lark
 
-from bnet import ir
 from bnet.compiler import compile_source
-from bnet.compiler.render import render_json, render_text
-
-REPO = Path(__file__).resolve().parents[2]
-OFFICE = (REPO / "tasks" / "office.bnet").read_text(encoding="utf-8")
-# Words, numbers with units, arrows and single punctuation marks, each with the spaces after it.
-TOKEN = re.compile(r"==>|=>|->|\d+(?:\.\d+)?\s*(?:m/s|min|deg|rad|cm|mm|ms|m|s)\b|\w+|\S")
-
-VOCABULARY = [
-    "import", "from", "as", "std", '"lib.bnet"', "schema", "sensor", "predicate", "posture",
-    "target", "behavior", "fusion", "network", "task", "user", "interaction", "queue", "world",
-    "scenario", "uses", "weights", "goal", "default", "node", "priority", "idle", "low",
-    "medium", "high", "when", "and", "or", "not", "true", "false", "clothing", "bounds", "room",
-    "box", "robot", "person", "wall", "at", "on", "step", "started", "completed", "expect",
-    "requests", "switch", "to", "for", "within", "approach", "show", "leave", "walk", "wait",
-    "laser_avoid", "goal_attraction", "visible", "near", "holding", "kneeling", "standing",
-    "T0", "T1", "x", "t", "length", "number", "bool", "rgb", "red",
-    "0.5 m", "2 s", "90 deg", "1.2", "-3", "1e9", "1e400 m", "1e308", "10", "1x0", "xx", "01",
-    "0", "1", "not not not not",
-    "{", "}", "(", ")", "[", "]", ":", ",", ".", "=", "->", "=>", "==>", "<", "<=", ">", "==",
-    "+", "-", "*", "/", "#", "@", ";", "'", '"', "\\", "\n", "\n", "\n", " ", "\t",
-    "# bnet: allow W101", "# bnet: allow-file E201",
-]  # fmt: skip
-
-
-MUTATIONS = [
-    "delete", "duplicate", "swap", "delete_line", "duplicate_line", "swap_lines",
-    "insert_char", "insert_word",
-]  # fmt: skip
-
-
-def _mutate(text: str, data: st.DataObject) -> str:
-    """Apply one random token-, line- or character-level edit."""
-    kind = data.draw(st.sampled_from(MUTATIONS), label="mutation")
-    if kind in ("delete", "duplicate", "swap"):
-        spans = [match.span() for match in TOKEN.finditer(text)] or [(0, 0)]
-        index = data.draw(st.integers(0, len(spans) - 1), label="token")
-        start, end = spans[index]
-        if kind == "delete":
-            return text[:start] + text[end:]
-        if kind == "duplicate":
-            return text[:end] + " " + text[start:end] + text[end:]
-        other = data.draw(st.integers(0, len(spans) - 1), label="other token")
-        (a0, a1), (b0, b1) = sorted([spans[index], spans[other]])
-        if a1 > b0:
-            return text
-        return text[:a0] + text[b0:b1] + text[a1:b0] + text[a0:a1] + text[b1:]
-    if kind in ("delete_line", "duplicate_line", "swap_lines"):
-        lines = text.split("\n")
-        index = data.draw(st.integers(0, len(lines) - 1), label="line")
-        if kind == "delete_line":
-            del lines[index]
-        elif kind == "duplicate_line":
-            lines.insert(index, lines[index])
-        else:
-            other = data.draw(st.integers(0, len(lines) - 1), label="other line")
-            lines[index], lines[other] = lines[other], lines[index]
-        return "\n".join(lines)
-    position = data.draw(st.integers(0, len(text)), label="position")
-    if kind == "insert_char":
-        inserted = data.draw(st.characters(codec="utf-8"), label="character")
-    else:
-        inserted = " " + data.draw(st.sampled_from(VOCABULARY), label="word") + " "
-    return text[:position] + inserted + text[position:]
-
-
-def _check(text: str) -> None:
-    """The property: no exception, and every diagnostic points inside its own source."""
-    result = compile_source(text, "office.bnet", lint=True)
-    assert result.ok == (result.program is not None)
-    if result.ok:
-        assert not [item for item in result.diagnostics if item.severity.value == "error"]
-        ir.parse_json(ir.dump_json(result.program))
-    else:
-        assert any(item.severity.value == "error" for item in result.diagnostics)
-    for diagnostic in result.diagnostics:
-        for location in [diagnostic.location, *(rel.location for rel in diagnostic.related)]:
-            source = result.source_of(location.path)
-            assert source is not None, location.path
-            span = location.span
-            assert 1 <= span.line <= source.count("\n") + 1, (diagnostic, span)
-            assert span.column >= 1, (diagnostic, span)
-            assert (span.end_line, span.end_column) >= (span.line, span.column), diagnostic
-    render_text(result.diagnostics, result.source_of)
-    render_json(result.diagnostics)
-
 
 FUZZ = settings(
-    max_examples=150,
+    max_examples=60,
     deadline=None,
+    derandomize=True,  # the same inputs in every run: a CI failure can be repeated
+    database=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
 )
 
 
+def _assert_holds(text: str, path: str = "fuzz.bnet") -> None:
+    outcome = check(text, path)
+    assert outcome.internal_error is None, f"{outcome.internal_error}\ninput:\n{text!r}"
+    assert not outcome.unplaced, f"{outcome.unplaced}\ninput:\n{text!r}"
+
+
+def _grammar_strategy() -> st.SearchStrategy[str]:
+    """Programs from the grammar's rules; every terminal drawn from fuzz_inputs' samples,
+    followed by a space so that neighbouring tokens stay apart."""
+    _, _, terminals = _grammar()
+    explicit = {
+        name: st.sampled_from(terminal_choices(name)).map(lambda text: text + " ")
+        for name in terminals
+    }
+    explicit["WS"] = st.sampled_from([" ", "\n", "\t"])
+    explicit["COMMENT"] = st.sampled_from(["# a comment\n", "# bnet: allow W101\n"])
+    lark = Lark.open(str(REPO / "dsl" / "bnet.lark"), parser="lalr", maybe_placeholders=True)
+    return from_lark(lark, explicit=explicit)
+
+
+@FUZZ
+@given(text=_grammar_strategy())
+def test_programs_from_the_grammar_never_crash_the_compiler(text: str) -> None:
+    _assert_holds(text)
+
+
+def test_most_programs_from_the_grammar_parse() -> None:
+    """The generator follows the grammar: most of what it writes has no syntax error (the
+    rest meets a keyword where a name was drawn, or a unit after a name)."""
+    texts = [grammar_program(random.Random(seed), budget=40) for seed in range(60)]
+    parsed = [
+        text
+        for text in texts
+        if not any(item.code.code == "E001" for item in compile_source(text, "g.bnet").diagnostics)
+    ]
+    assert len(parsed) >= len(texts) // 2
+
+
+@pytest.mark.parametrize("kind", sorted(GENERATORS))
+def test_seeded_inputs_never_crash_the_compiler(kind: str) -> None:
+    """The inputs benchmarks/fuzz.py starts with, 40 of each kind."""
+    for index, (_, path, text) in enumerate(inputs(120, seed=2026)):
+        if index % len(GENERATORS) == sorted(GENERATORS).index(kind) and text:
+            _assert_holds(text, path)
+
+
 @FUZZ
 @given(data=st.data())
-def test_mutated_office_program_never_crashes_the_compiler(data: st.DataObject) -> None:
-    text = OFFICE
-    for _ in range(data.draw(st.integers(1, 4), label="edits")):
-        text = _mutate(text, data)
-    _check(text)
+def test_mutated_golden_programs_never_crash_the_compiler(data: st.DataObject) -> None:
+    path, text = data.draw(st.sampled_from(seed_programs()), label="program")
+    rng = random.Random(data.draw(st.integers(0, 2**32), label="seed"))
+    if data.draw(st.booleans(), label="bytes"):
+        raw = text.encode("utf-8")
+        for _ in range(data.draw(st.integers(1, 4), label="edits")):
+            raw = mutate_bytes(raw, rng)
+        text = decoded(raw)
+    else:
+        for _ in range(data.draw(st.integers(1, 4), label="edits")):
+            text = mutate_tokens(text, rng)
+    _assert_holds(text, str(path))
 
 
 @FUZZ
 @given(words=st.lists(st.sampled_from(VOCABULARY), max_size=80))
 def test_random_text_over_the_vocabulary_never_crashes_the_compiler(words: list[str]) -> None:
-    _check(" ".join(words))
+    _assert_holds(" ".join(words))
 
 
 @FUZZ
 @given(text=st.text(max_size=200))
 def test_arbitrary_text_never_crashes_the_compiler(text: str) -> None:
-    _check(text)
+    _assert_holds(text)
 
 
-def test_the_unmutated_program_passes_the_property() -> None:
-    result = compile_source(OFFICE, "office.bnet", lint=True)
-    assert result.ok
-    assert result.diagnostics == []
-    _check(OFFICE)
+@pytest.mark.parametrize("path", [path for path, _ in seed_programs()], ids=lambda path: path.name)
+def test_the_unmutated_programs_pass_the_property(path) -> None:
+    text = path.read_text(encoding="utf-8")
+    result = compile_source(text, str(path), lint=True)
+    assert result.ok, result.diagnostics
+    _assert_holds(text, str(path))
