@@ -129,12 +129,13 @@ NAMES = [
 ]  # fmt: skip
 
 # What each terminal of the grammar may be written as; keywords are their own text.
+# fmt: off
 TERMINAL_SAMPLES: dict[str, list[str]] = {
     "NAME": NAMES,
     "QUANTITY": [
         "0.8 m", "1 m", "20 s", "2 min", "90 deg", "1.5 rad", "0.3 m/s", "5 cm", "10 mm",
         "250 ms", ".5 m", "1e3 s", "2.m", "1e400 m", "0 s", "0.9 km", "3 sec", "1e9 m",
-    ],  # fmt: skip
+    ],
     "NUMBER": ["0", "1", "2", "0.5", "1.0", "3.25", ".5", "1e3", "1e400", "10", "255"],
     "SIGNED_NUMBER": ["0", "1", "0.5", "-0.5", "+1", "1.0", "0.25", "1e400", "-1e-9", "2"],
     "INT": ["0", "1", "2", "3", "10"],
@@ -143,7 +144,8 @@ TERMINAL_SAMPLES: dict[str, list[str]] = {
     "LINK": ["->", "=>", "==>"],
     "COMPARE": ["<", "<=", ">", ">=", "==", "!="],
     "MUL_OP": ["*", "/"],
-}  # fmt: skip
+}
+# fmt: on
 
 
 @cache
@@ -165,15 +167,15 @@ def _grammar() -> tuple[dict[str, list[tuple[str, ...]]], dict[str, str], frozen
     for rule in rules:
         names = tuple(str(symbol.name) for symbol in rule.expansion)
         expansions.setdefault(str(rule.origin.name), []).append(names)
-    names = frozenset(
+    used = frozenset(
         str(symbol.name)
         for rule in rules
         for symbol in rule.expansion
         if isinstance(symbol, Terminal)
     )
-    missing = sorted(names - set(literals) - set(TERMINAL_SAMPLES))
+    missing = sorted(used - set(literals) - set(TERMINAL_SAMPLES))
     assert not missing, f"TERMINAL_SAMPLES lacks terminals of the grammar: {missing}"
-    return expansions, literals, names
+    return expansions, literals, used
 
 
 def terminal_choices(name: str) -> list[str]:

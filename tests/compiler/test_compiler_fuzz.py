@@ -10,6 +10,7 @@ would (see fuzz_inputs.check).
 from __future__ import annotations
 
 import random
+from pathlib import Path
 
 import pytest
 from fuzz_inputs import (
@@ -117,7 +118,7 @@ def test_arbitrary_text_never_crashes_the_compiler(text: str) -> None:
 
 
 @pytest.mark.parametrize("path", [path for path, _ in seed_programs()], ids=lambda path: path.name)
-def test_the_unmutated_programs_pass_the_property(path) -> None:
+def test_the_unmutated_programs_pass_the_property(path: Path) -> None:
     text = path.read_text(encoding="utf-8")
     result = compile_source(text, str(path), lint=True)
     assert result.ok, result.diagnostics
