@@ -170,8 +170,8 @@ def parse_recovering(text: str) -> tuple[tuple, list[ParseError]]:
     """The module's items and no errors, or every syntax error, up to MAX_SYNTAX_ERRORS.
 
     After an error the parse starts afresh at the next line that begins with a declaration
-    keyword (the error's own line, if the error is such a keyword: a block left open),
-    with everything before that line blanked so that positions stay.  The declaration the
+    keyword (see `_resumption`), with everything before that line blanked so that
+    positions stay.  The declaration the
     error is in is skipped whole, so nothing it leaves half-read is reported again.  `text`
     has only "\n" line ends (see `lines.with_newlines_only`).
     """
@@ -185,13 +185,22 @@ def parse_recovering(text: str) -> tuple[tuple, list[ParseError]]:
             errors.append(error)
         else:
             return (items if not errors else ()), errors
-        span = errors[-1].span
-        offset = lines.offset_of(starts, span.line, span.column)
-        following = _DECLARATION_LINE.search(text, max(offset, resume + 1))
-        if following is None:
+        resume_at = _resumption(text, starts, errors[-1].span, resume)
+        if resume_at is None:
             break
-        resume = following.start()
+        resume = resume_at
     return (), errors
+
+
+def _resumption(text: str, starts: list[int], span: s.Span, resumed: int) -> int | None:
+    """Where to parse again after an error at `span`, the last parse having started at
+    `resumed`: the next line that a declaration starts, or the error's own line if the
+    error is that declaration's keyword (the block before it was left open).  Never the
+    line of an error further into it: what the error swallowed would be read again, and
+    give errors of its own."""
+    offset = lines.offset_of(starts, span.line, span.column)
+    following = _DECLARATION_LINE.search(text, max(offset, resumed + 1))
+    return None if following is None else following.start()
 
 
 def _blanked_before(text: str, offset: int) -> str:

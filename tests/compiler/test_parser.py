@@ -55,7 +55,29 @@ def test_driver_builds_larks_tree(path: Path) -> None:
         assert driven == reference
     else:
         assert driven == ("rejected",)
-        assert _outcome(lambda text: parse(text).items, text) == reference
+        assert reference in _parse_outcomes(text)
+
+
+def _parse_outcomes(text: str) -> list[tuple]:
+    """What `parse` makes of `text`: its tree, or each of its errors as `_outcome` shows
+    one.  Besides lark's first error, `parse` reports those after it and unknown units."""
+    try:
+        return [("tree", parse(text).items)]
+    except ParseError as failure:
+        return [_outcome(_raiser(error), text) for error in failure.all_errors]
+
+
+def _raiser(error: ParseError):
+    def parser(text: str) -> tuple:
+        raise error
+
+    return parser
+
+
+def _unknown_units_only(outcomes: list[tuple]) -> bool:
+    return all(
+        outcome[0] == "error" and outcome[2].startswith("unknown unit") for outcome in outcomes
+    )
 
 
 def _mutated(text: str, rng: random.Random) -> str:
@@ -80,4 +102,10 @@ def test_parse_agrees_with_lark_on_edited_programs() -> None:
     for _ in range(150):
         text = _mutated(rng.choice(sources), rng)
         expected = _outcome(parse_with_lark, text)
-        assert _outcome(lambda text: parse(text).items, text) == expected, text
+        outcomes = _parse_outcomes(text)
+        if expected[0] == "tree":
+            # The grammar takes any name after a number for a unit; `parse` refuses those
+            # it does not know.
+            assert outcomes == [expected] or _unknown_units_only(outcomes), text
+        else:
+            assert expected in outcomes, text
