@@ -1,7 +1,8 @@
 """Text to syntax tree: bnet's LALR driver, lark's tables, and friendly parse errors.
 
-`parse(text, path)` returns a `syntax.Module` or raises `ParseError`, whose message says
-what was expected in a user's words, never in token names.
+`parse(text, path)` returns a `syntax.Module` or raises `ParseError`, which carries every
+syntax error of the file (see `parse`) and whose messages say what was expected in a user's
+words, never in token names.
 
 Well-formed text is parsed by the driver in `lalr.py` over tables lark computed from
 `bnet.lark`, with no lark import at all; text the driver rejects is parsed again by lark

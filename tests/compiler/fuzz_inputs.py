@@ -257,7 +257,11 @@ VOCABULARY = [
 
 def mutate_tokens(text: str, rng: random.Random) -> str:
     """One token deleted, duplicated, swapped with another, or a word inserted; or a line
-    deleted, duplicated or swapped."""
+    deleted, duplicated or swapped; now and then a run of tokens repeated hundreds of
+    times (long chains, deep nesting, many declarations: what recursion and quadratic
+    loops fail on)."""
+    if rng.random() < 0.02:
+        return _repeated_run(text, rng)
     kind = rng.randrange(7)
     if kind < 3:
         spans = [match.span() for match in TOKEN.finditer(text)] or [(0, 0)]
@@ -283,6 +287,15 @@ def mutate_tokens(text: str, rng: random.Random) -> str:
         return "\n".join(lines)
     position = rng.randrange(len(text) + 1)
     return text[:position] + " " + rng.choice(VOCABULARY) + " " + text[position:]
+
+
+def _repeated_run(text: str, rng: random.Random) -> str:
+    spans = [match.span() for match in TOKEN.finditer(text)] or [(0, 0)]
+    first = rng.randrange(len(spans))
+    last = min(first + rng.randrange(6), len(spans) - 1)
+    start, end = spans[first][0], spans[last][1]
+    run = text[start:end] + rng.choice([" ", "\n"])
+    return text[:end] + " " + run * rng.randint(100, 1500) + text[end:]
 
 
 def mutate_bytes(data: bytes, rng: random.Random) -> bytes:
