@@ -168,8 +168,14 @@ class Program:
             return self.modules[path]
         try:
             text = Path(path).read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as error:
-            reason = error.strerror if isinstance(error, OSError) else "not UTF-8 text"
+        except (OSError, UnicodeDecodeError, ValueError) as error:
+            reason = (
+                error.strerror
+                if isinstance(error, OSError)
+                else "not UTF-8 text"
+                if isinstance(error, UnicodeDecodeError)
+                else "no file can have that name"  # ValueError: a NUL in the path
+            )
             self.diagnostics.report(
                 codes.MODULE_NOT_FOUND,
                 f"cannot read module '{module.value}': {reason}",

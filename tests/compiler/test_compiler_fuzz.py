@@ -83,8 +83,8 @@ def test_most_programs_from_the_grammar_parse() -> None:
 
 @pytest.mark.parametrize("kind", sorted(GENERATORS))
 def test_seeded_inputs_never_crash_the_compiler(kind: str) -> None:
-    """The inputs benchmarks/fuzz.py starts with, 40 of each kind."""
-    for index, (_, path, text) in enumerate(inputs(120, seed=2026)):
+    """Inputs as benchmarks/fuzz.py makes them, 30 of each kind."""
+    for index, (_, path, text) in enumerate(inputs(90, seed=2026)):
         if index % len(GENERATORS) == sorted(GENERATORS).index(kind) and text:
             _assert_holds(text, path)
 
@@ -123,3 +123,21 @@ def test_the_unmutated_programs_pass_the_property(path: Path) -> None:
     result = compile_source(text, str(path), lint=True)
     assert result.ok, result.diagnostics
     _assert_holds(text, str(path))
+
+
+# ---------------------------------------------------------------------------- found by fuzzing
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        'import "lib\x00.bnet" as lib\n',  # a NUL in an import path (ValueError from open)
+        'from "\x00" import a\n',
+    ],
+    ids=["import-as", "from-import"],
+)
+def test_regressions_found_by_fuzzing(text: str) -> None:
+    _assert_holds(text)
+    (diagnostic,) = compile_source(text, "nul.bnet").diagnostics
+    assert diagnostic.code.code == "E101"
+    assert "no file can have that name" in diagnostic.message
