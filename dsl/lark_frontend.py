@@ -11,6 +11,7 @@ import os
 import re
 import sys
 from collections.abc import Callable, Iterator
+from contextvars import ContextVar
 from functools import cache
 from types import SimpleNamespace
 from typing import Any
@@ -53,6 +54,10 @@ class _ContextualKeywords:
                 and _can_shift(parser_state, "NAME")
             ):
                 token = Token.new_borrow_pos("NAME", str(token), token)
+            if token.type == "NAME" and token.column == 1 and str(token) in _DECLARATION_WORDS:
+                demoted = _demoted_at_line_start.get()
+                if demoted is not None:
+                    demoted.append(token)
             yield token
 
 
@@ -142,14 +147,26 @@ def _tspan(token: Token) -> s.Span:
     return s.Span(token.line, token.column, token.end_line, token.end_column)
 
 
+# Declaration keywords at the start of a line that the parse under way read as names (the
+# lexer of a state that cannot take the keyword, or _ContextualKeywords): one read as part
+# of the declaration before it means that one was left unfinished.
+_demoted_at_line_start: ContextVar[list[Token] | None] = ContextVar(
+    "_demoted_at_line_start", default=None
+)
+
+
 def parse_with_lark(text: str) -> tuple:
     """The module's items as lark parses them; raises ParseError at a syntax error."""
     parser = _lark()
+    demoted: list[Token] = []
+    context = _demoted_at_line_start.set(demoted)
     try:
         items: Any = parser.parse(text)  # the `start` callback's tuple, not a tree
         return tuple(items)
     except UnexpectedInput as error:
-        raise _to_parse_error(error, text, parser) from None
+        raise _to_parse_error(error, text, parser, demoted) from None
+    finally:
+        _demoted_at_line_start.reset(context)
 
 
 MAX_SYNTAX_ERRORS = 20
@@ -281,7 +298,9 @@ def _unexpected_character(error: UnexpectedCharacters, text: str) -> ParseError:
     return ParseError(f"unexpected character {character!r}", span, hint)
 
 
-def _to_parse_error(error: UnexpectedInput, text: str, parser: Lark) -> ParseError:
+def _to_parse_error(
+    error: UnexpectedInput, text: str, parser: Lark, demoted: list[Token]
+) -> ParseError:
     if isinstance(error, UnexpectedCharacters):
         return _unexpected_character(error, text)
     if isinstance(error, UnexpectedEOF):
@@ -310,15 +329,10 @@ def _to_parse_error(error: UnexpectedInput, text: str, parser: Lark) -> ParseErr
             span,
             "write a row's weights separated by commas, like 1x0: 0.5, 0.5, 0",
         )
-    opened = _unclosed_brace(error.state.value_stack if error.state else [])
-    starts_declaration = token.type == "$END" or str(token) in _DECLARATION_WORDS
-    if "RBRACE" in expected and opened is not None and starts_declaration:
-        return ParseError(
-            f"expected '}}' to close the block opened at line {opened.line}, column "
-            f"{opened.column}, found {_found(token)}",
-            span,
-            "every { needs a matching }",
-        )
+    stack = error.state.value_stack if error.state else []
+    unclosed = _unfinished(stack, token, span, expected, demoted)
+    if unclosed is not None:
+        return unclosed
     message = f"expected {_expected_words(expected, parser)}, found {_found(token)}"
     hint = None
     before = text[: token.start_pos] if token.start_pos is not None else ""
@@ -329,9 +343,46 @@ def _to_parse_error(error: UnexpectedInput, text: str, parser: Lark) -> ParseErr
     return ParseError(message, span, hint)
 
 
-def _unclosed_brace(value_stack: list[Any]) -> Token | None:
-    """The innermost '{' still open: blocks that were closed are reduced to nodes."""
-    for value in reversed(value_stack):
-        if isinstance(value, Token) and value.type == "LBRACE":
-            return value
-    return None
+_CLOSERS = {"LBRACE": "}", "LPAR": ")", "LSQB": "]"}
+
+
+_CLOSER_TYPES = {"LBRACE": "RBRACE", "LPAR": "RPAR", "LSQB": "RSQB"}
+
+
+def _unfinished(
+    value_stack: list[Any], token: Token, span: s.Span, expected: set[str], demoted: list[Token]
+) -> ParseError | None:
+    """A declaration left unfinished before a new one: the error is at the new one's keyword
+    (or the end of the file) where a closing bracket would do, or just after a keyword at
+    the start of a line that the parser took for a name in the unfinished one.  Says which
+    bracket to close, if one is open."""
+    keyword: Token | None = None
+    if token.type == "$END" or str(token) in _DECLARATION_WORDS:
+        keyword = token
+    elif demoted and demoted[-1].line == token.line:
+        keyword = demoted[-1]
+    opened = next(
+        (
+            value
+            for value in reversed(value_stack)
+            if isinstance(value, Token) and value.type in _CLOSERS and value is not keyword
+        ),
+        None,
+    )
+    if keyword is None:
+        return None
+    if opened is None or (keyword is token and _CLOSER_TYPES[opened.type] not in expected):
+        if keyword is token:
+            return None  # "expected ..., found 'task'" says it best
+        return ParseError(
+            f"'{keyword}' begins a new declaration, but the one before it is unfinished",
+            _tspan(keyword),
+            "finish the declaration above: a value, a condition or a step may be missing",
+        )
+    closer, what = _CLOSERS[opened.type], "block" if opened.type == "LBRACE" else f"'{opened}'"
+    return ParseError(
+        f"expected '{closer}' to close the {what} opened at line {opened.line}, column "
+        f"{opened.column}, found {_found(keyword)}",
+        span if keyword is token else _tspan(keyword),
+        f"every {opened} needs a matching {closer}",
+    )

@@ -121,12 +121,14 @@ task T0 "Wander" { priority low idle wander ; }
 
 def test_each_broken_declaration_gets_its_own_syntax_error() -> None:
     diagnostics = _diagnostics(BROKEN)
-    # Line 4's own mistake is inside what the error of line 3 (found on line 4) swallowed.
-    assert [item.code.code for item in diagnostics] == ["E001"] * 3
-    assert [tuple(item.location.span)[:2] for item in diagnostics] == [(4, 10), (5, 10), (13, 45)]
-    assert diagnostics[0].message.startswith("expected ")
-    assert diagnostics[1].message.endswith("found 'b'")
-    assert diagnostics[2].message == "unexpected character ';'"
+    assert [item.code.code for item in diagnostics] == ["E001"] * 4
+    assert [(tuple(item.location.span)[:2], item.message) for item in diagnostics] == [
+        ((4, 1), "expected ')' to close the '(' opened at line 3, column 36, found 'behavior'"),
+        ((5, 1), "'target' begins a new declaration, but the one before it is unfinished"),
+        ((5, 10), "expected ',', 'behavior', 'from', 'fusion', 'import', 'interaction' or "
+         "another keyword, found 'b'"),
+        ((13, 45), "unexpected character ';'"),
+    ]  # fmt: skip
 
 
 def test_an_open_block_is_one_error_not_a_cascade() -> None:
@@ -154,7 +156,7 @@ def test_a_file_with_syntax_errors_gets_only_its_syntax_pass() -> None:
 def test_parse_error_carries_the_errors_after_the_first() -> None:
     with pytest.raises(ParseError) as caught:
         parse(BROKEN)
-    assert [error.span.line for error in caught.value.all_errors] == [4, 5, 13]
+    assert [error.span.line for error in caught.value.all_errors] == [4, 5, 5, 13]
 
 
 def test_lint_reports_several_syntax_errors(
@@ -162,9 +164,9 @@ def test_lint_reports_several_syntax_errors(
 ) -> None:
     code, err = _lint(tmp_path, capsys, BROKEN)
     assert code == 1
-    assert err.count("error[E001]") == 3
+    assert err.count("error[E001]") == 4
     assert "case.bnet:13:45: error[E001]: unexpected character ';'" in err
-    assert err.endswith("1 file(s) checked: 3 errors\n")
+    assert err.endswith("1 file(s) checked: 4 errors\n")
 
 
 # ---------------------------------------------------------------------------- units
