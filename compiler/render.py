@@ -11,16 +11,29 @@ from bnet.dsl.lines import printable, split_lines
 SourceLookup = Callable[[str], str | None]
 
 
-def _excerpt(location: Location, label: str, source: str | None, gutter: int) -> list[str]:
-    if source is None:
+# A longer line is shown as this many columns around the place, with "..." for the rest.
+EXCERPT_WIDTH = 160
+
+
+def _excerpt(location: Location, label: str, lines: list[str] | None, gutter: int) -> list[str]:
+    if lines is None:
         return []
-    lines = split_lines(source)
     span = location.span
     if not 1 <= span.line <= len(lines):
         return []
-    text = printable(lines[span.line - 1])
+    line = lines[span.line - 1]
     start = max(span.column, 1)
-    end = span.end_column if span.end_line == span.line else len(text) + 1
+    end = span.end_column if span.end_line == span.line else len(line) + 1
+    first = 0
+    if len(line) > EXCERPT_WIDTH:
+        first = max(0, min(start - 1 - EXCERPT_WIDTH // 4, len(line) - EXCERPT_WIDTH))
+        line = line[first : first + EXCERPT_WIDTH]
+        start, end = start - first, min(end - first, EXCERPT_WIDTH + 1)
+    text = printable(line)
+    if first:
+        text, start, end = "..." + text, start + 3, end + 3
+    if first + EXCERPT_WIDTH < len(lines[span.line - 1]):
+        text += "..."
     width = max(end - start, 1)
     pad = " " * gutter
     underline = " " * (start - 1) + "^" * width + (f" {label}" if label else "")
@@ -29,6 +42,14 @@ def _excerpt(location: Location, label: str, source: str | None, gutter: int) ->
 
 def render_text(diagnostics: Sequence[Diagnostic], sources: SourceLookup) -> str:
     """Each diagnostic as `file:line:col: error[CODE]: message`, its source, notes and hints."""
+    split: dict[str, list[str] | None] = {}  # each source split once, however many diagnostics
+
+    def lines_of(path: str) -> list[str] | None:
+        if path not in split:
+            source = sources(path)
+            split[path] = None if source is None else split_lines(source)
+        return split[path]
+
     blocks = []
     for diagnostic in diagnostics:
         where = diagnostic.location
@@ -39,14 +60,14 @@ def render_text(diagnostics: Sequence[Diagnostic], sources: SourceLookup) -> str
             f"{where.path}:{where.span.line}:{where.span.column}: "
             f"{diagnostic.severity.value}[{diagnostic.code.code}]: {diagnostic.message}"
         ]
-        lines += _excerpt(where, "", sources(where.path), gutter)
+        lines += _excerpt(where, "", lines_of(where.path), gutter)
         for related in diagnostic.related:
             place = related.location
             lines.append(
                 f"{' ' * gutter} = note: {related.label} "
                 f"({place.path}:{place.span.line}:{place.span.column})"
             )
-            lines += _excerpt(place, "", sources(place.path), gutter)
+            lines += _excerpt(place, "", lines_of(place.path), gutter)
         lines += [f"{' ' * gutter} = note: {note}" for note in diagnostic.notes]
         if diagnostic.hint:
             lines.append(f"{' ' * gutter} = help: {diagnostic.hint}")

@@ -10,11 +10,12 @@ import pytest
 
 from bnet.cli import main
 from bnet.compiler import compile_source
-from bnet.compiler.diagnostics import Diagnostic
+from bnet.compiler.diagnostics import Diagnostic, Location
 from bnet.compiler.render import render_text
 from bnet.dsl.lark_frontend import MAX_SYNTAX_ERRORS
 from bnet.dsl.lines import split_lines
 from bnet.dsl.parser import UNITS, ParseError, parse
+from bnet.dsl.syntax import Span
 
 WANDER = """\
 from std import space_attraction
@@ -267,3 +268,47 @@ def test_a_name_used_where_an_error_stopped_the_checks_is_not_called_unused() ->
     assert {item.code.code for item in diagnostics if item.severity.value == "error"}
     unused = [item.message for item in diagnostics if item.code.code == "W101"]
     assert unused == ["behavior 'spare' is declared but never used"]
+
+
+def test_no_keyword_is_taken_for_a_unit() -> None:
+    """The unit pattern lists the keywords it must not take for units: all of them."""
+    import re
+
+    from lark import Lark
+    from lark.lexer import PatternStr
+
+    from bnet.dsl import lalr
+
+    grammar = Lark.open(str(lalr.GRAMMAR), parser="lalr", maybe_placeholders=True)
+    keywords = {
+        terminal.pattern.value
+        for terminal in grammar.terminals
+        if isinstance(terminal.pattern, PatternStr) and terminal.pattern.value.isidentifier()
+    }
+    pattern = lalr.stored_tables()["regexps"]["QUANTITY"]
+    excluded = re.search(r"\(\?!\(([a-z|]+)\)", pattern)
+    assert excluded is not None
+    assert set(excluded[1].split("|")) == keywords
+
+
+@pytest.mark.parametrize("column", [5, 400, 2990])
+def test_a_long_line_is_shown_around_the_place(column: int) -> None:
+    from bnet.compiler.render import EXCERPT_WIDTH
+
+    line = "".join(f"w{index:05d} " for index in range(430))[:3000]
+    start = line.index(" ", column) + 1  # the word after `column`
+    if start >= len(line) - 6:
+        start = line.rindex(" ", 0, column) + 1
+    word = line[start : start + 6]
+    text = f"target a\n{line}\n"
+    diagnostic = Diagnostic(
+        _diagnostics("target a\nbehavior b = nowhere()\n")[0].code,
+        "a message",
+        Location("case.bnet", Span(2, start + 1, 2, start + 7)),
+    )
+    _, _, shown, underline, *_ = render_text([diagnostic], lambda _: text).splitlines()
+    shown, underline = shown.split(" | ", 1)[1], underline.split(" | ", 1)[1]
+    assert len(shown) <= EXCERPT_WIDTH + 6
+    caret = underline.index("^")
+    assert underline.count("^") == 6
+    assert shown[caret : caret + 6] == word
