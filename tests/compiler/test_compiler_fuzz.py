@@ -63,7 +63,7 @@ def _grammar_strategy() -> st.SearchStrategy[str]:
     return from_lark(lark, explicit=explicit)
 
 
-@FUZZ
+@settings(FUZZ, max_examples=30)  # hypothesis draws these slowly: half the module's time
 @given(text=_grammar_strategy())
 def test_programs_from_the_grammar_never_crash_the_compiler(text: str) -> None:
     _assert_holds(text)
