@@ -7,7 +7,8 @@ grammar's rules, token-level mutants and byte-level mutants of every valid golde
 (and tasks/office.bnet).  Each is compiled as `bnet lint` and `bnet compile` would, with
 its diagnostics rendered and the IR read back.  Prints the counts of internal errors (any
 exception that is not a diagnostic) and of diagnostics without a position inside their
-source, and the five slowest inputs with their times.  Every failing input is saved to
+source, and the five slowest inputs with their times, also as multiples of the time
+tasks/office.bnet takes in the same process.  Every failing input is saved to
 FOLDER (default fuzz-crashes/) as `<kind>-<index>.bnet` with its traceback beside it; the
 same `--seed` and `--n` give the same inputs.  The target is no internal error in 100,000.
 The exit status is 1 if any input failed.
@@ -35,6 +36,12 @@ def _save(folder: Path, name: str, text: str, report: str) -> None:
     (folder / f"{name}.txt").write_text(report, encoding="utf-8")
 
 
+def _timed(text: str, path: str) -> float:
+    begin = time.perf_counter()
+    fuzz_inputs.check(text, path)
+    return time.perf_counter() - begin
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=100_000, help="inputs to run")
@@ -44,6 +51,10 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--json", action="store_true", help="end with one JSON object")
     args = parser.parse_args(argv)
+
+    # The yardstick for "slow": the paper's program through the same check, in this process.
+    office = REPO / "tasks" / "office.bnet"
+    baseline = min(_timed(office.read_text(encoding="utf-8"), str(office)) for _ in range(5))
 
     internal: Counter[str] = Counter()
     unplaced: Counter[str] = Counter()
@@ -73,9 +84,10 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"diagnostics without a position: {sum(unplaced.values())} {dict(unplaced) or ''}".rstrip()
     )
-    print(
-        "slowest inputs: " + ", ".join(f"{name} {seconds * 1000:.0f} ms" for seconds, name in top)
+    times = ", ".join(
+        f"{name} {seconds * 1000:.0f} ms ({seconds / baseline:.1f}x)" for seconds, name in top
     )
+    print(f"slowest inputs: {times}; tasks/office.bnet takes {baseline * 1000:.0f} ms (1x)")
     if internal or unplaced:
         print(f"failing inputs saved to {args.crashes}/")
     if args.json:
@@ -86,7 +98,11 @@ def main(argv: list[str] | None = None) -> int:
             "internal_errors": sum(internal.values()),
             "internal_errors_by_kind": dict(internal),
             "unplaced_diagnostics": sum(unplaced.values()),
-            "slowest": [{"input": name, "seconds": round(seconds, 4)} for seconds, name in top],
+            "baseline_seconds": round(baseline, 4),
+            "slowest": [
+                {"input": name, "seconds": round(seconds, 4), "ratio": round(seconds / baseline, 2)}
+                for seconds, name in top
+            ],
         }
         print(json.dumps(record))
     return 1 if internal or unplaced else 0
