@@ -63,6 +63,7 @@ def _unplaced(result: object) -> list[str]:
 
     assert isinstance(result, CompileResult)
     found = []
+    split: dict[str, tuple[list[str], int]] = {}  # each source split once
     for diagnostic in result.diagnostics:
         for location in [diagnostic.location, *(rel.location for rel in diagnostic.related)]:
             source = result.source_of(location.path)
@@ -70,8 +71,9 @@ def _unplaced(result: object) -> list[str]:
             if source is None:
                 found.append(f"{diagnostic.code.code} in {location.path}, whose source is unknown")
                 continue
-            lines = split_lines(source)
-            last = line_count(source)
+            if location.path not in split:
+                split[location.path] = (split_lines(source), line_count(source))
+            lines, last = split[location.path]
             placed = 1 <= span.line <= last and span.column >= 1
             if placed and span.line <= len(lines):
                 placed = span.column <= len(lines[span.line - 1]) + 1
