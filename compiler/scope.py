@@ -141,11 +141,14 @@ class Program:
         self.diagnostics.register_source(path, text)
         try:
             module = self._parse(text, path)
-        except ParseError as error:
-            # Too deep a nesting is refused like a syntax error: every later pass recurses
-            # through expressions.
-            code = codes.TOO_DEEP if isinstance(error, NestingTooDeep) else codes.SYNTAX
-            self.diagnostics.report(code, error.message, path, error.span, hint=error.hint)
+        except ParseError as failure:
+            # Every syntax error of the file, and only those: past one, the tree lacks what
+            # the error swallowed, and later passes would report that as mistakes of their
+            # own.  Too deep a nesting is refused like a syntax error: every later pass
+            # recurses through expressions.
+            for error in failure.all_errors:
+                code = codes.TOO_DEEP if isinstance(error, NestingTooDeep) else codes.SYNTAX
+                self.diagnostics.report(code, error.message, path, error.span, hint=error.hint)
             return None
         scope = ModuleScope(path, module)
         self.modules[path] = scope
@@ -178,7 +181,8 @@ class Program:
             )
             return None
         base = directory if directory is not None else Path.cwd()
-        # Relative to the importing file, wherever that is (an editor gives absolute paths).
+        # An absolute module path replaces `base`; a relative one is read beside the importer
+        # wherever the importer was named from (a relative or an absolute path).
         path = str(base / module.value)
         if path in self._loading:
             cycle = " -> ".join([*self._loading[self._loading.index(path) :], path])
@@ -194,8 +198,14 @@ class Program:
             return self.modules[path]
         try:
             text = self._read(path)
-        except (OSError, UnicodeDecodeError) as error:
-            reason = error.strerror if isinstance(error, OSError) else "not UTF-8 text"
+        except (OSError, UnicodeDecodeError, ValueError) as error:
+            reason = (
+                error.strerror
+                if isinstance(error, OSError)
+                else "not UTF-8 text"
+                if isinstance(error, UnicodeDecodeError)
+                else "no file can have that name"  # ValueError: a NUL in the path
+            )
             self.diagnostics.report(
                 codes.MODULE_NOT_FOUND,
                 f"cannot read module '{module.value}': {reason}",
