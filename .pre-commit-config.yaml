@@ -1,4 +1,5 @@
-# The checks CI runs, before each commit: `pip install pre-commit && pre-commit install`.
+# The checks CI runs (ruff check, ruff format, mypy, bnet fmt), before each commit:
+# `pip install pre-commit && pre-commit install`.
 # Local hooks use the tools of the project's own environment (`pip install -e '.[test]'`),
 # so the versions are the ones CI pins and nothing is fetched.
 repos:
@@ -20,3 +21,8 @@ repos:
         language: system
         types: [python]
         pass_filenames: false
+      - id: bnet-fmt
+        name: bnet fmt --check
+        entry: bnet fmt --check
+        language: system
+        files: ^(tasks|tests/golden/valid)/.*\.bnet$

@@ -295,7 +295,7 @@ class Parser:
 
     # Over C901's 15 on purpose: one loop lexes, shifts and reduces, as it runs once per
     # token and per reduction; split into functions, it would pay a call for each.
-    def parse(self, text: str) -> Any:
+    def parse(self, text: str) -> Any:  # noqa: C901
         """The start rule's value for `text`; raises Rejected where lark would raise."""
         actions = self.actions
         lexers = self.lexers

@@ -690,3 +690,7 @@ class RasterRenderer:
 
     def close(self) -> None:
         self._frames.clear()
+
+    def pids(self) -> tuple[int, ...]:
+        """No renderer processes: it draws in the simulation's own."""
+        return ()

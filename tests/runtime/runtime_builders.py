@@ -204,7 +204,9 @@ def program(
 # ---------------------------------------------------------------------------- the office program
 
 
-def office_program(queue: Sequence[str] = ("priority", "fifo")) -> ir.Program:
+# Over C901's 15: one straight listing of Table III; its branches are the BAC tables' rows,
+# spelled out as the paper prints them.
+def office_program(queue: Sequence[str] = ("priority", "fifo")) -> ir.Program:  # noqa: C901
     """tasks/office.bnet as the compiler should lower it (Table III), written out by hand."""
     behaviors = [
         behavior("avoid", "laser_avoid", less(sensor("nearest_obstacle"), 0.9), safe_distance=0.6),
