@@ -22,6 +22,7 @@ PROGRAMS = sorted((REPO / "tests" / "golden").rglob("*.bnet")) + sorted(
 NOT_IN_THE_LANGUAGE = {
     "E001_semicolon.bnet": [(1, ";")],
     "E001_single_quotes.bnet": [(1, "'"), (1, "'")],
+    "E001_several_syntax_errors.bnet": [(16, "'"), (16, "'")],
     "E001_stray_character.bnet": [(3, "@")],
 }
 

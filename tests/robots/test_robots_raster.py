@@ -41,14 +41,14 @@ def request_of(
 ) -> RenderRequest:
     """The request `Simulation` would make now, or one from `eye` toward `target`."""
     if eye is None or target is None:
-        eye, forward, up = sim._camera_pose()
+        eye, forward, up = sim.camera_pose()
     else:
         forward = (target - eye) / np.linalg.norm(target - eye)
         right = np.cross(forward, (0.0, 0.0, 1.0))
         up = np.cross(right / np.linalg.norm(right), forward)
-    k = sim._intrinsics()
+    k = sim.robot.camera_intrinsics()
     view, projection = camera_matrices(sim.client, eye, forward, up, k, far=30.0)
-    poses, wheels = snapshot(sim.client, sim._bodies)
+    poses, wheels = snapshot(sim.client, sim.bodies)
     return RenderRequest(
         k, eye, forward, up, view, projection, 30.0, poses, wheels, lighting or Lighting()
     )
@@ -57,8 +57,8 @@ def request_of(
 def without_people(sim: Simulation, request: RenderRequest) -> RenderRequest:
     """`request` with every person's parts moved out of sight."""
     poses = request.poses.copy()
-    rows = {body: row for row, body in enumerate(sim._bodies.movable())}
-    for person_ in sim._bodies.people.values():
+    rows = {body: row for row, body in enumerate(sim.bodies.movable())}
+    for person_ in sim.bodies.people.values():
         for body in person_.bodies():
             poses[rows[body], :3] = HIDDEN_AT
     return dataclasses.replace(request, poses=poses)
@@ -96,10 +96,12 @@ def test_office_drive_matches_tinyrenderer():
         sim.robot.set_velocity(0.4, 0.3)
         requests = []
         for pan in (0.0, 0.9, -0.9):
+            sim.robot.point_camera(pan, 0.0)
             sim.advance(1.5)
-            sim._ptz.pan = pan
             requests.append(request_of(sim))
-        sim._ptz.pan, sim._ptz.tilt, sim._ptz.hfov = 0.0, math.radians(-20.0), math.radians(20.0)
+        sim.robot.point_camera(0.0, math.radians(-20.0))
+        sim.robot.zoom_camera(math.radians(20.0))
+        sim.advance(2.0)
         requests.append(request_of(sim))
         assert_matches(world, requests[:1], sim, people=True)
         assert_matches(world, requests[1:], sim)
@@ -109,7 +111,7 @@ def test_office_drive_matches_tinyrenderer():
 def test_people_in_every_posture_match(posture):
     world = room(people=(person(at=(3.5, 2.0)), person("Bob", shirt="blue", at=(4.5, 1.2))))
     with Simulation(world, quiet_config(), seed=0) as sim:
-        for figure in sim._bodies.people.values():
+        for figure in sim.bodies.people.values():
             figure.set_posture(posture)
             figure.place()
         requests = [
