@@ -8,6 +8,7 @@ import re
 from collections.abc import Callable
 
 from bnet.compiler.diagnostics import Diagnostic
+from bnet.compiler.explanations import explanation
 from bnet.compiler.symbols import Declaration, SymbolIndex
 from bnet.compiler.types import UNITS
 from bnet.dsl import syntax as s
@@ -35,6 +36,9 @@ def describe_diagnostic(diagnostic: Diagnostic) -> str:
         lines.append(f"help: {diagnostic.hint}")
     if code.code.startswith("W"):
         lines.append(f"silence it with `# bnet: allow {code.code}` on this line or the one above")
+    explained = explanation(code.code)
+    if explained is not None:
+        lines.append(f"{explained.summary} (`bnet explain {code.code}` shows more)")
     return "\n\n".join(lines)
 
 

@@ -597,3 +597,21 @@ def test_a_refused_input_in_a_real_process_prints_one_message(tmp_path: Path) ->
         )
         assert result.returncode in (1, 2), result.stderr
         assert "Traceback" not in result.stderr and "internal error" not in result.stderr
+
+
+def test_a_reader_that_goes_away_ends_the_command_quietly() -> None:
+    """`bnet compile office.bnet | true`: the pipe is closed before the IR is written."""
+    import subprocess
+    import sys
+
+    with subprocess.Popen(
+        [sys.executable, "-m", "bnet", "compile", str(ROOT / "tasks" / "office.bnet")],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    ) as process:
+        assert process.stdout is not None and process.stderr is not None
+        process.stdout.close()
+        error = process.stderr.read().decode()
+        code = process.wait(timeout=60)
+    assert code == 141, error
+    assert "Traceback" not in error and "internal error" not in error

@@ -51,6 +51,9 @@ def test_hover_over_a_diagnostic_explains_it(editor: Editor) -> None:
     assert "E201" in codes
     value = editor.client.call("textDocument/hover", editor.at(URI, "wandr"))["contents"]["value"]
     assert "E201" in value and "undefined name" in value and "did you mean 'wander'?" in value
+    # The code's long explanation, as `bnet explain E201` gives it, in brief.
+    assert "neither declared in the file nor imported into it" in value
+    assert "`bnet explain E201`" in value
 
 
 def test_definition_of_a_use_is_its_declaration(editor: Editor) -> None:
