@@ -90,14 +90,7 @@ def _lark() -> Lark:
         # in the file and rebuilds (and ignores any failure to read or write) on its own.
         cache=_cache_file() or False,
     )
-    keyword_types = frozenset(
-        terminal.name
-        for terminal in parser.terminals
-        if isinstance(terminal.pattern, PatternStr) and _IDENTIFIER.match(terminal.pattern.value)
-    )
-    frontend = parser.parser
-    frontend.lexer = _ContextualKeywords(frontend.lexer, keyword_types)
-    return parser
+    return with_contextual_keywords(parser)
 
 
 def _cache_file() -> str | None:
