@@ -22,6 +22,7 @@ keeps the two about equal.  `--json` ends the output with one JSON object of eve
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import statistics
 import subprocess
@@ -118,28 +119,17 @@ def lint_process_seconds(repeat: int) -> float:
     return statistics.median(times)
 
 
-CORNER_PRELUDE = """\
-# bnet: allow-file W101
-# bnet: allow-file W102
-from std import goal_attraction, space_attraction, visible, near, kneeling
-behavior seek(t: target) = goal_attraction(goal: t) when visible(t)
-behavior explore = space_attraction()
-fusion visit(t: target) {
-    uses seek(t)
-    weights { default: 1.0 }
-    goal near(t, 1.0 m)
-}
-fusion wander {
-    uses explore
-    weights { default: 1.0 }
-    goal false
-}
-task T0 { priority low idle wander }
-user ann {
-    clothing { hair: black, skin: tan, shirt: red, trousers: navy, shoes: black }
-    kneeling -> T1
-}
-"""
+def _stress_prelude() -> str:
+    """The head of the generated programs, shared with the tests that check what they give."""
+    path = Path(__file__).resolve().parents[1] / "tests" / "compiler" / "stress_programs.py"
+    spec = importlib.util.spec_from_file_location("stress_programs", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return str(module.PRELUDE)
+
+
+CORNER_PRELUDE = _stress_prelude()
 TABLE_WIDTH = 16
 
 

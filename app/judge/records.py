@@ -51,6 +51,8 @@ class RunRecords:
     until: float
     trace: list[dict[str, Any]]
     truth: Truth
+    status: str | None
+    """How run.json says the run ended ("complete", "interrupted", ...; None if it does not)."""
 
 
 def _lines(path: Path) -> Iterator[tuple[int, dict[str, Any]]]:
@@ -176,4 +178,5 @@ def read_run(folder: Path) -> RunRecords:
     trace = [item for _, item in _lines(folder / TRACE)]
     truth = read_truth(folder / TRUTH, spec.attention_posture)
     until = truth.end or float(run.get("until") or 0.0)
-    return RunRecords(folder, spec, until, trace, truth)
+    status = run.get("status")
+    return RunRecords(folder, spec, until, trace, truth, None if status is None else str(status))

@@ -112,9 +112,7 @@ def _round(value: float | None) -> float | None:
 def judge_folder(folder: Path) -> Score:
     """Score the run in `folder` from its records alone."""
     records = read_run(folder)
-    run = json.loads((folder / "run.json").read_text(encoding="utf-8"))
-    status = run.get("status")
-    crashed = str(status) if status not in (None, "complete") else None
+    crashed = records.status if records.status not in (None, "complete") else None
     return Score(
         records=records,
         matching=match(records.spec, records.truth.episodes, records.trace),

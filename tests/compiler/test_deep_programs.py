@@ -11,28 +11,10 @@ import subprocess
 import sys
 from pathlib import Path
 
-PRELUDE = """\
-# bnet: allow-file W101
-from std import goal_attraction, space_attraction, visible, near, kneeling
-behavior seek(t: target) = goal_attraction(goal: t) when visible(t)
-behavior explore = space_attraction()
-fusion visit(t: target) {
-    uses seek(t)
-    weights { default: 1.0 }
-    goal near(t, 1.0 m)
-}
-fusion wander {
-    uses explore
-    weights { default: 1.0 }
-    goal false
-}
-task T0 { priority low idle wander }
-user ann {
-    clothing { hair: black, skin: tan, shirt: red, trousers: navy, shoes: black }
-    kneeling -> T1
-}
-target t0, t1, t2
-"""
+from stress_programs import PRELUDE as HEAD
+
+# Without the W102 silencing: the positions below are counted from this head.
+PRELUDE = HEAD.replace("# bnet: allow-file W102\n", "") + "target t0, t1, t2\n"
 
 STEPS = 5000
 

@@ -6,32 +6,11 @@ Speed itself is measured by benchmarks/compile.py; these check what large inputs
 from __future__ import annotations
 
 import pytest
+from stress_programs import PRELUDE
 
 from bnet.compiler import codes, compile_source
 from bnet.compiler.fusions import MAX_OVERLAPS_REPORTED
 
-PRELUDE = """\
-# bnet: allow-file W101
-# bnet: allow-file W102
-from std import goal_attraction, space_attraction, visible, near, kneeling
-behavior seek(t: target) = goal_attraction(goal: t) when visible(t)
-behavior explore = space_attraction()
-fusion visit(t: target) {
-    uses seek(t)
-    weights { default: 1.0 }
-    goal near(t, 1.0 m)
-}
-fusion wander {
-    uses explore
-    weights { default: 1.0 }
-    goal false
-}
-task T0 { priority low idle wander }
-user ann {
-    clothing { hair: black, skin: tan, shirt: red, trousers: navy, shoes: black }
-    kneeling -> T1
-}
-"""
 WIDTH = 16
 # After the prelude, `target t0`, the behaviors, `fusion`, `uses` and `weights`.
 FIRST_ROW_LINE = PRELUDE.count("\n") + 1 + WIDTH + 4
