@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, cast
@@ -19,12 +18,27 @@ from bnet.dsl import syntax as s
 if TYPE_CHECKING:  # built from ctx.ir: the pydantic models, or their plain twins for lint
     from bnet import ir
 
-EVENTS = {
-    "requested": "task_requested",
-    "started": "task_started",
-    "completed": "task_completed",
-    "step": "step_achieved",
+
+@dataclass(frozen=True)
+class _Perceived:
+    """A verb of `on robot VERB ...`: what it concerns, and whether `for` comes before it."""
+
+    concerns: str  # "user", "target" or "object"
+    takes_for: bool
+    sound: str | None = None  # the robot's sound it stands for (None: not a sound)
+
+
+PERCEIVED: dict[str, _Perceived] = {
+    "beeps": _Perceived("user", takes_for=True, sound="request_received"),
+    "calls": _Perceived("user", takes_for=False, sound="calling"),
+    "finishes": _Perceived("user", takes_for=True, sound="task_done"),
+    "reaches": _Perceived("target", takes_for=False),
+    "carries": _Perceived("object", takes_for=False),
 }
+PERCEIVED_EXAMPLES = (
+    "on robot beeps for user1`, `on robot calls user1`, `on robot finishes for user1`, "
+    "`on robot reaches target3` or `on robot carries parcel_1"
+)
 
 
 @dataclass(frozen=True)
@@ -163,7 +177,7 @@ class _ScenarioChecker:
     # ------------------------------------------------------------------ timelines
 
     def cue(self, cue: s.Cue, world: WorldShape) -> ir.Cue | None:
-        trigger = self.trigger(cue.trigger)
+        trigger = self.trigger(cue.trigger, world)
         if cue.person.text not in world.people:
             self.error(
                 codes.UNDEFINED_NAME,
@@ -177,16 +191,16 @@ class _ScenarioChecker:
             return None
         return self.ir.Cue(trigger=trigger, person=cue.person.text, actions=tuple(actions))
 
-    def trigger(self, trigger: s.AtTime | s.OnEvent) -> Any:
+    def trigger(self, trigger: s.AtTime | s.OnEvent, world: WorldShape) -> Any:
         if isinstance(trigger, s.AtTime):
             time = self.constant(trigger.time, "time", "the time of a cue")
             return None if time is None else self.ir.AtTime(time=time)
         events = []
-        for task_event in trigger.events:
-            event = self.task_event(task_event)
+        for cue_event in trigger.events:
+            event = self.cue_event(cue_event, world)
             if event is not None and event in events:
                 self.error(
-                    codes.BAD_TRIGGER, "this event is already named in the trigger", task_event.span
+                    codes.BAD_TRIGGER, "this event is already named in the trigger", cue_event.span
                 )
                 event = None
             events.append(event)
@@ -197,45 +211,59 @@ class _ScenarioChecker:
             return None
         return self.ir.OnEvent(events=tuple(events), delay=delay)
 
-    def task_event(self, task_event: s.TaskEvent) -> Any:
-        task = self.task(task_event.task)
-        event = EVENTS.get(task_event.event.text)
-        if event is None:
+    def cue_event(self, event: s.CueEvent, world: WorldShape) -> Any:
+        """`robot VERB [for] NAME`: something people perceive of the robot.  A task's own
+        progress (`T1 started`) is the robot's internal state, which nobody sees."""
+        if event.subject.text != "robot":
+            is_task = self.scope.lookup(event.subject.text)
+            what = (
+                f"people cannot see task {event.subject.text}'s progress"
+                if is_task is not None and is_task.kind == "task"
+                else f"'{event.subject.text}' is not something people perceive"
+            )
             self.error(
                 codes.BAD_TRIGGER,
-                f"'{task_event.event.text}' is not an event a task reports",
-                task_event.event.span,
-                hint=did_you_mean(task_event.event.text, EVENTS)
-                or "write `on T1 requested`, `on T1 started`, `on T1 completed` or `on T1 step 2`",
+                f"{what}: a cue waits on what people perceive of the robot, or on time",
+                event.subject.span,
+                hint=f"write `{PERCEIVED_EXAMPLES}` (or `at 2 min`)",
             )
             return None
-        step = None
-        if event == "step_achieved":
-            if task_event.step is None:
-                self.error(
-                    codes.BAD_TRIGGER,
-                    f"say which step: on {task_event.task.text} step 1",
-                    task_event.event.span,
-                )
-                return None
-            if not math.isfinite(task_event.step.value):
-                self.error(codes.NOT_FINITE, "this step number is too large", task_event.step.span)
-                return None
-            step = int(task_event.step.value)
-            steps = self.facts.task_steps.get(task.name) if task else None
-            if task is not None and steps is not None and not 1 <= step <= steps:
-                self.error(
-                    codes.BAD_TRIGGER,
-                    f"task {task.name} has {steps} steps, so it has no step {step}",
-                    task_event.step.span,
-                )
-                return None
-        elif task_event.step is not None:
-            self.error(codes.BAD_TRIGGER, "only `step` takes a number", task_event.step.span)
+        verb = PERCEIVED.get(event.verb.text)
+        if verb is None:
+            self.error(
+                codes.BAD_TRIGGER,
+                f"'{event.verb.text}' is not something people perceive of the robot",
+                event.verb.span,
+                hint=did_you_mean(event.verb.text, PERCEIVED) or f"write `{PERCEIVED_EXAMPLES}`",
+            )
             return None
-        if task is None:
+        wording = f"robot {event.verb.text} {'for ' if verb.takes_for else ''}{verb.concerns}"
+        if event.number is not None or event.object is None or event.has_for != verb.takes_for:
+            self.error(
+                codes.BAD_TRIGGER, f"write it as `{wording}`, e.g. `on {wording}1`", event.span
+            )
             return None
-        return self.ir.TaskEvent(event=event, task=task.name, step=step)
+        name = event.object.text
+        known: list[str] = {
+            "user": list(self.facts.bindings),
+            "target": [target.name for target in world.world.targets],
+            "object": [item.name for item in world.world.objects],
+        }[verb.concerns]
+        if name not in known:
+            where = "the program" if verb.concerns == "user" else f"world '{world.world.name}'"
+            self.error(
+                codes.UNDEFINED_NAME,
+                f"{where} has no {verb.concerns} '{name}'",
+                event.object.span,
+                hint=did_you_mean(name, known)
+                or (f"the {verb.concerns}s: {', '.join(known)}" if known else f"{where} has none"),
+            )
+            return None
+        if verb.sound is not None:
+            return self.ir.Sound(sound=verb.sound, user=name)
+        if verb.concerns == "target":
+            return self.ir.Reaches(target=name)
+        return self.ir.Carries(object=name)
 
     def place(self, value: s.Value, world: WorldShape) -> tuple[ir.Point, str | None] | None:
         if isinstance(value, s.Point):

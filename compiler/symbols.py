@@ -138,7 +138,7 @@ class _Walker:
             s.Call: self.call,
             s.Param: self.param,
             s.Binding: self.binding,
-            s.TaskEvent: self.task_event,
+            s.CueEvent: self.cue_event,
             s.ExpectRow: self.expect_row,
             s.ScenarioWorld: self.scenario_world,
             s.Cue: self.cue,
@@ -254,8 +254,10 @@ class _Walker:
         self.use_name(node.posture)
         self.use_name(node.task)
 
-    def task_event(self, node: s.TaskEvent) -> None:
-        self.use_name(node.task)
+    def cue_event(self, node: s.CueEvent) -> None:
+        self.use_name(node.subject)
+        if node.object is not None:
+            self.use_name(node.object)
 
     def expect_row(self, node: s.ExpectRow) -> None:
         for name in (*node.words, node.request, node.current, *node.queue):

@@ -377,10 +377,16 @@ class _Builder:
         *events, _plus, delay = children
         return s.OnEvent(tuple(events), delay, span)
 
-    def task_event(self, span: s.Span, children: _Children) -> s.TaskEvent:
-        task, event, step = children
-        step_number = None if step is None else s.Number(float(step.text), step.span)
-        return s.TaskEvent(_name(task), _name(event), step_number, span)
+    def cue_event(self, span: s.Span, children: _Children) -> s.CueEvent:
+        subject, verb, for_word, obj, number = children
+        return s.CueEvent(
+            _name(subject),
+            _name(verb),
+            for_word is not None,
+            None if obj is None else _name(obj),
+            None if number is None else s.Number(float(number.text), number.span),
+            span,
+        )
 
     def action(self, span: s.Span, children: _Children) -> s.Action:
         verb, obj, *args = children

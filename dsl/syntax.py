@@ -320,20 +320,23 @@ class AtTime(NamedTuple):
     span: Span
 
 
-class TaskEvent(NamedTuple):
-    """`T3 step 2`: task, event word, optional step number."""
+class CueEvent(NamedTuple):
+    """`robot beeps for user1`: who does it, the verb, whether `for` was written, what it
+    concerns (a user, a target, an object) and a stray number (`T3 step 2`, refused)."""
 
-    task: Name
-    event: Name
-    step: Number | None
+    subject: Name
+    verb: Name
+    has_for: bool
+    object: Name | None
+    number: Number | None
     span: Span
 
 
 class OnEvent(NamedTuple):
-    """`on T3 step 2 and T1 requested + 5 s`: the events, all of which must have happened,
-    and an optional delay after the last of them."""
+    """`on robot reaches target2 and robot beeps for user1 + 5 s`: the events, all of which
+    must have happened, and an optional delay after the last of them."""
 
-    events: tuple[TaskEvent, ...]
+    events: tuple[CueEvent, ...]
     delay: Expr | None
     span: Span
 

@@ -20,7 +20,7 @@ from bnet.ir.record import BY_KIND, Bounds, Record
 # 2: scenario actions gained `receive`, triggers `task_requested`.  3: an `on` trigger waits
 # for several events.  A reader takes only its own version: an older bnet would otherwise fail
 # on a newer file's trigger with a shape error.
-SCHEMA_VERSION: Literal[3] = 3
+SCHEMA_VERSION: Literal[4] = 4
 
 # Fusion tables are compiled dense (2**n rows); past this many behaviors the table would
 # stop being a table and become a memory problem.
@@ -383,20 +383,41 @@ class AtTime(Record):
     time: float
 
 
-class TaskEvent(Record):
-    """The robot reporting `event` for `task` (and `step`, for `step_achieved`)."""
+class Sound(Record):
+    """The robot playing `sound` for `user`: "request_received" (it took their request),
+    "calling" (it needs them for a step and does not see them) or "task_done" (it completed
+    a task they asked for)."""
 
-    event: Literal["task_requested", "task_started", "task_completed", "step_achieved"]
-    task: str
-    step: int | None = None
+    kind: Literal["sound"] = "sound"
+    sound: Literal["request_received", "calling", "task_done"]
+    user: str
+
+
+class Reaches(Record):
+    """The robot coming up to `target` (within `REACH_DISTANCE` of its marker)."""
+
+    kind: Literal["reaches"] = "reaches"
+    target: str
+
+
+class Carries(Record):
+    """The robot taking hold of `object` in its gripper."""
+
+    kind: Literal["carries"] = "carries"
+    object: str
+
+
+PerceivedEvent = Annotated[Sound | Reaches | Carries, BY_KIND]
+"""Something a person perceives of the robot: what it sounds, where it is, what it holds."""
 
 
 class OnEvent(Record):
-    """Fires `delay` seconds after the robot has reported every one of `events`, counted from
-    the last of them to happen (each counts from its first report)."""
+    """Fires `delay` seconds after people have perceived every one of `events`, counted from
+    the last of them; only what happens once the cue before it in the scenario has fired
+    counts."""
 
     kind: Literal["on"] = "on"
-    events: Annotated[tuple[TaskEvent, ...], Bounds(min_length=1)]
+    events: Annotated[tuple[PerceivedEvent, ...], Bounds(min_length=1)]
     delay: float = 0.0
 
 
@@ -507,7 +528,7 @@ class Scenario(Record):
 class Program(Record):
     """A whole compiled program: the file `bnet compile` writes and `bnet run` reads."""
 
-    schema_version: Literal[3] = SCHEMA_VERSION
+    schema_version: Literal[4] = SCHEMA_VERSION
     source: str
     source_sha256: str
     schemas: tuple[SchemaSignature, ...]

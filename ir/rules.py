@@ -19,6 +19,7 @@ from bnet.ir.model import (
     Fusion,
     Leave,
     Network,
+    PerceivedEvent,
     Point,
     Program,
     Rect,
@@ -269,11 +270,27 @@ def _scenarios(program: Program) -> Iterator[tuple[Path, str]]:
         world = worlds.get(scenario.world)
         if world is None:
             yield f"{path}.world", f"no world {scenario.world!r}"
-        yield from _cues(scenario, world, {task.id for task in program.tasks}, path)
+        yield from _cues(scenario, world, {user.name for user in program.users}, path)
+
+
+def _perceived(
+    event: PerceivedEvent, world: World | None, users: set[str], path: Path
+) -> Iterator[tuple[Path, str]]:
+    """A cue's event names a user of the program, or a target or object of its world."""
+    if event.kind == "sound":
+        if event.user not in users:
+            yield f"{path}.user", f"no user {event.user!r}"
+    elif world is not None:
+        field, name = (
+            ("target", event.target) if event.kind == "reaches" else ("object", event.object)
+        )
+        known = {item.name for item in (world.targets if field == "target" else world.objects)}
+        if name not in known:
+            yield f"{path}.{field}", f"world {world.name!r} has no {field} {name!r}"
 
 
 def _cues(
-    scenario: Scenario, world: World | None, tasks: set[str], path: Path
+    scenario: Scenario, world: World | None, users: set[str], path: Path
 ) -> Iterator[tuple[Path, str]]:
     """Times, durations and distances are not negative; walks stay within the bounds."""
     if scenario.duration is not None and scenario.duration < 0:
@@ -286,8 +303,7 @@ def _cues(
             yield f"{where}.trigger", f"{amount:g} s cannot be negative"
         if trigger.kind == "on":
             for position, event in enumerate(trigger.events):
-                if event.task not in tasks:
-                    yield f"{where}.trigger.events[{position}].task", f"no task {event.task!r}"
+                yield from _perceived(event, world, users, f"{where}.trigger.events[{position}]")
         for position, action in enumerate(cue.actions):
             at = f"{where}.actions[{position}]"
             for name in ("duration", "distance"):

@@ -1,10 +1,20 @@
-"""Scripted people: per-person cues of actions, fired at a sim time or on a robot event.
+"""Scripted people: per-person cues of actions, fired at a sim time or on what people
+perceive of the robot.
 
 A `Scenario` is a list of `Cue`s.  A cue names a person, a trigger (`At(time)` or
 `On(events, delay)`) and a sequence of actions.  A person plays the cues that have fired one at
-a time, in the order they fired.  The runtime reports robot events through
-`Simulation.notify(event)`, e.g. ``("task_started", "T1")`` or ``("step_achieved", "T3", 2)``;
-an `On` trigger fires once every one of its events has been reported.
+a time, in the order they fired.  People perceive only what a person could (`Event`):
+
+- the robot's sounds, ``("sound", cue, user)``: the loop passes on what the robot plays
+  (`Simulation.notify`), e.g. ``("sound", "request_received", "user1")``;
+- the robot coming up to a target, ``("reaches", target)``: within `REACH_DISTANCE` of its
+  marker, having been farther (seen by the runner from the robot's true position);
+- the robot taking hold of an object, ``("carries", object)`` (reported by the simulation's
+  gripper).
+
+A scenario is a story told in order: an `On` cue is watched from the moment the cue before it
+has fired, and fires once every one of its events has happened since (`At` cues fire at their
+time whatever came before).  So `on robot beeps for user1` means the next such beep.
 
 The executor moves people and writes what happened to the ground-truth recorder; the robot's
 decision path never sees any of it.
@@ -25,6 +35,12 @@ from .stage import ROBOT_CLEARANCE, Stage, segment_distance
 from .walkable import WalkableGrid
 
 Event = tuple[object, ...]
+"""What people perceive: ``("sound", cue, user)``, ``("reaches", target)``,
+``("carries", object)``."""
+
+REACH_DISTANCE = 1.3  # m from a target's marker within which the robot has come up to it
+# Sounds that tell a user the robot heard their request: taken, or already in hand.
+HEARD_SOUNDS = ("request_received", "already_requested")
 
 # A user who asked for something (a task posture shown) listens for the robot's sound that it
 # got the request (the paper's robot "produces various motor sounds" for it): unheard this
@@ -55,8 +71,8 @@ class At:
 
 @dataclass(frozen=True)
 class On:
-    """Fire `delay` seconds after the robot has reported every one of `events` (counted from
-    the last of them)."""
+    """Fire `delay` seconds after every one of `events` has been perceived (counted from the
+    last of them), counting only what happened once the cue before this one fired."""
 
     events: tuple[Event, ...]
     delay: float = 0.0
@@ -289,38 +305,61 @@ class ScenarioRunner:
         self.in_view = in_view
         self._fired = [False] * len(scenario.cues)
         self._due: dict[int, float] = {}
+        # What each armed `On` cue has perceived since it was armed (see the module's doc).
+        self._perceived: dict[int, set[Event]] = {}
+        if scenario.cues:
+            self._arm(0)
         self._queues = {name: _PersonQueue() for name in people}
         self.events: list[tuple[float, Event]] = []
-        self._reported: set[Event] = set()
+        self._near_targets: set[str] = set()
         self.finished_cues: list[int] = []
         self._yield_since: dict[str, float] = {}
         self._heard: dict[str, float] = {}  # when each person last heard the request sound
 
     def notify(self, event: Event, now: float) -> None:
+        """People perceive `event` (see `Event`)."""
         event = tuple(event)
-        if event[:2] == ("sound", "request_received") and len(event) == 3:
+        if event[0] == "sound" and len(event) == 3 and event[1] in HEARD_SOUNDS:
             self._heard[str(event[2])] = now
         self.events.append((now, event))
-        self._reported.add(event)
-        self.record({"t": now, "kind": "robot_event", "event": list(event)})
-        for index, cue in enumerate(self.scenario.cues):
-            if (
-                isinstance(cue.trigger, On)
-                and not self._fired[index]
-                and index not in self._due
-                and event in cue.trigger.events
-                and self._reported.issuperset(cue.trigger.events)
-            ):
+        self.record({"t": now, "kind": "perceived", "event": list(event)})
+        for index, seen in self._perceived.items():
+            cue = self.scenario.cues[index]
+            assert isinstance(cue.trigger, On)
+            if index in self._due or event not in cue.trigger.events:
+                continue
+            seen.add(event)
+            if seen.issuperset(cue.trigger.events):
                 self._due[index] = now + cue.trigger.delay
+
+    def _arm(self, index: int) -> None:
+        """Start watching cue `index`'s events (an `At` cue needs no watching)."""
+        if isinstance(self.scenario.cues[index].trigger, On):
+            self._perceived[index] = set()
+
+    def _watch_targets(self, now: float) -> None:
+        """People see the robot come up to a target (`REACH_DISTANCE`)."""
+        robot = self.robot_xy()
+        for target in self.world.targets:
+            near = math.dist(robot, target.position) <= REACH_DISTANCE
+            if near and target.name not in self._near_targets:
+                self._near_targets.add(target.name)
+                self.notify(("reaches", target.name), now)
+            elif not near:
+                self._near_targets.discard(target.name)
 
     def update(self, now: float) -> None:
         self.stage.update(now)
+        self._watch_targets(now)
         for index, cue in enumerate(self.scenario.cues):
             if self._fired[index]:
                 continue
             due = cue.trigger.time if isinstance(cue.trigger, At) else self._due.get(index)
             if due is not None and now >= due - 1e-9:
                 self._fired[index] = True
+                self._perceived.pop(index, None)
+                if index + 1 < len(self.scenario.cues):
+                    self._arm(index + 1)
                 self._queues[cue.person].cues.append(index)
                 self.record(
                     {

@@ -377,7 +377,8 @@ class Simulation:
         return len(self._runner.finished_cues) == len(self.scenario.cues)
 
     def notify(self, event: Event) -> None:
-        """The runtime reports a robot event, e.g. ``("task_completed", "T1")``."""
+        """People hear a sound the robot plays, ``("sound", cue, user)`` (see
+        `robots.scenario.Event`)."""
         self._runner.notify(tuple(event), self.time)
 
     def advance(self, seconds: float) -> None:
@@ -527,6 +528,7 @@ class Simulation:
                 self._gripper.attach(name, spec.size)
                 self._holders[name] = "robot"
                 self.truth.record({"t": now, "kind": "picked_up", "object": name, "from": holder})
+                self._runner.notify(("carries", name), now)  # people see what it holds
         elif action == "pick_up":
             self._gripper.closed = True
         elif action == "drop":

@@ -49,6 +49,10 @@ REQUESTER = "requester"
 SIGHTING_GATE = 0.6  # m
 WALKING_SPEED = 1.5  # m/s
 SOUND_REQUEST_RECEIVED = "request_received"
+SOUND_CALLING = "calling"
+SOUND_TASK_DONE = "task_done"
+# A requester not seen for this long when a step that needs them starts is called for.
+CALL_UNSEEN = 2.0  # s
 
 Hook = Callable[["Runtime", float], None]
 Navigator = Callable[[Pose, tuple[float, float]], "tuple[float, float] | None"]
@@ -118,6 +122,9 @@ class Runtime:
         # Every behavior's schema is built (and so checked), used by a fusion or not.
         built = {b.id: self._build_schema(b, program) for b in program.behaviors}
         self._fusions = {f.id: self._build_fusion(f, built, behaviors) for f in program.fusions}
+        self._need_requester = {
+            f.id for f in program.fusions if any(_uses_requester(behaviors[b]) for b in f.behaviors)
+        }
         self.graphs = {
             t.id: TaskGraph(t, networks, fusions, self.conditions.add) for t in program.tasks
         }
@@ -472,6 +479,10 @@ class Runtime:
         return f"step {where} ({step.label}) made no progress for {timeout:g} s"
 
     def _end(self, time: float, task: str, *, failed: str | None) -> None:
+        requester = self.requester
+        if failed is None and requester is not None:
+            self.trace.emit(TraceEvent(time, EventKind.SOUND_CUE, user=requester, request=task,
+                                       cue=SOUND_TASK_DONE))  # fmt: skip
         self.progress[task].reset()  # a later request for it starts afresh
         self.state.stall[task] = 0.0
         outcome = TaskStatus.FAILED if failed is not None else TaskStatus.COMPLETED
@@ -497,6 +508,21 @@ class Runtime:
                     label=step.label, detail=step.metabehavior,
                 )
             )  # fmt: skip
+            if change.kind == "started":
+                self._call_requester(time, task, change.node)
+
+    def _call_requester(self, time: float, task: str, node: int) -> None:
+        """A step that needs the requester (one of its behaviors acts on them) starts while
+        the robot has not seen them for `CALL_UNSEEN`: it calls them, as it cannot do the
+        step without them."""
+        user = self.requester
+        if user is None or self.graphs[task].fusion_of[node] not in self._need_requester:
+            return
+        track = self.postures.tracks.get(user)
+        if user in self._sighted or (track is not None and track.last_frame >= time - CALL_UNSEEN):
+            return
+        self.trace.emit(TraceEvent(time, EventKind.SOUND_CUE, user=user, request=task,
+                                   cue=SOUND_CALLING))  # fmt: skip
 
     # -- motion
 
@@ -519,3 +545,24 @@ class Runtime:
         command = self.motion.command(tick)
         self._last_command = command
         return command
+
+
+def _uses_requester(behavior: ir.Behavior) -> bool:
+    """Whether `behavior` acts on the requester (a parameter or its precondition names them)."""
+    return REQUESTER in behavior.params.values() or _mentions(behavior.precondition, REQUESTER)
+
+
+def _mentions(expr: object, name: str) -> bool:
+    """Whether the expression tree `expr` names the entity `name` anywhere."""
+    stack = [expr]
+    while stack:
+        node = stack.pop()
+        if isinstance(node, ir.Entity) and node.name == name:
+            return True
+        for field_name in getattr(node, "__dataclass_fields__", ()):
+            value = getattr(node, field_name)
+            if isinstance(value, tuple):
+                stack.extend(value)
+            elif hasattr(value, "__dataclass_fields__"):
+                stack.append(value)
+    return False

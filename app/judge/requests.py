@@ -23,6 +23,8 @@ from bnet.app.judge.spec import JudgeSpec
 
 LAG = 1.0
 RECOGNITIONS = ("request_received", "request_ignored")
+# The robot's sounds that answer a request (its calls and "done" answer none).
+ACKNOWLEDGEMENTS = ("request_received", "already_requested")
 
 
 @dataclass(slots=True)
@@ -119,7 +121,7 @@ def match(spec: JudgeSpec, episodes: list[Episode], trace: list[dict[str, Any]])
                 )  # fmt: skip
             else:
                 owner.recognised_as.append(str(event.get("request")))
-        elif kind == "sound_cue":
+        elif kind == "sound_cue" and event.get("cue") in ACKNOWLEDGEMENTS:
             owner = _owner(requests, user, time)
             if owner is not None and owner.acknowledged_at is None:
                 owner.acknowledged_at = time

@@ -188,23 +188,10 @@ class ClosedLoop:
     # ------------------------------------------------------------------ events
 
     def _forward_event(self, event: TraceEvent) -> None:
-        """Tell the scenario what the robot did, so that cues can wait for it."""
-        if event.event is EventKind.REQUEST_RECEIVED and event.request:
-            self.sim.notify(("task_requested", event.request))
-        elif event.event is EventKind.TASK_STARTED and event.task:
-            self.sim.notify(("task_started", event.task))
-        elif event.event is EventKind.TASK_COMPLETED and event.task:
-            self.sim.notify(("task_completed", event.task))
-        elif (
-            event.event is EventKind.STEP_ACHIEVED
-            and event.task
-            and event.path is not None
-            and len(event.path) == 1
-            and event.step is not None
-        ):
-            self.sim.notify(("step_achieved", event.task, event.step))
-        elif event.event is EventKind.SOUND_CUE and event.cue and event.user:
-            # The robot turns to whoever it heard asking: they know the sound is theirs.
+        """Let the people hear the robot's sounds: all they learn of what it does, beyond
+        what they see of it in the simulation."""
+        if event.event is EventKind.SOUND_CUE and event.cue and event.user:
+            # The robot turns to whoever it plays the sound for: they know it is theirs.
             self.sim.notify(("sound", event.cue, event.user))
 
     # ------------------------------------------------------------------ sensing

@@ -118,10 +118,12 @@ def _trigger(trigger: ir.AtTime | ir.OnEvent) -> sim_scenario.Trigger:
     return sim_scenario.On(tuple(_event(event) for event in trigger.events), trigger.delay)
 
 
-def _event(event: ir.TaskEvent) -> sim_scenario.Event:
-    if event.step is None:
-        return (event.event, event.task)
-    return (event.event, event.task, event.step)
+def _event(event: ir.Sound | ir.Reaches | ir.Carries) -> sim_scenario.Event:
+    if isinstance(event, ir.Sound):
+        return ("sound", event.sound, event.user)
+    if isinstance(event, ir.Reaches):
+        return ("reaches", event.target)
+    return ("carries", event.object)
 
 
 def scenario_spec(scenario: ir.Scenario) -> sim_scenario.Scenario:

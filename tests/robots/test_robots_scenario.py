@@ -83,28 +83,25 @@ def test_timed_cue_plays_its_actions_in_order(make_sim):
     assert done[0]["t"] == pytest.approx(posture_at + 3.0, abs=0.02)
 
 
+BEEP_ALICE = ("sound", "request_received", "Alice")
+BEEP_BOB = ("sound", "request_received", "Bob")
+
+
 def test_event_cue_fires_after_its_delay_and_queues_behind_a_busy_person(make_sim):
     scenario = Scenario(
         (
             Cue("Alice", At(0.0), (Wait(2.0),)),
             Cue(
-                "Alice",
-                On((("task_started", "T1"),), delay=0.5),
-                (ShowPosture(Posture.KNEELING, 1.0), Stand()),
+                "Alice", On((BEEP_ALICE,), delay=0.5), (ShowPosture(Posture.KNEELING, 1.0), Stand())
             ),
-            Cue(
-                "Bob",
-                On((("step_achieved", "T3", 2),)),
-                (ShowPosture(Posture.KNEELING_WITH_OBJECT),),
-            ),
+            Cue("Bob", On((BEEP_BOB,)), (ShowPosture(Posture.KNEELING_WITH_OBJECT),)),
         )
     )
     world = room(people=(person(at=(4.0, 2.0)), person("Bob", "blue", at=(4.0, 3.0))))
     sim = make_sim(world, scenario=scenario)
     sim.advance(0.5)
-    sim.notify(("task_started", "T2"))  # not ours
-    sim.notify(("step_achieved", "T3", 1))  # not ours
-    sim.robot.notify(("task_started", "T1"))  # the runtime's handle forwards events too
+    sim.notify(BEEP_BOB)  # not what Alice's cue waits for, and before Bob's cue is watched
+    sim.robot.notify(BEEP_ALICE)  # the runtime's handle passes sounds on too
     sim.advance(0.49)
     assert len(records(sim, "cue_fired")) == 1
     assert not sim.scenario_finished
@@ -118,28 +115,23 @@ def test_event_cue_fires_after_its_delay_and_queues_behind_a_busy_person(make_si
     assert sim.truth.person("Alice").posture is Posture.KNEELING
     sim.advance(1.0)
     assert sim.truth.person("Alice").posture is Posture.STANDING
-    assert sim.truth.person("Bob").posture is Posture.STANDING
-    sim.notify(("step_achieved", "T3", 2))
+    assert sim.truth.person("Bob").posture is Posture.STANDING  # the early beep did not count
+    sim.notify(BEEP_BOB)
     sim.advance(0.1)
     assert sim.truth.person("Bob").posture is Posture.KNEELING_WITH_OBJECT
-    events = records(sim, "robot_event")
-    assert [tuple(r["event"]) for r in events] == [
-        ("task_started", "T2"),
-        ("step_achieved", "T3", 1),
-        ("task_started", "T1"),
-        ("step_achieved", "T3", 2),
-    ]
+    events = records(sim, "perceived")
+    assert [tuple(r["event"]) for r in events] == [BEEP_BOB, BEEP_ALICE, BEEP_BOB]
 
 
 @pytest.mark.parametrize("order", [(0, 1), (1, 0)], ids=["in order", "reversed"])
 def test_a_cue_on_two_events_fires_after_the_later_of_them(make_sim, order):
-    both = (("step_achieved", "T3", 3), ("task_requested", "T1"))
+    both = (("carries", "box"), BEEP_ALICE)
     scenario = Scenario((Cue("Bob", On(both, delay=0.5), (ShowPosture(Posture.KNEELING),)),))
     world = room(people=(person("Bob", "blue", at=(4.0, 3.0)),))
     sim = make_sim(world, scenario=scenario)
     sim.notify(both[order[0]])
-    sim.notify(("step_achieved", "T3", 2))  # near misses
-    sim.notify(("task_requested", "T2"))
+    sim.notify(("carries", "ball"))  # near misses
+    sim.notify(BEEP_BOB)
     sim.advance(2.0)
     assert records(sim, "cue_fired") == []  # one of the two: not yet
     sim.notify(both[order[1]])
@@ -149,6 +141,46 @@ def test_a_cue_on_two_events_fires_after_the_later_of_them(make_sim, order):
     fired = records(sim, "cue_fired")
     assert [r["cue"] for r in fired] == [0]
     assert fired[0]["t"] == pytest.approx(2.5, abs=1 / 60)
+
+
+def test_a_cue_waits_for_the_next_event_once_the_cue_before_it_has_fired(make_sim):
+    """The story is told in order: the second cue waits for the beep after the first cue,
+    not for the one before it."""
+    scenario = Scenario(
+        (
+            Cue("Alice", At(1.0), (Wait(0.1),)),
+            Cue("Bob", On((BEEP_ALICE,)), (Wait(0.1),)),
+        )
+    )
+    world = room(people=(person(at=(4.0, 2.0)), person("Bob", "blue", at=(4.0, 3.0))))
+    sim = make_sim(world, scenario=scenario)
+    sim.advance(0.5)
+    sim.notify(BEEP_ALICE)
+    sim.advance(1.0)
+    assert [r["cue"] for r in records(sim, "cue_fired")] == [0]
+    sim.notify(BEEP_ALICE)
+    sim.advance(0.1)
+    assert [r["cue"] for r in records(sim, "cue_fired")] == [0, 1]
+
+
+def test_people_see_the_robot_reach_a_target_each_time_it_comes_back(make_sim):
+    from bnet.robots.scenario import REACH_DISTANCE
+    from bnet.robots.specs import Target
+
+    world = room(
+        people=(person(at=(4.0, 3.0)),),
+        targets=(Target("post", (1.0 + REACH_DISTANCE + 0.5, 2.0), color=(1.0, 0.0, 1.0)),),
+    )
+    scenario = Scenario((Cue("Alice", On((("reaches", "post"),)), (Wait(0.1),)),))
+    sim = make_sim(world, scenario=scenario)
+    sim.advance(0.2)
+    assert records(sim, "perceived") == []  # 0.5 m too far
+    for forward, seconds in ((0.5, 2.5), (0.0, 1.0), (-0.5, 3.0), (0.5, 3.0)):
+        sim.robot.set_velocity(forward, 0.0)  # up to it, stay, back off, up to it again
+        sim.advance(seconds)
+    reached = [r["t"] for r in records(sim, "perceived") if r["event"] == ["reaches", "post"]]
+    assert len(reached) == 2
+    assert [r["cue"] for r in records(sim, "cue_fired")] == [0]
 
 
 def test_approach_face_and_leave(make_sim):

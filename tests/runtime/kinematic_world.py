@@ -18,6 +18,7 @@ LASER_ANGLES = np.linspace(-math.pi / 2, math.pi / 2, 91)
 SONAR_ANGLES = np.linspace(math.pi - 0.8, math.pi + 0.8, 8)
 MAX_RANGE = 8.0
 CAMERA_HALF_FOV = math.radians(35)
+REACH_DISTANCE = 1.3  # m: people see the robot come up to a target (robots.scenario's rule)
 
 
 @dataclass
@@ -142,6 +143,10 @@ class Cue:
     duration: float = 6.0
     distance: float = 1.5
     also: tuple[Watch, ...] = ()
+    # What people perceive (`("sound", cue, user)`, `("reaches", target)`, `("carries",
+    # object)`), for cues of an IR scenario: watched from when the cue before fired.
+    perceived: tuple[tuple[str, ...], ...] = ()
+    shows: bool = True  # False: the cue's person shows nothing (walks, receives)
 
     @property
     def watches(self) -> tuple[Watch, ...]:
@@ -153,6 +158,8 @@ def _watched_as(event) -> set[Watch]:
     received request)."""
     if event.event == "request_received":
         return {("task_requested", event.request, None)}
+    if event.event == "sound_cue":
+        return {("sound", event.cue, event.user)}  # type: ignore[dict-item]
     return {(event.event, event.task, None), (event.event, event.task, event.path)}
 
 
@@ -165,32 +172,78 @@ class Scenario:
     fired: set[int] = field(default_factory=set)
     pending: list[tuple[float, int]] = field(default_factory=list)
     reported: set[Watch] = field(default_factory=set)
+    held_by: dict[str, str] = field(default_factory=dict)  # user -> the object they hold out
+    perceived: dict[int, set] = field(default_factory=dict)  # armed cue -> seen since armed
+    near: set[str] = field(default_factory=set)  # targets the robot is within reach of
+    holding: bool = False
+    offered_by: str | None = None  # whose object lies to be taken
+
+    def __post_init__(self) -> None:
+        if self.cues:
+            self._arm(0)
+
+    def _arm(self, index: int) -> None:
+        if self.cues[index].perceived:
+            self.perceived[index] = set()
+
+    def perceive(self, event: tuple[str, ...], time: float) -> None:
+        for index, seen in list(self.perceived.items()):
+            cue = self.cues[index]
+            if event in cue.perceived:
+                seen.add(event)
+                if seen.issuperset(cue.perceived):
+                    del self.perceived[index]
+                    self._fire(index, time + cue.delay)
+
+    def _fire(self, index: int, due: float) -> None:
+        self.fired.add(index)
+        self.pending.append((due, index))
+        if index + 1 < len(self.cues):
+            self._arm(index + 1)
 
     def listen(self, event) -> None:
         now = _watched_as(event)
+        if event.event == "sound_cue":
+            self.perceive(("sound", event.cue, event.user), event.t)
         self.reported |= now
         for index, cue in enumerate(self.cues):
-            if index in self.fired or cue.at is not None:
+            if index in self.fired or cue.at is not None or cue.perceived:
                 continue
             if now.intersection(cue.watches) and self.reported.issuperset(cue.watches):
                 self.fired.add(index)
                 self.pending.append((event.t + cue.delay, index))
 
     def advance(self, time: float) -> None:
+        x, y, _ = self.world.pose
+        for name, (tx, ty) in self.world.targets.items():
+            if math.hypot(tx - x, ty - y) <= REACH_DISTANCE:
+                if name not in self.near:
+                    self.near.add(name)
+                    self.perceive(("reaches", name), time)
+            else:
+                self.near.discard(name)
+        if self.world.holding and not self.holding and self.offered_by in self.held_by:
+            for show in self.world.shows:  # what they held out was taken: they stand up
+                if show.user == self.offered_by and show.posture == "kneeling_with_object":
+                    show.duration = min(show.duration, time - show.start)
+            self.perceive(("carries", self.held_by[self.offered_by]), time)
+        self.holding = self.world.holding
         for index, cue in enumerate(self.cues):
             if cue.at is not None and index not in self.fired and time >= cue.at - 1e-9:
-                self.fired.add(index)
-                self.pending.append((cue.at, index))
+                self._fire(index, cue.at)
         for due, index in sorted(self.pending):
             if due <= time + 1e-9:
                 self.pending.remove((due, index))
                 cue = self.cues[index]
+                if not cue.shows:
+                    continue
                 x, y, yaw = self.world.pose
                 spot = (x + cue.distance * math.cos(yaw), y + cue.distance * math.sin(yaw))
                 self.world.shows.append(PostureShow(cue.user, spot, cue.posture, time,
                                                     cue.duration))  # fmt: skip
                 if cue.posture == "kneeling_with_object":
                     self.world.object_at = spot  # they hold out the object to be taken
+                    self.offered_by = cue.user
 
 
 def run_scenario(runtime, scenario: Scenario, *, start: float, stop: float, dt: float = 0.1):
@@ -205,26 +258,27 @@ def run_scenario(runtime, scenario: Scenario, *, start: float, stop: float, dt: 
 
 def cues_from_ir(scenario) -> list[Cue]:
     """An IR scenario's cues as kinematic-world cues: each person walks up (approach), shows
-    the posture for its duration, and leaves.  `on T step k` is the trace's step k."""
+    the posture for its duration, and leaves; a cue showing nothing still fires, in turn."""
     cues = []
     for cue in scenario.cues:
         show = next((a for a in cue.actions if a.kind == "show"), None)
-        if show is None:
-            continue  # walkers who show nothing are not seen by the detector here
         approach = next((a for a in cue.actions if a.kind == "approach"), None)
         distance = approach.distance if approach is not None else 1.5
+        posture, duration = (show.posture, show.duration) if show else ("standing", 0.0)
         trigger = cue.trigger
         if trigger.kind == "at":
-            cues.append(Cue("at", None, cue.person, show.posture, at=trigger.time,
-                            duration=show.duration, distance=distance))  # fmt: skip
+            cues.append(Cue("at", None, cue.person, posture, at=trigger.time, duration=duration,
+                            distance=distance, shows=show is not None))  # fmt: skip
         else:
-            first, *also = [_watch(event) for event in trigger.events]
-            cues.append(Cue(first[0], first[1], cue.person, show.posture, delay=trigger.delay,
-                            path=first[2], duration=show.duration, distance=distance,
-                            also=tuple(also)))  # fmt: skip
+            cues.append(Cue("perceived", None, cue.person, posture, delay=trigger.delay,
+                            duration=duration, distance=distance, shows=show is not None,
+                            perceived=tuple(_perceived(e) for e in trigger.events)))  # fmt: skip
     return cues
 
 
-def _watch(event) -> Watch:
-    """An IR trigger event as a watch: `on T step k` is the trace's step path (k - 1,)."""
-    return (event.event, event.task, None if event.step is None else (event.step - 1,))
+def _perceived(event) -> tuple[str, ...]:
+    if event.kind == "sound":
+        return ("sound", event.sound, event.user)
+    if event.kind == "reaches":
+        return ("reaches", event.target)
+    return ("carries", event.object)

@@ -113,12 +113,18 @@ def compiled_office():
     return result.program
 
 
-def test_compiled_office_program_plays_table_iv() -> None:
+@pytest.mark.parametrize("name", ["table_iv"])
+def test_compiled_office_program_plays_its_tables(name: str) -> None:
+    """The scenario's cues, which wait only on what people perceive, give its rows (at the
+    simulated robot's cruising speed: the cues' delays assume its pace)."""
     program = compiled_office()
-    scenario = next(s for s in program.scenarios if s.name == "table_iv")
-    runtime = Runtime(dataclasses.replace(program, queue=scenario.queue), config=CONFIG)
-    driver = Scenario(World(), cues_from_ir(scenario))
+    scenario = next(s for s in program.scenarios if s.name == name)
+    world = next(w for w in program.worlds if w.name == scenario.world)
+    held_by = {o.held_by: o.name for o in world.objects if o.held_by is not None}
+    config = RuntimeConfig(drive=DriveConfig(max_forward=0.4))
+    runtime = Runtime(dataclasses.replace(program, queue=scenario.queue), config=config)
+    driver = Scenario(World(), cues_from_ir(scenario), held_by=held_by)
     runtime.trace.subscribe(driver.listen)
-    run_scenario(runtime, driver, start=0.0, stop=600.0)
+    run_scenario(runtime, driver, start=0.0, stop=1500.0)
     got = [ExpectedRow(**row.as_expected_row_fields()) for row in rows_of(runtime.trace)]
     assert got == list(scenario.expected)
