@@ -17,10 +17,11 @@ from pybullet_utils.bullet_client import BulletClient
 from bnet.common.angles import wrap_angle
 
 from .colors import rgba
+from .human import HUMAN
 from .specs import PersonSpec
 
-WALK_SPEED = 1.0  # m/s, an unhurried indoor walk
-BRISK_SPEED = 1.4  # m/s, someone catching up with the robot to ask it something
+WALK_SPEED = HUMAN.walking_speed
+BRISK_SPEED = HUMAN.hurrying_speed
 TURN_RATE = math.radians(180.0)  # rad/s
 HIDDEN_AT = (1000.0, 1000.0, -20.0)
 

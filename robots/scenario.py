@@ -28,6 +28,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from .approach import ApproachState, Presenter
+from .human import HUMAN, State
 from .errors import ScenarioError
 from .people import BRISK_SPEED, WALK_SPEED, Person, Posture
 from .specs import Point, WorldSpec
@@ -42,24 +43,16 @@ REACH_DISTANCE = 1.3  # m from a target's marker within which the robot has come
 # Sounds that tell a user the robot heard their request: taken, or already in hand.
 HEARD_SOUNDS = ("request_received", "already_requested")
 
-# A user who asked for something (a task posture shown) listens for the robot's sound that it
-# got the request (the paper's robot "produces various motor sounds" for it): unheard this
-# long after the posture, they present themselves and ask again, at most this many times.
-ACKNOWLEDGE_WAIT = 3.0  # s
-ASK_AGAIN = 2
-# Someone showing a task posture the robot has not acknowledged, out of its camera's view this
-# long, stops showing it: the robot drove on past them, so they ask again as if unheard
-# (nobody kneels on for 40 s behind a robot that has gone).
-PASSED_BY = 6.0  # s
-# A user holding out an object the robot acknowledged, the robot within `HANDOVER_NEAR` of them
-# for `HANDOVER_PATIENCE` without taking it (it cannot get past a desk's corner, say), steps
-# up to `HANDOVER_STEP` from the robot's centre and holds it out there, as people do.
-HANDOVER_NEAR = 2.0  # m
-HANDOVER_PATIENCE = 10.0  # s
-HANDOVER_STEP = 1.0  # m
-HANDOVER_SPEED = 0.5  # m/s
-YIELD_LOOKAHEAD = 0.4  # m ahead a walking person checks for the robot in their way
-YIELD_PATIENCE = 2.0  # s a person waits for the robot to pass before going around it
+# The person model's parameters under the names the runner has always used (see `human`).
+ACKNOWLEDGE_WAIT = HUMAN.patience
+ASK_AGAIN = HUMAN.repeats
+PASSED_BY = HUMAN.passed_by
+HANDOVER_NEAR = HUMAN.handover_near
+HANDOVER_PATIENCE = HUMAN.handover_patience
+HANDOVER_STEP = HUMAN.handover_step
+HANDOVER_SPEED = HUMAN.handover_speed
+YIELD_LOOKAHEAD = HUMAN.yield_lookahead
+YIELD_PATIENCE = HUMAN.yield_patience
 
 
 @dataclass(frozen=True)
@@ -315,6 +308,7 @@ class ScenarioRunner:
         self.finished_cues: list[int] = []
         self._yield_since: dict[str, float] = {}
         self._heard: dict[str, float] = {}  # when each person last heard the request sound
+        self.states = {name: State.IDLE for name in people}  # see `human`
 
     def notify(self, event: Event, now: float) -> None:
         """People perceive `event` (see `Event`)."""
@@ -323,6 +317,8 @@ class ScenarioRunner:
             self._heard[str(event[2])] = now
         self.events.append((now, event))
         self.record({"t": now, "kind": "perceived", "event": list(event)})
+        if event[:2] == ("sound", "excuse_me"):
+            self._make_way(now)
         for index, seen in self._perceived.items():
             cue = self.scenario.cues[index]
             assert isinstance(cue.trigger, On)
@@ -331,6 +327,37 @@ class ScenarioRunner:
             seen.add(event)
             if seen.issuperset(cue.trigger.events):
                 self._due[index] = now + cue.trigger.delay
+
+    def _make_way(self, now: float) -> None:
+        """Someone standing in the robot's way (within `HUMAN.excuse_reach` ahead of it) who
+        hears it say "excuse me" steps `HUMAN.step_aside` to the side they are nearer to,
+        unless they are asking it something, handing it something or waiting to be handed
+        something: then they are where they mean to be."""
+        if self.stage.robot_yaw is None:
+            return
+        rx, ry = self.robot_xy()
+        yaw = self.stage.robot_yaw()
+        ahead, left = (math.cos(yaw), math.sin(yaw)), (-math.sin(yaw), math.cos(yaw))
+        busy = (State.ASKING, State.HANDING_OVER, State.RECEIVING, State.WAITING)
+        for name, person in self.people.items():
+            if not person.present or person.walking or self.states[name] in busy:
+                continue
+            dx, dy = person.x - rx, person.y - ry
+            forward = dx * ahead[0] + dy * ahead[1]
+            lateral = dx * left[0] + dy * left[1]
+            if not 0.0 < forward < HUMAN.excuse_reach or abs(lateral) > ROBOT_CLEARANCE + 0.3:
+                continue
+            sides = (1.0, -1.0) if lateral >= 0 else (-1.0, 1.0)
+            for side in sides:
+                spot = (
+                    person.x + side * HUMAN.step_aside * left[0],
+                    person.y + side * HUMAN.step_aside * left[1],
+                )
+                if self.stage.inside(spot) and self.stage.is_free(spot):
+                    person.walk([spot], HUMAN.walking_speed)
+                    self.record({"t": now, "kind": "making_way", "person": name,
+                                 "x": round(spot[0], 4), "y": round(spot[1], 4)})  # fmt: skip
+                    break
 
     def _arm(self, index: int) -> None:
         """Start watching cue `index`'s events (an `At` cue needs no watching)."""
@@ -372,6 +399,7 @@ class ScenarioRunner:
                 )
         for name, queue in self._queues.items():
             self._play(self.people[name], queue, now)
+            self._note_state(self.people[name], queue, now)
         robot = self.robot_xy()
         for name, person in self.people.items():
             person.yielding = self._would_bump(person, robot)
@@ -384,6 +412,35 @@ class ScenarioRunner:
                 self._yield_since.pop(name, None)
                 self._go_around(person, robot)
                 person.yielding = self._would_bump(person, robot)
+
+    def _note_state(self, person: Person, queue: _PersonQueue, now: float) -> None:
+        """Record the person's `human.State` when it changes."""
+        state = self._state_of(person, queue)
+        name = person.spec.name
+        if state is not self.states[name]:
+            self.states[name] = state
+            self.record({"t": now, "kind": "person_state", "person": name, "state": state.value})
+
+    def _state_of(self, person: Person, queue: _PersonQueue) -> State:
+        playing = queue.playing
+        if playing is None or not playing.actions or math.isnan(playing.started):
+            return State.IDLE
+        action = playing.actions[0]
+        if isinstance(action, Leave):
+            return State.LEAVING
+        if isinstance(action, WalkTo | Appear):
+            return State.WALKING
+        if isinstance(action, Approach):
+            return State.APPROACHING
+        if isinstance(action, _AwaitSound):
+            return State.WAITING
+        if isinstance(action, Receive):
+            return State.RECEIVING
+        if isinstance(action, ShowPosture) and action.posture is not Posture.STANDING:
+            if action.posture is Posture.KNEELING_WITH_OBJECT and person.holding is not None:
+                return State.HANDING_OVER
+            return State.ASKING
+        return State.IDLE
 
     def _go_around(self, person: Person, robot: Point) -> None:
         destination = person.destination

@@ -190,8 +190,9 @@ class ClosedLoop:
     def _forward_event(self, event: TraceEvent) -> None:
         """Let the people hear the robot's sounds: all they learn of what it does, beyond
         what they see of it in the simulation."""
-        if event.event is EventKind.SOUND_CUE and event.cue and event.user:
-            # The robot turns to whoever it plays the sound for: they know it is theirs.
+        if event.event is EventKind.SOUND_CUE and event.cue:
+            # The robot turns to whoever it plays the sound for: they know it is theirs (a
+            # sound for nobody in particular, "excuse me", is for whoever is in its way).
             self.sim.notify(("sound", event.cue, event.user))
 
     # ------------------------------------------------------------------ sensing
