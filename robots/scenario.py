@@ -22,14 +22,16 @@ decision path never sees any of it.
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from typing import ClassVar, cast
 
 from .approach import ApproachState, Presenter
-from .human import HUMAN, State
 from .errors import ScenarioError
+from .human import HUMAN, State
 from .people import BRISK_SPEED, WALK_SPEED, Person, Posture
 from .specs import Point, WorldSpec
 from .stage import ROBOT_CLEARANCE, Stage, segment_distance
@@ -74,16 +76,34 @@ class On:
 Trigger = At | On
 
 
+class _Described:
+    """An action that can be built from a description of it: its `kind` and fields by name
+    (how a compiled scenario gives it; points as (x, y) pairs, names it lacks ignored)."""
+
+    kind: ClassVar[str]
+
+    @classmethod
+    def from_fields(cls, fields: Mapping[str, object]) -> Action:
+        names = {item.name for item in dataclasses.fields(cls)}  # type: ignore[arg-type]
+        given = {name: value for name, value in fields.items() if name in names}
+        return cls(**{k: v for k, v in given.items() if v is not None})  # type: ignore[return-value]
+
+
 @dataclass(frozen=True)
-class WalkTo:
+class WalkTo(_Described):
     """Walk through `points` at `speed` m/s."""
 
     points: tuple[Point, ...]
     speed: float = WALK_SPEED
+    kind: ClassVar[str] = "walk"
+
+    @classmethod
+    def from_fields(cls, fields: Mapping[str, object]) -> Action:
+        return cls((cast(Point, fields["to"]),))
 
 
 @dataclass(frozen=True)
-class Approach:
+class Approach(_Described):
     """Present oneself to the robot: walk to a spot about `distance` metres in front of it,
     where its camera sees the whole figure, and face it.
 
@@ -96,19 +116,32 @@ class Approach:
     distance: float = 1.2
     speed: float = BRISK_SPEED
     timeout: float = 60.0
+    kind: ClassVar[str] = "approach"
 
 
 @dataclass(frozen=True)
-class FaceRobot:
+class FaceRobot(_Described):
     """Turn on the spot to face the robot."""
 
+    kind: ClassVar[str] = "face"
+
 
 @dataclass(frozen=True)
-class ShowPosture:
+class ShowPosture(_Described):
     """Hold `posture` for `duration` seconds, then stand (None: hold until the next action)."""
 
     posture: Posture
     duration: float | None = None
+    kind: ClassVar[str] = "show"
+
+    @classmethod
+    def from_fields(cls, fields: Mapping[str, object]) -> Action:
+        name = fields["posture"]
+        if name not in _POSTURES:
+            raise ScenarioError(
+                [f"posture {name!r} cannot be shown; people show {', '.join(_POSTURES)}"]
+            )
+        return cls(_POSTURES[str(name)], cast("float | None", fields.get("duration")))
 
 
 @dataclass(frozen=True)
@@ -117,39 +150,57 @@ class Stand:
 
 
 @dataclass(frozen=True)
-class Receive:
+class Receive(_Described):
     """Stand facing the robot, ready to take what it hands over: an object it lets go of
     within `people.RECEIVE_REACH` of the person becomes theirs (put away).  Ends once they have
     been handed something, or after `duration` seconds."""
 
     duration: float
+    kind: ClassVar[str] = "receive"
 
 
 @dataclass(frozen=True)
-class Wait:
+class Wait(_Described):
     """Do nothing for `duration` seconds."""
 
     duration: float
+    kind: ClassVar[str] = "wait"
 
 
 @dataclass(frozen=True)
-class Leave:
+class Leave(_Described):
     """Walk to `exit` (default: the world's nearest exit, else the start) and disappear.
     A later action other than `Wait` brings the person back from there."""
 
     exit: Point | None = None
     speed: float = WALK_SPEED
+    kind: ClassVar[str] = "leave"
+
+    @classmethod
+    def from_fields(cls, fields: Mapping[str, object]) -> Action:
+        return cls(exit=cast("Point | None", fields.get("to")))
 
 
 @dataclass(frozen=True)
-class Appear:
+class Appear(_Described):
     """Step into the scene at `position` (default: where the person last was)."""
 
     position: Point | None = None
     yaw: float | None = None
+    kind: ClassVar[str] = "enter"
+
+    @classmethod
+    def from_fields(cls, fields: Mapping[str, object]) -> Action:
+        return cls(position=cast("Point | None", fields.get("at")))
 
 
 Action = WalkTo | Approach | FaceRobot | ShowPosture | Stand | Receive | Wait | Leave | Appear
+# The actions a scenario description names, by kind (`_Described.from_fields`).
+ACTIONS: dict[str, type[_Described]] = {
+    action.kind: action
+    for action in (WalkTo, Approach, FaceRobot, ShowPosture, Receive, Wait, Leave, Appear)
+}
+_POSTURES = {posture.value: posture for posture in Posture}
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,6 @@ from bnet import ir
 from bnet.common.errors import BnetError
 from bnet.robots import scenario as sim_scenario
 from bnet.robots import specs
-from bnet.robots.people import Posture
 
 
 def _rgb(color: ir.Color) -> tuple[float, float, float]:
@@ -80,36 +79,15 @@ def world_spec(world: ir.World) -> specs.WorldSpec:
     )
 
 
-_POSTURES = {posture.value: posture for posture in Posture}
-
-
-def _posture(name: str, scenario: ir.Scenario) -> Posture:
-    posture = _POSTURES.get(name)
-    if posture is None:
-        raise BnetError(
-            f"scenario '{scenario.name}' shows posture '{name}', which the simulator cannot "
-            f"render; it renders {', '.join(_POSTURES)}"
-        )
-    return posture
-
-
 def _action(action: ir.Action, scenario: ir.Scenario) -> sim_scenario.Action:
-    if isinstance(action, ir.WalkTo):
-        return sim_scenario.WalkTo(points=(_xy(action.to),))
-    if isinstance(action, ir.Approach):
-        return sim_scenario.Approach(distance=action.distance)
-    if isinstance(action, ir.FaceRobot):
-        return sim_scenario.FaceRobot()
-    if isinstance(action, ir.Show):
-        return sim_scenario.ShowPosture(_posture(action.posture, scenario), action.duration)
-    if isinstance(action, ir.Receive):
-        return sim_scenario.Receive(action.duration)
-    if isinstance(action, ir.Wait):
-        return sim_scenario.Wait(action.duration)
-    if isinstance(action, ir.Leave):
-        return sim_scenario.Leave(exit=None if action.to is None else _xy(action.to))
-    assert isinstance(action, ir.Enter)
-    return sim_scenario.Appear(position=_xy(action.at))
+    """The simulator's action of the same kind, built from the IR record's fields (points as
+    (x, y) pairs): adding an action needs no change here."""
+    values = {name: getattr(action, name) for name in action.__dataclass_fields__}
+    fields = {k: _xy(v) if isinstance(v, ir.Point) else v for k, v in values.items()}
+    try:
+        return sim_scenario.ACTIONS[action.kind].from_fields(fields)
+    except sim_scenario.ScenarioError as error:
+        raise BnetError(f"scenario '{scenario.name}': {error}") from None
 
 
 def _trigger(trigger: ir.AtTime | ir.OnEvent) -> sim_scenario.Trigger:
