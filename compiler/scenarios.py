@@ -32,12 +32,12 @@ PERCEIVED: dict[str, _Perceived] = {
     "beeps": _Perceived("user", takes_for=True, sound="request_received"),
     "calls": _Perceived("user", takes_for=False, sound="calling"),
     "finishes": _Perceived("user", takes_for=True, sound="task_done"),
-    "reaches": _Perceived("target", takes_for=False),
+    "at": _Perceived("target", takes_for=False),
     "carries": _Perceived("object", takes_for=False),
 }
 PERCEIVED_EXAMPLES = (
     "on robot beeps for user1`, `on robot calls user1`, `on robot finishes for user1`, "
-    "`on robot reaches target3` or `on robot carries parcel_1"
+    "`on robot at target3` or `on robot carries parcel_1"
 )
 
 
@@ -262,7 +262,7 @@ class _ScenarioChecker:
         if verb.sound is not None:
             return self.ir.Sound(sound=verb.sound, user=name)
         if verb.concerns == "target":
-            return self.ir.Reaches(target=name)
+            return self.ir.RobotAt(target=name)
         return self.ir.Carries(object=name)
 
     def place(self, value: s.Value, world: WorldShape) -> tuple[ir.Point, str | None] | None:

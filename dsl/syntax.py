@@ -333,7 +333,7 @@ class CueEvent(NamedTuple):
 
 
 class OnEvent(NamedTuple):
-    """`on robot reaches target2 and robot beeps for user1 + 5 s`: the events, all of which
+    """`on robot at target2 and robot beeps for user1 + 5 s`: the events, all of which
     must have happened, and an optional delay after the last of them."""
 
     events: tuple[CueEvent, ...]

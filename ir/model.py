@@ -393,10 +393,10 @@ class Sound(Record):
     user: str
 
 
-class Reaches(Record):
-    """The robot coming up to `target` (within `REACH_DISTANCE` of its marker)."""
+class RobotAt(Record):
+    """The robot at `target`: within reach of its marker (robots.scenario.REACH_DISTANCE)."""
 
-    kind: Literal["reaches"] = "reaches"
+    kind: Literal["at"] = "at"
     target: str
 
 
@@ -407,7 +407,7 @@ class Carries(Record):
     object: str
 
 
-PerceivedEvent = Annotated[Sound | Reaches | Carries, BY_KIND]
+PerceivedEvent = Annotated[Sound | RobotAt | Carries, BY_KIND]
 """Something a person perceives of the robot: what it sounds, where it is, what it holds."""
 
 

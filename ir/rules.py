@@ -281,9 +281,7 @@ def _perceived(
         if event.user not in users:
             yield f"{path}.user", f"no user {event.user!r}"
     elif world is not None:
-        field, name = (
-            ("target", event.target) if event.kind == "reaches" else ("object", event.object)
-        )
+        field, name = ("target", event.target) if event.kind == "at" else ("object", event.object)
         known = {item.name for item in (world.targets if field == "target" else world.objects)}
         if name not in known:
             yield f"{path}.{field}", f"world {world.name!r} has no {field} {name!r}"

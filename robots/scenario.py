@@ -7,8 +7,9 @@ a time, in the order they fired.  People perceive only what a person could (`Eve
 
 - the robot's sounds, ``("sound", cue, user)``: the loop passes on what the robot plays
   (`Simulation.notify`), e.g. ``("sound", "request_received", "user1")``;
-- the robot coming up to a target, ``("reaches", target)``: within `REACH_DISTANCE` of its
-  marker, having been farther (seen by the runner from the robot's true position);
+- the robot at a target, ``("at", target)``: within `REACH_DISTANCE` of its marker (seen
+  by the runner from the robot's true position; a cue waiting for it is satisfied while the
+  robot is there, even if it got there before the cue was armed);
 - the robot taking hold of an object, ``("carries", object)`` (reported by the simulation's
   gripper).
 
@@ -38,10 +39,10 @@ from .stage import ROBOT_CLEARANCE, Stage, segment_distance
 from .walkable import WalkableGrid
 
 Event = tuple[object, ...]
-"""What people perceive: ``("sound", cue, user)``, ``("reaches", target)``,
+"""What people perceive: ``("sound", cue, user)``, ``("at", target)``,
 ``("carries", object)``."""
 
-REACH_DISTANCE = 1.3  # m from a target's marker within which the robot has come up to it
+REACH_DISTANCE = 1.3  # m from a target's marker within which the robot is at it
 # Sounds that tell a user the robot heard their request: taken, or already in hand.
 HEARD_SOUNDS = ("request_received", "already_requested")
 
@@ -370,14 +371,19 @@ class ScenarioRunner:
         self.record({"t": now, "kind": "perceived", "event": list(event)})
         if event[:2] == ("sound", "excuse_me"):
             self._make_way(now)
-        for index, seen in self._perceived.items():
-            cue = self.scenario.cues[index]
-            assert isinstance(cue.trigger, On)
-            if index in self._due or event not in cue.trigger.events:
-                continue
-            seen.add(event)
-            if seen.issuperset(cue.trigger.events):
-                self._due[index] = now + cue.trigger.delay
+        for index in list(self._perceived):
+            self._see(index, event, now)
+
+    def _see(self, index: int, event: Event, now: float) -> None:
+        """Armed cue `index` perceives `event`: due once it has perceived all of its own."""
+        cue = self.scenario.cues[index]
+        assert isinstance(cue.trigger, On)
+        seen = self._perceived[index]
+        if index in self._due or event not in cue.trigger.events:
+            return
+        seen.add(event)
+        if seen.issuperset(cue.trigger.events):
+            self._due[index] = now + cue.trigger.delay
 
     def _make_way(self, now: float) -> None:
         """Someone standing in the robot's way (within `HUMAN.excuse_reach` ahead of it) who
@@ -416,15 +422,20 @@ class ScenarioRunner:
             self._perceived[index] = set()
 
     def _watch_targets(self, now: float) -> None:
-        """People see the robot come up to a target (`REACH_DISTANCE`)."""
+        """People see the robot at a target (within `REACH_DISTANCE` of its marker): a cue
+        waiting for that is satisfied while it is there, whenever the cue was armed; each
+        arrival is recorded once."""
         robot = self.robot_xy()
         for target in self.world.targets:
-            near = math.dist(robot, target.position) <= REACH_DISTANCE
-            if near and target.name not in self._near_targets:
-                self._near_targets.add(target.name)
-                self.notify(("reaches", target.name), now)
-            elif not near:
+            event = ("at", target.name)
+            if math.dist(robot, target.position) > REACH_DISTANCE:
                 self._near_targets.discard(target.name)
+                continue
+            if target.name not in self._near_targets:
+                self._near_targets.add(target.name)
+                self.notify(event, now)
+            for index in list(self._perceived):
+                self._see(index, event, now)
 
     def update(self, now: float) -> None:
         self.stage.update(now)

@@ -18,7 +18,7 @@ import math
 from dataclasses import dataclass
 
 from bnet import ir
-from bnet.common.angles import wrap_bearing
+from bnet.common.angles import wrap_angle
 
 from .drive import DriveConfig, coming_about, drive
 from .fusion import FusionOutput, FusionPrimitive
@@ -243,5 +243,5 @@ class Unwedge(Arbiter):
         return (
             anchor is None
             or math.hypot(here.x - anchor.x, here.y - anchor.y) > WEDGE_MOVE
-            or abs(wrap_bearing(here.yaw - anchor.yaw)) > WEDGE_TURN
+            or abs(wrap_angle(here.yaw - anchor.yaw)) > WEDGE_TURN
         )

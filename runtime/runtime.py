@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from bnet import ir
-from bnet.common.angles import wrap_bearing
+from bnet.common.angles import wrap_angle
 
 from .arbiters import FollowStep, motion_chain
 from .attention import Attention
@@ -434,7 +434,7 @@ class Runtime:
             waypoint = self.navigator(pose, (x, y))
             if waypoint is not None:
                 dx, dy = waypoint[0] - pose.x, waypoint[1] - pose.y
-        return TargetObservation(True, distance, wrap_bearing(math.atan2(dy, dx) - pose.yaw))
+        return TargetObservation(True, distance, wrap_angle(math.atan2(dy, dx) - pose.yaw))
 
     # -- tasks
 

@@ -22,7 +22,7 @@ from bnet import ir
 from bnet.app.training.models import CameraSetup
 from bnet.app.wiring.camera import ground_camera
 from bnet.app.wiring.mapping import scenario_spec, world_spec
-from bnet.common.angles import wrap_bearing
+from bnet.common.angles import wrap_angle
 from bnet.perception.model import PostureModel
 from bnet.perception.recognizer import PostureRecognizer
 from bnet.robots import specs
@@ -216,7 +216,7 @@ class ClosedLoop:
         for name, (x, y) in self._targets.items():
             dx, dy = x - pose.x, y - pose.y
             distance = math.hypot(dx, dy)
-            bearing = wrap_bearing(math.atan2(dy, dx) - pose.yaw)
+            bearing = wrap_angle(math.atan2(dy, dx) - pose.yaw)
             in_view = abs(bearing - ptz.pan) <= ptz.hfov / 2
             if in_view:
                 beam = int(np.argmin(np.abs(laser_angles - bearing)))
@@ -225,7 +225,7 @@ class ClosedLoop:
                 waypoint = self._routes[name].waypoint((pose.x, pose.y), ROUTE_LOOKAHEAD)
                 if waypoint is not None:
                     in_view = True
-                    bearing = wrap_bearing(
+                    bearing = wrap_angle(
                         math.atan2(waypoint[1] - pose.y, waypoint[0] - pose.x) - pose.yaw
                     )
             observations[name] = TargetObservation(in_view, distance, bearing)

@@ -96,11 +96,11 @@ def _trigger(trigger: ir.AtTime | ir.OnEvent) -> sim_scenario.Trigger:
     return sim_scenario.On(tuple(_event(event) for event in trigger.events), trigger.delay)
 
 
-def _event(event: ir.Sound | ir.Reaches | ir.Carries) -> sim_scenario.Event:
+def _event(event: ir.Sound | ir.RobotAt | ir.Carries) -> sim_scenario.Event:
     if isinstance(event, ir.Sound):
         return ("sound", event.sound, event.user)
-    if isinstance(event, ir.Reaches):
-        return ("reaches", event.target)
+    if isinstance(event, ir.RobotAt):
+        return ("at", event.target)
     return ("carries", event.object)
 
 

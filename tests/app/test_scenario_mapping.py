@@ -36,9 +36,7 @@ def test_a_compiled_scenario_maps_every_action_and_trigger() -> None:
     assert second.actions[:2] == (sim.Appear((8.0, 4.0)), sim.WalkTo(((6.0, 4.0),)))
     assert second.actions[-1] == sim.Leave((8.0, 0.0))
     assert third.trigger == sim.On((("sound", "request_received", "ann"),))
-    assert last.trigger == sim.On(
-        (("reaches", "spot"), ("sound", "request_received", "ann")), delay=3.0
-    )
+    assert last.trigger == sim.On((("at", "spot"), ("sound", "request_received", "ann")), delay=3.0)
 
 
 def test_a_posture_the_simulator_cannot_show_is_a_clear_error() -> None:
@@ -57,5 +55,5 @@ def test_a_posture_the_simulator_cannot_show_is_a_clear_error() -> None:
         ),
         expected=(),
     )
-    with pytest.raises(BnetError, match="scenario 'odd'.*'waving' cannot be shown"):
+    with pytest.raises(BnetError, match=r"scenario 'odd'.*'waving' cannot be shown"):
         scenario_spec(scenario)

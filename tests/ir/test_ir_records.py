@@ -25,7 +25,7 @@ def test_records_compare_and_hash_by_value() -> None:
     assert hash(point) == hash(ir.Point(x=1.0, y=2.0))
     assert len({point, ir.Point(x=1.0, y=2.0), ir.Point(x=2.0, y=1.0)}) == 2
     # Same values, different classes: not equal (a Place is not its Point).
-    assert ir.Reaches(target="T1") != ir.Place(name="T1", position=ir.Point(x=1.0, y=2.0))
+    assert ir.RobotAt(target="T1") != ir.Place(name="T1", position=ir.Point(x=1.0, y=2.0))
 
 
 def test_records_are_frozen() -> None:

@@ -163,7 +163,7 @@ def test_a_cue_waits_for_the_next_event_once_the_cue_before_it_has_fired(make_si
     assert [r["cue"] for r in records(sim, "cue_fired")] == [0, 1]
 
 
-def test_people_see_the_robot_reach_a_target_each_time_it_comes_back(make_sim):
+def test_people_see_the_robot_at_a_target_each_time_it_comes_back(make_sim):
     from bnet.robots.scenario import REACH_DISTANCE
     from bnet.robots.specs import Target
 
@@ -171,16 +171,38 @@ def test_people_see_the_robot_reach_a_target_each_time_it_comes_back(make_sim):
         people=(person(at=(4.0, 3.0)),),
         targets=(Target("post", (1.0 + REACH_DISTANCE + 0.5, 2.0), color=(1.0, 0.0, 1.0)),),
     )
-    scenario = Scenario((Cue("Alice", On((("reaches", "post"),)), (Wait(0.1),)),))
+    scenario = Scenario((Cue("Alice", On((("at", "post"),)), (Wait(0.1),)),))
     sim = make_sim(world, scenario=scenario)
     sim.advance(0.2)
     assert records(sim, "perceived") == []  # 0.5 m too far
     for forward, seconds in ((0.5, 2.5), (0.0, 1.0), (-0.5, 3.0), (0.5, 3.0)):
         sim.robot.set_velocity(forward, 0.0)  # up to it, stay, back off, up to it again
         sim.advance(seconds)
-    reached = [r["t"] for r in records(sim, "perceived") if r["event"] == ["reaches", "post"]]
-    assert len(reached) == 2
+    arrived = [r["t"] for r in records(sim, "perceived") if r["event"] == ["at", "post"]]
+    assert len(arrived) == 2
     assert [r["cue"] for r in records(sim, "cue_fired")] == [0]
+
+
+def test_a_cue_armed_while_the_robot_is_at_the_target_counts_it_there(make_sim):
+    """`on robot at post` is a state: a robot already there when the cue is watched counts."""
+    from bnet.robots.specs import Target
+
+    world = room(
+        people=(person(at=(4.0, 3.0)),),
+        targets=(Target("post", (1.5, 2.0), color=(1.0, 0.0, 1.0)),),
+    )
+    scenario = Scenario(
+        (
+            Cue("Alice", At(1.0), (Wait(0.1),)),
+            Cue("Alice", On((("at", "post"),), delay=0.5), (Wait(0.1),)),
+        )
+    )
+    sim = make_sim(world, scenario=scenario)
+    sim.advance(2.0)
+    fired = records(sim, "cue_fired")
+    assert [r["cue"] for r in fired] == [0, 1]
+    assert fired[1]["t"] == pytest.approx(1.5, abs=0.15)
+    assert len([r for r in records(sim, "perceived") if r["event"] == ["at", "post"]]) == 1
 
 
 def test_approach_face_and_leave(make_sim):

@@ -143,7 +143,7 @@ class Cue:
     duration: float = 6.0
     distance: float = 1.5
     also: tuple[Watch, ...] = ()
-    # What people perceive (`("sound", cue, user)`, `("reaches", target)`, `("carries",
+    # What people perceive (`("sound", cue, user)`, `("at", target)`, `("carries",
     # object)`), for cues of an IR scenario: watched from when the cue before fired.
     perceived: tuple[tuple[str, ...], ...] = ()
     shows: bool = True  # False: the cue's person shows nothing (walks, receives)
@@ -174,7 +174,6 @@ class Scenario:
     reported: set[Watch] = field(default_factory=set)
     held_by: dict[str, str] = field(default_factory=dict)  # user -> the object they hold out
     perceived: dict[int, set] = field(default_factory=dict)  # armed cue -> seen since armed
-    near: set[str] = field(default_factory=set)  # targets the robot is within reach of
     holding: bool = False
     offered_by: str | None = None  # whose object lies to be taken
 
@@ -196,10 +195,9 @@ class Scenario:
                     self._fire(index, time + cue.delay)
 
     def _fire(self, index: int, due: float) -> None:
+        """Cue `index` fires at `due`; the next cue is watched from then."""
         self.fired.add(index)
         self.pending.append((due, index))
-        if index + 1 < len(self.cues):
-            self._arm(index + 1)
 
     def listen(self, event) -> None:
         now = _watched_as(event)
@@ -216,12 +214,8 @@ class Scenario:
     def advance(self, time: float) -> None:
         x, y, _ = self.world.pose
         for name, (tx, ty) in self.world.targets.items():
-            if math.hypot(tx - x, ty - y) <= REACH_DISTANCE:
-                if name not in self.near:
-                    self.near.add(name)
-                    self.perceive(("reaches", name), time)
-            else:
-                self.near.discard(name)
+            if math.hypot(tx - x, ty - y) <= REACH_DISTANCE:  # there, whenever armed
+                self.perceive(("at", name), time)
         if self.world.holding and not self.holding and self.offered_by in self.held_by:
             for show in self.world.shows:  # what they held out was taken: they stand up
                 if show.user == self.offered_by and show.posture == "kneeling_with_object":
@@ -234,6 +228,8 @@ class Scenario:
         for due, index in sorted(self.pending):
             if due <= time + 1e-9:
                 self.pending.remove((due, index))
+                if index + 1 < len(self.cues):
+                    self._arm(index + 1)
                 cue = self.cues[index]
                 if not cue.shows:
                     continue
@@ -279,6 +275,6 @@ def cues_from_ir(scenario) -> list[Cue]:
 def _perceived(event) -> tuple[str, ...]:
     if event.kind == "sound":
         return ("sound", event.sound, event.user)
-    if event.kind == "reaches":
-        return ("reaches", event.target)
+    if event.kind == "at":
+        return ("at", event.target)
     return ("carries", event.object)
