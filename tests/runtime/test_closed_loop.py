@@ -128,3 +128,20 @@ def test_compiled_office_program_plays_its_tables(name: str) -> None:
     run_scenario(runtime, driver, start=0.0, stop=1500.0)
     got = [ExpectedRow(**row.as_expected_row_fields()) for row in rows_of(runtime.trace)]
     assert got == list(scenario.expected)
+    sounds = [(e.t, e.cue, e.user, e.request) for e in runtime.trace if e.cue]
+    completed = [e for e in runtime.trace if e.event is EventKind.TASK_COMPLETED]
+    requester = {e.request: e.user for e in runtime.trace if e.event.value == "request_received"}
+    # Every completed task someone asked for is announced to them, as it completes.
+    assert [(t, task) for t, cue, _, task in sounds if cue == "task_done"] == [
+        (e.t, e.task) for e in completed
+    ]
+    assert all(user == requester[task] for _, cue, user, task in sounds if cue == "task_done")
+    # The hand-over tasks start with their requesters long gone: the robot calls them.
+    calls = [(user, task) for _, cue, user, task in sounds if cue == "calling"]
+    assert ("user2", "T4") in calls and ("user1", "T1") in calls
+    assert all(task in ("T1", "T3", "T4", "T6") for _, task in calls)  # a requester step
+    # A task switched to on its requester's posture finds them in view: no call.
+    switched = {
+        e.t for e in runtime.trace if e.event.value == "request_received" and e.action == "switch"
+    }
+    assert not [t for t, cue, _, _ in sounds if cue == "calling" and t in switched]
