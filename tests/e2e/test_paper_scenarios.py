@@ -88,6 +88,10 @@ def test_the_run_gives_the_papers_rows(scenario, world, seed, models, tmp_path) 
     completed = {e["task"] for e in trace if e["event"] == "task_completed"}
     assert requested <= completed
     assert not [e for e in trace if e["event"] == "task_failed"]
+    # Judged against what people did: the robot decided by the rules on what it recognised.
+    score = json.loads((out / "score.json").read_text(encoding="utf-8"))
+    assert score["decision_errors"] == 0 and score["crashed"] is None
+    assert score["tasks_failed"] == 0 and score["tasks_unfinished"] == 0
     # Passers-by create no request: every request came from a user showing a task posture.
     assert all(
         e["user"] in ("user1", "user2") and e["posture"] != "standing"
