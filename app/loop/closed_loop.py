@@ -151,6 +151,7 @@ class ClosedLoop:
             camera_enabled=camera_enabled,
             physics_hz=PHYSICS_HZ,
             camera_hz=CAMERA_HZ,
+            renderer=camera.renderer,
         )
         self.sim = Simulation(
             self.world,

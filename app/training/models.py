@@ -16,6 +16,7 @@ import os
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Literal
 
 from bnet import ir
 from bnet.app.wiring.camera import ground_camera
@@ -46,6 +47,9 @@ class CameraSetup:
     hfov_deg: float = 48.0
     # The PTZ head looks a little up so that a standing person 4-6 m away fits the frame.
     tilt_deg: float = 10.0
+    renderer: Literal["tiny", "raster"] = "tiny"
+    """Who draws the frames (`RobotConfig.renderer`): models are trained on frames drawn the
+    way the runs they serve draw theirs."""
 
 
 def default_cache_dir() -> Path:
@@ -70,6 +74,8 @@ def model_key(
         "posture": posture,
         "camera": [camera.width, camera.height, camera.hfov_deg, camera.tilt_deg],
     }
+    if camera.renderer != "tiny":  # keys of TinyRenderer models stay what they were
+        document["renderer"] = camera.renderer
     if posture == Posture.KNEELING_WITH_OBJECT.value:
         held = held or HeldObject()
         document["held"] = [asdict(held.color), held.size]
@@ -182,6 +188,7 @@ def train_model(
         camera_height=camera.height,
         camera_hfov_deg=camera.hfov_deg,
         camera_hz=CAMERA_FPS,
+        renderer=camera.renderer,
     )
     trainer = PostureTrainer(
         user.name,

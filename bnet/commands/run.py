@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any, TextIO
 from bnet.commands.diagnose import add_format_option, print_diagnostics
 from bnet.commands.shared import (
     MAX_SEED,
+    add_renderer_option,
     check_results_folder,
     models_for,
     results_folder,
@@ -88,6 +89,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="what run.mcap keeps: full (camera frames too; the default), light (no frames), "
         "none (no run.mcap); docs/watching.md",
     )
+    add_renderer_option(parser)
     add_format_option(parser)
     parser.set_defaults(handler=run)
 
@@ -145,7 +147,7 @@ def _run(args: argparse.Namespace, stdout: TextIO) -> int:
     from bnet.app.judge.spec import JudgeSpec
     from bnet.app.training.models import CameraSetup, default_cache_dir
 
-    camera = CameraSetup()
+    camera = CameraSetup(renderer=args.renderer)
     models = models_for(console, program, args.models or default_cache_dir(), camera)
     folder = results_folder(args.out, f"{scenario.name}-{world.name}-seed{args.seed}")
     until = args.until if args.until is not None else (scenario.duration or DEFAULT_UNTIL)

@@ -148,3 +148,17 @@ def models_for(
         models = ensure_models(program, cache, camera, progress=advance)
         progress.update(bar, completed=len(missing))
     return models
+
+
+RENDERERS = ("tiny", "raster")
+
+
+def add_renderer_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--renderer",
+        choices=RENDERERS,
+        default="tiny",
+        help="who draws the camera's frames: tiny (pybullet's TinyRenderer, the default) or "
+        "raster (the world's own primitives, faster); posture models are trained and cached "
+        "per renderer (docs/robots.md, Two renderers)",
+    )

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from bnet.commands.shared import add_renderer_option
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
@@ -17,6 +19,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("file", help="the .bnet program whose users to train")
     parser.add_argument("--models", type=Path, help="posture model cache folder")
     parser.add_argument("--retrain", action="store_true", help="replace models already trained")
+    add_renderer_option(parser)
     parser.set_defaults(handler=run)
 
 
@@ -56,7 +59,11 @@ def _run(args: argparse.Namespace) -> int:
             status.update(f"training {name} ({100 * fraction:.0f} %)")
 
         models = ensure_models(
-            program, cache, CameraSetup(), progress=progress, retrain=args.retrain
+            program,
+            cache,
+            CameraSetup(renderer=args.renderer),
+            progress=progress,
+            retrain=args.retrain,
         )
     postures = trained_postures(program)
     console.print(
