@@ -76,11 +76,6 @@ def gripper_problem(size: float) -> str | None:
     return f"must lie in [{GRIPPER_MIN:g} m, {GRIPPER_MAX:g} m] to fit the gripper"
 
 
-def holdings_problem(count: int) -> str | None:
-    """A person holds at most one object at the start."""
-    return "holds more than one object at the start" if count > 1 else None
-
-
 def holder_problem(holder: str | None, people: Container[str]) -> str | None:
     """An object held at the start is held by a person of the same world."""
     if holder is not None and holder not in people:

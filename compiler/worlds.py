@@ -6,7 +6,6 @@ Rooms are lowered to wall segments with a gap at each door; everything else keep
 from __future__ import annotations
 
 import math
-from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from types import ModuleType
@@ -231,7 +230,7 @@ class _WorldChecker:
         return True
 
     def check_holders(self) -> None:
-        held: Counter[str] = Counter()
+        # A person may hold several objects: they hand over one each time they kneel with one.
         for obj in self.parts.objects:
             if obj.held_by is None:
                 continue
@@ -245,10 +244,6 @@ class _WorldChecker:
                     hint=did_you_mean(obj.held_by, self.shape.people),
                 )
                 continue
-            held[obj.held_by] += 1
-            problem = rules.holdings_problem(held[obj.held_by])
-            if problem is not None:
-                self.error(codes.BAD_ELEMENT, f"person '{obj.held_by}' {problem}", span)
 
     @staticmethod
     def property_span(props: s.Props, name: str) -> s.Span:

@@ -155,7 +155,10 @@ class Person:
         self.present = spec.present
         self.posture = Posture.STANDING
         self.activity = "idle"
-        self.holding: str | None = None  # what they carry to hand over (held out when kneeling)
+        self.holding: str | None = None  # what they hold out when kneeling with an object
+        # What else they carry to hand over, put away; the next comes out when they kneel
+        # with an object again (`set_posture`), so each kneel offers one object.
+        self.carried: list[str] = []
         self.received: list[str] = []  # what they were handed, put away
         self.receiving = False  # ready to take what the robot lets go (set by the scenario)
         self._path: list[tuple[float, float]] = []
@@ -202,10 +205,33 @@ class Person:
     def speed(self) -> float:
         return self._speed
 
+    def give(self, name: str) -> None:
+        """They carry `name` to hand over: in their hands if these are empty, else put away."""
+        if self.holding is None:
+            self.holding = name
+        elif name != self.holding and name not in self.carried:
+            self.carried.append(name)
+
     def set_posture(self, posture: Posture) -> None:
         if posture is not self.posture:
+            if posture is Posture.KNEELING_WITH_OBJECT and self.holding is None and self.carried:
+                self.holding = self.carried.pop(0)  # out of the bag, to offer the next one
             self.posture = posture
             self._dirty = True
+
+    def hand_over(self) -> None:
+        """What they held out has been taken; their hands are empty until they kneel with an
+        object again."""
+        self.holding = None
+        self._dirty = True
+
+    @property
+    def shown_posture(self) -> Posture:
+        """The posture the figure shows: kneeling with an object and nothing left to hold out
+        is plain kneeling (arms at the sides), whatever the script asked for."""
+        if self.posture is Posture.KNEELING_WITH_OBJECT and self.holding is None:
+            return Posture.KNEELING
+        return self.posture
 
     def set_present(self, present: bool) -> None:
         if present != self.present:
@@ -271,7 +297,7 @@ class Person:
             for i, body in enumerate(self.parts.values()):
                 reset(body, (HIDDEN_AT[0] + i, HIDDEN_AT[1], HIDDEN_AT[2]), (0, 0, 0, 1))
             return
-        layout = _LAYOUTS[self.posture]
+        layout = _LAYOUTS[self.shown_posture]
         upright = self.yaw_quaternion()
         pitched = self.yaw_quaternion(_HALF_PI)
         c, s, k = math.cos(self.yaw), math.sin(self.yaw), self.scale
@@ -308,7 +334,7 @@ class Person:
             self.x,
             self.y,
             self.yaw,
-            self.posture,
+            self.shown_posture,
             self.activity,
             self.holding,
         )
@@ -318,5 +344,5 @@ class Person:
 
     def key_points(self) -> list[tuple[float, float, float]]:
         """World points on the head, torso and legs, for in-view checks."""
-        layout = _LAYOUTS[self.posture]
+        layout = _LAYOUTS[self.shown_posture]
         return [self.to_world(layout[name][:3]) for name in ("head", "torso", "thigh_l")]

@@ -263,7 +263,7 @@ class Simulation:
         for obj in self.world.objects:
             self._holders[obj.name] = obj.held_by
             if obj.held_by is not None:
-                self._bodies.people[obj.held_by].holding = obj.name
+                self._bodies.people[obj.held_by].give(obj.name)
                 self._set_held(obj.name, True)
         self._frame: CameraFrame | None = None
         self._exposures: list[_Exposure] = []
@@ -521,7 +521,7 @@ class Simulation:
             else:
                 holder = self._holders.get(name)
                 if holder is not None:
-                    self._bodies.people[holder].holding = None
+                    self._bodies.people[holder].hand_over()
                 self._set_held(name, True)
                 spec = next(obj for obj in self.world.objects if obj.name == name)
                 self._gripper.attach(name, spec.size)
@@ -594,6 +594,9 @@ class Simulation:
         if not people_moved:
             return
         for person in self._bodies.people.values():
+            for index, name in enumerate(person.carried):  # put away until it is offered
+                hidden = (PUT_AWAY_AT[0] - index, PUT_AWAY_AT[1] + 3.0, PUT_AWAY_AT[2])
+                reset(self._bodies.scene.objects[name], hidden, (0, 0, 0, 1))
             if person.holding is None:
                 continue
             body = self._bodies.scene.objects[person.holding]

@@ -399,9 +399,6 @@ def _person_problems(spec: WorldSpec, person: PersonSpec) -> list[str]:
         problems.append(f"{what}: height {person.height} m must lie in [1.0, 2.2]")
     for part in ("hair", "skin", "shirt", "trousers", "shoes"):
         _check_color(problems, f"{what} {part}", getattr(person.clothing, part))
-    held = rules.holdings_problem(sum(obj.held_by == person.name for obj in spec.objects))
-    if held is not None:
-        problems.append(f"{what} {held}")
     return problems
 
 

@@ -91,6 +91,5 @@ def test_objects_that_do_not_fit_the_gripper(size: float) -> None:
     assert rules.gripper_problem(size) == "must lie in [0.01 m, 0.3 m] to fit the gripper"
 
 
-def test_a_person_holds_at_most_one_object() -> None:
-    assert rules.holdings_problem(1) is None
-    assert rules.holdings_problem(2) == "holds more than one object at the start"
+def test_a_person_may_hold_several_objects() -> None:
+    assert not hasattr(rules, "holdings_problem")

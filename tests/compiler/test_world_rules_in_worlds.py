@@ -44,15 +44,15 @@ def test_an_object_the_gripper_cannot_hold_is_refused_where_its_size_is(size: st
     ]
 
 
-def test_a_person_holds_one_object_at_the_start() -> None:
+def test_a_person_may_hold_several_objects_at_the_start() -> None:
     held_cup = CUP.replace("size: 8 cm", "size: 8 cm, held_by: ann")
     held_ball = BALL.replace("orange", "orange, held_by: ann")
     text = WORLD.read_text(encoding="utf-8").replace(CUP, held_cup).replace(BALL, held_ball)
-    line = text.splitlines().index(f"    {held_ball}") + 1
-    column = held_ball.index("ann") + 5
     result = compile_source(text, "world.bnet")
-    found = [(d.message, d.location.span.line, d.location.span.column) for d in result.diagnostics]
-    assert found == [("person 'ann' holds more than one object at the start", line, column)]
+    assert [d.message for d in result.diagnostics] == []
+    assert result.program is not None
+    objects = result.program.worlds[0].objects
+    assert [o.name for o in objects if o.held_by == "ann"] == ["cup", "ball"]
 
 
 def test_the_simulator_words_the_same_rule() -> None:

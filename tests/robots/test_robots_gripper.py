@@ -4,6 +4,7 @@ to a person waiting for it."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import pytest
 from robots_helpers import person, room
@@ -181,3 +182,58 @@ def test_an_object_let_go_out_of_reach_stays_on_the_floor(make_sim):
     sim.advance(18.0)
     assert sim.truth.person("Alice").activity == "Leave"  # gave up after 20 s
     assert sim.truth.object_holder("cup") is None
+
+
+def test_a_person_hands_over_several_objects_one_per_kneel(make_sim):
+    world = room(
+        start=Pose2D(1.0, 2.0, 0.0),
+        people=(person(at=(1.95, 2.0), yaw=math.pi),),
+        objects=(cup((1.95, 2.0), held_by="Alice"), cup((1.95, 2.0), held_by="Alice")),
+    )
+    world = replace(
+        world,
+        objects=(world.objects[0], replace(world.objects[1], name="book", color="purple")),
+    )
+    sim = make_sim(world)
+    alice = sim.bodies.people["Alice"]
+    assert (alice.holding, alice.carried) == ("cup", ["book"])
+    alice.set_posture(Posture.KNEELING_WITH_OBJECT)
+    sim.advance(0.2)
+    _, _, book_z = sim.truth.object_position("book")
+    assert book_z < 0  # put away while the cup is held out
+    sim.robot.pick_up()
+    sim.advance(1.0)
+    assert sim.truth.object_holder("cup") == "robot"
+    # Her hands are empty: still kneeling "with an object", she shows plain kneeling.
+    assert sim.truth.person("Alice").holding is None
+    assert sim.truth.person("Alice").posture is Posture.KNEELING
+    sim.robot.drop()
+    sim.advance(1.5)
+    sim.robot.set_velocity(-0.3, 0.0)
+    sim.advance(1.0)  # back off the dropped cup
+    sim.robot.set_velocity(0.3, 0.0)
+    sim.advance(1.0)
+    sim.robot.set_velocity(0.0, 0.0)
+    alice.set_posture(Posture.STANDING)
+    alice.set_posture(Posture.KNEELING_WITH_OBJECT)  # kneels again: the book comes out
+    sim.advance(0.2)
+    assert sim.truth.person("Alice").holding == "book"
+    assert sim.truth.person("Alice").posture is Posture.KNEELING_WITH_OBJECT
+    _, _, book_z = sim.truth.object_position("book")
+    assert book_z == pytest.approx(0.79, abs=0.05)
+
+
+def test_kneeling_with_nothing_to_hand_over_renders_as_kneeling(make_sim):
+    sim = make_sim(room(start=Pose2D(1.0, 2.0, 0.0), people=(person(at=(3.0, 2.0)),)))
+    alice = sim.bodies.people["Alice"]
+    alice.set_posture(Posture.KNEELING_WITH_OBJECT)
+    sim.advance(0.1)
+    bodies = alice.parts
+    with_nothing = [
+        v for n in bodies for v in sim.client.getBasePositionAndOrientation(bodies[n])[0]
+    ]
+    alice.set_posture(Posture.KNEELING)
+    sim.advance(0.1)
+    kneeling = [v for n in bodies for v in sim.client.getBasePositionAndOrientation(bodies[n])[0]]
+    assert with_nothing == pytest.approx(kneeling)
+    assert sim.truth.person("Alice").posture is Posture.KNEELING
