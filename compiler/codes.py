@@ -84,6 +84,11 @@ BAD_ACTION = Code("E952", "unknown action or wrong action arguments")
 BAD_TRIGGER = Code("E953", "unknown scenario event")
 EXPECTATION_MISMATCH = Code("E954", "expected row contradicts the program")
 
+NOT_A_USER = Code("E961", "population habit of someone who cannot have it")
+NOT_POSITIVE = Code("E962", "population rate or time not above zero")
+JUDGED_NOT_EXPECTED = Code("E963", "population together with expected rows")
+BAD_HABIT = Code("E964", "unknown population habit or wrong arguments")
+
 UNUSED = Code("W101", "unused declaration")
 WEIGHT_ON_INAPPLICABLE = Code("W102", "weight on a behavior the row marks inapplicable")
 ZERO_ROW = Code("W103", "all-zero weight row")

@@ -47,6 +47,21 @@ VERBS: dict[str, _Verb] = {
     "enter": _Verb(("from",)),
 }
 ROW_WORDS = ("start", "finish", "fail")
+
+# Population habits (`user1 asks every 6 min for 10 s within 4 m`): the prepositions each verb
+# takes.  `for` is how long a posture is held (asks) or the person stands (stands), `within`
+# how near the robot they come.
+HABITS: dict[str, tuple[str, ...]] = {
+    "asks": ("for", "within"),
+    "passes": (),
+    "stands": ("for", "within"),
+}
+# Their defaults: a task posture held as long as the paper's scenarios hold one, standing a
+# while, and coming as near as those scenarios do (nearer than about 3.4 m the camera loses
+# the feet, which it ranges people by).
+ASK_HOLD = 6.0  # s
+STAND_FOR = 20.0  # s
+HABIT_DISTANCE = 4.0  # m
 ROW_ACTIONS = ("switch", "continue")
 
 
@@ -148,6 +163,7 @@ class _ScenarioChecker:
             if isinstance(item, s.Expect)
             for row in item.rows
         ]
+        population = self.population(world)
         if not self.ok:
             return None
         return self.ir.Scenario(
@@ -158,7 +174,159 @@ class _ScenarioChecker:
             duration=duration,
             cues=tuple(cues),
             expected=tuple(expected),
+            population=population,
         )
+
+    # ------------------------------------------------------------------ free timing
+
+    def population(self, world: WorldShape) -> ir.Population | None:
+        """The scenario's `population` block, if any: at most one, and never with `expect`
+        rows (a run whose people act on their own timing is judged, not compared)."""
+        blocks = [item for item in self.decl.items if isinstance(item, s.Population)]
+        if not blocks:
+            return None
+        for extra in blocks[1:]:
+            self.error(
+                codes.SCENARIO_SHAPE,
+                f"`population` is given twice in scenario '{self.decl.name.text}'",
+                extra.span,
+                related=[Related(Location(self.scope.path, blocks[0].span), "first given here")],
+                hint="put every habit in one population block",
+            )
+        expects = [item for item in self.decl.items if isinstance(item, s.Expect)]
+        if expects:
+            self.error(
+                codes.JUDGED_NOT_EXPECTED,
+                f"scenario '{self.decl.name.text}' has both a population and expected rows",
+                expects[0].span,
+                related=[Related(Location(self.scope.path, blocks[0].span), "population here")],
+                hint="people on their own timing make no fixed table: remove the `expect` "
+                "block (`bnet judge` scores such a run), or script the people with cues",
+            )
+        habits: list[Any] = []
+        seen: dict[tuple[str, str], s.Habit] = {}
+        for habit in blocks[0].habits:
+            key = (habit.person.text, habit.verb.text)
+            if key in seen and habit.verb.text in HABITS:
+                self.error(
+                    codes.BAD_HABIT,
+                    f"{habit.person.text} already {habit.verb.text} in this population",
+                    habit.span,
+                    related=[Related(Location(self.scope.path, seen[key].span), "first here")],
+                    hint="one rate per person and habit: give the mean interval once",
+                )
+                continue
+            seen[key] = habit
+            habits.append(self.habit(habit, world))
+        if not blocks[0].habits:
+            self.error(
+                codes.BAD_HABIT,
+                "this population names nobody",
+                blocks[0].span,
+                hint="add a habit: user1 asks every 6 min",
+            )
+        if any(habit is None for habit in habits) or not habits:
+            return None
+        return self.ir.Population(habits=tuple(habits))
+
+    def habit(self, habit: s.Habit, world: WorldShape) -> Any:
+        verb = habit.verb.text
+        allowed = HABITS.get(verb)
+        if allowed is None:
+            self.error(
+                codes.BAD_HABIT,
+                f"'{verb}' is not a habit a person of a population can have",
+                habit.verb.span,
+                hint=did_you_mean(verb, HABITS) or "the habits are: asks (a user), passes, stands",
+            )
+            return None
+        person = self.habit_person(habit, world)
+        every = self.positive(habit.every, "time", "the mean interval")
+        args = self.habit_arguments(habit, allowed)
+        if person is None or every is None or args is None:
+            return None
+        if verb == "passes":
+            return self.ir.Passes(person=person, every=every)
+        held = ASK_HOLD if verb == "asks" else STAND_FOR
+        if "for" in args:
+            held = self.positive(args["for"].value, "time", f"how long {person} {verb}")
+        distance: float | None = HABIT_DISTANCE
+        if "within" in args:
+            distance = self.positive(args["within"].value, "length", "how near they come")
+        if held is None or distance is None:
+            return None
+        if verb == "asks":
+            return self.ir.Asks(person=person, every=every, hold=held, distance=distance)
+        return self.ir.Stands(person=person, every=every, duration=held, distance=distance)
+
+    def habit_person(self, habit: s.Habit, world: WorldShape) -> str | None:
+        name = habit.person.text
+        if name not in world.people:
+            self.error(
+                codes.UNDEFINED_NAME,
+                f"world '{world.world.name}' has no person '{name}'",
+                habit.person.span,
+                hint=did_you_mean(name, world.people)
+                or f"place them in the world: person {name} (x, y)",
+            )
+            return None
+        placement = next(person for person in world.world.people if person.name == name)
+        if habit.verb.text == "asks" and placement.user is None:
+            users = [person.name for person in world.world.people if person.user is not None]
+            self.error(
+                codes.NOT_A_USER,
+                f"'{name}' is not a user, so they have no task to ask for",
+                habit.person.span,
+                notes=[f"the users of world '{world.world.name}': {', '.join(users) or 'none'}"],
+                hint=f"let them pass or stand instead: {name} passes every 10 min",
+            )
+            return None
+        return name
+
+    def habit_arguments(
+        self, habit: s.Habit, allowed: tuple[str, ...]
+    ) -> dict[str, s.ActionArg] | None:
+        args: dict[str, s.ActionArg] = {}
+        for arg in habit.args:
+            word = arg.preposition.text
+            if word not in allowed:
+                said = " or ".join(f"'{a}'" for a in allowed) or "nothing after the interval"
+                self.error(
+                    codes.BAD_HABIT,
+                    f"'{habit.verb.text}' takes no '{word}'",
+                    arg.preposition.span,
+                    hint=f"'{habit.verb.text}' takes {said}",
+                )
+                return None
+            if word in args:
+                self.error(codes.BAD_HABIT, f"'{word}' is given twice", arg.preposition.span)
+                return None
+            args[word] = arg
+        return args
+
+    def positive(self, given: s.Expr | s.Point, type_name: str, what: str) -> float | None:
+        """A constant of `type_name` above zero (a rate of once every 0 s is no rate)."""
+        expr = cast(s.Expr, given)
+        env = self.ctx.env(self.scope)
+        if not (
+            self.ctx.expressions.expect(expr, env, type_name, what)
+            and self.ctx.expressions.require_constant(expr, env, what)
+        ):
+            self.ok = False
+            return None
+        value = float(self.ctx.expressions.constant(expr, Bindings(self.scope)))
+        if not value > 0:
+            unit = "s" if type_name == "time" else "m"
+            self.error(
+                codes.NOT_POSITIVE,
+                f"{what} must be above zero, not {value:g} {unit}",
+                expr.span,
+            )
+            return None
+        if not math.isfinite(value):
+            self.error(codes.NOT_FINITE, f"{what} is too large", expr.span)
+            return None
+        return value
 
     # ------------------------------------------------------------------ timelines
 

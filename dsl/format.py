@@ -14,7 +14,8 @@ recomputed from the tokens alone:
   `.`, before a call's `(` or after a unary `-`; a quantity's number and unit one space apart;
 - alignment: consecutive one-line statements of a kind line up their columns (a behavior's
   `=`, a BAC row's weights, a world element's position and properties, an expected row's
-  arrow), and trailing comments on consecutive lines line up two spaces after the longest;
+  arrow, a population's verbs and `every`s), and trailing comments on consecutive lines
+  line up two spaces after the longest;
 - blank lines: none after `{` or before `}`, at most one anywhere, and exactly one between
   top-level declarations, except between one-line declarations of one kind (behaviors,
   targets, one-line tasks), which may stay together as the writer grouped them.

@@ -33,7 +33,7 @@ TOP_LEVEL = frozenset(
 STATEMENTS = TOP_LEVEL | frozenset(
     ("uses", "weights", "weight_row", "goal", "node_decl", "chain", "priority", "idle",
      "clothing", "binding", "prop", "world_element", "scenario_world", "scenario_queue",
-     "scenario_duration", "cue", "expect", "expect_row")
+     "scenario_duration", "cue", "expect", "expect_row", "population", "habit")
 )  # fmt: skip
 
 _COMMENT = re.compile(r"#[^\n]*")
@@ -208,6 +208,8 @@ def _columns(kind: str, children: list) -> tuple[int, ...]:
         return tuple(_start_of(c) for c in children if isinstance(c, Token) and c == "=")
     if kind == "expect_row":
         return tuple(_start_of(c) for c in children if isinstance(c, Token) and c.type == "LINK")
+    if kind == "habit":  # `user1 asks every 6 min`: the verbs line up, and the `every`s
+        return (_start_of(children[1]), _start_of(children[2]))
     if kind == "weight_row":
         return tuple(_start_of(c) for c in children[2:] if not (isinstance(c, Token) and c == ","))
     if kind == "world_element":

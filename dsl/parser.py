@@ -393,6 +393,13 @@ class _Builder:
     def expect(self, span: s.Span, children: _Children) -> s.Expect:
         return s.Expect(tuple(children[1:]), span)
 
+    def population(self, span: s.Span, children: _Children) -> s.Population:
+        return s.Population(tuple(children[1:]), span)
+
+    def habit(self, span: s.Span, children: _Children) -> s.Habit:
+        person, verb, _every, every, *args = children
+        return s.Habit(_name(person), _name(verb), every, tuple(args), span)
+
     def expect_request(self, span: s.Span, children: _Children) -> _ExpectWords:
         user, posture, task, action = children
         return (_name(user), _name(posture)), _name(task), _name(action)

@@ -390,10 +390,28 @@ class Expect(NamedTuple):
     span: Span
 
 
+class Habit(NamedTuple):
+    """`user1 asks every 6 min for 10 s within 3 m`: who, what they do, how often on
+    average, and the verb's arguments."""
+
+    person: Name
+    verb: Name
+    every: Expr
+    args: tuple[ActionArg, ...]
+    span: Span
+
+
+class Population(NamedTuple):
+    """`population { ... }`: people described by their habits instead of by cues."""
+
+    habits: tuple[Habit, ...]
+    span: Span
+
+
 class ScenarioDecl(NamedTuple):
     name: Name
     title: String | None
-    items: tuple[ScenarioWorld | ScenarioQueue | ScenarioDuration | Cue | Expect, ...]
+    items: tuple[ScenarioWorld | ScenarioQueue | ScenarioDuration | Cue | Expect | Population, ...]
     span: Span
 
 

@@ -18,9 +18,10 @@ from typing import Annotated, Literal
 from bnet.ir.record import BY_KIND, Bounds, Record
 
 # 2: scenario actions gained `receive`, triggers `task_requested`.  3: an `on` trigger waits
-# for several events.  A reader takes only its own version: an older bnet would otherwise fail
-# on a newer file's trigger with a shape error.
-SCHEMA_VERSION: Literal[3] = 3
+# for several events.  4: a scenario may describe its people by a `population`.  A reader
+# takes only its own version: an older bnet would otherwise fail on a newer file's trigger
+# or population with a shape error.
+SCHEMA_VERSION: Literal[4] = 4
 
 # Fusion tables are compiled dense (2**n rows); past this many behaviors the table would
 # stop being a table and become a memory problem.
@@ -489,8 +490,51 @@ class ExpectedRow(Record):
     queue: tuple[str, ...]
 
 
+class Asks(Record):
+    """`person` (a user) asks for one of their tasks at random times, `every` seconds apart on
+    average (exponential gaps): walks up to about `distance` in front of the robot, shows one
+    of their task postures, drawn at random, for `hold` seconds, and goes away again."""
+
+    kind: Literal["asks"] = "asks"
+    person: str
+    every: float
+    hold: float
+    distance: float
+
+
+class Passes(Record):
+    """`person` crosses the scene at random times, `every` seconds apart on average: in by one
+    exit, through random free points, out by another.  Someone the robot does not know."""
+
+    kind: Literal["passes"] = "passes"
+    person: str
+    every: float
+
+
+class Stands(Record):
+    """`person` comes to stand about `distance` in front of the robot at random times, `every`
+    seconds apart on average, for `duration` seconds, asking nothing."""
+
+    kind: Literal["stands"] = "stands"
+    person: str
+    every: float
+    duration: float
+    distance: float
+
+
+Habit = Annotated[Asks | Passes | Stands, BY_KIND]
+
+
+class Population(Record):
+    """People described by their habits instead of cue by cue (free timing): the simulator
+    draws their actions from the run's seed."""
+
+    habits: Annotated[tuple[Habit, ...], Bounds(min_length=1)]
+
+
 class Scenario(Record):
-    """A run of the program: a world, the people's cues, the rows expected of it."""
+    """A run of the program: a world, the people's cues, the rows expected of it; or, with a
+    `population`, people on their own timing, and no rows (such a run is judged)."""
 
     name: str
     title: str
@@ -499,6 +543,7 @@ class Scenario(Record):
     duration: float | None
     cues: tuple[Cue, ...]
     expected: tuple[ExpectedRow, ...]
+    population: Population | None = None
 
 
 # ---------------------------------------------------------------------------- program
@@ -507,7 +552,7 @@ class Scenario(Record):
 class Program(Record):
     """A whole compiled program: the file `bnet compile` writes and `bnet run` reads."""
 
-    schema_version: Literal[3] = SCHEMA_VERSION
+    schema_version: Literal[4] = SCHEMA_VERSION
     source: str
     source_sha256: str
     schemas: tuple[SchemaSignature, ...]

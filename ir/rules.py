@@ -270,6 +270,30 @@ def _scenarios(program: Program) -> Iterator[tuple[Path, str]]:
         if world is None:
             yield f"{path}.world", f"no world {scenario.world!r}"
         yield from _cues(scenario, world, {task.id for task in program.tasks}, path)
+        yield from _population(scenario, world, path)
+
+
+def _population(scenario: Scenario, world: World | None, path: Path) -> Iterator[tuple[Path, str]]:
+    """A free-timing scenario: rates and times above zero, its people in its world (users
+    for `asks`), and no expected rows."""
+    if scenario.population is None:
+        return
+    if scenario.expected:
+        yield f"{path}.expected", "a scenario with a population has no expected rows"
+    people = {person.name: person for person in world.people} if world is not None else None
+    for index, habit in enumerate(scenario.population.habits):
+        where = f"{path}.population.habits[{index}]"
+        for name in ("every", "hold", "duration", "distance"):
+            value = getattr(habit, name, None)
+            if isinstance(value, float) and not value > 0:
+                yield f"{where}.{name}", f"{value:g} must be above zero"
+        if people is None:
+            continue
+        person = people.get(habit.person)
+        if person is None:
+            yield f"{where}.person", f"no person {habit.person!r} in world {scenario.world!r}"
+        elif habit.kind == "asks" and person.user is None:
+            yield f"{where}.person", f"{habit.person!r} is not a user"
 
 
 def _cues(

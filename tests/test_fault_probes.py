@@ -160,7 +160,7 @@ def _first_weights(document: dict) -> list[list[float]]:
 IR_BYTES: dict[str, bytes] = {
     "empty": b"",
     "binary": RANDOM_BYTES,
-    "truncated": b'{"schema_version": 3, "source": "x.bnet", "schemas": [',
+    "truncated": b'{"schema_version": 4, "source": "x.bnet", "schemas": [',
     "a-list": b"[1, 2, 3]",
     "future-version": b'{"schema_version": 7}',
     "no-version": b'{"source": "x.bnet"}',
@@ -182,8 +182,8 @@ def test_run_refuses_a_bad_ir_file(
 @pytest.mark.parametrize(
     "fault",
     [
-        pytest.param(b'{"schema_version": "3"}', id="version-as-string"),
-        pytest.param(b'{"schema_version": 3, "source": "caf\xe9"}', id="not-utf8"),
+        pytest.param(b'{"schema_version": "4"}', id="version-as-string"),
+        pytest.param(b'{"schema_version": 4, "source": "caf\xe9"}', id="not-utf8"),
     ],
 )
 def test_run_refuses_ir_bytes_the_ir_loader_must_check(

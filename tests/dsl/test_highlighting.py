@@ -117,6 +117,12 @@ def test_the_constructs_get_the_scopes_themes_color(tokenize: Callable[[str], Sc
     assert "meta.weights.bnet" in _scopes_of(tokens, "0.25")
 
 
+def test_a_population_block_is_highlighted(tokenize: Callable[[str], Scopes]) -> None:
+    tokens = tokenize("scenario s {\n    population {\n        ann asks every 6 min\n    }\n}\n")
+    assert "keyword.other.bnet" in _scopes_of(tokens, "population")
+    assert "keyword.other.bnet" in _scopes_of(tokens, "every")
+
+
 def test_the_vscode_extension_ships_the_same_grammar() -> None:
     copy = REPO / "editors" / "vscode" / "syntaxes" / "bnet.tmLanguage.json"
     assert copy.read_text(encoding="utf-8") == GRAMMAR.read_text(encoding="utf-8"), (

@@ -163,11 +163,11 @@ def test_many_problems_are_listed_then_counted(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("version", "expected"),
     [
-        ('"3"', 'schema_version must be a whole number, like 3, not the string "3"'),
-        ("3.0", "schema_version must be a whole number, like 3, not the number 3.0"),
-        ("true", "schema_version must be a whole number, like 3, not the boolean true"),
-        ("null", "schema_version must be a whole number, like 3, not the value null"),
-        ("2", "IR schema version 2, but this bnet reads version 3; recompile"),
+        ('"4"', 'schema_version must be a whole number, like 4, not the string "4"'),
+        ("4.0", "schema_version must be a whole number, like 4, not the number 4.0"),
+        ("true", "schema_version must be a whole number, like 4, not the boolean true"),
+        ("null", "schema_version must be a whole number, like 4, not the value null"),
+        ("3", "IR schema version 3, but this bnet reads version 4; recompile"),
     ],
 )
 def test_a_schema_version_that_is_not_this_one_says_what_it_is(
@@ -175,7 +175,7 @@ def test_a_schema_version_that_is_not_this_one_says_what_it_is(
 ) -> None:
     text = GOLDEN_IR.read_text(encoding="utf-8")
     path = tmp_path / "versioned.ir.json"
-    path.write_text(text.replace('"schema_version": 3', f'"schema_version": {version}', 1))
+    path.write_text(text.replace('"schema_version": 4', f'"schema_version": {version}', 1))
     with pytest.raises(ir.IRVersionError) as error:
         ir.load(path)
     assert str(error.value).startswith(f"{path}: {expected}")
@@ -237,7 +237,7 @@ def test_a_malformed_value_inside_an_expression_has_the_files_path(tmp_path: Pat
 
 def test_json_nested_too_deeply_is_refused_by_name(tmp_path: Path) -> None:
     path = tmp_path / "deep.ir.json"
-    path.write_text('{"schema_version": 3, "x": ' + "[" * 100_000 + "]" * 100_000 + "}")
+    path.write_text('{"schema_version": 4, "x": ' + "[" * 100_000 + "]" * 100_000 + "}")
     message = _refused(path)
     assert "nested too deeply" in message
 
