@@ -155,7 +155,7 @@ class ClosedLoop:
         self.sim = Simulation(
             self.world,
             config,
-            scenario=scenario_spec(scenario),
+            scenario=scenario_spec(scenario, program=program, world=world, seed=seed),
             seed=seed,
             gui=gui,
             truth_path=truth_path,

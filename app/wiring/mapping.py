@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from bnet import ir
 from bnet.common.errors import BnetError
+from bnet.robots import population as sim_population
 from bnet.robots import scenario as sim_scenario
 from bnet.robots import specs
 from bnet.robots.people import Posture
@@ -124,18 +125,92 @@ def _event(event: ir.TaskEvent) -> sim_scenario.Event:
     return (event.event, event.task, event.step)
 
 
-def scenario_spec(scenario: ir.Scenario) -> sim_scenario.Scenario:
+# How long a population scenario without a `duration` draws its people's actions for.
+POPULATION_DURATION = 3600.0  # s
+
+
+def scenario_spec(
+    scenario: ir.Scenario,
+    *,
+    program: ir.Program | None = None,
+    world: ir.World | None = None,
+    seed: int = 0,
+) -> sim_scenario.Scenario:
     """The simulator's scenario; its users listen for the robot's request sound (the runtime
-    makes it) and ask again when they do not hear it."""
-    return sim_scenario.Scenario(
-        cues=tuple(
-            sim_scenario.Cue(
-                person=cue.person,
-                trigger=_trigger(cue.trigger),
-                actions=tuple(_action(action, scenario) for action in cue.actions),
-            )
-            for cue in scenario.cues
-        ),
-        name=scenario.name,
-        listening=True,
+    makes it) and ask again when they do not hear it.  A population's cues (drawn from `seed`
+    for `world`, with the users' postures of `program`) follow the scripted ones."""
+    cues = tuple(
+        sim_scenario.Cue(
+            person=cue.person,
+            trigger=_trigger(cue.trigger),
+            actions=tuple(_action(action, scenario) for action in cue.actions),
+        )
+        for cue in scenario.cues
     )
+    if scenario.population is not None and program is not None and world is not None:
+        duration = scenario.duration if scenario.duration else POPULATION_DURATION
+        population = population_spec(scenario, program, world)
+        cues += sim_population.expand(population, world_spec(world), duration, seed)
+    return sim_scenario.Scenario(cues=cues, name=scenario.name, listening=True)
+
+
+def population_spec(
+    scenario: ir.Scenario, program: ir.Program, world: ir.World
+) -> sim_population.Population:
+    """The simulator's population: each habit with what the simulator must know of the
+    program, i.e. which postures a user asks with, and which of them ask for a task that hands
+    the user something (a task whose steps use the `drop` schema).  Habits of people `world`
+    lacks are kept: the expansion makes no cue for them."""
+    assert scenario.population is not None
+    users = {person.name: person.user for person in world.people}
+    bindings = {user.name: user.requests for user in program.users}
+    habits: list[sim_population.Habit] = []
+    for habit in scenario.population.habits:
+        if isinstance(habit, ir.Passes):
+            habits.append(sim_population.Passing(habit.person, habit.every))
+        elif isinstance(habit, ir.Stands):
+            habits.append(
+                sim_population.Standing(habit.person, habit.every, habit.duration, habit.distance)
+            )
+        else:
+            requests = bindings.get(users.get(habit.person) or "", ())
+            postures = tuple(_posture(binding.posture, scenario) for binding in requests)
+            receives = frozenset(
+                _posture(binding.posture, scenario)
+                for binding in requests
+                if "drop" in _task_schemas(program, binding.task)
+            )
+            habits.append(
+                sim_population.Asking(
+                    habit.person,
+                    habit.every,
+                    postures,
+                    hold=habit.hold,
+                    distance=habit.distance,
+                    receives=receives,
+                )
+            )
+    places = tuple(_xy(place.position) for place in world.places)
+    return sim_population.Population(tuple(habits), places)
+
+
+def _task_schemas(program: ir.Program, task_id: str) -> set[str]:
+    """The motor schemas a task's steps use, through nested networks."""
+    networks = {network.id: network for network in program.networks}
+    fusions = {fusion.id: fusion for fusion in program.fusions}
+    behaviors = {behavior.id: behavior.schema for behavior in program.behaviors}
+    task = next(task for task in program.tasks if task.id == task_id)
+    schemas: set[str] = set()
+    pending, seen = [task.network], set()
+    while pending:
+        network = networks.get(pending.pop())
+        if network is None or network.id in seen:
+            continue
+        seen.add(network.id)
+        for node in network.nodes:
+            if node.metabehavior.kind == "network":
+                pending.append(node.metabehavior.id)
+            elif node.metabehavior.id in fusions:
+                fusion = fusions[node.metabehavior.id]
+                schemas.update(behaviors.get(b, "") for b in fusion.behaviors)
+    return schemas
