@@ -51,3 +51,44 @@ def check_runnable(program: ir.Program, scenario: ir.Scenario, world: ir.World) 
     spec = world_spec(world)
     validate_world(spec)
     validate_scenario(scenario_spec(scenario, program=program, world=world), spec)
+
+
+# A soak of a world whose file declares no population for it: each user asks this often, and
+# the world's first person who is no user crosses this often.
+SOAK_ASK_EVERY = 360.0  # s
+SOAK_PASS_EVERY = 600.0  # s
+
+
+def soak_scenario(program: ir.Program, world: ir.World, hours: float) -> ir.Scenario:
+    """The free-timing scenario `bnet soak` runs in `world` for `hours`: the program's first
+    population scenario of that world, or else one made from the world's users at the default
+    rates plus one passer-by (the first person who is not a user, if the world has one)."""
+    from bnet.compiler.scenarios import ASK_HOLD, HABIT_DISTANCE
+
+    duration = hours * 3600.0
+    for scenario in program.scenarios:
+        if scenario.population is not None and scenario.world == world.name:
+            return replace(scenario, duration=duration)
+    habits: list[ir.Habit] = [
+        ir.Asks(person=person.name, every=SOAK_ASK_EVERY, hold=ASK_HOLD, distance=HABIT_DISTANCE)
+        for person in world.people
+        if person.user is not None
+    ]
+    strangers = [person.name for person in world.people if person.user is None]
+    if strangers:
+        habits.append(ir.Passes(person=strangers[0], every=SOAK_PASS_EVERY))
+    if not habits:
+        raise BnetError(
+            f"world '{world.name}' has nobody to soak with: no user and no other person",
+            hint="place the program's users in the world: person user1 (x, y)",
+        )
+    return ir.Scenario(
+        name=f"soak_{world.name}",
+        title=f"Soak: {world.name}'s people at the default rates",
+        world=world.name,
+        queue=program.queue,
+        duration=duration,
+        cues=(),
+        expected=(),
+        population=ir.Population(habits=tuple(habits)),
+    )

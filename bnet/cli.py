@@ -31,6 +31,7 @@ COMMANDS: dict[str, str] = {
     "eval-perception": "eval_perception",
     "judge": "judge",
     "sweep": "sweep",
+    "soak": "soak",
     "view": "view",
     "graph": "graph",
     "lsp": "lsp",

@@ -183,6 +183,17 @@ def _markdown(score: Score) -> str:
 
 
 def write_score(score: Score, folder: Path) -> None:
-    """score.json and score.md in `folder` (the judge's own files: rewritten each time)."""
-    (folder / SCORE_JSON).write_text(json.dumps(score.to_dict(), indent=2) + "\n", encoding="utf-8")
-    (folder / SCORE_MD).write_text(_markdown(score), encoding="utf-8")
+    """score.json and score.md in `folder` (the judge's own files: rewritten each time).  A
+    run whose resident memory was sampled (memory.json, `bnet soak`) has its figures too."""
+    from bnet.app.judge.memory import memory_markdown, read_memory
+
+    document = score.to_dict()
+    text = _markdown(score)
+    memory = read_memory(folder)
+    if memory is not None:
+        figures = score.figures()
+        details = {key: value for key, value in document.items() if key not in figures}
+        document = {**figures, **memory, **details}
+        text += memory_markdown(memory)
+    (folder / SCORE_JSON).write_text(json.dumps(document, indent=2) + "\n", encoding="utf-8")
+    (folder / SCORE_MD).write_text(text, encoding="utf-8")

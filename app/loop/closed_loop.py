@@ -387,9 +387,16 @@ class ClosedLoop:
         """Every cue has played and the robot is back to its idle task with nothing queued."""
         return self.sim.scenario_finished and self.runtime.view().idle
 
-    def run(self, until: float, on_tick: Callable[[ClosedLoop], None] | None = None) -> None:
-        """Run until sim time `until`, or until the scenario is over and the robot idle."""
-        while self.sim.time < until and not self.finished():
+    def run(
+        self,
+        until: float,
+        on_tick: Callable[[ClosedLoop], None] | None = None,
+        *,
+        to_the_end: bool = False,
+    ) -> None:
+        """Run until sim time `until`, or until the scenario is over and the robot idle
+        (`to_the_end`: until `until` all the same, as a soak of so many hours does)."""
+        while self.sim.time < until and (to_the_end or not self.finished()):
             self.tick()
             if on_tick is not None:
                 on_tick(self)

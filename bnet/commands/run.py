@@ -29,7 +29,7 @@ if TYPE_CHECKING:
     from rich.console import Console
 
     from bnet import ir
-    from bnet.app.loop.closed_loop import ClosedLoop
+    from bnet.app.loop.closed_loop import ClosedLoop, LoopObserver
     from bnet.app.record.recorder import RunRecorder
     from bnet.app.training.models import CameraSetup
     from bnet.perception.model import PostureModel
@@ -179,6 +179,10 @@ class RunSetting:
     gui: bool
     record: str
     """What run.mcap keeps: "full", "light" or "none"."""
+    observers: tuple[LoopObserver, ...] = ()
+    """Watch the loop as it runs (`bnet soak`'s memory sampler)."""
+    to_the_end: bool = False
+    """Run until `until` even once every cue has played and the robot is idle (a soak)."""
 
 
 def _write_meta(folder: Path, meta: dict[str, object]) -> None:
@@ -265,11 +269,12 @@ def _simulate(
                 gui=setting.gui,
             )
             recorder = _recorder(folder, setting.record, loop, meta)
+            loop.observers.extend(setting.observers)
             if setting.gui:
                 from bnet.app.live.gui import GuiOverlay
 
                 loop.observers.append(GuiOverlay(loop.sim.client))
-            _drive(console, loop, setting.until, quiet=quiet)
+            _drive(console, loop, setting.until, quiet=quiet, to_the_end=setting.to_the_end)
         except (KeyboardInterrupt, Terminated) as signalled:
             stop = signalled
         finally:
@@ -346,12 +351,14 @@ def _status_text(loop: ClosedLoop, started: float, until: float) -> str:
     return status_line(loop, Progress(loop.sim.time, until, time.perf_counter() - started))
 
 
-def _drive(console: Console, loop: ClosedLoop, until: float, *, quiet: bool) -> None:
+def _drive(
+    console: Console, loop: ClosedLoop, until: float, *, quiet: bool, to_the_end: bool = False
+) -> None:
     from rich.live import Live
 
     started = time.perf_counter()
     if quiet or not console.is_terminal:
-        loop.run(until)
+        loop.run(until, to_the_end=to_the_end)
         console.print(_status_text(loop, started, until))
         return
     with Live(console=console, refresh_per_second=4, transient=False) as live:
@@ -359,7 +366,7 @@ def _drive(console: Console, loop: ClosedLoop, until: float, *, quiet: bool) -> 
         def show(current: ClosedLoop) -> None:
             live.update(_status_text(current, started, until))
 
-        loop.run(until, show)
+        loop.run(until, show, to_the_end=to_the_end)
 
 
 def _print_table(console: Console, cells: Sequence[Sequence[str]]) -> None:
