@@ -77,7 +77,7 @@ def test_resident_memory_is_read_and_summed_up(tmp_path: Path) -> None:
     sampler = RssSampler(tmp_path, every=30.0)
 
     class _Loop:
-        class sim:  # noqa: N801
+        class sim:
             time = 0.0
 
     for now in (0.0, 10.0, 31.0, 45.0, 62.0):
