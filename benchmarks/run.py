@@ -2,9 +2,9 @@
 
     python benchmarks/run.py [--program tasks/office.bnet] [--world office] [--seed 0] [--json]
 
-Runs every scenario of the program (Table IV and Table V for tasks/office.bnet) in one
-process, as `bnet run` would, and prints for each: simulated time, wall time, the
-real-time factor, and whether the table rows matched the expected ones.  The baseline in
+Runs every scripted scenario of the program (Table IV and Table V for tasks/office.bnet; its
+population scenarios are benchmarks/soak.py's) in one process, as `bnet run` would, and
+prints for each: simulated time, wall time, the real-time factor, and whether the table rows matched the expected ones.  The baseline in
 the same run is the same loop with the camera and the detector switched off (sim, runtime
 and sensors only), so the cost of seeing is visible.  Target: a full scenario (about 20
 minutes of robot time in the paper) in under 4 minutes of wall time on this 2-core machine.
@@ -62,6 +62,8 @@ def main() -> None:
     print(f"{header[0]:<12} {header[1]:<10} {header[2]:<14} {header[3]:>8} {header[4]:>8} "
           f"{header[5]:>7}  rows")  # fmt: skip
     for scenario in program.scenarios:
+        if scenario.population is not None:
+            continue  # people on their own timing, for hours: benchmarks/soak.py
         world = worlds[args.world or scenario.world]
         for camera_on in (False, True):
             with native_stdout_silenced():
