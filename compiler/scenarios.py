@@ -247,7 +247,7 @@ class _ScenarioChecker:
             return None
         if verb == "passes":
             return self.ir.Passes(person=person, every=every)
-        held = ASK_HOLD if verb == "asks" else STAND_FOR
+        held: float | None = ASK_HOLD if verb == "asks" else STAND_FOR
         if "for" in args:
             held = self.positive(args["for"].value, "time", f"how long {person} {verb}")
         distance: float | None = HABIT_DISTANCE

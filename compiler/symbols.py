@@ -142,6 +142,8 @@ class _Walker:
             s.ExpectRow: self.expect_row,
             s.ScenarioWorld: self.scenario_world,
             s.Cue: self.cue,
+            s.Population: self.population,
+            s.Habit: self.habit,
             s.Prop: self.prop,
             s.Action: self.action,
             s.ActionArg: self.action_arg,
@@ -269,6 +271,16 @@ class _Walker:
         self.use_name(node.person)
         for action in node.actions:
             self.visit(action)
+
+    def population(self, node: s.Population) -> None:
+        for habit in node.habits:
+            self.visit(habit)
+
+    def habit(self, node: s.Habit) -> None:
+        self.use_name(node.person)
+        self.visit(node.every)
+        for arg in node.args:
+            self.visit(arg)
 
     def prop(self, node: s.Prop) -> None:
         self.visit(node.value)
