@@ -4,9 +4,10 @@
 
 Runs every scripted scenario of the program (Table IV and Table V for tasks/office.bnet; its
 population scenarios are benchmarks/soak.py's) in one process, as `bnet run` would, and
-prints for each: simulated time, wall time, the real-time factor, and whether the table rows matched the expected ones.  The baseline in
-the same run is the same loop with the camera and the detector switched off (sim, runtime
-and sensors only), so the cost of seeing is visible.  Target: a full scenario (about 20
+prints for each: simulated time, wall time, the real-time factor, and whether the table
+rows matched the expected ones.  The baseline in the same run is the same loop with the
+camera and the detector switched off (sim, runtime and sensors only), so the cost of seeing
+is visible.  Target: a full scenario (about 20
 minutes of robot time in the paper) in under 4 minutes of wall time on this 2-core machine.
 """
 
