@@ -220,9 +220,10 @@ class Person:
             self._dirty = True
 
     def hand_over(self) -> None:
-        """What they held out has been taken; their hands are empty until they kneel with an
-        object again."""
+        """What they held out has been taken: they stand up, hands empty until they kneel with
+        an object again (kneeling on with nothing would read as a plain kneeling request)."""
         self.holding = None
+        self.set_posture(Posture.STANDING)
         self._dirty = True
 
     @property

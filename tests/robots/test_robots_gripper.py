@@ -204,9 +204,10 @@ def test_a_person_hands_over_several_objects_one_per_kneel(make_sim):
     sim.robot.pick_up()
     sim.advance(1.0)
     assert sim.truth.object_holder("cup") == "robot"
-    # Her hands are empty: still kneeling "with an object", she shows plain kneeling.
+    # Her hands are empty and she stands up at once: kneeling on with nothing in her hands
+    # would be a plain kneeling request.
     assert sim.truth.person("Alice").holding is None
-    assert sim.truth.person("Alice").posture is Posture.KNEELING
+    assert sim.truth.person("Alice").posture is Posture.STANDING
     sim.robot.drop()
     sim.advance(1.5)
     sim.robot.set_velocity(-0.3, 0.0)

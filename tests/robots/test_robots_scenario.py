@@ -99,7 +99,11 @@ def test_event_cue_fires_after_its_delay_and_queues_behind_a_busy_person(make_si
             ),
         )
     )
-    world = room(people=(person(at=(4.0, 2.0)), person("Bob", "blue", at=(4.0, 3.0))))
+    # Bob holds a cup: kneeling "with an object" with nothing to hold out is plain kneeling.
+    cup = CarryObject("cup", (4.0, 3.0), "lime", size=0.08, held_by="Bob")
+    world = room(
+        people=(person(at=(4.0, 2.0)), person("Bob", "blue", at=(4.0, 3.0))), objects=(cup,)
+    )
     sim = make_sim(world, scenario=scenario)
     sim.advance(0.5)
     sim.notify(("task_started", "T2"))  # not ours
