@@ -48,7 +48,11 @@ class Simulated(Protocol):
 
 
 class GroundTruth:
-    """Evaluation-only view of a `Simulation`.  Never hand this to the runtime."""
+    """Evaluation-only view of a `Simulation`.  Never hand this to the runtime.
+
+    Its records go to the file at `path`, line by line; without a file they are kept in
+    `records` (for tests and scripts).  Never both: a soak's hours of truth ticks held in
+    memory grew the process by about 60 MB an hour."""
 
     def __init__(self, sim: Simulated, path: str | Path | None = None) -> None:
         self._sim = sim
@@ -143,9 +147,10 @@ class GroundTruth:
     # ------------------------------------------------------------------ recording
 
     def record(self, entry: dict[str, object]) -> None:
-        self.records.append(entry)
         if self._file is not None:
             self._file.write(json.dumps(entry, sort_keys=True) + "\n")
+        else:
+            self.records.append(entry)
 
     def snapshot(self, now: float) -> None:
         pose = self.robot_pose()

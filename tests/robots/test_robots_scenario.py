@@ -204,6 +204,7 @@ def test_appear_and_ground_truth_file(make_sim, tmp_path):
     assert truths[-1]["people"][0]["in_view"] is True
     assert truths[0]["people"][0]["in_view"] is False
     assert any(line["kind"] == "cue_fired" for line in lines)
+    assert sim.truth.records == []  # written out, not also kept: hours of it would grow memory
 
 
 def test_truth_is_not_reachable_from_the_robot_handle(make_sim):
