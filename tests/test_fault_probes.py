@@ -182,7 +182,7 @@ def test_run_refuses_a_bad_ir_file(
 @pytest.mark.parametrize(
     "fault",
     [
-        pytest.param(b'{"schema_version": "3"}', id="version-as-string"),
+        pytest.param(b'{"schema_version": "4"}', id="version-as-string"),
         pytest.param(b'{"schema_version": 4, "source": "caf\xe9"}', id="not-utf8"),
     ],
 )

@@ -97,7 +97,11 @@ def test_event_cue_fires_after_its_delay_and_queues_behind_a_busy_person(make_si
             Cue("Bob", On((BEEP_BOB,)), (ShowPosture(Posture.KNEELING_WITH_OBJECT),)),
         )
     )
-    world = room(people=(person(at=(4.0, 2.0)), person("Bob", "blue", at=(4.0, 3.0))))
+    # Bob holds a cup: kneeling "with an object" with nothing to hold out is plain kneeling.
+    cup = CarryObject("cup", (4.0, 3.0), "lime", size=0.08, held_by="Bob")
+    world = room(
+        people=(person(at=(4.0, 2.0)), person("Bob", "blue", at=(4.0, 3.0))), objects=(cup,)
+    )
     sim = make_sim(world, scenario=scenario)
     sim.advance(0.5)
     sim.notify(BEEP_BOB)  # not what Alice's cue waits for, and before Bob's cue is watched
@@ -254,6 +258,7 @@ def test_appear_and_ground_truth_file(make_sim, tmp_path):
     assert truths[-1]["people"][0]["in_view"] is True
     assert truths[0]["people"][0]["in_view"] is False
     assert any(line["kind"] == "cue_fired" for line in lines)
+    assert sim.truth.records == []  # written out, not also kept: hours of it would grow memory
 
 
 def test_truth_is_not_reachable_from_the_robot_handle(make_sim):
