@@ -39,7 +39,7 @@ from .scheduler import Scheduler
 from .schemas import MotorSchema
 from .sensors import SensorColumns, SensorView, check_signatures, check_snapshot
 from .snapshot import MotionCommand, Pose, PostureEvent, SensorSnapshot, TargetObservation
-from .status import AttentionMode, StepStatus, TaskStatus
+from .status import AttentionMode, IgnoreReason, StepStatus, TaskStatus
 from .trace import EventKind, Trace, TraceEvent
 from .view import RuntimeView
 
@@ -53,6 +53,10 @@ SOUND_CALLING = "calling"
 SOUND_TASK_DONE = "task_done"
 # A requester not seen for this long when a step that needs them starts is called for.
 CALL_UNSEEN = 2.0  # s
+# A request for a task already running or queued is not taken, but it was heard: without a
+# sound of its own the person, hearing nothing, would ask again and again.
+SOUND_ALREADY_REQUESTED = "already_requested"
+DUPLICATES = frozenset((IgnoreReason.ALREADY_RUNNING, IgnoreReason.ALREADY_QUEUED))
 
 Hook = Callable[["Runtime", float], None]
 Navigator = Callable[[Pose, tuple[float, float]], "tuple[float, float] | None"]
@@ -411,8 +415,13 @@ class Runtime:
         outcome = self.scheduler.request(task, track.user, track.posture, time)
         self.attention.requested(track.user, time)
         if outcome.action is not None:
-            self.trace.emit(TraceEvent(time, EventKind.SOUND_CUE, user=track.user,
-                                       request=task, cue=SOUND_REQUEST_RECEIVED))  # fmt: skip
+            cue = SOUND_REQUEST_RECEIVED
+        elif outcome.ignored in DUPLICATES:
+            cue = SOUND_ALREADY_REQUESTED
+        else:
+            return
+        self.trace.emit(TraceEvent(time, EventKind.SOUND_CUE, user=track.user, request=task,
+                                   cue=cue))  # fmt: skip
 
     def requester_observation(self, time: float, pose: Pose) -> TargetObservation:
         """Where the runtime places the current requester, seen from `pose` at sim `time`:
