@@ -49,7 +49,9 @@ class EventKind(StrEnum):
     ATTENTION_ENDED = "attention_ended"
     """Attention to `user` ended (`reason`: "request", "timeout" or "lost")."""
     SOUND_CUE = "sound_cue"
-    """The robot plays the sound `cue` (feedback that a request was received)."""
+    """The robot plays the sound `cue` for `user`: `request_received` (a request taken),
+    `already_requested` (a request for a task already running or queued) or `excuse_me`
+    (blocked ahead; `user` the person in the way if recognised, else none)."""
     BACKING_OUT = "backing_out"
     """Driving forward without moving, the robot backs out straight (`detail` says how long
     it stood wedged) before `task`'s behaviors drive again."""

@@ -10,7 +10,10 @@ runtime's bugs and agree with them.  The rules:
 - a request for the running task, a queued task or the idle task is ignored;
 - a user who just made a request is not heard for `ignore_requester` seconds;
 - a standing person the robot waited for in vain is not waited for again for
-  `ignore_passerby` seconds.
+  `ignore_passerby` seconds;
+- a request ignored as a duplicate (its task running or queued) is answered with the sound
+  `already_requested` for its user in the same tick: heard but not acknowledged, a person
+  asks again and again.
 
 `judge_decisions` walks the trace: for each decision the robot made (a request taken or
 ignored, a task finished and the next one chosen, a person attended to) it asks the model
@@ -28,6 +31,8 @@ from bnet.app.judge.spec import JudgeSpec
 
 # Trace times are rounded to the control tick; a window is honoured within one tick.
 TOLERANCE = 0.051
+DUPLICATE = ("already_running", "already_queued")
+DUPLICATE_SOUND = "already_requested"
 
 
 @dataclass(slots=True)
@@ -60,6 +65,8 @@ class Decisions:
     checked: int = 0
     duplicates_ignored: int = 0
     errors: list[DecisionError] = field(default_factory=list)
+    unacknowledged: list[dict[str, Any]] = field(default_factory=list)
+    """Duplicates the robot ignored without its `already_requested` sound."""
 
 
 class ControlModel:
@@ -152,6 +159,8 @@ class _Judge:
     def __init__(self, spec: JudgeSpec) -> None:
         self.model = ControlModel(spec)
         self.result = Decisions()
+        self.duplicates: list[dict[str, Any]] = []
+        self.sounds: list[dict[str, Any]] = []
 
     def error(self, event: dict[str, Any], rule: str, expected: str, actual: str) -> None:
         self.result.errors.append(
@@ -200,8 +209,31 @@ class _Judge:
             return
         if reason in ("already_running", "already_queued", "idle_task"):
             model.requester_until[user] = time + model.spec.ignore_requester
-        if reason in ("already_running", "already_queued"):
+        if reason in DUPLICATE:
             self.result.duplicates_ignored += 1
+            self.duplicates.append(event)
+
+    def sound(self, event: dict[str, Any]) -> None:
+        if event.get("cue") == DUPLICATE_SOUND:
+            self.sounds.append(event)
+
+    def acknowledgements(self) -> None:
+        """Each duplicate needs its own sound: one for its user, at its time within a tick."""
+        unused = list(self.sounds)
+        for duplicate in self.duplicates:
+            time = float(duplicate["t"])
+            answer = next(
+                (s for s in unused if s.get("user") == duplicate.get("user")
+                 and time - TOLERANCE <= float(s["t"]) <= time + TOLERANCE),
+                None,
+            )  # fmt: skip
+            if answer is not None:
+                unused.remove(answer)
+                continue
+            self.result.unacknowledged.append(
+                {"t": time, "user": duplicate.get("user"), "request": duplicate.get("request"),
+                 "reason": duplicate.get("reason")}
+            )  # fmt: skip
 
     def finished(self, event: dict[str, Any]) -> None:
         model = self.model
@@ -238,9 +270,11 @@ def judge_decisions(spec: JudgeSpec, trace: Iterable[dict[str, Any]]) -> Decisio
         "task_failed": judge.finished,
         "attention_started": judge.attention,
         "attention_ended": judge.attention,
+        "sound_cue": judge.sound,
     }
     for event in trace:
         handler = handlers.get(str(event.get("event")))
         if handler is not None:
             handler(event)
+    judge.acknowledgements()
     return judge.result

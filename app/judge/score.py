@@ -16,6 +16,14 @@ from bnet.app.judge.rules import Decisions, judge_decisions
 
 SCORE_JSON = "score.json"
 SCORE_MD = "score.md"
+# The figures `bnet judge --check` (and a sweep's judged run) fails on when not zero.
+JUDGE_FAILURES = (
+    "decision_errors",
+    "duplicates_unacknowledged",
+    "requests_lost",
+    "tasks_failed",
+    "tasks_unfinished",
+)
 
 
 @dataclass(slots=True)
@@ -66,6 +74,7 @@ class Score:
             "false_requests": len(self.matching.false_requests),
             "false_requests_per_hour": round(len(self.matching.false_requests) / hours, 3),
             "duplicates_ignored": self.decisions.duplicates_ignored,
+            "duplicates_unacknowledged": len(self.decisions.unacknowledged),
             "decisions_checked": self.decisions.checked,
             "decision_errors": len(self.decisions.errors),
             "tasks_completed": len(self.outcomes.completed),
@@ -82,12 +91,12 @@ class Score:
 
     def failures(self) -> list[str]:
         """What `bnet judge --check` fails on: decision errors, a crash, a lost or unserved
-        request."""
+        request, a duplicate left without its sound."""
         figures = self.figures()
         reasons = []
         if self.crashed:
             reasons.append(f"the run did not end normally ({self.crashed})")
-        for key in ("decision_errors", "requests_lost", "tasks_failed", "tasks_unfinished"):
+        for key in JUDGE_FAILURES:
             if figures[key]:
                 reasons.append(f"{key.replace('_', ' ')}: {figures[key]}")
         return reasons
@@ -98,6 +107,7 @@ class Score:
             "requests": [request.to_dict() for request in self.matching.requests],
             "false_request_details": self.matching.false_requests,
             "decision_error_details": [error.to_dict() for error in self.decisions.errors],
+            "duplicates_unacknowledged_details": self.decisions.unacknowledged,
             "tasks_completed_details": self.outcomes.completed,
             "tasks_failed_details": self.outcomes.failed,
             "tasks_unfinished_details": self.outcomes.unfinished,
@@ -159,6 +169,13 @@ def _markdown(score: Score) -> str:
             f"- {error.time:.1f} s {error.event} ({error.rule}): the rules say {error.expected}; "
             f"the robot did {error.actual}"
             for error in score.decisions.errors
+        ]
+    if score.decisions.unacknowledged:
+        lines += ["", "## Duplicates ignored without a sound (the person heard nothing)", ""]
+        lines += [
+            f"- {item['t']:.1f} s: {item['user']} asked again for {item['request']} "
+            f"({item['reason']})"
+            for item in score.decisions.unacknowledged
         ]
     if score.outcomes.failed:
         lines += ["", "## Failed tasks", ""]

@@ -14,6 +14,7 @@ from typing import Any
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
+from bnet.app.judge.score import JUDGE_FAILURES
 from bnet.app.sweep.plan import DONE, RunSpec, is_done, run_folder
 from bnet.app.sweep.worker import Job, RunResult, run_bnet
 from bnet.common.errors import BnetError
@@ -22,7 +23,6 @@ Runner = Callable[[Job], RunResult]
 
 SWEEP = "sweep.json"
 CRASH = "sweep-crash.txt"
-_JUDGE_FAILURES = ("decision_errors", "requests_lost", "tasks_failed", "tasks_unfinished")
 
 
 @dataclass(slots=True)
@@ -48,7 +48,7 @@ def _status(result: RunResult) -> str:
         return "failed"
     meta = json.loads(result.files.get("run.json", b"{}") or b"{}")
     score = json.loads(result.files.get("score.json", b"{}") or b"{}")
-    if not meta.get("expected") and any(score.get(key) for key in _JUDGE_FAILURES):
+    if not meta.get("expected") and any(score.get(key) for key in JUDGE_FAILURES):
         return "failed"  # judged runs (no expected rows) fail on the judge's check
     return "passed"
 

@@ -65,9 +65,13 @@ class Run:
         return self.event(t, "sound_cue", user=user, request=task, cue="request_received")
 
     def ignore(self, t: float, user: str, posture: str, task: str | None, reason: str,
-               current: str, queue: list[str]) -> Run:  # fmt: skip
-        return self.event(t, "request_ignored", user=user, posture=posture, request=task,
-                          reason=reason, current=current, queue=queue)  # fmt: skip
+               current: str, queue: list[str], *, sound: bool = True) -> Run:  # fmt: skip
+        """A request ignored; a duplicate gets its `already_requested` sound unless told not."""
+        self.event(t, "request_ignored", user=user, posture=posture, request=task,
+                   reason=reason, current=current, queue=queue)  # fmt: skip
+        if sound and reason in ("already_running", "already_queued"):
+            self.event(t, "sound_cue", user=user, request=task, cue="already_requested")
+        return self
 
     def write(
         self,
@@ -212,6 +216,37 @@ def test_a_request_for_a_queued_or_running_task_is_ignored(tmp_path: Path) -> No
     wrong.request(12.0, "ann", "kneeling", "T1", "switch", "T1", [])
     wrong.request(52.0, "ann", "kneeling", "T1", "continue", "T1", ["T1"])
     assert errors(wrong.write()) == ["already_running"]
+
+
+def test_a_duplicate_ignored_without_its_sound_is_caught(tmp_path: Path) -> None:
+    # ann asks again for T1 (running) and bob for T2 (queued); the robot rightly ignores
+    # both, but answers only ann: bob, hearing nothing, would ask again and again.
+    run = Run(tmp_path).show("ann", "kneeling", 10, 16).show("bob", "kneeling", 20, 26)
+    run.show("ann", "kneeling", 50, 56).show("bob", "kneeling", 60, 66)
+    run.request(12.0, "ann", "kneeling", "T1", "switch", "T1", [])
+    run.request(22.0, "bob", "kneeling", "T2", "continue", "T1", ["T2"])
+    run.ignore(52.0, "ann", "kneeling", "T1", "already_running", "T1", ["T2"])
+    run.ignore(62.0, "bob", "kneeling", "T2", "already_queued", "T1", ["T2"], sound=False)
+    run.event(62.0, "sound_cue", user="ann", request="T1", cue="already_requested")  # not bob's
+    run.event(80.0, "task_completed", task="T1", current="T2", queue=[])
+    run.event(95.0, "task_completed", task="T2", current="T0", queue=[])
+    score = judge_folder(run.write())
+    f = score.figures()
+    assert (f["duplicates_ignored"], f["duplicates_unacknowledged"]) == (2, 1)
+    assert f["decision_errors"] == 0  # the decisions were right; the answer was missing
+    assert score.to_dict()["duplicates_unacknowledged_details"] == [
+        {"t": 62.0, "user": "bob", "request": "T2", "reason": "already_queued"}
+    ]
+    assert score.failures() == ["duplicates unacknowledged: 1"]
+    # The duplicate's sound is an acknowledgement: bob's second request was answered at 62 s.
+    answered = Run(tmp_path / "answered").show("ann", "kneeling", 10, 16)
+    answered.show("ann", "kneeling", 50, 56)
+    answered.request(12.0, "ann", "kneeling", "T1", "switch", "T1", [])
+    answered.ignore(52.0, "ann", "kneeling", "T1", "already_running", "T1", [])
+    answered.event(80.0, "task_completed", task="T1", current="T0", queue=[])
+    score = judge_folder(answered.write())
+    assert score.figures()["duplicates_unacknowledged"] == 0 and score.failures() == []
+    assert [r["acknowledged_at"] for r in score.to_dict()["requests"]] == [12.0, 52.0]
 
 
 def test_a_requester_is_not_heard_within_their_window(tmp_path: Path) -> None:
