@@ -5,17 +5,23 @@
 2. `ComeAbout` — a heading well behind: turn on the spot until it is ahead again.
 3. `Attend` — a person attention is on takes the wheels from the task (settles).
 4. `BackOffAfterRelease` — having let an object go, reverse out of it (settles).
-5. `Unwedge` — driving forward without moving: reverse out of the wedge (settles).
+5. `GoAround` — blocked ahead (a person standing against the robot): ask to pass, then
+   back off, turn away and drive on beside it (settles).
+6. `Unwedge` — driving forward without moving: reverse out of the wedge (settles).
 
 Attention comes before backing out so that a robot attending to someone neither reverses
-nor counts itself wedged; backing out of a released object comes before the wedge watch,
-which does not judge a robot that is reversing anyway.
+nor counts itself wedged or blocked; backing out of a released object comes before the
+block and wedge watches, which do not judge a robot that is reversing anyway.  A block is
+seen (3 s) before a wedge (8 s): the wedge watch is left what the laser does not see.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from enum import StrEnum
+
+import numpy as np
 
 from bnet import ir
 from bnet.common.angles import wrap_angle
@@ -23,7 +29,7 @@ from bnet.common.angles import wrap_angle
 from .drive import DriveConfig, coming_about, drive
 from .fusion import FusionOutput, FusionPrimitive
 from .motion import Arbiter, MotionChain, MotionInput, Proposal
-from .sensors import rear_obstacle
+from .sensors import SensorView, rear_obstacle
 from .snapshot import SensorSnapshot
 from .status import AttentionMode
 from .trace import EventKind, Trace, TraceEvent
@@ -31,6 +37,13 @@ from .trace import EventKind, Trace, TraceEvent
 BACK_OFF_CLEARANCE = 0.3  # m of rear sonar range the robot keeps when backing off
 WEDGE_MOVE = 0.15  # m, and
 WEDGE_TURN = 0.35  # rad: moving less than both while driving forward is standing still
+# Blocked ahead: a front range falling by more than this is the robot still closing in.
+BLOCK_CLOSING = 0.05  # m
+GO_AROUND_TURN = math.pi / 2  # rad: the most it turns away from what blocks it
+# A recognised person this near and this close to ahead is the one in the way.
+IN_THE_WAY = 1.0  # m
+IN_THE_WAY_BEARING = math.radians(45)
+SOUND_EXCUSE_ME = "excuse_me"
 
 
 def motion_chain(config: DriveConfig, rules: ir.Interaction, trace: Trace) -> MotionChain:
@@ -41,6 +54,7 @@ def motion_chain(config: DriveConfig, rules: ir.Interaction, trace: Trace) -> Mo
             ComeAbout(config),
             Attend(config, rules),
             BackOffAfterRelease(config),
+            GoAround(config, trace),
             Unwedge(config, trace),
         )
     )
@@ -174,6 +188,140 @@ class BackOffAfterRelease(Arbiter):
             return _backing(proposal, self.config)
         state.until = -math.inf
         return proposal
+
+
+class Passing(StrEnum):
+    """Where a blocked robot is in getting past what blocks it."""
+
+    CLEAR = "clear"
+    """Not blocked (or not for `blocked_after` yet): the behaviors drive."""
+    ASKING = "asking"
+    """It asked to pass (`excuse_me`) and stands still for `excuse_wait`."""
+    BACKING = "backing"
+    """Backing off straight for `back_out_seconds`, while there is room behind."""
+    TURNING = "turning"
+    """Turning on the spot toward the freer side until the front is clear."""
+    PASSING = "passing"
+    """Driving straight ahead at `pass_speed` for `pass_seconds`, beside what blocked it."""
+
+
+@dataclass(slots=True)
+class Blockage:
+    phase: Passing = Passing.CLEAR
+    since: float | None = None
+    """When the front was last found blocked afresh while driving forward (None: clear)."""
+    front: float = math.inf
+    """The front range then (a falling range is the robot still closing in)."""
+    yaw: float = 0.0
+    """The heading then, or when the turn away began."""
+    until: float = -math.inf
+    """Sim time the current phase ends."""
+    side: float = 1.0
+    """The way it turns away: 1 left, -1 right."""
+
+
+def _front(view: SensorView) -> float:
+    """The nearest laser return within 30 degrees of ahead (the `front_obstacle` sensor)."""
+    ahead = view.laser.ahead
+    return float(view.snapshot.laser_ranges[ahead].min()) if ahead.size else math.inf
+
+
+def _freer_side(view: SensorView) -> float:
+    """1 (left) or -1 (right): the half of the scan with more room, ranges capped at 3 m."""
+    ranges = view.snapshot.laser_ranges
+    angles = view.laser.angles
+    room = np.minimum(ranges, 3.0)
+    left = float(room[angles > 0].sum())
+    right = float(room[angles < 0].sum())
+    return 1.0 if left >= right else -1.0
+
+
+class GoAround(Arbiter):
+    """Blocked ahead: a laser return within `blocked_range` of ahead for `blocked_after`
+    seconds while the robot drives forward, the range neither clearing nor falling (it is
+    not closing in on something it means to reach) and the robot not turning away.  That is
+    a person standing against it, whom the fused field alone pushes into for as long as
+    they stand.  So the robot asks to pass (the sound `excuse_me`, for the person in the way
+    when the camera recognised them) and stands still for `excuse_wait`; if the way does not
+    clear, it backs off (`back_out_seconds`, while there is room behind), turns on the spot
+    toward the freer side until the front is clear (at most `GO_AROUND_TURN`), drives
+    ahead beside what blocked it, and the behaviors carry on.  Only its own sensors decide:
+    the laser, the rear sonar, the pose estimate and the people the camera placed."""
+
+    name = "go_around"
+
+    def __init__(self, config: DriveConfig, trace: Trace) -> None:
+        self.config = config
+        self.trace = trace
+        self.state: Blockage = Blockage()
+
+    def update(self, tick: MotionInput, proposal: Proposal) -> Proposal:
+        state = self.state
+        if proposal.settled:  # attention or a release has the wheels: not blocked, not passing
+            state.phase, state.since = Passing.CLEAR, None
+            return proposal
+        front = _front(tick.view)
+        if state.phase is Passing.CLEAR and not self._blocked(tick, proposal, front):
+            return proposal
+        return self._get_past(tick, proposal, front)
+
+    def _blocked(self, tick: MotionInput, proposal: Proposal, front: float) -> bool:
+        """Watch for a block; True when it has lasted `blocked_after` (the robot asks)."""
+        state, config, yaw = self.state, self.config, tick.snapshot.pose.yaw
+        if proposal.forward <= 0.0 or front >= config.blocked_range:
+            state.since = None
+            return False
+        closing = front < state.front - BLOCK_CLOSING
+        if state.since is None or closing or abs(wrap_bearing(yaw - state.yaw)) > WEDGE_TURN:
+            state.since, state.front, state.yaw = tick.time, front, yaw
+            return False
+        if tick.time - state.since < config.blocked_after:
+            return False
+        state.since = None
+        state.phase, state.until = Passing.ASKING, tick.time + config.excuse_wait
+        self.trace.emit(
+            TraceEvent(tick.time, EventKind.SOUND_CUE, user=_in_the_way(tick), cue=SOUND_EXCUSE_ME)
+        )
+        return True
+
+    def _get_past(self, tick: MotionInput, proposal: Proposal, front: float) -> Proposal:
+        state, config, now = self.state, self.config, tick.time
+        if state.phase is Passing.ASKING:
+            if front >= config.clear_range:  # they stepped aside: carry on
+                state.phase = Passing.CLEAR
+                return proposal
+            if now < state.until:
+                return Proposal(proposal.heading, 0.0, 0.0, proposal.gripper, True)
+            self.trace.emit(
+                TraceEvent(now, EventKind.BACKING_OUT, task=tick.task,
+                           detail=f"blocked for {config.blocked_after + config.excuse_wait:g} s")
+            )  # fmt: skip
+            state.phase, state.until = Passing.BACKING, now + config.back_out_seconds
+        if state.phase is Passing.BACKING:
+            if now < state.until and _room_behind(tick.snapshot):
+                return _backing(proposal, config)
+            state.phase, state.side = Passing.TURNING, _freer_side(tick.view)
+            state.yaw = tick.snapshot.pose.yaw
+            state.until = now + 2 * GO_AROUND_TURN / config.max_turn  # turning held up: give up
+        if state.phase is Passing.TURNING:
+            turned = abs(wrap_bearing(tick.snapshot.pose.yaw - state.yaw))
+            if front < config.clear_range and turned < GO_AROUND_TURN and now < state.until:
+                side = (0.0, state.side)
+                return Proposal(side, 0.0, state.side * config.max_turn, proposal.gripper, True)
+            state.phase, state.until = Passing.PASSING, now + config.pass_seconds
+        if state.phase is Passing.PASSING and now < state.until and front > config.blocked_range:
+            return Proposal((1.0, 0.0), config.pass_speed, 0.0, proposal.gripper, True)
+        state.phase = Passing.CLEAR
+        return proposal
+
+
+def _in_the_way(tick: MotionInput) -> str | None:
+    """The recognised person nearest ahead within `IN_THE_WAY`, if the camera placed one."""
+    near = [
+        (distance, user) for user, distance, bearing in tick.people
+        if distance <= IN_THE_WAY and abs(bearing) <= IN_THE_WAY_BEARING
+    ]  # fmt: skip
+    return min(near)[1] if near else None
 
 
 @dataclass(slots=True)

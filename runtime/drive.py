@@ -31,6 +31,20 @@ class DriveConfig:
     against the bumper, the fused field at a standstill) before the robot backs out."""
     back_out_seconds: float = 2.0
     """How long it backs out of a wedge, straight, before its behaviors drive again."""
+    blocked_range: float = 0.35
+    """m: a laser return this near within 30 degrees of ahead blocks a robot driving forward
+    (a person standing against it, whom the fused field pushes into)."""
+    blocked_after: float = 3.0
+    """Seconds blocked without the front clearing, closing in or turning away before the
+    robot asks to pass (the sound `excuse_me`)."""
+    excuse_wait: float = 3.0
+    """Seconds it stands still after asking, for the way to clear, before it goes around."""
+    clear_range: float = 0.8
+    """m: the front is clear again when nothing within 30 degrees of ahead is this near."""
+    pass_speed: float = 0.2
+    """m/s it drives straight ahead, once turned away, to get beside what blocked it ..."""
+    pass_seconds: float = 2.5
+    """... for this long, before its behaviors drive again."""
 
 
 def coming_about(heading: tuple[float, float], config: DriveConfig, *, already: bool) -> bool:

@@ -61,6 +61,9 @@ class MotionInput(NamedTuple):
     attention: AttentionMode
     attended: PostureTrack | None
     """The person attention is on (their filtered posture, bearing and distance)."""
+    people: tuple[tuple[str, float, float], ...] = ()
+    """(user, distance m, bearing rad) of every user the camera placed within the last
+    `RuntimeConfig.posture_gap` seconds, seen from this tick's pose; by user name."""
 
 
 class Arbiter(ABC):

@@ -535,6 +535,20 @@ class Runtime:
 
     # -- motion
 
+    def _people_seen(self, time: float, view: SensorView) -> tuple[tuple[str, float, float], ...]:
+        """(user, distance, bearing) of the users placed within the last `posture_gap` s,
+        from where the robot is now: who may be the person in its way."""
+        pose, since = view.snapshot.pose, time - self.config.posture_gap
+        seen = []
+        for user in sorted(self.state.people):
+            if self.state.placed_at[user] < since:
+                continue
+            x, y = self.state.people[user]
+            dx, dy = x - pose.x, y - pose.y
+            bearing = wrap_bearing(math.atan2(dy, dx) - pose.yaw)
+            seen.append((user, math.hypot(dx, dy), bearing))
+        return tuple(seen)
+
     def _command(
         self, conditions: np.ndarray, view: SensorView, attended: PostureTrack | None
     ) -> MotionCommand:
@@ -549,7 +563,7 @@ class Runtime:
         assert self.state.time is not None  # set by the tick
         tick = MotionInput(
             self.state.time, view.snapshot, view, conditions, task, fusion,
-            self.attention.state.mode, attended,
+            self.attention.state.mode, attended, self._people_seen(self.state.time, view),
         )  # fmt: skip
         command = self.motion.command(tick)
         self._last_command = command

@@ -19,6 +19,7 @@ from bnet.runtime.arbiters import (
     BackOffAfterRelease,
     ComeAbout,
     FollowStep,
+    GoAround,
     Unwedge,
     motion_chain,
 )
@@ -87,8 +88,8 @@ def fusion_toward(fusion_id: str, angle: float) -> FusionPrimitive:
 def test_the_chain_runs_in_its_documented_order() -> None:
     chain = motion_chain(CONFIG, RULES, Trace())
     kinds = [type(a) for a in chain.arbiters]
-    assert kinds == [FollowStep, ComeAbout, Attend, BackOffAfterRelease, Unwedge]
-    assert set(chain.records()) == {"come_about", "back_off_after_release", "unwedge"}
+    assert kinds == [FollowStep, ComeAbout, Attend, BackOffAfterRelease, GoAround, Unwedge]
+    assert set(chain.records()) == {"come_about", "back_off_after_release", "go_around", "unwedge"}
 
 
 def test_the_chain_makes_the_command_of_its_last_proposal() -> None:
