@@ -7,8 +7,9 @@ Per tick (`Runtime.tick(time, snapshot, postures)`, sim time passed in):
 4. the current task's behavior network is monitored; completed or stalled tasks end and
    the queue is served;
 5. the motion chain (motion.py, arbiters.py): the current step's fusion primitive (eq. 1)
-   -> unit heading -> drive command, overridden in turn by coming about, attention, and
-   backing out of a released object or of a wedge.
+   -> unit heading -> drive command, overridden in turn by coming about, attention,
+   backing out of a released object, going around someone in the way, and backing out of
+   a wedge.
 Every decision goes to the trace.  Nothing here reads a clock or sleeps.  What the runtime
 remembers across ticks lives in dataclass records (`RuntimeState`, the scheduler's, the
 attention's, the posture filter's, the arbiters'), which `state.py` saves and restores.

@@ -53,8 +53,8 @@ class EventKind(StrEnum):
     `already_requested` (a request for a task already running or queued) or `excuse_me`
     (blocked ahead; `user` the person in the way if recognised, else none)."""
     BACKING_OUT = "backing_out"
-    """Driving forward without moving, the robot backs out straight (`detail` says how long
-    it stood wedged) before `task`'s behaviors drive again."""
+    """Wedged (driving forward without moving) or blocked ahead, the robot backs out straight
+    (`detail` says which, and for how long) before `task`'s behaviors drive again."""
 
 
 @dataclass(frozen=True, slots=True)
