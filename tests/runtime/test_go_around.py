@@ -4,6 +4,7 @@ still closing in on, turns away from, or leaves to attention is not a block."""
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field, replace
 
@@ -11,10 +12,12 @@ import numpy as np
 from runtime_builders import LASER, snapshot
 from test_motion_chain import AHEAD, CONFIG, tick
 
+from bnet.common.angles import wrap_bearing
 from bnet.runtime import EventKind, Trace
-from bnet.runtime.arbiters import GoAround, Passing
+from bnet.runtime.arbiters import Blockage, GoAround, Passing
 from bnet.runtime.drive import drive
 from bnet.runtime.motion import MotionInput, Proposal
+from bnet.runtime.records import decode, encode
 from bnet.runtime.snapshot import Pose
 
 DT = 0.1
@@ -41,7 +44,8 @@ def ray(x: float, y: float, angle: float) -> float:
 
 @dataclass
 class Scene:
-    """The robot among a person who does not move and a wall: kinematic, no slip."""
+    """The robot, a person who does not move, and a wall, kinematic: the robot moves as
+    commanded, except forward while pressed against her.  The camera has placed her."""
 
     go: GoAround = field(default_factory=lambda: GoAround(CONFIG, Trace()))
     x: float = 0.0
@@ -53,8 +57,7 @@ class Scene:
         ranges = np.array([ray(self.x, self.y, self.yaw + a) for a in LASER])
         snap = replace(snapshot(laser=ranges), pose=Pose(self.x, self.y, self.yaw))
         dx, dy = PERSON[0] - self.x, PERSON[1] - self.y
-        bearing = math.atan2(dy, dx) - self.yaw
-        people = (("user1", math.hypot(dx, dy), math.atan2(math.sin(bearing), math.cos(bearing))),)
+        people = (("user1", math.hypot(dx, dy), wrap_bearing(math.atan2(dy, dx) - self.yaw)),)
         return tick(self.t, snap=snap)._replace(people=people)
 
     def behaviors(self) -> Proposal:
@@ -151,3 +154,18 @@ def test_closing_in_turning_away_or_attending_is_not_being_blocked() -> None:
     go = GoAround(CONFIG, Trace())
     run(go, wall)
     assert [e.cue for e in go.trace] == ["excuse_me"]
+
+
+def test_a_go_around_restored_from_its_record_goes_on_as_the_original() -> None:
+    # What the state snapshot saves of the arbiter is its `Blockage` record, written out as
+    # JSON and read back by its type hints: restored mid-way, it carries on the same.
+    original, copy = Scene(), Scene()
+    for _ in range(round(7.0 / DT)):  # asked at 3.5 s, backing off from 6.5 s
+        original.step()
+    assert original.go.state.phase is Passing.BACKING
+    saved = json.loads(json.dumps(encode(original.go.state)))
+    copy.go.state = decode(Blockage, saved)
+    copy.x, copy.y, copy.yaw, copy.t = original.x, original.y, original.yaw, original.t
+    for _ in range(round(10.0 / DT)):
+        assert copy.step() == original.step()
+    assert copy.go.state == original.go.state
