@@ -272,7 +272,7 @@ class GoAround(Arbiter):
             state.since = None
             return False
         closing = front < state.front - BLOCK_CLOSING
-        if state.since is None or closing or abs(wrap_bearing(yaw - state.yaw)) > WEDGE_TURN:
+        if state.since is None or closing or abs(wrap_angle(yaw - state.yaw)) > WEDGE_TURN:
             state.since, state.front, state.yaw = tick.time, front, yaw
             return False
         if tick.time - state.since < config.blocked_after:
@@ -304,7 +304,7 @@ class GoAround(Arbiter):
             state.yaw = tick.snapshot.pose.yaw
             state.until = now + 2 * GO_AROUND_TURN / config.max_turn  # turning held up: give up
         if state.phase is Passing.TURNING:
-            turned = abs(wrap_bearing(tick.snapshot.pose.yaw - state.yaw))
+            turned = abs(wrap_angle(tick.snapshot.pose.yaw - state.yaw))
             if front < config.clear_range and turned < GO_AROUND_TURN and now < state.until:
                 side = (0.0, state.side)
                 return Proposal(side, 0.0, state.side * config.max_turn, proposal.gripper, True)

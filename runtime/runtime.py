@@ -546,7 +546,7 @@ class Runtime:
                 continue
             x, y = self.state.people[user]
             dx, dy = x - pose.x, y - pose.y
-            bearing = wrap_bearing(math.atan2(dy, dx) - pose.yaw)
+            bearing = wrap_angle(math.atan2(dy, dx) - pose.yaw)
             seen.append((user, math.hypot(dx, dy), bearing))
         return tuple(seen)
 

@@ -50,8 +50,9 @@ class EventKind(StrEnum):
     """Attention to `user` ended (`reason`: "request", "timeout" or "lost")."""
     SOUND_CUE = "sound_cue"
     """The robot plays the sound `cue` for `user`: `request_received` (a request taken),
-    `already_requested` (a request for a task already running or queued) or `excuse_me`
-    (blocked ahead; `user` the person in the way if recognised, else none)."""
+    `already_requested` (a request for a task already running or queued), `calling` (its
+    requester, unseen), `task_done`, or `excuse_me` (blocked ahead; `user` the person in
+    the way if recognised, else none)."""
     BACKING_OUT = "backing_out"
     """Wedged (driving forward without moving) or blocked ahead, the robot backs out straight
     (`detail` says which, and for how long) before `task`'s behaviors drive again."""

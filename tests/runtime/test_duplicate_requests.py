@@ -69,8 +69,9 @@ def test_a_duplicate_inside_the_requester_window_is_not_heard_and_gets_no_sound(
 
 
 def test_asking_again_after_the_task_is_done_is_a_new_request() -> None:
-    # From 10 s every target is within reach: T1's visits are all achieved and it completes;
-    # user1's second request (21 s) then starts a new T1 with the ordinary sound.
+    # From 10 s every target is within reach: T1's visits are all achieved and it completes
+    # (the robot says so); user1's second request (21 s) starts a new T1 with the ordinary
+    # sound.
     frames = script(("user1", "kneeling", 1.0, 4.0, 2.0, 0.0),
                     ("user1", "kneeling", 19.0, 22.0, 2.0, 0.0))  # fmt: skip
     near = {name: 0.5 for name in ("target1", "target2", "target3")}
@@ -85,6 +86,7 @@ def test_asking_again_after_the_task_is_done_is_a_new_request() -> None:
     assert ignored(rt) == []
     assert sounds(rt) == [
         (3.0, "request_received", "user1", "T1"),
+        (10.0, "task_done", "user1", "T1"),
         (21.0, "request_received", "user1", "T1"),
     ]
     assert rt.current_task == "T1"

@@ -12,7 +12,7 @@ import numpy as np
 from runtime_builders import LASER, snapshot
 from test_motion_chain import AHEAD, CONFIG, tick
 
-from bnet.common.angles import wrap_bearing
+from bnet.common.angles import wrap_angle
 from bnet.runtime import EventKind, Trace
 from bnet.runtime.arbiters import Blockage, GoAround, Passing
 from bnet.runtime.drive import drive
@@ -57,7 +57,7 @@ class Scene:
         ranges = np.array([ray(self.x, self.y, self.yaw + a) for a in LASER])
         snap = replace(snapshot(laser=ranges), pose=Pose(self.x, self.y, self.yaw))
         dx, dy = PERSON[0] - self.x, PERSON[1] - self.y
-        people = (("user1", math.hypot(dx, dy), wrap_bearing(math.atan2(dy, dx) - self.yaw)),)
+        people = (("user1", math.hypot(dx, dy), wrap_angle(math.atan2(dy, dx) - self.yaw)),)
         return tick(self.t, snap=snap)._replace(people=people)
 
     def behaviors(self) -> Proposal:
