@@ -45,9 +45,9 @@ def test_the_request_is_seen_served_and_reported(first_run: Path) -> None:
         ("ann", "kneeling", "T1")
     ]
     assert any(e["event"] == "task_completed" and e["task"] == "T1" for e in events)
-    # The scenario hears of the request: its `on T1 requested + 1 s` cue fires then.
+    # Ann hears the robot's sound for her: her `on robot beeps for ann + 1 s` cue fires then.
     truth = [json.loads(line) for line in (first_run / "truth.jsonl").read_text().splitlines()]
-    fired = [r for r in truth if r["kind"] == "cue_fired" and "task_requested" in r["trigger"]]
+    fired = [r for r in truth if r["kind"] == "cue_fired" and "request_received" in r["trigger"]]
     assert [r["t"] for r in fired] == [pytest.approx(received[0]["t"] + 1.0, abs=0.05)]
     table = (first_run / "table.md").read_text()
     assert "| ann kneeling | T1 | Switch to T1 | T1 | T0 |" in table
