@@ -7,8 +7,9 @@ Per tick (`Runtime.tick(time, snapshot, postures)`, sim time passed in):
 4. the current task's behavior network is monitored; completed or stalled tasks end and
    the queue is served;
 5. the motion chain (motion.py, arbiters.py): the current step's fusion primitive (eq. 1)
-   -> unit heading -> drive command, overridden in turn by coming about, attention, and
-   backing out of a released object or of a wedge.
+   -> unit heading -> drive command, overridden in turn by coming about, attention,
+   backing out of a released object, going around someone in the way, and backing out of
+   a wedge.
 Every decision goes to the trace.  Nothing here reads a clock or sleeps.  What the runtime
 remembers across ticks lives in dataclass records (`RuntimeState`, the scheduler's, the
 attention's, the posture filter's, the arbiters'), which `state.py` saves and restores.
@@ -39,7 +40,7 @@ from .scheduler import Scheduler
 from .schemas import MotorSchema
 from .sensors import SensorColumns, SensorView, check_signatures, check_snapshot
 from .snapshot import MotionCommand, Pose, PostureEvent, SensorSnapshot, TargetObservation
-from .status import AttentionMode, StepStatus, TaskStatus
+from .status import AttentionMode, IgnoreReason, StepStatus, TaskStatus
 from .trace import EventKind, Trace, TraceEvent
 from .view import RuntimeView
 
@@ -53,6 +54,10 @@ SOUND_CALLING = "calling"
 SOUND_TASK_DONE = "task_done"
 # A requester not seen for this long when a step that needs them starts is called for.
 CALL_UNSEEN = 2.0  # s
+# A request for a task already running or queued is not taken, but it was heard: without a
+# sound of its own the person, hearing nothing, would ask again and again.
+SOUND_ALREADY_REQUESTED = "already_requested"
+DUPLICATES = frozenset((IgnoreReason.ALREADY_RUNNING, IgnoreReason.ALREADY_QUEUED))
 
 Hook = Callable[["Runtime", float], None]
 Navigator = Callable[[Pose, tuple[float, float]], "tuple[float, float] | None"]
@@ -411,8 +416,13 @@ class Runtime:
         outcome = self.scheduler.request(task, track.user, track.posture, time)
         self.attention.requested(track.user, time)
         if outcome.action is not None:
-            self.trace.emit(TraceEvent(time, EventKind.SOUND_CUE, user=track.user,
-                                       request=task, cue=SOUND_REQUEST_RECEIVED))  # fmt: skip
+            cue = SOUND_REQUEST_RECEIVED
+        elif outcome.ignored in DUPLICATES:
+            cue = SOUND_ALREADY_REQUESTED
+        else:
+            return
+        self.trace.emit(TraceEvent(time, EventKind.SOUND_CUE, user=track.user, request=task,
+                                   cue=cue))  # fmt: skip
 
     def requester_observation(self, time: float, pose: Pose) -> TargetObservation:
         """Where the runtime places the current requester, seen from `pose` at sim `time`:
@@ -526,6 +536,20 @@ class Runtime:
 
     # -- motion
 
+    def _people_seen(self, time: float, view: SensorView) -> tuple[tuple[str, float, float], ...]:
+        """(user, distance, bearing) of the users placed within the last `posture_gap` s,
+        from where the robot is now: who may be the person in its way."""
+        pose, since = view.snapshot.pose, time - self.config.posture_gap
+        seen = []
+        for user in sorted(self.state.people):
+            if self.state.placed_at[user] < since:
+                continue
+            x, y = self.state.people[user]
+            dx, dy = x - pose.x, y - pose.y
+            bearing = wrap_angle(math.atan2(dy, dx) - pose.yaw)
+            seen.append((user, math.hypot(dx, dy), bearing))
+        return tuple(seen)
+
     def _command(
         self, conditions: np.ndarray, view: SensorView, attended: PostureTrack | None
     ) -> MotionCommand:
@@ -540,7 +564,7 @@ class Runtime:
         assert self.state.time is not None  # set by the tick
         tick = MotionInput(
             self.state.time, view.snapshot, view, conditions, task, fusion,
-            self.attention.state.mode, attended,
+            self.attention.state.mode, attended, self._people_seen(self.state.time, view),
         )  # fmt: skip
         command = self.motion.command(tick)
         self._last_command = command
