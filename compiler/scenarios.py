@@ -104,7 +104,11 @@ class _ScenarioChecker:
         self.ctx.error(self.scope, code, message, span, **extra)
         self.ok = False
 
-    def constant(self, given: s.Expr | s.Point, type_name: str, what: str) -> float | None:
+    def constant(
+        self, given: s.Expr | s.Point, type_name: str, what: str, *, above_zero: bool = False
+    ) -> float | None:
+        """A constant of `type_name`, not negative (`above_zero`: above zero, as a rate of
+        once every 0 s is no rate) and finite."""
         # A point where a number belongs is reported by expect(): "a value was expected".
         expr = cast(s.Expr, given)
         env = self.ctx.env(self.scope)
@@ -115,8 +119,17 @@ class _ScenarioChecker:
             self.ok = False
             return None
         value = float(self.ctx.expressions.constant(expr, Bindings(self.scope)))
+        if above_zero and not value > 0:
+            unit = "s" if type_name == "time" else "m"
+            self.error(
+                codes.NOT_POSITIVE, f"{what} must be above zero, not {value:g} {unit}", expr.span
+            )
+            return None
         if value < 0:
             self.error(codes.TYPE_MISMATCH, f"{what} cannot be negative", expr.span)
+            return None
+        if above_zero and not math.isfinite(value):
+            self.error(codes.NOT_FINITE, f"{what} is too large", expr.span)
             return None
         return value
 
@@ -256,7 +269,7 @@ class _ScenarioChecker:
             )
             return None
         person = self.habit_person(habit, world)
-        every = self.positive(habit.every, "time", "the mean interval")
+        every = self.constant(habit.every, "time", "the mean interval", above_zero=True)
         args = self.habit_arguments(habit, allowed)
         if person is None or every is None or args is None:
             return None
@@ -264,10 +277,14 @@ class _ScenarioChecker:
             return self.ir.Passes(person=person, every=every)
         held: float | None = ASK_HOLD if verb == "asks" else STAND_FOR
         if "for" in args:
-            held = self.positive(args["for"].value, "time", f"how long {person} {verb}")
+            held = self.constant(
+                args["for"].value, "time", f"how long {person} {verb}", above_zero=True
+            )
         distance: float | None = HABIT_DISTANCE
         if "within" in args:
-            distance = self.positive(args["within"].value, "length", "how near they come")
+            distance = self.constant(
+                args["within"].value, "length", "how near they come", above_zero=True
+            )
         if held is None or distance is None:
             return None
         if verb == "asks":
@@ -318,30 +335,6 @@ class _ScenarioChecker:
                 return None
             args[word] = arg
         return args
-
-    def positive(self, given: s.Expr | s.Point, type_name: str, what: str) -> float | None:
-        """A constant of `type_name` above zero (a rate of once every 0 s is no rate)."""
-        expr = cast(s.Expr, given)
-        env = self.ctx.env(self.scope)
-        if not (
-            self.ctx.expressions.expect(expr, env, type_name, what)
-            and self.ctx.expressions.require_constant(expr, env, what)
-        ):
-            self.ok = False
-            return None
-        value = float(self.ctx.expressions.constant(expr, Bindings(self.scope)))
-        if not value > 0:
-            unit = "s" if type_name == "time" else "m"
-            self.error(
-                codes.NOT_POSITIVE,
-                f"{what} must be above zero, not {value:g} {unit}",
-                expr.span,
-            )
-            return None
-        if not math.isfinite(value):
-            self.error(codes.NOT_FINITE, f"{what} is too large", expr.span)
-            return None
-        return value
 
     # ------------------------------------------------------------------ timelines
 
