@@ -109,6 +109,33 @@ def _choose(program: ir.Program, args: argparse.Namespace) -> tuple[ir.Scenario,
     return scenario, worlds[world_name]
 
 
+def load_or_report(args: argparse.Namespace, stdout: TextIO) -> ir.Program | None:
+    """The program of `args.file`, or None once its diagnostics are printed."""
+    from bnet.app.program import ProgramNotCompiled, load_program
+
+    try:
+        return load_program(args.file)
+    except ProgramNotCompiled as failure:
+        with contextlib.redirect_stdout(stdout):
+            print_diagnostics(failure.result, args.format)
+        return None
+
+
+def refuse_early(
+    args: argparse.Namespace, program: ir.Program, scenario: ir.Scenario, world: ir.World
+) -> None:
+    """Everything that can be refused is refused before minutes of training and before a
+    run folder exists: a refused run leaves nothing behind."""
+    from bnet.app.program import check_runnable
+
+    try:
+        check_runnable(program, scenario, world)
+    except BnetError as error:
+        error.path = error.path or str(args.file)  # a hand-edited IR: the file to look at
+        raise
+    check_results_folder(args.out)
+
+
 def run(args: argparse.Namespace) -> int:
     from bnet.commands.termination import terminating_signals_raise
     from bnet.common.quiet import native_stdout_silenced
@@ -125,24 +152,12 @@ def run(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace, stdout: TextIO) -> int:
     from rich.console import Console
 
-    from bnet.app.program import ProgramNotCompiled, check_runnable, load_program
-
     console = Console(stderr=True)
-    try:
-        program = load_program(args.file)
-    except ProgramNotCompiled as failure:
-        with contextlib.redirect_stdout(stdout):
-            print_diagnostics(failure.result, args.format)
+    program = load_or_report(args, stdout)
+    if program is None:
         return 1
     scenario, world = _choose(program, args)
-    # Everything that can be refused is refused before minutes of training and before a
-    # run folder exists: a refused run leaves nothing behind.
-    try:
-        check_runnable(program, scenario, world)
-    except BnetError as error:
-        error.path = error.path or str(args.file)  # a hand-edited IR: the file to look at
-        raise
-    check_results_folder(args.out)
+    refuse_early(args, program, scenario, world)
 
     from bnet.app.judge.spec import JudgeSpec
     from bnet.app.training.models import CameraSetup, default_cache_dir

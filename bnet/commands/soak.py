@@ -9,9 +9,9 @@ import os
 from pathlib import Path
 from typing import TextIO
 
-from bnet.commands.diagnose import add_format_option, print_diagnostics
-from bnet.commands.shared import MAX_SEED, check_results_folder, models_for, results_folder, seed
-from bnet.common.errors import BnetError, UsageError
+from bnet.commands.diagnose import add_format_option
+from bnet.commands.shared import MAX_SEED, add_renderer_option, models_for, results_folder, seed
+from bnet.common.errors import UsageError
 
 MAX_HOURS = 1000.0
 
@@ -55,6 +55,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         default="none",
         help="what run.mcap keeps (default none: an hour in full is about 90 MB)",
     )
+    add_renderer_option(parser)
     add_format_option(parser)
     parser.set_defaults(handler=run, check=False)
 
@@ -72,22 +73,18 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _soak(args: argparse.Namespace, stdout: TextIO) -> int:
-    import contextlib
 
     from rich.console import Console
 
     from bnet.app.judge.memory import RssSampler
     from bnet.app.judge.spec import JudgeSpec
-    from bnet.app.program import ProgramNotCompiled, check_runnable, load_program, soak_scenario
+    from bnet.app.program import soak_scenario
     from bnet.app.training.models import CameraSetup, default_cache_dir
-    from bnet.commands.run import RunSetting, _run_in_folder
+    from bnet.commands.run import RunSetting, _run_in_folder, load_or_report, refuse_early
 
     console = Console(stderr=True)
-    try:
-        program = load_program(args.file)
-    except ProgramNotCompiled as failure:
-        with contextlib.redirect_stdout(stdout):
-            print_diagnostics(failure.result, args.format)
+    program = load_or_report(args, stdout)
+    if program is None:
         return 1
     worlds = {world.name: world for world in program.worlds}
     if args.world not in worlds:
@@ -96,13 +93,8 @@ def _soak(args: argparse.Namespace, stdout: TextIO) -> int:
         )
     world = worlds[args.world]
     scenario = soak_scenario(program, world, args.hours)
-    try:
-        check_runnable(program, scenario, world)
-    except BnetError as error:
-        error.path = error.path or str(args.file)
-        raise
-    check_results_folder(args.out)
-    camera = CameraSetup()
+    refuse_early(args, program, scenario, world)
+    camera = CameraSetup(renderer=args.renderer)
     models = models_for(console, program, args.models or default_cache_dir(), camera)
     label = f"soak-{scenario.name}-{world.name}-seed{args.seed}"
     folder = results_folder(args.out, label)
