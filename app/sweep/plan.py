@@ -34,12 +34,18 @@ def parse_seeds(text: str) -> tuple[int, ...]:
     return tuple(seeds)
 
 
+SOAK = "soak"
+"""The scenario name of a sweep's soak runs: `bnet soak` picks the world's own."""
+
+
 @dataclass(frozen=True, slots=True)
 class RunSpec:
     scenario: str
     world: str
     seed: int
     until: float | None = None
+    soak_hours: float | None = None
+    """Set: a `bnet soak` of this many simulated hours in `world` (scenario `SOAK`)."""
 
     @property
     def name(self) -> str:
@@ -60,11 +66,24 @@ def plan_runs(
     worlds: str | None,
     seeds: tuple[int, ...],
     until: float | None,
+    soak_hours: float | None = None,
 ) -> list[RunSpec]:
     """Every (scenario, world, seed): scenarios default to all the file's, worlds to each
-    scenario's own."""
+    scenario's own.  With `soak_hours`, a soak of that many hours per (world, seed) instead,
+    worlds defaulting to all the file's."""
     known_scenarios = {scenario.name: scenario for scenario in program.scenarios}
     known_worlds = {world.name for world in program.worlds}
+    if soak_hours is not None:
+        if scenarios is not None or until is not None:
+            raise UsageError("--soak-hours soaks each world for its hours; it takes no --scenario "
+                             "or --until")  # fmt: skip
+        chosen_worlds = _names(worlds) or [world.name for world in program.worlds]
+        for name in chosen_worlds:
+            if name not in known_worlds:
+                raise UsageError(f"no world '{name}'; the file has: {', '.join(known_worlds)}")
+        return [
+            RunSpec(SOAK, w, seed, soak_hours=soak_hours) for w in chosen_worlds for seed in seeds
+        ]
     chosen = _names(scenarios) or list(known_scenarios)
     if not chosen:
         raise BnetError(f"{program.source} declares no scenario to sweep")

@@ -84,13 +84,7 @@ def run_bnet(job: Job) -> RunResult:
         program = work / "program.ir.json"
         program.write_text(job.program_json, encoding="utf-8")
         out = work / "run"
-        command = [
-            sys.executable, "-m", "bnet", "run", str(program), "--scenario", run.scenario,
-            "--world", run.world, "--seed", str(run.seed), "--models",
-            str(materialise_models(job.models)), "--out", str(out), "--quiet", "--check",
-        ]  # fmt: skip
-        if run.until is not None:
-            command += ["--until", f"{run.until}s"]
+        command = bnet_command(run, program, materialise_models(job.models), out)
         started = time.perf_counter()
         finished = subprocess.run(command, capture_output=True, text=True, cwd=work)
         wall = time.perf_counter() - started
@@ -105,6 +99,20 @@ def run_bnet(job: Job) -> RunResult:
             stderr_tail=finished.stderr[-STDERR_TAIL:],
             attempt=job.attempt,
         )
+
+
+def bnet_command(run: RunSpec, program: Path, models: Path, out: Path) -> list[str]:
+    """The command line of one run: `bnet run` of its (scenario, world, seed), or `bnet soak`
+    of its world for its hours."""
+    common = ["--seed", str(run.seed), "--models", str(models), "--out", str(out), "--quiet"]
+    if run.soak_hours is not None:
+        return [sys.executable, "-m", "bnet", "soak", str(program), "--world", run.world,
+                "--hours", f"{run.soak_hours:g}", *common]  # fmt: skip
+    command = [sys.executable, "-m", "bnet", "run", str(program), "--scenario", run.scenario,
+               "--world", run.world, *common, "--check"]  # fmt: skip
+    if run.until is not None:
+        command += ["--until", f"{run.until}s"]
+    return command
 
 
 def model_files(program: ir.Program, cache: Path, camera: CameraSetup) -> dict[str, bytes]:

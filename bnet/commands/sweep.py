@@ -7,6 +7,7 @@ import os
 from pathlib import Path
 
 from bnet.commands.run import parse_duration
+from bnet.commands.soak import hours
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -15,7 +16,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="run many (scenario, world, seed) runs as Ray tasks and summarise them",
         description="Run every (scenario, world, seed) of FILE as its own `bnet run`, as Ray "
         "tasks: on a local Ray started in-process by default, on an existing cluster with "
-        "--address. Posture models are trained once and shared with the workers. Each run's "
+        "--address; with --soak-hours, a `bnet soak` of every (world, seed) instead. Posture models are trained once and shared with the workers. Each run's "
         "folder goes under DIR/runs/; DIR/summary.md, summary.json and summary.png aggregate "
         "them. A second call with the same DIR skips the runs already done; a run that "
         "crashes or whose worker is lost is retried once. Exit codes: 0 every run passed its "
@@ -27,6 +28,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         "scenario's own)")  # fmt: skip
     parser.add_argument("--seeds", default="1", help="seeds: 1-8, 1,3,5 or 1-3,9 (default 1)")
     parser.add_argument("--until", type=parse_duration, help="stop each run at this sim time")
+    parser.add_argument(
+        "--soak-hours",
+        type=hours,
+        help="instead of scenarios, a `bnet soak` of this many simulated hours per (world, "
+        "seed), judged (worlds default to all the file's)",
+    )
     parser.add_argument(
         "--address",
         help="an existing Ray cluster: auto, or ray://HOST:PORT (default: a local Ray)",
@@ -74,6 +81,7 @@ def _run(args: argparse.Namespace) -> int:
         worlds=args.world,
         seeds=parse_seeds(args.seeds),
         until=args.until,
+        soak_hours=args.soak_hours,
     )
     plan = {"program": program.source, "source_sha256": program.source_sha256,
             "runs": [run.to_dict() for run in runs]}  # fmt: skip
