@@ -1,7 +1,9 @@
 """Requests people made (the truth) matched to the requests the robot recognised (its trace).
 
 A request made is an episode in which a known user showed a posture bound to one of their
-tasks.  A recognition (a `request_received` or `request_ignored` line) belongs to the episode
+tasks for at least the program's `request_after` (a posture held less is no request by the
+rules, as one the end of the run cuts short).  A recognition (a `request_received` or
+`request_ignored` line) belongs to the episode
 of the same person that was showing a posture at that time, or up to `LAG` seconds after it
 ended (the camera and the posture filter lag the person).  Then:
 
@@ -94,7 +96,8 @@ def requests_made(spec: JudgeSpec, episodes: list[Episode]) -> list[Request]:
     made = []
     for episode in episodes:
         task = spec.bindings.get(episode.person, {}).get(episode.posture)
-        if episode.known and task is not None and task != spec.idle:
+        held = episode.end - episode.start
+        if episode.known and task is not None and task != spec.idle and held >= spec.request_after:
             made.append(Request(episode, task))
     return made
 

@@ -25,6 +25,8 @@ class JudgeSpec:
     ignore_requester: float
     ignore_passerby: float
     attention_posture: str
+    request_after: float = 0.0
+    """A posture held this long is a request (shorter, it is none)."""
 
     @classmethod
     def from_program(cls, program: ir.Program, scenario: ir.Scenario) -> JudgeSpec:
@@ -40,6 +42,7 @@ class JudgeSpec:
             ignore_requester=program.interaction.ignore_requester,
             ignore_passerby=program.interaction.ignore_passerby,
             attention_posture=program.interaction.attention_posture,
+            request_after=program.interaction.request_after,
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -51,6 +54,7 @@ class JudgeSpec:
             "ignore_requester": self.ignore_requester,
             "ignore_passerby": self.ignore_passerby,
             "attention_posture": self.attention_posture,
+            "request_after": self.request_after,
         }
 
     @classmethod
@@ -76,6 +80,8 @@ class JudgeSpec:
                 ignore_requester=float(data["ignore_requester"]),
                 ignore_passerby=float(data["ignore_passerby"]),
                 attention_posture=str(data["attention_posture"]),
+                # Folders written before the judge knew it: every episode counts.
+                request_after=float(data.get("request_after", 0.0)),
             )
         except (KeyError, TypeError, ValueError) as error:
             raise BnetError(f"malformed judge spec in run.json ({error})", path=source) from None

@@ -16,11 +16,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="run many (scenario, world, seed) runs as Ray tasks and summarise them",
         description="Run every (scenario, world, seed) of FILE as its own `bnet run`, as Ray "
         "tasks: on a local Ray started in-process by default, on an existing cluster with "
-        "--address; with --soak-hours, a `bnet soak` of every (world, seed) instead. Posture models are trained once and shared with the workers. Each run's "
-        "folder goes under DIR/runs/; DIR/summary.md, summary.json and summary.png aggregate "
-        "them. A second call with the same DIR skips the runs already done; a run that "
-        "crashes or whose worker is lost is retried once. Exit codes: 0 every run passed its "
-        "check, 1 a run failed or crashed (or bad input), 2 usage.",
+        "--address; with --soak-hours, a `bnet soak` of every (world, seed) instead. Posture "
+        "models are trained once and shared with the workers. Each run's folder goes under "
+        "DIR/runs/; DIR/summary.md, summary.json and summary.png aggregate them. A second "
+        "call with the same DIR skips the runs already done; a run that crashes or whose "
+        "worker is lost is retried once. Exit codes: 0 every run passed its check, 1 a run "
+        "failed or crashed (or bad input), 2 usage.",
     )
     parser.add_argument("file", help="the .bnet program, or an IR file bnet compile wrote")
     parser.add_argument("--scenario", help="scenarios to run, comma-separated (default: all)")

@@ -138,6 +138,15 @@ def test_a_posture_nobody_saw_is_missed_and_lost_unless_asked_again(tmp_path: Pa
     assert (f["requests_made"], f["missed"], f["requests_lost"]) == (2, 1, 0)
 
 
+def test_a_posture_held_less_than_request_after_is_no_request(tmp_path: Path) -> None:
+    """By the rules a posture is a request once held `request_after`: one held less (the end
+    of the run cut it short, say) is not a request the robot missed."""
+    spec = JudgeSpec(**{**SPEC.to_dict(), "request_after": 2.0})
+    run = Run(tmp_path / "short", spec).show("ann", "kneeling", 10.0, 11.5)
+    run.show("bob", "kneeling", 20.0, 22.0)
+    assert (figures(run.write())["requests_made"], figures(run.folder)["missed"]) == (1, 1)
+
+
 def test_a_posture_taken_for_another_task_is_misrecognised(tmp_path: Path) -> None:
     run = Run(tmp_path).show("ann", "kneeling", 10.0, 16.0)
     run.request(12.1, "ann", "arms_up", "T3", "switch", "T3", [])
