@@ -46,17 +46,6 @@ REACH_DISTANCE = 1.3  # m from a target's marker within which the robot is at it
 # Sounds that tell a user the robot heard their request: taken, or already in hand.
 HEARD_SOUNDS = ("request_received", "already_requested")
 
-# The person model's parameters under the names the runner has always used (see `human`).
-ACKNOWLEDGE_WAIT = HUMAN.patience
-ASK_AGAIN = HUMAN.repeats
-PASSED_BY = HUMAN.passed_by
-HANDOVER_NEAR = HUMAN.handover_near
-HANDOVER_PATIENCE = HUMAN.handover_patience
-HANDOVER_STEP = HUMAN.handover_step
-HANDOVER_SPEED = HUMAN.handover_speed
-YIELD_LOOKAHEAD = HUMAN.yield_lookahead
-YIELD_PATIENCE = HUMAN.yield_patience
-
 
 @dataclass(frozen=True)
 class At:
@@ -86,8 +75,8 @@ class _Described:
     @classmethod
     def from_fields(cls, fields: Mapping[str, object]) -> Action:
         names = {item.name for item in dataclasses.fields(cls)}  # type: ignore[arg-type]
-        given = {name: value for name, value in fields.items() if name in names}
-        return cls(**{k: v for k, v in given.items() if v is not None})  # type: ignore[return-value]
+        given = {k: v for k, v in fields.items() if k in names and v is not None}
+        return cls(**given)  # type: ignore[return-value]
 
 
 @dataclass(frozen=True)
@@ -137,12 +126,9 @@ class ShowPosture(_Described):
 
     @classmethod
     def from_fields(cls, fields: Mapping[str, object]) -> Action:
-        name = fields["posture"]
-        if name not in _POSTURES:
-            raise ScenarioError(
-                [f"posture {name!r} cannot be shown; people show {', '.join(_POSTURES)}"]
-            )
-        return cls(_POSTURES[str(name)], cast("float | None", fields.get("duration")))
+        return cls(
+            posture_named(str(fields["posture"])), cast("float | None", fields.get("duration"))
+        )
 
 
 @dataclass(frozen=True)
@@ -201,13 +187,21 @@ ACTIONS: dict[str, type[_Described]] = {
     action.kind: action
     for action in (WalkTo, Approach, FaceRobot, ShowPosture, Receive, Wait, Leave, Appear)
 }
-_POSTURES = {posture.value: posture for posture in Posture}
+
+
+def posture_named(name: str) -> Posture:
+    """The posture people show by that name; a `ScenarioError` for one they cannot."""
+    try:
+        return Posture(name)
+    except ValueError:
+        shown = ", ".join(posture.value for posture in Posture)
+        raise ScenarioError([f"posture {name!r} cannot be shown; people show {shown}"]) from None
 
 
 @dataclass(frozen=True)
 class _AwaitSound:
     """Not a scenario action: after showing a task posture, stand facing the robot until its
-    request sound (heard since `since`) or `ACKNOWLEDGE_WAIT` seconds."""
+    request sound (heard since `since`) or `HUMAN.patience` seconds."""
 
     since: float
     show: ShowPosture  # the posture to show again, unheard
@@ -229,9 +223,9 @@ class Scenario:
 
     `listening`: users who showed a task posture listen for the robot's request sound for
     them (reported as ``("sound", "request_received", user)``: the robot turns to whoever it
-    heard asking); unheard `ACKNOWLEDGE_WAIT` s after the posture (or after `PASSED_BY` s out
+    heard asking); unheard `HUMAN.patience` s after the posture (or after `HUMAN.passed_by` s out
     of the camera's view while showing it), they present themselves and show it again, at
-    most `ASK_AGAIN` times.  For runs with a runtime that makes the sound; filming and unit
+    most `HUMAN.repeats` times.  For runs with a runtime that makes the sound; filming and unit
     scripts play their cues as written.
     """
 
@@ -469,7 +463,7 @@ class ScenarioRunner:
                 self._yield_since.pop(name, None)
                 continue
             since = self._yield_since.setdefault(name, now)
-            if now - since >= YIELD_PATIENCE:
+            if now - since >= HUMAN.yield_patience:
                 # The robot is not moving out of the way: go around it, or step back.
                 self._yield_since.pop(name, None)
                 self._go_around(person, robot)
@@ -539,7 +533,7 @@ class ScenarioRunner:
         length = math.hypot(dx, dy)
         if length < 1e-9:
             return False
-        step = min(length, YIELD_LOOKAHEAD)
+        step = min(length, HUMAN.yield_lookahead)
         ahead = (person.x + dx / length * step, person.y + dy / length * step)
         return (
             segment_distance(robot, (person.x, person.y), ahead) < ROBOT_CLEARANCE
@@ -630,7 +624,7 @@ class ScenarioRunner:
         elif (
             isinstance(action, _AwaitSound)
             and not self._heard_since(person, action.since)
-            and playing.asked_again < ASK_AGAIN
+            and playing.asked_again < HUMAN.repeats
         ):
             playing.asked_again += 1
             self.record(
@@ -693,7 +687,7 @@ class ScenarioRunner:
         elif isinstance(action, _AwaitSound):
             person.activity = "listening for the robot"
             person.face(self.stage.face_robot_yaw(person))
-            playing.deadline = now + ACKNOWLEDGE_WAIT
+            playing.deadline = now + HUMAN.patience
         elif isinstance(action, Leave):
             exit_point = action.exit or self._nearest_exit(person)
             person.walk(self.stage.around_robot(person, (exit_point,)), action.speed)
@@ -714,7 +708,7 @@ class ScenarioRunner:
         self, person: Person, action: ShowPosture, playing: _Playing, now: float
     ) -> bool:
         """Step up to the robot with the object held out when it has stayed near without
-        taking it (`HANDOVER_PATIENCE`); True while walking there (standing; the posture is
+        taking it (`HUMAN.handover_patience`); True while walking there (standing; the posture is
         shown again on arrival, its time running on meanwhile)."""
         if playing.stepping_up:
             if person.moving:
@@ -732,20 +726,23 @@ class ScenarioRunner:
             return False
         rx, ry = self.robot_xy()
         gap = math.hypot(rx - person.x, ry - person.y)
-        if gap > HANDOVER_NEAR:
+        if gap > HUMAN.handover_near:
             playing.near_since = math.nan
             return False
         if math.isnan(playing.near_since):
             playing.near_since = now
-        if now - playing.near_since < HANDOVER_PATIENCE - 1e-9 or gap <= HANDOVER_STEP + 0.1:
+        if (
+            now - playing.near_since < HUMAN.handover_patience - 1e-9
+            or gap <= HUMAN.handover_step + 0.1
+        ):
             return False  # not yet, or already about as near as the step would bring them
-        share = HANDOVER_STEP / gap
+        share = HUMAN.handover_step / gap
         spot = (rx + (person.x - rx) * share, ry + (person.y - ry) * share)
         if not self.stage.is_free(spot):
             return False
         playing.stepped_up = playing.stepping_up = True
         person.set_posture(Posture.STANDING)
-        person.walk([spot], HANDOVER_SPEED)
+        person.walk([spot], HUMAN.handover_speed)
         self.record(
             {
                 "t": now,
@@ -762,7 +759,7 @@ class ScenarioRunner:
         self, person: Person, action: ShowPosture, playing: _Playing, now: float
     ) -> bool:
         """Whether the robot, not having acknowledged the task posture, has had its camera
-        off the person for `PASSED_BY` seconds (recorded as `passed_by`)."""
+        off the person for `HUMAN.passed_by` seconds (recorded as `passed_by`)."""
         if (
             self.in_view is None
             or not self.scenario.listening
@@ -775,7 +772,7 @@ class ScenarioRunner:
         if self.in_view(person.spec.name):
             playing.seen = now
             return False
-        if now - playing.seen < PASSED_BY - 1e-9:
+        if now - playing.seen < HUMAN.passed_by - 1e-9:
             return False
         self.record(
             {"t": now, "kind": "passed_by", "person": person.spec.name, "cue": playing.cue_index}

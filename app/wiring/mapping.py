@@ -81,17 +81,11 @@ def world_spec(world: ir.World) -> specs.WorldSpec:
     )
 
 
-_POSTURES = {posture.value: posture for posture in Posture}
-
-
 def _posture(name: str, scenario: ir.Scenario) -> Posture:
-    posture = _POSTURES.get(name)
-    if posture is None:
-        raise BnetError(
-            f"scenario '{scenario.name}' shows posture '{name}', which the simulator cannot "
-            f"render; it renders {', '.join(_POSTURES)}"
-        )
-    return posture
+    try:
+        return sim_scenario.posture_named(name)
+    except sim_scenario.ScenarioError as error:
+        raise BnetError(f"scenario '{scenario.name}': {error}") from None
 
 
 def _action(action: ir.Action, scenario: ir.Scenario) -> sim_scenario.Action:

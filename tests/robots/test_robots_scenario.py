@@ -28,13 +28,7 @@ from bnet.robots import (
     WalkTo,
 )
 from bnet.robots.approach import PRESENTED_BAND
-from bnet.robots.scenario import (
-    ACKNOWLEDGE_WAIT,
-    ASK_AGAIN,
-    HANDOVER_PATIENCE,
-    HANDOVER_STEP,
-    PASSED_BY,
-)
+from bnet.robots.human import HUMAN
 
 
 def records(sim, kind: str) -> list[dict]:
@@ -507,13 +501,13 @@ def test_a_user_not_heard_asks_again_and_then_gives_up(make_sim):
     sim.notify(("sound", "request_received", "Bob"))  # not for her
     sim.advance(28.0)
     again = records(sim, "asking_again")
-    assert len(again) == ASK_AGAIN
+    assert len(again) == HUMAN.repeats
     shown = [
         r["t"] for r in records(sim, "action_started") if r["action"].startswith("ShowPosture")
     ]
-    assert len(shown) == 1 + ASK_AGAIN
+    assert len(shown) == 1 + HUMAN.repeats
     # Each time: 2 s of the posture, then the wait for the sound, then the posture again.
-    assert shown[1] - shown[0] == pytest.approx(2.0 + ACKNOWLEDGE_WAIT, abs=0.2)
+    assert shown[1] - shown[0] == pytest.approx(2.0 + HUMAN.patience, abs=0.2)
     assert [r["cue"] for r in records(sim, "cue_done")] == [0]
 
 
@@ -554,9 +548,9 @@ def test_a_user_the_robot_has_passed_by_stops_and_asks_again(make_sim):
         r["t"] for r in records(sim, "action_started") if r["action"].startswith("ShowPosture")
     ]
     passed = records(sim, "passed_by")
-    assert passed and passed[0]["t"] == pytest.approx(shown[0] + PASSED_BY, abs=0.2)
+    assert passed and passed[0]["t"] == pytest.approx(shown[0] + HUMAN.passed_by, abs=0.2)
     again = records(sim, "asking_again")
-    assert again and again[0]["t"] == pytest.approx(passed[0]["t"] + ACKNOWLEDGE_WAIT, abs=0.2)
+    assert again and again[0]["t"] == pytest.approx(passed[0]["t"] + HUMAN.patience, abs=0.2)
 
 
 def test_a_heard_user_does_not_give_up_on_a_robot_that_turned_away(make_sim):
@@ -588,11 +582,11 @@ def holding_out_before(make_sim, at: tuple[float, float]):
 
 def test_a_user_the_robot_does_not_come_to_steps_up_with_the_object(make_sim):
     sim = holding_out_before(make_sim, at=(2.8, 2.0))
-    sim.advance(HANDOVER_PATIENCE + 4.0)
+    sim.advance(HUMAN.handover_patience + 4.0)
     stepped = records(sim, "stepping_up")
-    assert len(stepped) == 1 and stepped[0]["t"] == pytest.approx(HANDOVER_PATIENCE, abs=0.3)
+    assert len(stepped) == 1 and stepped[0]["t"] == pytest.approx(HUMAN.handover_patience, abs=0.3)
     distance, bearing = _bearing_from_robot(sim, "Alice")
-    assert distance == pytest.approx(HANDOVER_STEP, abs=0.05) and abs(bearing) < 0.05
+    assert distance == pytest.approx(HUMAN.handover_step, abs=0.05) and abs(bearing) < 0.05
     assert sim.truth.person("Alice").posture is Posture.KNEELING_WITH_OBJECT
     sim.robot.pick_up()
     sim.advance(1.0)
@@ -601,5 +595,5 @@ def test_a_user_the_robot_does_not_come_to_steps_up_with_the_object(make_sim):
 
 def test_a_user_the_robot_is_not_near_does_not_step_up(make_sim):
     sim = holding_out_before(make_sim, at=(3.3, 2.0))  # 2.3 m off
-    sim.advance(HANDOVER_PATIENCE + 4.0)
+    sim.advance(HUMAN.handover_patience + 4.0)
     assert records(sim, "stepping_up") == []
