@@ -136,6 +136,31 @@ def refuse_early(
     check_results_folder(args.out)
 
 
+def run_meta(
+    program: ir.Program,
+    scenario: ir.Scenario,
+    world: ir.World,
+    seed: int,
+    until: float,
+    what: str,
+) -> dict[str, object]:
+    """run.json's fields: what ran, where, for how long, and what the judge must know."""
+    from bnet.app.judge.spec import JudgeSpec
+
+    return {
+        "source": program.source,
+        "source_sha256": program.source_sha256,
+        "scenario": scenario.name,
+        "title": f"{scenario.title} ({what})",
+        "world": world.name,
+        "seed": seed,
+        "until": until,
+        "tasks": [task.id for task in program.tasks],
+        "expected": [asdict(row) for row in scenario.expected],
+        "judge": JudgeSpec.from_program(program, scenario).to_dict(),
+    }
+
+
 def run(args: argparse.Namespace) -> int:
     from bnet.commands.termination import terminating_signals_raise
     from bnet.common.quiet import native_stdout_silenced
@@ -159,25 +184,13 @@ def _run(args: argparse.Namespace, stdout: TextIO) -> int:
     scenario, world = _choose(program, args)
     refuse_early(args, program, scenario, world)
 
-    from bnet.app.judge.spec import JudgeSpec
     from bnet.app.training.models import CameraSetup, default_cache_dir
 
     camera = CameraSetup(renderer=args.renderer)
     models = models_for(console, program, args.models or default_cache_dir(), camera)
     folder = results_folder(args.out, f"{scenario.name}-{world.name}-seed{args.seed}")
     until = args.until if args.until is not None else (scenario.duration or DEFAULT_UNTIL)
-    meta = {
-        "source": program.source,
-        "source_sha256": program.source_sha256,
-        "scenario": scenario.name,
-        "title": f"{scenario.title} ({world.name}, seed {args.seed})",
-        "world": world.name,
-        "seed": args.seed,
-        "until": until,
-        "tasks": [task.id for task in program.tasks],
-        "expected": [asdict(row) for row in scenario.expected],
-        "judge": JudgeSpec.from_program(program, scenario).to_dict(),
-    }
+    meta = run_meta(program, scenario, world, args.seed, until, f"{world.name}, seed {args.seed}")
     setting = RunSetting(
         program, scenario, world, models, camera, args.seed, until, args.gui, args.record
     )

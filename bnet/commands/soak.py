@@ -77,10 +77,15 @@ def _soak(args: argparse.Namespace, stdout: TextIO) -> int:
     from rich.console import Console
 
     from bnet.app.judge.memory import RssSampler
-    from bnet.app.judge.spec import JudgeSpec
     from bnet.app.program import soak_scenario
     from bnet.app.training.models import CameraSetup, default_cache_dir
-    from bnet.commands.run import RunSetting, _run_in_folder, load_or_report, refuse_early
+    from bnet.commands.run import (
+        RunSetting,
+        _run_in_folder,
+        load_or_report,
+        refuse_early,
+        run_meta,
+    )
 
     console = Console(stderr=True)
     program = load_or_report(args, stdout)
@@ -103,19 +108,8 @@ def _soak(args: argparse.Namespace, stdout: TextIO) -> int:
         f"soaking {scenario.name} in {world.name} for {args.hours:g} h of simulated time "
         f"(seed {args.seed})"
     )
-    meta = {
-        "source": program.source,
-        "source_sha256": program.source_sha256,
-        "scenario": scenario.name,
-        "title": f"{scenario.title} ({world.name}, seed {args.seed}, {args.hours:g} h)",
-        "world": world.name,
-        "seed": args.seed,
-        "until": until,
-        "soak_hours": args.hours,
-        "tasks": [task.id for task in program.tasks],
-        "expected": [],
-        "judge": JudgeSpec.from_program(program, scenario).to_dict(),
-    }
+    what = f"{world.name}, seed {args.seed}, {args.hours:g} h"
+    meta = {**run_meta(program, scenario, world, args.seed, until, what), "soak_hours": args.hours}
     sampler = RssSampler(folder)
     setting = RunSetting(
         program,
