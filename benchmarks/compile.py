@@ -25,8 +25,6 @@ import argparse
 import importlib.util
 import json
 import statistics
-import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -108,15 +106,12 @@ def full_compile(text: str) -> None:
 
 
 def lint_process_seconds(repeat: int) -> float:
-    office = Path(__file__).resolve().parent.parent / "tasks" / "office.bnet"
-    command = [sys.executable, "-m", "bnet", "lint", str(office)]
-    subprocess.run(command, check=True, capture_output=True)  # warm the file system cache
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        subprocess.run(command, check=True, capture_output=True)
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+    """Median wall seconds of `bnet lint tasks/office.bnet` as a process, timed as
+    benchmarks/lint.py times it (from bytecode, as an installed bnet runs)."""
+    from lint import LINT, timed  # the sibling script, on the path as this one's folder
+
+    timed(LINT)  # warm the file system cache and write bytecode
+    return statistics.median(timed(LINT)[0] for _ in range(repeat))
 
 
 def _stress_prelude() -> str:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import statistics
 import subprocess
@@ -26,13 +27,16 @@ from pathlib import Path
 OFFICE = Path(__file__).resolve().parent.parent / "tasks" / "office.bnet"
 LINT = [sys.executable, "-m", "bnet", "lint", str(OFFICE)]
 BASELINE = [sys.executable, "-c", "pass"]
+# As an installed bnet runs: from bytecode.  Where PYTHONDONTWRITEBYTECODE is set, every
+# start would compile bnet's sources again, about 60 ms, and time Python's compiler instead.
+CHILD_ENV = {key: value for key, value in os.environ.items() if key != "PYTHONDONTWRITEBYTECODE"}
 
 
 def timed(command: Sequence[str]) -> tuple[float, float]:
     """Wall and CPU seconds of one run of `command`."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    subprocess.run(command, check=True, capture_output=True)
+    subprocess.run(command, check=True, capture_output=True, env=CHILD_ENV)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)

@@ -232,34 +232,56 @@ def stored_tables() -> dict:
 
 
 class _Lexer:
-    """One parser state's token pattern, compiled on first use like lark's own: most states
-    are never reached by a given file, and compiling them all costs more than a parse."""
+    """One parser state's tokens, tried in lark's order.
 
-    __slots__ = ("_groups", "_regexps", "keywords", "match")
+    Lark matches a state's terminals with one alternation of them all; alternatives are
+    tried in order and the first that matches wins, so trying each terminal's own pattern in
+    that order finds the same token.  Each terminal is compiled once, on first use, and
+    shared by every state whose tokens include it: compiling one alternation per state
+    reached cost a `bnet lint` of tasks/office.bnet 30-50 ms, more than its parse."""
+
+    __slots__ = ("_names", "_patterns", "keywords", "match")
 
     def __init__(
-        self, groups: list[list[str]], keywords: dict[str, dict[str, str]], regexps: dict
+        self, groups: list[list[str]], keywords: dict[str, dict[str, str]], patterns: _Patterns
     ) -> None:
-        self._groups = groups
-        self._regexps = regexps
+        self._names = [name for names in groups for name in names]
+        self._patterns = patterns
         self.keywords = keywords or None
         self.match: Callable[[str, int], re.Match | None] = self._compile_and_match
 
     def _compile_and_match(self, text: str, pos: int) -> re.Match | None:
-        regexes = [re.compile(_alternation(names, self._regexps)) for names in self._groups]
-        if len(regexes) == 1:
-            self.match = regexes[0].match
+        matchers = [self._patterns.matcher(name) for name in self._names]
+        if len(matchers) == 1:
+            self.match = matchers[0]
         else:
 
             def match(text: str, pos: int) -> re.Match | None:
-                for regex in regexes:
-                    found = regex.match(text, pos)
+                for matcher in matchers:
+                    found = matcher(text, pos)
                     if found is not None:
                         return found
                 return None
 
             self.match = match
         return self.match(text, pos)
+
+
+class _Patterns:
+    """Each terminal's pattern as a named group (so that `lastgroup` is its name), compiled
+    when a state first needs it."""
+
+    __slots__ = ("_matchers", "_regexps")
+
+    def __init__(self, regexps: dict[str, str]) -> None:
+        self._regexps = regexps
+        self._matchers: dict[str, Callable[[str, int], re.Match | None]] = {}
+
+    def matcher(self, name: str) -> Callable[[str, int], re.Match | None]:
+        found = self._matchers.get(name)
+        if found is None:
+            found = self._matchers[name] = re.compile(_alternation([name], self._regexps)).match
+        return found
 
 
 class Parser:
@@ -280,8 +302,8 @@ class Parser:
         self.start: int = tables["start"]
         self.end: int = tables["end"]
         self.actions: list[dict[str, int]] = tables["actions"]
-        regexps = tables["regexps"]
-        lexers = [_Lexer(groups, keywords, regexps) for groups, keywords in tables["lexers"]]
+        patterns = _Patterns(tables["regexps"])
+        lexers = [_Lexer(groups, keywords, patterns) for groups, keywords in tables["lexers"]]
         self.lexers: list[_Lexer] = [lexers[index] for index in tables["lexer_of_state"]]
         self.newline_types = frozenset(tables["newline_types"])
         self.ignore_types = frozenset(tables["ignore_types"])
