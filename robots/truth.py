@@ -22,6 +22,9 @@ if TYPE_CHECKING:
     from .readings import CameraIntrinsics
     from .render import Bodies
 
+    # The camera's eye, forward and up vectors (world frame) and its intrinsics.
+    CameraView = tuple[np.ndarray, np.ndarray, np.ndarray, CameraIntrinsics]
+
 
 class SimulatedRobot(Protocol):
     def camera_intrinsics(self) -> CameraIntrinsics: ...
@@ -118,12 +121,21 @@ class GroundTruth:
         person = self._sim.bodies.people[name]
         return float(np.hypot(person.x - pose.x, person.y - pose.y))
 
-    def _visible(self, person: Person) -> bool:
+    def _camera(self) -> CameraView:
+        eye, forward, up = self._sim.camera_pose()
+        return eye, forward, up, self._sim.robot.camera_intrinsics()
+
+    def _visible(
+        self,
+        person: Person,
+        camera: CameraView | None = None,
+    ) -> bool:
+        """Whether part of `person` projects into the image unoccluded; `camera` (pose and
+        intrinsics) when the caller has it already, for several people at one instant."""
         if not person.present:
             return False
         sim = self._sim
-        eye, forward, up = sim.camera_pose()
-        intrinsics = sim.robot.camera_intrinsics()
+        eye, forward, up, intrinsics = camera if camera is not None else self._camera()
         right = np.cross(forward, up)
         points = np.asarray(person.key_points())
         rel = points - eye
@@ -154,6 +166,7 @@ class GroundTruth:
 
     def snapshot(self, now: float) -> None:
         pose = self.robot_pose()
+        camera = self._camera()
         people = []
         for person in self._sim.bodies.people.values():
             truth = person.truth()
@@ -168,7 +181,7 @@ class GroundTruth:
                     "posture": truth.posture.value,
                     "activity": truth.activity,
                     "holding": truth.holding,
-                    "in_view": self._visible(person),
+                    "in_view": self._visible(person, camera),
                 }
             )
         self.record(

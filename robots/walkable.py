@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import heapq
 import math
+from collections.abc import Sequence
 
 import cv2
 import numpy as np
@@ -113,13 +114,24 @@ class WalkableGrid:
 
     def line_is_free(self, a: Point, b: Point) -> bool:
         """True when every point of the segment a-b (sampled at half a cell) is walkable."""
-        steps = max(1, math.ceil(math.dist(a, b) / (self.resolution / 2)))
-        t = np.linspace(0.0, 1.0, steps + 1)
-        cols = np.floor((a[0] + (b[0] - a[0]) * t - self.origin[0]) / self.resolution)
-        rows = np.floor((a[1] + (b[1] - a[1]) * t - self.origin[1]) / self.resolution)
+        return bool(self.lines_are_free(a, [b])[0])
+
+    def lines_are_free(self, a: Point, ends: Sequence[Point]) -> np.ndarray:
+        """`line_is_free(a, b)` for every b of `ends` at once (a bool per end): a route's
+        look-ahead tries dozens of lines per control tick, and one numpy pass over all of
+        them costs what one line alone did.  Each line is sampled as `np.linspace(0, 1,
+        steps + 1)` would sample it, the shorter ones padded with their own end point."""
+        b = np.asarray(ends, dtype=float).reshape(-1, 2)
+        dx, dy = b[:, 0] - a[0], b[:, 1] - a[1]
+        steps = np.maximum(1, np.ceil(np.hypot(dx, dy) / (self.resolution / 2))).astype(np.int64)
+        index = np.arange(int(steps.max()) + 1)
+        t = np.where(index <= steps[:, None], index * (1.0 / steps)[:, None], 1.0)
+        t[index[None, :] == steps[:, None]] = 1.0  # linspace ends on its stop exactly
+        cols = np.floor((a[0] + dx[:, None] * t - self.origin[0]) / self.resolution)
+        rows = np.floor((a[1] + dy[:, None] * t - self.origin[1]) / self.resolution)
         cols = np.clip(cols.astype(np.int64), 0, self.cols - 1)
         rows = np.clip(rows.astype(np.int64), 0, self.rows - 1)
-        return bool(self.free[rows, cols].all())
+        return self.free[rows, cols].all(axis=1)
 
     def nearest_free(self, cell: tuple[int, int], limit: int = 20) -> tuple[int, int] | None:
         """The free cell nearest `cell` within `limit` cells (Chebyshev rings)."""
@@ -217,13 +229,20 @@ class WalkableGrid:
         here = start
         i = 0
         while i < len(points):
-            j = i
-            while j + 1 < len(points) and self.line_is_free(here, points[j + 1]):
-                j += 1
+            j = i + self._straight_run(here, points[i + 1 :])
             kept.append(points[j])
             here = points[j]
             i = j + 1
         return kept
+
+    def _straight_run(self, start: Point, points: list[Point], chunk: int = 16) -> int:
+        """How many of `points`, in order, a straight walk from `start` reaches before the
+        first blocked line (lines tried `chunk` at a time: a long route stops early)."""
+        for first in range(0, len(points), chunk):
+            free = self.lines_are_free(start, points[first : first + chunk])
+            if not free.all():
+                return first + int(np.argmin(free))
+        return len(points)
 
 
 _NEIGHBOURS = (
@@ -296,8 +315,8 @@ class RouteField:
             chain.append(best_cell)
         if self.distance[chain[-1]] == 0.0 and grid.line_is_free(start, self.goal):
             return self.goal
-        for cell in reversed(chain[1:]):
-            point = grid.centre(cell)
-            if grid.line_is_free(start, point):
-                return point
-        return grid.centre(chain[1]) if len(chain) > 1 else self.goal
+        points = [grid.centre(cell) for cell in chain[1:]]
+        reachable = np.flatnonzero(grid.lines_are_free(start, points)) if points else []
+        if len(reachable):
+            return points[reachable[-1]]
+        return points[0] if points else self.goal

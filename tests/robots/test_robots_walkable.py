@@ -121,3 +121,30 @@ def test_a_route_field_leads_through_the_doors_to_its_goal():
     assert math.dist(here, goal) < 0.5
     # Geodesic, not straight: the way out of N1 and into S3 is longer than the crow flies.
     assert field.distance[grid.cell((3.0, 9.0))] > math.dist((3.0, 9.0), goal) + 1.0
+
+
+def test_lines_tried_together_judge_each_line_as_it_alone_is_judged():
+    # Sampled as np.linspace samples one segment, every sample point the same: the batch is
+    # a speed-up, never a different answer (a route's look-ahead tries dozens per tick).
+    import numpy as np
+
+    grid = WalkableGrid(office_world())
+    rng = np.random.default_rng(7)
+    answers: set[bool] = set()
+    for _ in range(40):
+        start = (float(rng.uniform(0.0, 18.0)), float(rng.uniform(0.0, 10.0)))
+        ends = [(float(x), float(y)) for x, y in rng.uniform((0.0, 0.0), (18.0, 10.0), (25, 2))]
+        ends.append(start)  # a segment of length 0
+        one_by_one = []
+        for end in ends:
+            steps = max(1, math.ceil(math.dist(start, end) / (grid.resolution / 2)))
+            t = np.linspace(0.0, 1.0, steps + 1)
+            cols = np.floor((start[0] + (end[0] - start[0]) * t - grid.origin[0]) / grid.resolution)
+            rows = np.floor((start[1] + (end[1] - start[1]) * t - grid.origin[1]) / grid.resolution)
+            cols = np.clip(cols.astype(np.int64), 0, grid.cols - 1)
+            rows = np.clip(rows.astype(np.int64), 0, grid.rows - 1)
+            one_by_one.append(bool(grid.free[rows, cols].all()))
+        assert grid.lines_are_free(start, ends).tolist() == one_by_one
+        assert [grid.line_is_free(start, end) for end in ends] == one_by_one
+        answers.update(one_by_one)
+    assert answers == {True, False}  # both answers were exercised
