@@ -1,7 +1,7 @@
-"""Real-time factor of the office world: physics 240 Hz, laser 10 Hz, camera 10 Hz 320x240.
+"""Real-time factor of the office world: physics as `bnet run`, laser and camera 10 Hz, 320x240.
 
     python benchmarks/sim.py [--seconds 20] [--latency 0.1] [--repeat 3] [--workers 2]
-                             [--no-detector] [--json]
+                             [--physics-hz 120] [--no-detector] [--json]
 
 Runs the same drive through the office corridor, with User1 and User2 walking ahead of the
 robot inside the camera's view, several ways in one process: camera off; camera rendered
@@ -33,6 +33,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from bnet.app.loop.closed_loop import PHYSICS_HZ
 from bnet.perception import GroundCamera, PostureModel, PostureRecognizer
 from bnet.robots import (
     At,
@@ -243,6 +244,12 @@ def main() -> None:
         "--workers", type=int, default=2, help="renderer processes in the all-in-children run"
     )
     parser.add_argument(
+        "--physics-hz",
+        type=float,
+        default=PHYSICS_HZ,
+        help=f"physics steps per sim second (default {PHYSICS_HZ:g}, as bnet run steps it)",
+    )
+    parser.add_argument(
         "--no-detector",
         action="store_true",
         help="leave out the runs with the posture detector (no models needed)",
@@ -254,7 +261,11 @@ def main() -> None:
     )
     args = parser.parse_args()
     base = RobotConfig(
-        physics_hz=240.0, laser_hz=10.0, camera_hz=10.0, camera_width=320, camera_height=240
+        physics_hz=args.physics_hz,
+        laser_hz=10.0,
+        camera_hz=10.0,
+        camera_width=320,
+        camera_height=240,
     )
     if args.latency is not None:
         base = dataclasses.replace(base, camera_latency=args.latency)

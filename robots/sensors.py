@@ -26,6 +26,10 @@ FRONT_RING_CENTRE = 0.04
 REAR_RING_CENTRE = -0.08
 SONAR_CONE_HALF = math.radians(12.0)
 SONAR_CONE_RAYS = 5
+# pybullet casts a batch's rays on all cores (0) rather than one (its default, 1): each ray
+# is cast on its own, so the hits are the same either way, and a laser scan takes about half
+# the time on two cores.
+RAY_THREADS = 0
 
 
 def _yaw_of(client: BulletClient, orientation: tuple[float, ...]) -> float:
@@ -61,7 +65,9 @@ class Laser:
         )
         origin = np.asarray(position)
         ends = origin + directions * self.max_range
-        hits = self.client.rayTestBatch([tuple(position)] * LASER_BEAMS, ends.tolist())
+        hits = self.client.rayTestBatch(
+            [tuple(position)] * LASER_BEAMS, ends.tolist(), numThreads=RAY_THREADS
+        )
         fractions = np.fromiter((h[2] if h[0] >= 0 else 1.0 for h in hits), float, LASER_BEAMS)
         ranges = fractions * self.max_range
         hit = fractions < 1.0
@@ -120,7 +126,7 @@ class SonarRings:
             + np.stack([np.cos(angle), np.sin(angle), np.zeros_like(angle)], axis=1)
             * self.max_range
         )
-        hits = self.client.rayTestBatch(starts.tolist(), ends.tolist())
+        hits = self.client.rayTestBatch(starts.tolist(), ends.tolist(), numThreads=RAY_THREADS)
         fractions = np.fromiter((h[2] if h[0] >= 0 else 1.0 for h in hits), float, len(hits))
         per_sonar = fractions.reshape(16, SONAR_CONE_RAYS).min(axis=1) * self.max_range
         hit = per_sonar < self.max_range

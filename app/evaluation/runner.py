@@ -256,6 +256,7 @@ def film_and_measure(
         camera_hz=FPS,
         # The label of a frame is the ground truth at its exposure, read right after it.
         camera_latency=0.0,
+        renderer=camera.renderer,
     )
     recognizer = PostureRecognizer.from_models(list(models))
     context = _Context()
@@ -319,7 +320,7 @@ def group_scene(
         )
     config = specs.RobotConfig(camera_width=camera.width, camera_height=camera.height,
                                camera_hfov_deg=camera.hfov_deg, camera_hz=FPS,
-                               camera_latency=0.0)  # fmt: skip
+                               camera_latency=0.0, renderer=camera.renderer)  # fmt: skip
     recognizer = PostureRecognizer.from_models(list(models))
     context = _Context()
     footage = Footage()

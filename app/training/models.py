@@ -47,9 +47,10 @@ class CameraSetup:
     hfov_deg: float = 48.0
     # The PTZ head looks a little up so that a standing person 4-6 m away fits the frame.
     tilt_deg: float = 10.0
-    renderer: Literal["tiny", "raster"] = "tiny"
+    renderer: Literal["tiny", "raster"] = "raster"
     """Who draws the frames (`RobotConfig.renderer`): models are trained on frames drawn the
-    way the runs they serve draw theirs."""
+    way the runs they serve draw theirs.  The raster renderer draws TinyRenderer's colours
+    about five times as fast (docs/robots.md, "Two renderers")."""
 
 
 def default_cache_dir() -> Path:

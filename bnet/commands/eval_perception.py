@@ -8,7 +8,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from bnet.commands.shared import MAX_SEED, seed
+from bnet.commands.shared import MAX_SEED, add_renderer_option, seed
 from bnet.common.errors import BnetError, UsageError
 
 if TYPE_CHECKING:
@@ -73,6 +73,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="film under this light: default, dim, bright or warm_side (the "
         "models are trained in the default one)",
     )
+    add_renderer_option(parser)
     parser.add_argument(
         "--out", type=Path, help="new folder for the results (default: runs/eval-perception-...)"
     )
@@ -171,7 +172,7 @@ def _run(args: argparse.Namespace) -> int:
     postures = trained_postures(filmed)
     # Standing first: the user walks in standing, then shows the others.
     order = sorted(postures, key=lambda p: (p != program.interaction.attention_posture, p))
-    camera = CameraSetup()
+    camera = CameraSetup(renderer=args.renderer)
     check_results_folder(args.out)
     cache = args.models or default_cache_dir()
     models = models_for(console, filmed, cache, camera)

@@ -157,8 +157,8 @@ def add_renderer_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--renderer",
         choices=RENDERERS,
-        default="tiny",
-        help="who draws the camera's frames: tiny (pybullet's TinyRenderer, the default) or "
-        "raster (the world's own primitives, faster); posture models are trained and cached "
-        "per renderer (docs/robots.md, Two renderers)",
+        default="raster",
+        help="who draws the camera's frames: raster (the world's own primitives, the "
+        "default) or tiny (pybullet's TinyRenderer, its reference, about 5x slower); posture "
+        "models are trained and cached per renderer (docs/robots.md, Two renderers)",
     )

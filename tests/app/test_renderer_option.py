@@ -12,11 +12,11 @@ from bnet.app.training.models import CameraSetup, model_key
 OFFICE = Path(__file__).parents[2] / "tasks" / "office.bnet"
 
 
-def test_models_are_cached_per_renderer_and_tinyrenderer_keys_stay() -> None:
+def test_models_are_cached_per_renderer_and_raster_is_the_default() -> None:
     user = load_program(OFFICE).users[0]
-    tiny = model_key(user, "kneeling", CameraSetup())
-    assert model_key(user, "kneeling", CameraSetup(renderer="tiny")) == tiny
-    assert model_key(user, "kneeling", CameraSetup(renderer="raster")) != tiny
+    raster = model_key(user, "kneeling", CameraSetup(renderer="raster"))
+    assert model_key(user, "kneeling", CameraSetup()) == raster
+    assert model_key(user, "kneeling", CameraSetup(renderer="tiny")) != raster
 
 
 def test_an_unknown_renderer_is_a_usage_error() -> None:

@@ -119,3 +119,20 @@ def test_rear_sonar_sees_an_obstacle_behind(make_sim):
     # axle, so the echo is near 0.36 m.
     assert min(sonar.rear[3:5]) == pytest.approx(pose.x - 0.29 - 2.35, abs=0.05)
     assert min(sonar.front[3:5]) > 2.0
+
+
+def test_ray_casts_on_all_cores_hit_what_one_core_hits(make_sim):
+    # RAY_THREADS splits a batch over threads for speed; the hits must not depend on it.
+    from bnet.robots import office_world
+    from bnet.robots.sensors import RAY_THREADS
+
+    assert RAY_THREADS != 1  # else this test compares the default with itself
+    sim = make_sim(office_world())
+    rng = np.random.default_rng(3)
+    starts = np.column_stack([rng.uniform(0, 18, 400), rng.uniform(0, 10, 400), np.full(400, 0.3)])
+    angles = rng.uniform(-math.pi, math.pi, 400)
+    ends = starts + 8.0 * np.column_stack([np.cos(angles), np.sin(angles), np.zeros(400)])
+    one = sim.client.rayTestBatch(starts.tolist(), ends.tolist(), numThreads=1)
+    many = sim.client.rayTestBatch(starts.tolist(), ends.tolist(), numThreads=RAY_THREADS)
+    assert [(hit[0], hit[2]) for hit in many] == [(hit[0], hit[2]) for hit in one]
+    assert sum(hit[0] >= 0 for hit in one) > 100  # most rays meet something
