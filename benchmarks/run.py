@@ -1,14 +1,16 @@
 """Wall time and real-time factor of the paper's full scenarios, the detector in the loop.
 
-    python benchmarks/run.py [--program tasks/office.bnet] [--world office] [--seed 0] [--json]
+    python benchmarks/run.py [--program tasks/office.bnet] [--world office] [--seed 0]
+                             [--renderers raster,tiny] [--json]
 
 Runs every scripted scenario of the program (Table IV and Table V for tasks/office.bnet; its
-population scenarios are benchmarks/soak.py's) in one process, as `bnet run` would, and
-prints for each: simulated time, wall time, the real-time factor, and whether the table
-rows matched the expected ones.  The baseline in the same run is the same loop with the
-camera and the detector switched off (sim, runtime and sensors only), so the cost of seeing
-is visible.  Target: a full scenario (about 20
-minutes of robot time in the paper) in under 4 minutes of wall time on this 2-core machine.
+population scenarios are benchmarks/soak.py's) in one process, as `bnet run` would, once per
+renderer (the raster renderer, bnet's default, and TinyRenderer beside it, each with models
+trained on its own frames), and prints for each: simulated time, wall time, the real-time
+factor, and whether the table rows matched the expected ones.  The baseline in the same run
+is the same loop with the camera and the detector switched off (sim, runtime and sensors
+only), so the cost of seeing is visible.  Target: a full scenario in under 2 minutes of wall
+time on this 2-core machine.
 """
 
 from __future__ import annotations
@@ -47,6 +49,11 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--models", type=Path, default=None)
     parser.add_argument(
+        "--renderers",
+        default="raster,tiny",
+        help="who draws the frames, comma-separated, each its own run (default raster,tiny)",
+    )
+    parser.add_argument(
         "--json", action="store_true", help="also print the figures as one JSON object, last"
     )
     args = parser.parse_args()
@@ -55,26 +62,34 @@ def main() -> None:
     if not result.ok:
         raise SystemExit(f"{args.program} does not compile: {result.diagnostics[0].message}")
     program = result.program
-    camera = CameraSetup()
+    renderers = [name.strip() for name in args.renderers.split(",") if name.strip()]
+    unknown = sorted(set(renderers) - {"raster", "tiny"})
+    if unknown or not renderers:
+        parser.error(f"--renderers: raster and/or tiny, got {args.renderers!r}")
+    cameras = {name: CameraSetup(renderer=name) for name in renderers}  # type: ignore[arg-type]
+    models = {}
     with native_stdout_silenced():
-        models = ensure_models(program, args.models or default_cache_dir(), camera)
+        for name, camera in cameras.items():
+            models[name] = ensure_models(program, args.models or default_cache_dir(), camera)
     worlds = {world.name: world for world in program.worlds}
     header = ("scenario", "world", "mode", "sim s", "wall s", "x real")
-    print(f"{header[0]:<12} {header[1]:<10} {header[2]:<14} {header[3]:>8} {header[4]:>8} "
+    print(f"{header[0]:<12} {header[1]:<10} {header[2]:<21} {header[3]:>8} {header[4]:>8} "
           f"{header[5]:>7}  rows")  # fmt: skip
     for scenario in program.scenarios:
         if scenario.population is not None:
             continue  # people on their own timing, for hours: benchmarks/soak.py
         world = worlds[args.world or scenario.world]
-        for camera_on in (False, True):
+        modes = [("blind baseline", renderers[0], False)]
+        modes += [(f"camera+detect {name}", name, True) for name in renderers]
+        for mode, renderer, camera_on in modes:
             with native_stdout_silenced():
                 sim_s, wall, mismatches = run_once(
-                    program, scenario, world, models, args.seed, camera, camera_on=camera_on
-                )
-            mode = "camera+detect" if camera_on else "blind baseline"
+                    program, scenario, world, models[renderer], args.seed, cameras[renderer],
+                    camera_on=camera_on,
+                )  # fmt: skip
             rows = "match" if not mismatches else f"{len(mismatches)} differ"
             print(
-                f"{scenario.name:<12} {world.name:<10} {mode:<14} {sim_s:>8.0f} {wall:>8.1f} "
+                f"{scenario.name:<12} {world.name:<10} {mode:<21} {sim_s:>8.0f} {wall:>8.1f} "
                 f"{sim_s / wall:>7.1f}  {rows}"
             )
             figures[f"{scenario.name} {world.name} {mode}"] = {
