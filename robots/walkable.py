@@ -316,7 +316,7 @@ class RouteField:
         if self.distance[chain[-1]] == 0.0 and grid.line_is_free(start, self.goal):
             return self.goal
         points = [grid.centre(cell) for cell in chain[1:]]
-        reachable = np.flatnonzero(grid.lines_are_free(start, points)) if points else []
-        if len(reachable):
-            return points[reachable[-1]]
-        return points[0] if points else self.goal
+        if not points:
+            return self.goal
+        reachable = np.flatnonzero(grid.lines_are_free(start, points))
+        return points[int(reachable[-1])] if reachable.size else points[0]
