@@ -5,8 +5,7 @@
   distance"); there it stops and faces them.  If no request follows within
   `attention_timeout` — counted from the user's arrival, or from first sight for one who
   never comes near — the robot resumes its task and ignores that passer-by for
-  `ignore_passerby` seconds, unless they later show a non-standing posture (which ends
-  the window: they are asking, no passer-by).
+  `ignore_passerby` seconds, unless they later show a non-standing posture.
 - A non-standing posture makes the robot turn to the person and approach while it persists.
 - A user who just made a request is not attended to (nor heard) for `ignore_requester`.
 """
@@ -62,8 +61,6 @@ class Attention:
             state.arrived = False
         state.mode = mode
         state.user = track.user
-        if mode is AttentionMode.APPROACHING:
-            state.passerby_until.pop(track.user, None)  # asking now: no passer-by
         self.trace.emit(
             TraceEvent(
                 now, EventKind.ATTENTION_STARTED, user=track.user, posture=track.posture,

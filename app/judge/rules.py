@@ -10,8 +10,7 @@ runtime's bugs and agree with them.  The rules:
 - a request for the running task, a queued task or the idle task is ignored;
 - a user who just made a request is not heard for `ignore_requester` seconds;
 - a standing person the robot waited for in vain is not waited for again for
-  `ignore_passerby` seconds, unless they show a task posture meanwhile: then they are asking,
-  no passer-by, and the window ends;
+  `ignore_passerby` seconds;
 - a request ignored as a duplicate (its task running or queued) is answered with the sound
   `already_requested` for its user in the same tick: heard but not acknowledged, a person
   asks again and again.
@@ -254,8 +253,6 @@ class _Judge:
         self.result.checked += 1
         if model.requester_until.get(user, -1.0) > time + TOLERANCE:
             self.error(event, "requester window", "not attended", f"attended to {user}")
-        elif event.get("reason") == "posture":
-            model.passerby_until.pop(user, None)  # asking now: no passer-by
         elif (
             event.get("reason") == "standing"
             and model.passerby_until.get(user, -1.0) > time + TOLERANCE

@@ -283,15 +283,6 @@ def test_a_passer_by_waited_for_in_vain_is_not_waited_for_again_soon(tmp_path: P
     assert errors(run.write()) == ["passer-by window"]
 
 
-def test_a_task_posture_ends_the_passer_by_window(tmp_path: Path) -> None:
-    run = Run(tmp_path)
-    run.event(10.0, "attention_started", user="bob", posture="standing", reason="standing")
-    run.event(15.0, "attention_ended", user="bob", reason="timeout")
-    run.event(17.0, "attention_started", user="bob", posture="kneeling", reason="posture")
-    run.event(17.5, "attention_started", user="bob", posture="standing", reason="standing")
-    assert errors(run.write()) == []
-
-
 def test_finishing_a_task_that_is_not_running_is_caught(tmp_path: Path) -> None:
     run = Run(tmp_path).show("ann", "kneeling", 10, 16)
     run.request(12.0, "ann", "kneeling", "T1", "switch", "T1", [])

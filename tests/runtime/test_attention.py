@@ -117,20 +117,6 @@ def test_an_ignored_passer_by_is_attended_again_when_they_ask() -> None:
     assert [e.request for e in of(rt, EventKind.REQUEST_RECEIVED)] == ["T5"]
 
 
-def test_a_task_posture_ends_the_passer_by_window() -> None:
-    # Waited for in vain (timeout at 6 s: ignored till 26 s), then kneeling for a moment (the
-    # robot turns to them; too short for a request), out of view, and back standing at 10 s:
-    # having shown a task posture they are no passer-by, and the robot waits for them again.
-    frames = script(("user2", "standing", 1.0, 8.0, 4.0, 0.5),
-                    ("user2", "kneeling", 8.0, 8.6, 4.0, 0.5),
-                    ("user2", "standing", 10.0, 14.0, 4.0, 0.5))  # fmt: skip
-    rt, _ = run(frames, until=14.0)
-    started = [(e.t, e.detail) for e in of(rt, EventKind.ATTENTION_STARTED)]
-    assert [detail for t, detail in started if 8.0 <= t < 9.0] == ["approaching"]
-    assert [detail for t, detail in started if 10.0 <= t < 11.0] == ["waiting"]
-    assert of(rt, EventKind.REQUEST_RECEIVED) == []
-
-
 def test_a_user_who_just_asked_is_ignored_for_ignore_requester() -> None:
     # office.bnet: ignore_requester is 15 s.
     frames = script(("user1", "kneeling", 1.0, 4.0, 2.0, 0.0),
