@@ -10,8 +10,6 @@ States, and what moves a person between them (`ScenarioRunner` records each chan
 `person_state` truth record; `tests/robots/test_robots_human.py` tests each transition):
 
     IDLE          standing about, or away (no cue playing, `wait`, `stand`, `face robot`)
-                  -> APPROACHING when a population's user hears the robot call them (and
-                  from WALKING or LEAVING too): they ask again as they last asked
     WALKING       on their way somewhere (`walk to`, `enter`)
     APPROACHING   presenting themselves in front of the robot (`approach`)
     ASKING        showing a task posture                      -> WAITING when it ends unheard

@@ -21,9 +21,6 @@ what the world spec says: where people start, the exits, the places, the free fl
   the time), along walkable routes, and leaves by an exit.
 - Someone standing comes up like a user asking and stands, asking nothing, for the habit's
   duration.
-- A user asking answers the robot's call (`askers`, `Scenario.answering`): idle, or on their
-  way back or out, they come again and ask as they last asked, holding out again what they
-  still hold (the robot called them for a task it cannot do without them).
 
 A habit of a person the world does not have makes no cue: a population written for one world
 can run in another that lacks some of its people.
@@ -90,12 +87,6 @@ class Population:
 
     habits: tuple[Habit, ...] = field(default_factory=tuple)
     places: tuple[Point, ...] = ()
-
-
-def askers(population: Population) -> frozenset[str]:
-    """Who asks the robot for tasks on their own timing: they also answer its calls on their
-    own (`Scenario.answering`), as nobody has written a cue for it."""
-    return frozenset(habit.person for habit in population.habits if isinstance(habit, Asking))
 
 
 def arrival_times(rng: np.random.Generator, every: float, duration: float) -> list[float]:

@@ -232,10 +232,6 @@ class Scenario:
     cues: tuple[Cue, ...] = ()
     name: str = "scenario"
     listening: bool = False
-    answering: frozenset[str] = frozenset()
-    """People who answer the robot's call on their own (a population's): hearing it call
-    them (``("sound", "calling", name)``) while idle or on their way back or out, they come
-    again and ask as they last asked (their last cue with a task posture, played again)."""
 
 
 def walk_through(
@@ -358,7 +354,6 @@ class ScenarioRunner:
         self.finished_cues: list[int] = []
         self._yield_since: dict[str, float] = {}
         self._heard: dict[str, float] = {}  # when each person last heard the request sound
-        self._asked: dict[str, int] = {}  # each person's last cue showing a task posture
         self.states = {name: State.IDLE for name in people}  # see `human`
 
     def notify(self, event: Event, now: float) -> None:
@@ -370,26 +365,8 @@ class ScenarioRunner:
         self.record({"t": now, "kind": "perceived", "event": list(event)})
         if event[:2] == ("sound", "excuse_me"):
             self._make_way(now)
-        if event[:2] == ("sound", "calling") and event[2] in self.scenario.answering:
-            self._answer_call(str(event[2]), now)
         for index in list(self._perceived):
             self._see(index, event, now)
-
-    def _answer_call(self, name: str, now: float) -> None:
-        """`name` heard the robot call them: unless busy with something other than walking
-        back or out, they play their last asking cue again (come, show the posture, ...)."""
-        index = self._asked.get(name)
-        if index is None:
-            return
-        queue = self._queues[name]
-        playing = queue.playing
-        if playing is not None:
-            if not all(isinstance(action, WalkTo | Leave) for action in playing.actions):
-                return  # asking, handing over, waiting to be handed something: there already
-            self.people[name].stop()
-            queue.playing = None
-        queue.cues.insert(0, index)
-        self.record({"t": now, "kind": "answering_call", "person": name, "cue": index})
 
     def _see(self, index: int, event: Event, now: float) -> None:
         """Armed cue `index` perceives `event`: due once it has perceived all of its own."""
@@ -590,11 +567,6 @@ class ScenarioRunner:
                     return
                 index = queue.cues.pop(0)
                 queue.playing = _Playing(index, list(self.scenario.cues[index].actions))
-                if any(
-                    isinstance(action, ShowPosture) and action.posture is not Posture.STANDING
-                    for action in self.scenario.cues[index].actions
-                ):
-                    self._asked[person.spec.name] = index
             playing = queue.playing
             if not playing.actions:
                 self.record(

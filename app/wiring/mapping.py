@@ -135,13 +135,11 @@ def scenario_spec(
         )
         for cue in scenario.cues
     )
-    answering: frozenset[str] = frozenset()
     if scenario.population is not None and program is not None and world is not None:
         duration = scenario.duration if scenario.duration else POPULATION_DURATION
         population = population_spec(scenario, program, world)
         cues += sim_population.expand(population, world_spec(world), duration, seed)
-        answering = sim_population.askers(population)
-    return sim_scenario.Scenario(cues=cues, name=scenario.name, listening=True, answering=answering)
+    return sim_scenario.Scenario(cues=cues, name=scenario.name, listening=True)
 
 
 def population_spec(

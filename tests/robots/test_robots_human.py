@@ -163,37 +163,3 @@ def test_someone_asking_the_robot_does_not_make_way(make_sim):
     sim.notify(("sound", "excuse_me", None))
     sim.advance(2.0)
     assert [r for r in sim.truth.records if r["kind"] == "making_way"] == []
-
-
-def calling_sim(make_sim, *, answering: bool) -> tuple[object, int]:
-    """Alice asked (arms up, heard), and walks back to her place; the robot then calls her."""
-    world = room(people=(person(at=(3.5, 2.0), yaw=math.pi),))
-    actions = (ShowPosture(Posture.ARMS_UP, 1.0), WalkTo(((5.0, 3.0),)))
-    scenario = Scenario(
-        (Cue("Alice", At(0.0), actions),),
-        listening=True,
-        answering=frozenset({"Alice"} if answering else ()),
-    )
-    sim = make_sim(world, scenario=scenario)
-    sim.advance(0.5)
-    sim.notify(HEARD)
-    sim.advance(1.5)  # posture over: on her way back
-    called_at = len(states(sim))  # how many states she went through before the call
-    sim.notify(("sound", "calling", "Alice"))
-    sim.advance(0.5)
-    return sim, called_at
-
-
-def test_someone_who_answers_calls_comes_and_asks_again_when_called(make_sim):
-    sim, called_at = calling_sim(make_sim, answering=True)
-    answered = [r for r in sim.truth.records if r["kind"] == "answering_call"]
-    assert [(r["person"], r["cue"]) for r in answered] == [("Alice", 0)]
-    assert states(sim)[called_at - 1] == State.WALKING  # called on her way back
-    assert State.ASKING in states(sim)[called_at:]
-    assert sim.truth.person("Alice").posture is Posture.ARMS_UP  # asking as she last asked
-
-
-def test_someone_following_a_script_answers_no_call_the_script_does_not_give(make_sim):
-    sim, called_at = calling_sim(make_sim, answering=False)
-    assert [r for r in sim.truth.records if r["kind"] == "answering_call"] == []
-    assert State.ASKING not in states(sim)[called_at:]
