@@ -70,11 +70,9 @@ class HumanParameters:
     yield_patience: float = 2.0
     """s a person waits for the robot to pass before going around it."""
     step_aside: float = 0.8
-    """m a person standing in the robot's way steps aside when it says "excuse me" (one
-    beside or behind it steps this far away from it)."""
+    """m a person standing in the robot's way steps aside when it says "excuse me"."""
     excuse_reach: float = 1.2
-    """m from the robot (ahead of it, or on any side) within which someone takes its
-    "excuse me" for themselves."""
+    """m in front of the robot within which someone takes its "excuse me" for themselves."""
 
 
 HUMAN = HumanParameters()

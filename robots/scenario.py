@@ -381,11 +381,9 @@ class ScenarioRunner:
 
     def _make_way(self, now: float) -> None:
         """Someone standing in the robot's way (within `HUMAN.excuse_reach` ahead of it) who
-        hears it say "excuse me" steps `HUMAN.step_aside` to the side they are nearer to;
-        someone standing beside or behind it, within `HUMAN.excuse_reach` of it (a robot
-        cornered against them), steps that far straight away from it.  Not so someone asking
-        it something, handing it something or waiting to be handed something: they are where
-        they mean to be."""
+        hears it say "excuse me" steps `HUMAN.step_aside` to the side they are nearer to,
+        unless they are asking it something, handing it something or waiting to be handed
+        something: then they are where they mean to be."""
         if self.stage.robot_yaw is None:
             return
         rx, ry = self.robot_xy()
@@ -398,16 +396,14 @@ class ScenarioRunner:
             dx, dy = person.x - rx, person.y - ry
             forward = dx * ahead[0] + dy * ahead[1]
             lateral = dx * left[0] + dy * left[1]
-            if 0.0 < forward < HUMAN.excuse_reach and abs(lateral) <= ROBOT_CLEARANCE + 0.3:
-                sides = (1.0, -1.0) if lateral >= 0 else (-1.0, 1.0)
-                steps = [(side * left[0], side * left[1]) for side in sides]
-            elif 0.0 < math.hypot(dx, dy) < HUMAN.excuse_reach:
-                away = math.hypot(dx, dy)
-                steps = [(dx / away, dy / away)]
-            else:
+            if not 0.0 < forward < HUMAN.excuse_reach or abs(lateral) > ROBOT_CLEARANCE + 0.3:
                 continue
-            for ux, uy in steps:
-                spot = (person.x + HUMAN.step_aside * ux, person.y + HUMAN.step_aside * uy)
+            sides = (1.0, -1.0) if lateral >= 0 else (-1.0, 1.0)
+            for side in sides:
+                spot = (
+                    person.x + side * HUMAN.step_aside * left[0],
+                    person.y + side * HUMAN.step_aside * left[1],
+                )
                 if self.stage.inside(spot) and self.stage.is_free(spot):
                     person.walk([spot], HUMAN.walking_speed)
                     self.record({"t": now, "kind": "making_way", "person": name,

@@ -5,12 +5,9 @@
 2. `ComeAbout` — a heading well behind: turn on the spot until it is ahead again.
 3. `Attend` — a person attention is on takes the wheels from the task (settles).
 4. `BackOffAfterRelease` — having let an object go, reverse out of it (settles).
-5. `StepBackToSee` — a user ahead too near to be seen whole: back away until they are
-   (settles).
-6. `GoAround` — blocked ahead (a person standing against the robot): ask to pass, then
+5. `GoAround` — blocked ahead (a person standing against the robot): ask to pass, then
    back off, turn away and drive on beside it (settles).
-7. `Unwedge` — driving forward without moving: reverse out of the wedge; cornered, ask to
-   pass and turn out of it (settles).
+6. `Unwedge` — driving forward without moving: reverse out of the wedge (settles).
 
 Attention comes before backing out so that a robot attending to someone neither reverses
 nor counts itself wedged or blocked; backing out of a released object comes before the
@@ -21,7 +18,7 @@ seen (3 s) before a wedge (8 s): the wedge watch is left what the laser does not
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from enum import StrEnum
 
 import numpy as np
@@ -46,11 +43,6 @@ GO_AROUND_TURN = math.pi / 2  # rad: the most it turns away from what blocks it
 # A recognised person this near and this close to ahead is the one in the way.
 IN_THE_WAY = 1.0  # m
 IN_THE_WAY_BEARING = math.radians(45)
-# Stepping back to see someone whole: within this of ahead, until not seen cut for this
-# long, and then not again for the same person for this long.
-STEP_BACK_BEARING = math.radians(30)
-STEP_BACK_SEEN = 0.5  # s
-STEP_BACK_REST = 20.0  # s
 SOUND_EXCUSE_ME = "excuse_me"
 
 
@@ -62,7 +54,6 @@ def motion_chain(config: DriveConfig, rules: ir.Interaction, trace: Trace) -> Mo
             ComeAbout(config),
             Attend(config, rules),
             BackOffAfterRelease(config),
-            StepBackToSee(config, rules, trace),
             GoAround(config, trace),
             Unwedge(config, trace),
         )
@@ -199,78 +190,6 @@ class BackOffAfterRelease(Arbiter):
         return proposal
 
 
-@dataclass(slots=True)
-class SteppingBack:
-    user: str | None = None
-    """Whom the robot steps back from (None: nobody now)."""
-    until: float = -math.inf
-    """Sim time the step back ends at the latest."""
-    last_cut: float = -math.inf
-    """When the camera last saw `user` cut by the frame's edge."""
-    rested: dict[str, float] = field(default_factory=dict)
-    """Per user stepped back from: until when not again."""
-
-
-class StepBackToSee(Arbiter):
-    """Too near to be seen whole: a user the camera sees cut by the frame's edge (so that
-    their posture cannot be read), ahead of the robot (within `STEP_BACK_BEARING`) and
-    between `IN_THE_WAY` and `approach_distance` away, while the robot drives toward them.
-    Someone that near in front is likely addressing it, and a posture shown there is never
-    read while it closes in.  So it stops closing in and backs straight away from them, at
-    `back_off_speed` while the rear sonar leaves room (else it stands still), until the
-    camera has not seen them cut for `STEP_BACK_SEEN` (seen whole, and attention takes
-    over, or gone), for at most `step_back_seconds`; then not again for that user for
-    `STEP_BACK_REST`, so that someone who stays cut (sitting, stooping) does not hold it up.
-    The requester of the current task, whom the robot closes in on to hand over or take an
-    object, is no one it steps back from; nor is a user whose requests are ignored just now
-    (`ignore_requester`).  Each start is marked in the trace (`backing_out`)."""
-
-    name = "step_back_to_see"
-
-    def __init__(self, config: DriveConfig, rules: ir.Interaction, trace: Trace) -> None:
-        self.config = config
-        self.approach_distance = rules.approach_distance
-        self.trace = trace
-        self.state: SteppingBack = SteppingBack()
-
-    def update(self, tick: MotionInput, proposal: Proposal) -> Proposal:
-        state, now = self.state, tick.time
-        for user in [u for u, until in state.rested.items() if until <= now]:
-            del state.rested[user]
-        cut = {user: (distance, bearing) for user, distance, bearing in tick.cut}
-        if state.user is not None:
-            if state.user in cut:
-                state.last_cut = now
-            if proposal.settled or now >= state.until or now - state.last_cut >= STEP_BACK_SEEN:
-                state.rested[state.user] = now + STEP_BACK_REST
-                state.user = None
-                return proposal
-            return self._back(tick, proposal)
-        if proposal.settled or proposal.forward <= 0.0:
-            return proposal
-        near = [
-            (distance, user) for user, (distance, bearing) in cut.items()
-            if user not in state.rested
-            and IN_THE_WAY < distance <= self.approach_distance
-            and abs(bearing) <= STEP_BACK_BEARING
-        ]  # fmt: skip
-        if not near:
-            return proposal
-        distance, user = min(near)
-        state.user, state.last_cut = user, now
-        state.until = now + self.config.step_back_seconds
-        self.trace.emit(
-            TraceEvent(now, EventKind.BACKING_OUT, task=tick.task, user=user,
-                       detail=f"too near to see {user} whole ({distance:.1f} m)")
-        )  # fmt: skip
-        return self._back(tick, proposal)
-
-    def _back(self, tick: MotionInput, proposal: Proposal) -> Proposal:
-        if _room_behind(tick.snapshot):
-            return _backing(proposal, self.config)
-        return Proposal(proposal.heading, 0.0, 0.0, proposal.gripper, True)
-
-
 class Passing(StrEnum):
     """Where a blocked robot is in getting past what blocks it."""
 
@@ -396,12 +315,6 @@ class GoAround(Arbiter):
         return proposal
 
 
-def _nearest(tick: MotionInput) -> str | None:
-    """The recognised person nearest the robot within `IN_THE_WAY`, on any side."""
-    near = [(distance, user) for user, distance, _ in tick.people if distance <= IN_THE_WAY]
-    return min(near)[1] if near else None
-
-
 def _in_the_way(tick: MotionInput) -> str | None:
     """The recognised person nearest ahead within `IN_THE_WAY`, if the camera placed one."""
     near = [
@@ -426,24 +339,13 @@ class Wedge:
     moved_at: Anchor | None = None
     until: float = -math.inf
     """Sim time until which the robot backs out of a wedge."""
-    asking_until: float = -math.inf
-    """Cornered (no room behind): it has said "excuse me" and stands still until then ..."""
-    turning_until: float = -math.inf
-    """... then turns on the spot toward `side` until then, or until it has turned
-    `GO_AROUND_TURN` from `turn_yaw`."""
-    side: float = 0.0
-    turn_yaw: float = 0.0
 
 
 class Unwedge(Arbiter):
     """Driving forward for `wedged_after` seconds without moving `WEDGE_MOVE` or turning
     `WEDGE_TURN` (a door jamb against the front corner, where the fused field stands
     still): back out straight for `back_out_seconds`, while the rear sonar leaves room.
-    Cornered, with no room behind either (a wall at its back, someone beside it), it says
-    "excuse me" (for the nearest person the camera placed, if any), stands still for
-    `excuse_wait` so that whoever is beside it can step away, and then turns on the spot
-    toward the freer side, as `GoAround` does, before the behaviors carry on.  Each start
-    is marked in the trace (`backing_out`)."""
+    The start is marked in the trace (`backing_out`)."""
 
     name = "unwedge"
 
@@ -461,9 +363,6 @@ class Unwedge(Arbiter):
             if _room_behind(snapshot):
                 return _backing(proposal, self.config)
             state.until = -math.inf
-        turning = self._turning(tick, proposal)
-        if turning is not None:
-            return turning
         pose = snapshot.pose
         here = Anchor(now, pose.x, pose.y, pose.yaw)
         if proposal.forward <= 0.0 or self._moved(state.moved_at, here):
@@ -480,34 +379,12 @@ class Unwedge(Arbiter):
                 detail=f"wedged for {self.config.wedged_after:g} s",
             )
         )
-        state.moved_at = None
         if _room_behind(snapshot):
             state.until = now + self.config.back_out_seconds
+            state.moved_at = None
             return _backing(proposal, self.config)
-        # Cornered: ask whoever is beside it to make way, then turn out of the corner.
-        self.trace.emit(
-            TraceEvent(now, EventKind.SOUND_CUE, user=_nearest(tick), cue=SOUND_EXCUSE_ME)
-        )
-        state.asking_until = now + self.config.excuse_wait
-        state.turning_until = state.asking_until + 2 * GO_AROUND_TURN / self.config.max_turn
-        return Proposal(proposal.heading, 0.0, 0.0, proposal.gripper, True)
-
-    def _turning(self, tick: MotionInput, proposal: Proposal) -> Proposal | None:
-        """While cornered: stand still, then turn toward the freer side; None when done."""
-        state, now = self.state, tick.time
-        if now < state.asking_until:
-            return Proposal(proposal.heading, 0.0, 0.0, proposal.gripper, True)
-        if now >= state.turning_until:
-            state.side = 0.0
-            return None
-        yaw = tick.snapshot.pose.yaw
-        if state.side == 0.0:  # the first turning tick: which way, and from where
-            state.side, state.turn_yaw = _freer_side(tick.view), yaw
-        if abs(wrap_angle(yaw - state.turn_yaw)) >= GO_AROUND_TURN:
-            state.turning_until, state.side = -math.inf, 0.0
-            return None
-        side = (0.0, state.side)
-        return Proposal(side, 0.0, state.side * self.config.max_turn, proposal.gripper, True)
+        state.moved_at = here
+        return proposal
 
     @staticmethod
     def _moved(anchor: Anchor | None, here: Anchor) -> bool:

@@ -26,8 +26,6 @@ class DriveConfig:
     about_done_error: float = math.pi / 2
     back_off_speed: float = 0.15
     """m/s the robot reverses at out of an object it let go, or out of a wedge."""
-    step_back_seconds: float = 4.0
-    """s at most the robot backs away from a user too near to be seen whole."""
     wedged_after: float = 8.0
     """Seconds of driving forward without moving 0.15 m or turning 0.35 rad (a door jamb
     against the bumper, the fused field at a standstill) before the robot backs out."""

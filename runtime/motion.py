@@ -64,10 +64,6 @@ class MotionInput(NamedTuple):
     people: tuple[tuple[str, float, float], ...] = ()
     """(user, distance m, bearing rad) of every user the camera placed within the last
     `RuntimeConfig.posture_gap` seconds, seen from this tick's pose; by user name."""
-    cut: tuple[tuple[str, float, float], ...] = ()
-    """(user, distance m, bearing rad) of the users the camera saw this tick only cut by
-    the frame's edge (too near for their posture), but for the current task's requester and
-    users whose requests are ignored just now; by user name."""
 
 
 class Arbiter(ABC):

@@ -562,15 +562,9 @@ class Runtime:
                 assert fusion_id is not None
                 fusion = self._fusions[fusion_id]
         assert self.state.time is not None  # set by the tick
-        time = self.state.time
-        cut = tuple(
-            (user, distance, bearing)
-            for user, (distance, bearing) in sorted(self._sighted.items())
-            if user != self.requester and not self.attention.is_requester_ignored(user, time)
-        )
         tick = MotionInput(
-            time, view.snapshot, view, conditions, task, fusion,
-            self.attention.state.mode, attended, self._people_seen(time, view), cut,
+            self.state.time, view.snapshot, view, conditions, task, fusion,
+            self.attention.state.mode, attended, self._people_seen(self.state.time, view),
         )  # fmt: skip
         command = self.motion.command(tick)
         self._last_command = command

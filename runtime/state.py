@@ -29,7 +29,7 @@ from .runtime import Runtime, RuntimeState
 from .scheduler import SchedulerState
 
 STATE_FORMAT = "bnet.runtime.state"
-STATE_VERSION = 8
+STATE_VERSION = 7
 
 
 def _records(runtime: Runtime) -> dict[str, Any]:

@@ -135,28 +135,6 @@ def test_someone_standing_against_the_robot_makes_way_when_it_says_excuse_me(mak
     assert [r["kind"] for r in sim.truth.records if r["kind"] == "making_way"] == ["making_way"]
 
 
-def test_someone_beside_the_robot_steps_away_when_it_says_excuse_me(make_sim):
-    """0.75 m to the left of the robot (at 1, 2, facing +x): a cornered robot's "excuse me"
-    is for them too, and they step straight away from it."""
-    sim = alice_sim(make_sim, [Wait(30.0)], listening=False, at=(1.0, 2.75))
-    sim.advance(0.5)
-    sim.notify(("sound", "excuse_me", None))
-    sim.advance(2.0)
-    alice = sim.truth.person("Alice")
-    assert alice.y >= 2.75 + HUMAN.step_aside - 0.05 and abs(alice.x - 1.0) < 0.05
-    assert [r["kind"] for r in sim.truth.records if r["kind"] == "making_way"] == ["making_way"]
-
-
-def test_someone_farther_than_excuse_reach_stays(make_sim):
-    sim = alice_sim(
-        make_sim, [Wait(30.0)], listening=False, at=(1.0, 2.0 + HUMAN.excuse_reach + 0.2)
-    )
-    sim.advance(0.5)
-    sim.notify(("sound", "excuse_me", None))
-    sim.advance(2.0)
-    assert [r for r in sim.truth.records if r["kind"] == "making_way"] == []
-
-
 def test_someone_asking_the_robot_does_not_make_way(make_sim):
     sim = alice_sim(make_sim, [ShowPosture(Posture.ARMS_UP, 30.0)], at=(1.65, 2.1))
     sim.advance(0.5)

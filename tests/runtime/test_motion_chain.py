@@ -10,19 +10,16 @@ from typing import ClassVar
 
 import numpy as np
 import pytest
-from runtime_builders import LASER, SONAR, snapshot
+from runtime_builders import SONAR, snapshot
 
 from bnet import ir
 from bnet.runtime import AttentionMode, DriveConfig, EventKind, GripperCommand, Trace
 from bnet.runtime.arbiters import (
-    GO_AROUND_TURN,
-    STEP_BACK_REST,
     Attend,
     BackOffAfterRelease,
     ComeAbout,
     FollowStep,
     GoAround,
-    StepBackToSee,
     Unwedge,
     motion_chain,
 )
@@ -91,12 +88,8 @@ def fusion_toward(fusion_id: str, angle: float) -> FusionPrimitive:
 def test_the_chain_runs_in_its_documented_order() -> None:
     chain = motion_chain(CONFIG, RULES, Trace())
     kinds = [type(a) for a in chain.arbiters]
-    assert kinds == [
-        FollowStep, ComeAbout, Attend, BackOffAfterRelease, StepBackToSee, GoAround, Unwedge,
-    ]  # fmt: skip
-    assert set(chain.records()) == {
-        "come_about", "back_off_after_release", "step_back_to_see", "go_around", "unwedge",
-    }  # fmt: skip
+    assert kinds == [FollowStep, ComeAbout, Attend, BackOffAfterRelease, GoAround, Unwedge]
+    assert set(chain.records()) == {"come_about", "back_off_after_release", "go_around", "unwedge"}
 
 
 def test_the_chain_makes_the_command_of_its_last_proposal() -> None:
@@ -237,82 +230,10 @@ def test_unwedge_does_not_judge_a_robot_that_moves_or_is_settled() -> None:
     assert watched.state.moved_at is None  # a settled command is not its to judge
 
 
-def cornered_at(time: float, yaw: float = 0.0) -> MotionInput:
-    """Standing still with a wall behind and more room to the right than to the left."""
-    laser = np.where(LASER > 0, 0.6, 3.0)
-    snap = snapshot(sonar=NO_ROOM_BEHIND, laser=laser)
-    return tick(time, snap=replace(snap, pose=Pose(0.0, 0.0, yaw)))
-
-
-def test_unwedge_cornered_asks_to_pass_then_turns_toward_the_freer_side() -> None:
-    # A wall behind and someone beside: no backing out, so it says "excuse me", stands
-    # still for excuse_wait, then turns on the spot to the freer side (right here).
+def test_unwedge_without_room_behind_drives_on() -> None:
     trace = Trace()
     unwedge = Unwedge(CONFIG, trace)
-    yaw, proposals = 0.0, []
-    for i in range(200):
-        proposal = unwedge.update(cornered_at(round(0.1 * i, 9), yaw), AHEAD)
-        proposals.append((round(0.1 * i, 9), proposal))
-        yaw += proposal.turn * 0.1
-    asked = [e for e in trace if e.event is EventKind.SOUND_CUE]
-    assert [e.cue for e in asked] == ["excuse_me"]
-    start = asked[0].t
-    assert start == pytest.approx(CONFIG.wedged_after + 0.1)
-    waiting = [p for t, p in proposals if start <= t < start + CONFIG.excuse_wait - 1e-9]
-    assert waiting and all(p.forward == 0.0 and p.turn == 0.0 and p.settled for p in waiting)
-    turning = [p for t, p in proposals if t >= start + CONFIG.excuse_wait and p.turn != 0.0]
-    assert turning and all(p.turn < 0 and p.forward == 0.0 for p in turning)  # to the right
-    assert abs(yaw) == pytest.approx(GO_AROUND_TURN, abs=CONFIG.max_turn * 0.1)
-    after = [p for t, p in proposals if t > start + CONFIG.excuse_wait + len(turning) * 0.1]
-    assert after and after[0] == AHEAD  # turned out of the corner: the behaviors carry on
-
-
-# As tasks/office.bnet has it: users are attended to from 4.5 m.
-FAR_RULES = replace(RULES, approach_distance=4.5)
-
-
-def cut_at(time: float, *people: tuple[str, float, float]) -> MotionInput:
-    return tick(time)._replace(cut=people)
-
-
-def test_step_back_to_see_backs_away_from_a_user_too_near_until_seen_whole() -> None:
-    trace = Trace()
-    arbiter = StepBackToSee(CONFIG, FAR_RULES, trace)
-    # Cut by the frame's edge 3 m ahead for 1 s while the robot drives at them: it backs off.
-    backing = [arbiter.update(cut_at(0.1 * i, ("user1", 3.0, 0.1)), AHEAD) for i in range(10)]
-    assert all(p.forward == -CONFIG.back_off_speed and p.settled for p in backing)
-    events = [e for e in trace if e.event is EventKind.BACKING_OUT]
-    assert len(events) == 1 and events[0].user == "user1" and "whole" in (events[0].detail or "")
-    # Seen whole from then on (no cut sighting): 0.5 s later the behaviors drive again.
-    after = [arbiter.update(cut_at(1.0 + 0.1 * i), AHEAD) for i in range(1, 8)]
-    assert after[0].forward < 0 and after[-1] == AHEAD
-    # Cut again soon after: it does not step back from them again for STEP_BACK_REST.
-    assert arbiter.update(cut_at(3.0, ("user1", 3.0, 0.1)), AHEAD) == AHEAD
-    later = arbiter.update(cut_at(3.0 + STEP_BACK_REST, ("user1", 3.0, 0.1)), AHEAD)
-    assert later.forward < 0
-
-
-def test_step_back_to_see_stops_at_its_limit_and_stands_without_room_behind() -> None:
-    arbiter = StepBackToSee(CONFIG, FAR_RULES, Trace())
-    wall = tick(0.0, snap=snapshot(sonar=NO_ROOM_BEHIND))._replace(cut=(("user1", 3.0, 0.0),))
-    standing = arbiter.update(wall, AHEAD)
-    assert standing.forward == 0.0 and standing.turn == 0.0 and standing.settled
-    times = [0.1 * i for i in range(1, 60)]
-    proposals = [arbiter.update(cut_at(t, ("user1", 3.0, 0.0)), AHEAD) for t in times]
-    ends = next(t for t, p in zip(times, proposals, strict=True) if p == AHEAD)
-    assert ends == pytest.approx(CONFIG.step_back_seconds, abs=0.11)
-
-
-def test_step_back_to_see_leaves_alone_what_is_not_a_user_ahead_too_near() -> None:
-    cases = [
-        cut_at(0.0, ("user1", 0.8, 0.0)),  # in the way: GoAround's to handle
-        cut_at(0.0, ("user1", FAR_RULES.approach_distance + 0.5, 0.0)),  # farther than attention
-        cut_at(0.0, ("user1", 3.0, math.radians(60))),  # off to the side
-    ]
-    for case in cases:
-        assert StepBackToSee(CONFIG, FAR_RULES, Trace()).update(case, AHEAD) == AHEAD
-    three_ahead = cut_at(0.0, ("user1", 3.0, 0.0))
-    reversing = AHEAD._replace(forward=-0.1)  # not driving toward them
-    assert StepBackToSee(CONFIG, FAR_RULES, Trace()).update(three_ahead, reversing) == reversing
-    settled = AHEAD._replace(settled=True)  # attention (or a release) has the wheels
-    assert StepBackToSee(CONFIG, FAR_RULES, Trace()).update(three_ahead, settled) == settled
+    for i in range(120):
+        proposal = unwedge.update(still_at(0.1 * i, sonar=NO_ROOM_BEHIND), AHEAD)
+        assert proposal == AHEAD
+    assert [e.event for e in trace] == [EventKind.BACKING_OUT]
