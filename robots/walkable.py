@@ -122,6 +122,8 @@ class WalkableGrid:
         them costs what one line alone did.  Each line is sampled as `np.linspace(0, 1,
         steps + 1)` would sample it, the shorter ones padded with their own end point."""
         b = np.asarray(ends, dtype=float).reshape(-1, 2)
+        if not len(b):
+            return np.zeros(0, dtype=bool)
         dx, dy = b[:, 0] - a[0], b[:, 1] - a[1]
         steps = np.maximum(1, np.ceil(np.hypot(dx, dy) / (self.resolution / 2))).astype(np.int64)
         index = np.arange(int(steps.max()) + 1)

@@ -148,3 +148,4 @@ def test_lines_tried_together_judge_each_line_as_it_alone_is_judged():
         assert [grid.line_is_free(start, end) for end in ends] == one_by_one
         answers.update(one_by_one)
     assert answers == {True, False}  # both answers were exercised
+    assert grid.lines_are_free((1.0, 1.0), []).tolist() == []
