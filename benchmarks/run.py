@@ -24,6 +24,7 @@ from bnet.app.loop.closed_loop import ClosedLoop
 from bnet.app.training.models import CameraSetup, default_cache_dir, ensure_models
 from bnet.common.quiet import native_stdout_silenced
 from bnet.compiler import compile_file
+from bnet.robots.specs import RENDERERS
 from bnet.runtime.trace import Trace, table_mismatches
 
 
@@ -63,7 +64,7 @@ def main() -> None:
         raise SystemExit(f"{args.program} does not compile: {result.diagnostics[0].message}")
     program = result.program
     renderers = [name.strip() for name in args.renderers.split(",") if name.strip()]
-    unknown = sorted(set(renderers) - {"raster", "tiny"})
+    unknown = sorted(set(renderers) - set(RENDERERS))
     if unknown or not renderers:
         parser.error(f"--renderers: raster and/or tiny, got {args.renderers!r}")
     cameras = {name: CameraSetup(renderer=name) for name in renderers}  # type: ignore[arg-type]

@@ -92,11 +92,11 @@ class GroundTruth:
         """The person's box (x0, y0, x1, y1; x1, y1 exclusive) in the current camera image,
         from the corners of every body part, clipped to the image; None when out of view."""
         person = self._sim.bodies.people[name]
-        if not self._visible(person):
+        camera = self._camera()
+        if not self._visible(person, camera):
             return None
         sim = self._sim
-        eye, forward, up = sim.camera_pose()
-        intrinsics = sim.robot.camera_intrinsics()
+        eye, forward, up, intrinsics = camera
         right = np.cross(forward, up)
         corners = []
         for body in person.bodies():
@@ -125,11 +125,7 @@ class GroundTruth:
         eye, forward, up = self._sim.camera_pose()
         return eye, forward, up, self._sim.robot.camera_intrinsics()
 
-    def _visible(
-        self,
-        person: Person,
-        camera: CameraView | None = None,
-    ) -> bool:
+    def _visible(self, person: Person, camera: CameraView | None = None) -> bool:
         """Whether part of `person` projects into the image unoccluded; `camera` (pose and
         intrinsics) when the caller has it already, for several people at one instant."""
         if not person.present:

@@ -127,8 +127,9 @@ class WalkableGrid:
         dx, dy = b[:, 0] - a[0], b[:, 1] - a[1]
         steps = np.maximum(1, np.ceil(np.hypot(dx, dy) / (self.resolution / 2))).astype(np.int64)
         index = np.arange(int(steps.max()) + 1)
-        t = np.where(index <= steps[:, None], index * (1.0 / steps)[:, None], 1.0)
-        t[index[None, :] == steps[:, None]] = 1.0  # linspace ends on its stop exactly
+        # linspace's samples, i * (1 / steps), ending on 1.0 exactly; past a line's own end
+        # its end point again.
+        t = np.where(index < steps[:, None], index * (1.0 / steps)[:, None], 1.0)
         cols = np.floor((a[0] + dx[:, None] * t - self.origin[0]) / self.resolution)
         rows = np.floor((a[1] + dy[:, None] * t - self.origin[1]) / self.resolution)
         cols = np.clip(cols.astype(np.int64), 0, self.cols - 1)
